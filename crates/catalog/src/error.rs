@@ -1,0 +1,187 @@
+//! Errors of catalog loading. Every problem names its file, line, column and
+//! field; validation collects all problems before it returns.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where a catalog item or field came from.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Source {
+    /// The file, as given to the loader (`embedded:joints.yaml` for the embedded catalog).
+    pub file: PathBuf,
+    /// Line, from 1 (0 when unknown).
+    pub line: usize,
+    /// Column, from 1 (0 when unknown).
+    pub column: usize,
+    /// The field path, e.g. `joints.small.mass.rotor_kg`.
+    pub field: String,
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file.display(), self.line, self.column)?;
+        if !self.field.is_empty() {
+            write!(f, ": `{}`", self.field)?;
+        }
+        Ok(())
+    }
+}
+
+/// What is wrong at one place.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+#[allow(
+    missing_docs,
+    reason = "each variant is documented; its fields are the values it names"
+)]
+pub enum Problem {
+    /// Not valid YAML, or not of the catalog's schema (a missing or unknown
+    /// field, a wrong type). `message` is the parser's own description.
+    Parse { message: String },
+    /// A number that must be finite is not.
+    NotFinite { value: f64 },
+    /// A number that must be positive is not.
+    NotPositive { value: f64 },
+    /// A number that must not be negative is.
+    Negative { value: f64 },
+    /// A value outside its allowed set.
+    InvalidValue {
+        value: String,
+        expected: &'static str,
+    },
+    /// A direction that is zero or not of unit length.
+    NotUnitVector { value: [f64; 3] },
+    /// A port's normal and key are not perpendicular.
+    NotPerpendicular,
+    /// A range whose lower bound is not below its upper bound.
+    EmptyRange { lower: f64, upper: f64 },
+    /// A key twist that no pair of keyways allows.
+    BadTwist { twist_deg: f64 },
+    /// Two items of one kind share a name.
+    Duplicate {
+        kind: &'static str,
+        name: String,
+        first: String,
+    },
+    /// A reference to a module that the catalog does not have.
+    UnknownModule { name: String },
+    /// A reference to a port that the module does not have.
+    UnknownPort { module: String, port: String },
+    /// A reference to an interface that the catalog does not declare.
+    UnknownInterface { name: String },
+    /// A reference to a layout that the catalog does not have.
+    UnknownLayout { name: String },
+    /// A port whose interface is used by no port on the other side of any
+    /// module: nothing can ever mate with it.
+    InterfaceFitsNothing {
+        interface: String,
+        side: &'static str,
+    },
+    /// A layout with no elements.
+    EmptyLayout,
+    /// A structural rule of layouts or modules.
+    Structure { message: String },
+    /// A list of the wrong length.
+    WrongLength { expected: usize, found: usize },
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Problem::Parse { message } => write!(f, "{message}"),
+            Problem::NotFinite { value } => write!(f, "{value} is not a finite number"),
+            Problem::NotPositive { value } => write!(f, "must be positive, is {value}"),
+            Problem::Negative { value } => write!(f, "must not be negative, is {value}"),
+            Problem::InvalidValue { value, expected } => write!(f, "`{value}` is not {expected}"),
+            Problem::NotUnitVector { value } => write!(f, "{value:?} is not a unit vector"),
+            Problem::NotPerpendicular => write!(f, "port normal and key must be perpendicular"),
+            Problem::EmptyRange { lower, upper } => write!(f, "range [{lower}, {upper}] is empty"),
+            Problem::BadTwist { twist_deg } => {
+                write!(f, "key twist {twist_deg} deg matches no pair of keyways")
+            }
+            Problem::Duplicate { kind, name, first } => {
+                write!(f, "{kind} `{name}` is defined twice (first at {first})")
+            }
+            Problem::UnknownModule { name } => write!(f, "unknown module `{name}`"),
+            Problem::UnknownPort { module, port } => {
+                write!(f, "module `{module}` has no port `{port}`")
+            }
+            Problem::UnknownInterface { name } => write!(f, "unknown interface `{name}`"),
+            Problem::UnknownLayout { name } => write!(f, "unknown layout `{name}`"),
+            Problem::InterfaceFitsNothing { interface, side } => write!(
+                f,
+                "interface `{interface}` fits no {side} port of any module: this port can never mate"
+            ),
+            Problem::EmptyLayout => write!(f, "layout has no modules"),
+            Problem::Structure { message } => write!(f, "{message}"),
+            Problem::WrongLength { expected, found } => {
+                write!(f, "expected {expected} entries, found {found}")
+            }
+        }
+    }
+}
+
+/// One located problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    /// Where.
+    pub source: Source,
+    /// What.
+    pub problem: Problem,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.source, self.problem)
+    }
+}
+
+/// A catalog that could not be loaded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file or folder could not be read.
+    #[error("cannot read `{}`", path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The catalog folder holds no YAML file.
+    #[error("no catalog files (*.yaml) in `{}`", path.display())]
+    Empty {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// One or more problems in the files; all of them, in file order.
+    #[error("{}", render(diagnostics))]
+    Invalid {
+        /// Every problem found.
+        diagnostics: Vec<Diagnostic>,
+    },
+}
+
+fn render(diagnostics: &[Diagnostic]) -> String {
+    let n = diagnostics.len();
+    let mut s = format!(
+        "{n} problem{} in the catalog",
+        if n == 1 { "" } else { "s" }
+    );
+    for d in diagnostics {
+        s.push_str("\n  ");
+        s.push_str(&d.to_string());
+    }
+    s
+}
+
+impl Error {
+    /// The located problems, if this error has any.
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        match self {
+            Error::Invalid { diagnostics } => diagnostics,
+            _ => &[],
+        }
+    }
+}

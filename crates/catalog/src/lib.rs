@@ -1,0 +1,312 @@
+//! The module catalog of modular and reconfigurable robots.
+//!
+//! A catalog is a folder of YAML files (`modules-catalog/` in the repository)
+//! holding joint modules, link tubes and flanges, their ports and
+//! interfaces, layouts (module sequences with open port choices), named
+//! assemblies and task points. This crate parses and validates it into typed
+//! values in SI units; it knows nothing about assemblies or kinematics.
+//!
+//! Every problem is reported with its file, line, column and field path, and
+//! validation reports all problems it finds at once.
+//!
+//! ```
+//! let catalog = mrr_catalog::embedded().expect("the shipped catalog is valid");
+//! let small = catalog.module("small").unwrap();
+//! let drive = &small.joint.as_ref().unwrap().drive;
+//! assert_eq!(drive.ratio, 100.0); // CSF-32-100, thesis table 2.3
+//! assert_eq!(drive.k1, 4.0e4);    // K_s1, thesis section 3.2.1
+//! ```
+
+mod convert;
+mod error;
+mod locate;
+mod model;
+mod raw;
+
+pub use convert::frame_from;
+pub use error::{Diagnostic, Error, Problem, Source};
+pub use locate::{Locator, Position};
+pub use model::*;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The shipped catalog, compiled into every binary: `(file name, text)`.
+pub const EMBEDDED: &[(&str, &str)] = &[
+    (
+        "interfaces.yaml",
+        include_str!("../../../modules-catalog/interfaces.yaml"),
+    ),
+    (
+        "joints.yaml",
+        include_str!("../../../modules-catalog/joints.yaml"),
+    ),
+    (
+        "links.yaml",
+        include_str!("../../../modules-catalog/links.yaml"),
+    ),
+    (
+        "esi.yaml",
+        include_str!("../../../modules-catalog/esi.yaml"),
+    ),
+    (
+        "layouts.yaml",
+        include_str!("../../../modules-catalog/layouts.yaml"),
+    ),
+    (
+        "tasks.yaml",
+        include_str!("../../../modules-catalog/tasks.yaml"),
+    ),
+];
+
+/// Load the embedded catalog.
+pub fn embedded() -> Result<Catalog, Error> {
+    let sources: Vec<(PathBuf, String)> = EMBEDDED
+        .iter()
+        .map(|(name, text)| {
+            (
+                PathBuf::from(format!("embedded:{name}")),
+                (*text).to_owned(),
+            )
+        })
+        .collect();
+    load_sources(&sources)
+}
+
+/// Load every `*.yaml` / `*.yml` file below `dir`, in path order.
+pub fn load_dir(dir: &Path) -> Result<Catalog, Error> {
+    let mut files = Vec::new();
+    collect(dir, &mut files)?;
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::Empty {
+            path: dir.to_path_buf(),
+        });
+    }
+    let mut sources = Vec::with_capacity(files.len());
+    for f in files {
+        let text = std::fs::read_to_string(&f).map_err(|source| Error::Io {
+            path: f.clone(),
+            source,
+        })?;
+        sources.push((f, text));
+    }
+    load_sources(&sources)
+}
+
+/// Load one catalog file, or a folder of them.
+pub fn load_path(path: &Path) -> Result<Catalog, Error> {
+    if path.is_dir() {
+        return load_dir(path);
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    load_sources(&[(path.to_path_buf(), text)])
+}
+
+fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
+    let io = |source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let path = entry.map_err(io)?.path();
+        if path.is_dir() {
+            collect(&path, out)?;
+        } else if matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("yaml" | "yml")
+        ) {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// Load a catalog from in-memory files `(name, text)`. Never panics, for any
+/// bytes: every problem of every file comes back in [`Error::Invalid`].
+pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
+    let mut diags = Vec::new();
+    let mut cat = Catalog::default();
+    for (path, text) in files {
+        let loc = Locator::new(text);
+        let parsed: raw::File = if text.trim().is_empty()
+            || loc.find("").is_none() && !has_content(text)
+        {
+            raw::File::default()
+        } else {
+            match serde_yaml::from_str(text) {
+                Ok(f) => f,
+                Err(e) => {
+                    let (line, column) = e.location().map_or((0, 0), |l| (l.line(), l.column()));
+                    let message = strip_location(&e.to_string());
+                    // serde prefixes nested errors with the field path; prefer
+                    // it to our positional guess.
+                    let (field, message) = match message.split_once(": ") {
+                        Some((path, rest)) if !path.is_empty() && !path.contains(' ') => {
+                            (path.to_owned(), rest.to_owned())
+                        }
+                        _ => (loc.field_at(Position { line, column }), message),
+                    };
+                    diags.push(Diagnostic {
+                        source: Source {
+                            file: path.clone(),
+                            line,
+                            column,
+                            field,
+                        },
+                        problem: Problem::Parse { message },
+                    });
+                    continue;
+                }
+            }
+        };
+        let mut ctx = convert::Ctx {
+            file: path,
+            loc: &loc,
+            diags: &mut diags,
+        };
+        merge_file(&mut ctx, &mut cat, &parsed);
+    }
+    convert::cross_check(&cat, &mut diags);
+    if diags.is_empty() {
+        Ok(cat)
+    } else {
+        Err(Error::Invalid { diagnostics: diags })
+    }
+}
+
+/// A file of comments only is an empty catalog file, not an error.
+fn has_content(text: &str) -> bool {
+    text.lines().any(|l| {
+        let t = l.trim();
+        !t.is_empty() && !t.starts_with('#') && t != "---" && t != "..."
+    })
+}
+
+/// serde's message ends with " at line L column C"; we report those apart.
+fn strip_location(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_owned(),
+        None => msg.to_owned(),
+    }
+}
+
+fn insert<T>(
+    ctx: &mut convert::Ctx<'_>,
+    map: &mut BTreeMap<String, T>,
+    kind: &'static str,
+    field: &str,
+    name: &str,
+    value: T,
+    first: impl Fn(&T) -> String,
+) {
+    if let Some(existing) = map.get(name) {
+        let first = first(existing);
+        ctx.err(
+            field,
+            Problem::Duplicate {
+                kind,
+                name: name.to_owned(),
+                first,
+            },
+        );
+    } else {
+        map.insert(name.to_owned(), value);
+    }
+}
+
+fn merge_file(ctx: &mut convert::Ctx<'_>, cat: &mut Catalog, f: &raw::File) {
+    for (name, i) in &f.interfaces {
+        let field = format!("interfaces.{name}");
+        let v = Interface {
+            name: name.clone(),
+            description: i.description.clone(),
+            source: ctx.at(&field),
+        };
+        insert(
+            ctx,
+            &mut cat.interfaces,
+            "interface",
+            &field,
+            name,
+            v,
+            |e| e.source.to_string(),
+        );
+    }
+    for (name, j) in &f.joints {
+        let m = ctx.joint(name, j);
+        insert(
+            ctx,
+            &mut cat.modules,
+            "module",
+            &format!("joints.{name}"),
+            name,
+            m,
+            |e| e.source.to_string(),
+        );
+    }
+    for (name, l) in &f.links {
+        let m = ctx.link(name, l);
+        insert(
+            ctx,
+            &mut cat.modules,
+            "module",
+            &format!("links.{name}"),
+            name,
+            m,
+            |e| e.source.to_string(),
+        );
+    }
+    for (name, l) in &f.layouts {
+        let v = ctx.layout(name, l);
+        insert(
+            ctx,
+            &mut cat.layouts,
+            "layout",
+            &format!("layouts.{name}"),
+            name,
+            v,
+            |e| e.source.to_string(),
+        );
+    }
+    for (name, a) in &f.assemblies {
+        if cat.layouts.contains_key(name) || f.layouts.contains_key(name) {
+            // Ids resolve layouts and assemblies in one namespace.
+            ctx.err(
+                &format!("assemblies.{name}"),
+                Problem::Duplicate {
+                    kind: "layout or assembly",
+                    name: name.clone(),
+                    first: "layouts".into(),
+                },
+            );
+            continue;
+        }
+        if let Some(v) = ctx.assembly(name, a) {
+            insert(
+                ctx,
+                &mut cat.assemblies,
+                "assembly",
+                &format!("assemblies.{name}"),
+                name,
+                v,
+                |e| e.source.to_string(),
+            );
+        }
+    }
+    for (name, t) in &f.tasks {
+        let v = ctx.task(name, t);
+        insert(
+            ctx,
+            &mut cat.tasks,
+            "task",
+            &format!("tasks.{name}"),
+            name,
+            v,
+            |_| "an earlier file".into(),
+        );
+    }
+}
