@@ -1,0 +1,44 @@
+//! Errors of model construction.
+
+/// Why a kinematic model could not be built.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The assembly branches: kinematic chains, DH tables and a single tool
+    /// need a serial chain from the base to one tool flange.
+    #[error(
+        "assembly `{assembly}` is not a serial chain: instance `{instance}` carries {children} children"
+    )]
+    NotSerial {
+        /// Assembly id.
+        assembly: String,
+        /// The branching instance.
+        instance: String,
+        /// How many it carries.
+        children: usize,
+    },
+    /// The chain does not end in a tool flange.
+    #[error("assembly `{assembly}` does not end in a tool flange (it ends in `{instance}`)")]
+    NoTool {
+        /// Assembly id.
+        assembly: String,
+        /// The last instance.
+        instance: String,
+    },
+    /// The chain has no joint.
+    #[error("assembly `{assembly}` has no joint")]
+    NoJoint {
+        /// Assembly id.
+        assembly: String,
+    },
+    /// A joint's used output port has no range.
+    #[error("joint `{joint}` of assembly `{assembly}`: output port `{port}` has no range")]
+    NoRange {
+        /// Assembly id.
+        assembly: String,
+        /// Joint instance.
+        joint: String,
+        /// Port name.
+        port: String,
+    },
+}

@@ -1,0 +1,415 @@
+//! The kinematic model of a serial assembly: joint axes, body frames, parts
+//! (the URDF links) with their inertials and geometry, and the tool.
+//!
+//! Frames. The root frame is the base flange's. Body 0 is everything fixed
+//! to it; body `i` is everything that joint `i` moves: its rotor, bracket,
+//! the tubes after it and the next joint's stator. Body `i`'s frame is joint
+//! `i`'s module frame (z on the joint axis), turned by `q_i`.
+//!
+//! Mass properties. Every part is a catalog solid with its mass spread
+//! uniformly through its primitive envelope: a joint's stator is its housing
+//! cylinder (or box) less the rotor slab, carrying the module's rotational
+//! mass less its rotor mass; the rotor slab carries the rotor mass; a
+//! pivotal joint's yoke carries the pivotal minus the rotational mass of
+//! thesis table 2.5; tubes are hollow cylinders; flanges solid discs. A
+//! body's inertia is the parts' combined by the parallel-axis theorem.
+
+use crate::error::Error;
+use crate::pose::Pose;
+use mrr_assembly::{Assembly, JointKind};
+use mrr_catalog::{Module, Role, Shape, Solid};
+use nalgebra::{Matrix3, Vector3};
+
+/// Mass, centre of mass and inertia about the centre of mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProps {
+    /// kg.
+    pub mass: f64,
+    /// Centre of mass, m, in the owning frame.
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, kg m^2, in the owning frame's axes.
+    pub inertia: Matrix3<f64>,
+}
+
+impl MassProps {
+    /// Nothing.
+    pub const ZERO: MassProps = MassProps {
+        mass: 0.0,
+        com: Vector3::new(0.0, 0.0, 0.0),
+        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// Expressed in a frame where the owning frame is `pose`.
+    pub fn transformed(&self, pose: &Pose) -> MassProps {
+        MassProps {
+            mass: self.mass,
+            com: pose.transform_point(&self.com),
+            inertia: pose.rot * self.inertia * pose.rot.transpose(),
+        }
+    }
+
+    /// Two bodies combined (both in the same frame).
+    pub fn combine(&self, o: &MassProps) -> MassProps {
+        let m = self.mass + o.mass;
+        if m <= 0.0 {
+            return MassProps::ZERO;
+        }
+        let com = (self.com * self.mass + o.com * o.mass) / m;
+        let shift = |mp: &MassProps| {
+            let d = mp.com - com;
+            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mp.mass
+        };
+        MassProps {
+            mass: m,
+            com,
+            inertia: self.inertia + o.inertia + shift(self) + shift(o),
+        }
+    }
+}
+
+/// A primitive for visual and collision geometry, placed in its part frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// The primitive (axis along its own z).
+    pub shape: Shape,
+    /// Where its centre sits in the part frame (axes aligned with the part's).
+    pub center: Vector3<f64>,
+}
+
+/// How a part hangs from its parent in the URDF tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PartJoint {
+    /// The root part.
+    Root,
+    /// Rigidly fixed to its parent part.
+    Fixed,
+    /// Moved by this joint (index into [`Model::joints`]).
+    Revolute(usize),
+}
+
+/// A rigid part of the robot: one URDF link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Stable name: `base`, `j1_stator`, `j1_rotor`, `j1_bracket`, `l1`, `tool`, `tcp`.
+    pub name: String,
+    /// The module it belongs to (empty for the tool centre point).
+    pub module: String,
+    /// The body that carries it.
+    pub body: usize,
+    /// The part frame in its body's frame.
+    pub offset: Pose,
+    /// Parent part in the URDF tree.
+    pub parent: Option<usize>,
+    /// The joint to the parent.
+    pub joint: PartJoint,
+    /// Inertial in the part frame; `None` for massless frames (the TCP).
+    pub inertial: Option<MassProps>,
+    /// Visual and collision geometry.
+    pub geometry: Option<Geometry>,
+}
+
+/// One actuated joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Instance name (`j1`, ...).
+    pub name: String,
+    /// Catalog module.
+    pub module: String,
+    /// Rotational or pivotal, from the geometry.
+    pub kind: JointKind,
+    /// Input and output ports used.
+    pub ports: (String, String),
+    /// Lower limit, rad.
+    pub lower: f64,
+    /// Upper limit, rad.
+    pub upper: f64,
+    /// Rated output torque, N m (URDF effort).
+    pub effort: f64,
+    /// Rated output speed, rad/s (URDF velocity).
+    pub velocity: f64,
+}
+
+/// The kinematic and mass model of a serial assembly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Assembly id.
+    pub id: String,
+    /// The joints, base to tool.
+    pub joints: Vec<Joint>,
+    /// Joint `i`'s frame at q = 0 in body `i`'s parent frame (body i-1).
+    pub(crate) joint_origin: Vec<Pose>,
+    /// The tool centre point in the last body's frame.
+    pub(crate) tool: Pose,
+    /// Mass properties of bodies 0..=n, each in its own frame.
+    pub bodies: Vec<MassProps>,
+    /// The URDF links, parents before children.
+    pub parts: Vec<Part>,
+}
+
+fn solid_part(solid: &Solid) -> (MassProps, Geometry) {
+    let mp = MassProps {
+        mass: solid.mass,
+        com: solid.center,
+        inertia: solid.shape.inertia(solid.mass),
+    };
+    (
+        mp,
+        Geometry {
+            shape: solid.shape,
+            center: solid.center,
+        },
+    )
+}
+
+/// The frame of a mated child: `parent_port * Rz(twist) * Rx(pi) * child_port^-1`.
+pub fn mate_transform(parent_port: &Pose, twist: f64, child_port: &Pose) -> Pose {
+    let flip = Pose {
+        rot: Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0),
+        pos: Vector3::zeros(),
+    };
+    parent_port * &Pose::rot_z(twist) * flip * child_port.inverse()
+}
+
+impl Model {
+    /// Build the model of a serial assembly.
+    pub fn new(asm: &Assembly<'_>) -> Result<Model, Error> {
+        let visits: Vec<_> = asm.walk().collect();
+        // Serial: every instance carries at most one child.
+        let mut children = vec![0usize; visits.len()];
+        for v in &visits {
+            if let Some((p, _)) = v.parent {
+                children[p] += 1;
+            }
+        }
+        if let Some(i) = children.iter().position(|&c| c > 1) {
+            return Err(Error::NotSerial {
+                assembly: asm.id.clone(),
+                instance: visits[i].node.name.clone(),
+                children: children[i],
+            });
+        }
+        let last = visits
+            .last()
+            .map(|v| v.node)
+            .ok_or_else(|| Error::NoJoint {
+                assembly: asm.id.clone(),
+            })?;
+        if last.module.role != Role::Tool {
+            return Err(Error::NoTool {
+                assembly: asm.id.clone(),
+                instance: last.name.clone(),
+            });
+        }
+        let n = visits
+            .iter()
+            .filter(|v| v.node.module.role == Role::Joint)
+            .count();
+        // The mate each instance's output port takes part in (serial: at most one).
+        let mut out_mates = vec![None; visits.len()];
+        for v in &visits {
+            if let Some((p, mate)) = v.parent {
+                out_mates[p] = Some(*mate);
+            }
+        }
+        if n == 0 {
+            return Err(Error::NoJoint {
+                assembly: asm.id.clone(),
+            });
+        }
+
+        let mut joints = Vec::with_capacity(n);
+        let mut joint_origin = Vec::with_capacity(n);
+        let mut parts: Vec<Part> = Vec::with_capacity(visits.len() * 2 + 1);
+        // Per visit: module frame in the root frame at q = 0, the body that
+        // carries its output side, and the part that carries its output side.
+        let mut world = Vec::with_capacity(visits.len());
+        let mut out_body = Vec::with_capacity(visits.len());
+        let mut out_part = Vec::with_capacity(visits.len());
+        // Root-frame pose of each body frame at q = 0.
+        let mut body_world = vec![Pose::IDENTITY];
+        let mut tool = Pose::IDENTITY;
+
+        for v in &visits {
+            let m: &Module = v.node.module;
+            let (t_world, body, parent_part) = match v.parent {
+                None => (Pose::IDENTITY, 0, None),
+                Some((p, mate)) => {
+                    let t = world[p]
+                        * mate_transform(
+                            &Pose::from_isometry(&mate.parent_port.frame),
+                            mate.twist,
+                            &Pose::from_isometry(&mate.child_port.frame),
+                        );
+                    (t, out_body[p], Some(out_part[p]))
+                }
+            };
+            world.push(t_world);
+            let to_part = |body: usize, bw: &Vec<Pose>| bw[body].inverse() * t_world;
+            let (mp, geom) = solid_part(&m.fixed_solid());
+            let fixed_name = if m.role == Role::Joint {
+                format!("{}_stator", v.node.name)
+            } else {
+                v.node.name.clone()
+            };
+            let fixed_ix = parts.len();
+            parts.push(Part {
+                name: fixed_name,
+                module: m.name.clone(),
+                body,
+                offset: to_part(body, &body_world),
+                parent: parent_part,
+                joint: if parent_part.is_some() {
+                    PartJoint::Fixed
+                } else {
+                    PartJoint::Root
+                },
+                inertial: Some(mp),
+                geometry: Some(geom),
+            });
+            match m.role {
+                Role::Joint => {
+                    let spec = m
+                        .joint
+                        .as_ref()
+                        .expect("catalog guarantees joint data on joint modules");
+                    let out_mate = out_mates[v.index];
+                    let kind = out_mate.map_or(JointKind::Rotational, |mm| {
+                        JointKind::of_output(mm.parent_port)
+                    });
+                    let in_name = v
+                        .parent
+                        .map(|(_, mm)| mm.child_port.name.clone())
+                        .unwrap_or_default();
+                    let out_port = out_mate.map(|mm| mm.parent_port);
+                    let range = match out_port {
+                        Some(p) => p.range.ok_or_else(|| Error::NoRange {
+                            assembly: asm.id.clone(),
+                            joint: v.node.name.clone(),
+                            port: p.name.clone(),
+                        })?,
+                        None => m
+                            .ports
+                            .iter()
+                            .filter_map(|p| p.range)
+                            .next()
+                            .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI)),
+                    };
+                    let i = joints.len();
+                    joints.push(Joint {
+                        name: v.node.name.clone(),
+                        module: m.name.clone(),
+                        kind,
+                        ports: (
+                            in_name,
+                            out_port.map(|p| p.name.clone()).unwrap_or_default(),
+                        ),
+                        lower: range.0,
+                        upper: range.1,
+                        effort: spec.output.rated_torque,
+                        velocity: spec.output.rated_speed,
+                    });
+                    joint_origin.push(body_world[body].inverse() * t_world);
+                    body_world.push(t_world);
+                    let new_body = i + 1;
+                    let rotor = m.rotor_solid().expect("joint modules have a rotor");
+                    let (mp, geom) = solid_part(&rotor);
+                    let rotor_ix = parts.len();
+                    parts.push(Part {
+                        name: format!("{}_rotor", v.node.name),
+                        module: m.name.clone(),
+                        body: new_body,
+                        offset: Pose::IDENTITY,
+                        parent: Some(fixed_ix),
+                        joint: PartJoint::Revolute(i),
+                        inertial: Some(mp),
+                        geometry: Some(geom),
+                    });
+                    if let Some(b) = out_port
+                        .and_then(|p| p.bracket.as_ref())
+                        .filter(|b| b.mass > 0.0)
+                    {
+                        let (mp, geom) = solid_part(b);
+                        parts.push(Part {
+                            name: format!("{}_bracket", v.node.name),
+                            module: m.name.clone(),
+                            body: new_body,
+                            offset: Pose::IDENTITY,
+                            parent: Some(rotor_ix),
+                            joint: PartJoint::Fixed,
+                            inertial: Some(mp),
+                            geometry: Some(geom),
+                        });
+                    }
+                    out_body.push(new_body);
+                    out_part.push(rotor_ix);
+                }
+                Role::Tool => {
+                    let tcp = m.tcp.unwrap_or_else(Vector3::zeros);
+                    let tcp_world = t_world * Pose::translation(tcp.x, tcp.y, tcp.z);
+                    tool = body_world[body].inverse() * tcp_world;
+                    parts.push(Part {
+                        name: "tcp".into(),
+                        module: String::new(),
+                        body,
+                        offset: tool,
+                        parent: Some(fixed_ix),
+                        joint: PartJoint::Fixed,
+                        inertial: None,
+                        geometry: None,
+                    });
+                    out_body.push(body);
+                    out_part.push(fixed_ix);
+                }
+                Role::Base | Role::Tube => {
+                    out_body.push(body);
+                    out_part.push(fixed_ix);
+                }
+            }
+        }
+
+        let mut bodies = vec![MassProps::ZERO; n + 1];
+        for p in &parts {
+            if let Some(mp) = &p.inertial {
+                bodies[p.body] = bodies[p.body].combine(&mp.transformed(&p.offset));
+            }
+        }
+        Ok(Model {
+            id: asm.id.clone(),
+            joints,
+            joint_origin,
+            tool,
+            bodies,
+            parts,
+        })
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The tool centre point in the last body's frame.
+    pub fn tool_offset(&self) -> &Pose {
+        &self.tool
+    }
+
+    /// Joint `i`'s frame at q = 0 in its parent body's frame.
+    pub fn joint_origin(&self, i: usize) -> &Pose {
+        &self.joint_origin[i]
+    }
+
+    /// Lower and upper limits, rad.
+    pub fn limits(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.joints.iter().map(|j| (j.lower, j.upper))
+    }
+
+    /// Total mass of the moving bodies and the base.
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// Index of a part by name.
+    pub fn part(&self, name: &str) -> Option<usize> {
+        self.parts.iter().position(|p| p.name == name)
+    }
+}
