@@ -28,4 +28,5 @@ pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;
 pub use ik::IkOptions;
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
+pub use mrr_catalog::Shape;
 pub use pose::Pose;
