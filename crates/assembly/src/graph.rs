@@ -141,6 +141,8 @@ impl<'c> Assembly<'c> {
             by_name.insert(d.name.clone(), (ix, d.source.clone()));
         }
         let mut used: BTreeMap<(String, String), ()> = BTreeMap::new();
+        // Source of each edge, by edge index, to locate cycles.
+        let mut edge_sources: Vec<Option<Source>> = Vec::with_capacity(mates.len());
         for m in &mates {
             let mut ends = [None, None];
             for (k, ((inst, port), expected)) in
@@ -232,6 +234,7 @@ impl<'c> Assembly<'c> {
                     twist: m.twist,
                 },
             );
+            edge_sources.push(m.source.clone());
         }
         // Tree rooted at the one base flange.
         let bases: Vec<NodeIndex> = graph
@@ -266,7 +269,17 @@ impl<'c> Assembly<'c> {
                 let mut names: Vec<String> = scc.iter().map(|&i| graph[i].name.clone()).collect();
                 names.sort();
                 names.push(names[0].clone());
-                push(&None, Problem::Cycle { instances: names });
+                // Locate the cycle at the first mate (in file order) that closes it.
+                let source = graph
+                    .edge_indices()
+                    .filter(|&e| {
+                        graph
+                            .edge_endpoints(e)
+                            .is_some_and(|(a, b)| scc.contains(&a) && scc.contains(&b))
+                    })
+                    .filter_map(|e| edge_sources.get(e.index()).cloned().flatten())
+                    .max_by_key(|s| (s.line, s.column));
+                push(&source, Problem::Cycle { instances: names });
             }
         }
         let root = bases.first().copied();

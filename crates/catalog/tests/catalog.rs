@@ -1,0 +1,255 @@
+//! The shipped catalog: every file is embedded and loads; its figures are
+//! the thesis's tables; the loader never panics, whatever the bytes.
+
+use mrr_catalog::{EMBEDDED, Role, embedded, load_dir, load_sources};
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn shipped_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modules-catalog")
+}
+
+#[test]
+fn every_shipped_file_is_embedded_and_loads() {
+    let mut on_disk: Vec<(String, String)> = std::fs::read_dir(shipped_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml" || e == "yml"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
+        .collect();
+    on_disk.sort();
+    let mut embedded_files: Vec<(String, String)> = EMBEDDED
+        .iter()
+        .map(|(n, t)| ((*n).to_owned(), (*t).to_owned()))
+        .collect();
+    embedded_files.sort();
+    assert_eq!(
+        on_disk, embedded_files,
+        "modules-catalog/ and the embedded list must hold the same files"
+    );
+    let from_disk = load_dir(&shipped_dir()).unwrap_or_else(|e| panic!("{e}"));
+    let built_in = embedded().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        from_disk.modules.keys().collect::<Vec<_>>(),
+        built_in.modules.keys().collect::<Vec<_>>()
+    );
+    assert_eq!(from_disk.layouts.len(), built_in.layouts.len());
+    for (name, m) in &built_in.modules {
+        assert_eq!(
+            from_disk.modules[name].ports,
+            m.ports
+                .iter()
+                .map(|p| {
+                    let mut p = p.clone();
+                    p.source = from_disk.modules[name]
+                        .port(&p.name)
+                        .unwrap()
+                        .source
+                        .clone();
+                    p
+                })
+                .collect::<Vec<_>>()
+        );
+    }
+}
+
+/// Tables 2.1, 2.3 and 2.5: the output ratings are the motor's through the
+/// 100:1 drive (0.81 N m x 100 = 81 N m, 3500 rpm / 100 = 35 rpm, ...), and
+/// the figures are the printed ones.
+#[test]
+fn thesis_joints_carry_the_published_figures() {
+    let cat = embedded().unwrap();
+    let rpm = std::f64::consts::PI / 30.0;
+    let table = [
+        (
+            "small",
+            0.81,
+            3500.0,
+            300.0,
+            "CSF-32-100",
+            4800.0,
+            137.0,
+            1.72e-4,
+            81.0,
+            35.0,
+            10.5,
+            12.5,
+            0.060,
+            0.210,
+        ),
+        (
+            "medium",
+            1.96,
+            3000.0,
+            620.0,
+            "CSF-40-100",
+            4000.0,
+            265.0,
+            4.59e-4,
+            196.0,
+            30.0,
+            16.0,
+            18.0,
+            0.085,
+            0.300,
+        ),
+        (
+            "large",
+            4.08,
+            2500.0,
+            1070.0,
+            "CSF-50-100",
+            3500.0,
+            696.0,
+            27.9e-4,
+            408.0,
+            25.0,
+            23.0,
+            25.0,
+            0.100,
+            0.400,
+        ),
+    ];
+    for (name, mt, ms, mp, hd, hs, ht, hi, ot, os, mr, mpiv, r, l) in table {
+        let m = cat.module(name).unwrap();
+        assert_eq!(m.role, Role::Joint);
+        let j = m.joint.as_ref().unwrap();
+        assert_eq!((j.motor.rated_torque, j.motor.rated_power), (mt, mp));
+        assert!((j.motor.rated_speed - ms * rpm).abs() < 1e-12);
+        assert_eq!(j.drive.model, hd);
+        assert_eq!(
+            (j.drive.ratio, j.drive.rated_torque, j.drive.inertia),
+            (100.0, ht, hi)
+        );
+        assert!((j.drive.max_input_speed - hs * rpm).abs() < 1e-12);
+        assert_eq!(j.output.rated_torque, ot);
+        assert!((j.output.rated_torque - j.motor.rated_torque * j.drive.ratio).abs() < 1e-9);
+        assert!((j.output.rated_speed - os * rpm).abs() < 1e-12);
+        assert!((j.output.rated_speed - j.motor.rated_speed / j.drive.ratio).abs() < 1e-12);
+        assert_eq!((j.mass_rotational, j.mass_pivotal), (Some(mr), Some(mpiv)));
+        assert!((m.envelope.length() - l).abs() < 1e-12);
+        assert!(
+            matches!(m.envelope, mrr_catalog::Shape::Cylinder { radius, .. } if (radius - r).abs() < 1e-12)
+        );
+        assert_eq!(m.ports.len(), 4);
+        let ranges: Vec<_> = m
+            .ports
+            .iter()
+            .filter_map(|p| p.range)
+            .map(|(a, b)| (b - a).to_degrees().round())
+            .collect();
+        assert_eq!(ranges, [360.0, 130.0]);
+    }
+    let csf32 = &cat.module("small").unwrap().joint.as_ref().unwrap().drive;
+    assert_eq!((csf32.k1, csf32.k3), (4.0e4, 2.5e4));
+    assert_eq!(
+        (csf32.viscous_friction, csf32.coulomb_friction),
+        (0.226, 0.0187)
+    );
+}
+
+#[test]
+fn esi_joints_carry_tables_5_1_and_5_2() {
+    let cat = embedded().unwrap();
+    for (name, ratio, torque, offset) in [
+        ("esi_j1", 160.0, 119.84, 0.200),
+        ("esi_j2", 160.0, 334.4, 0.110),
+        ("esi_j3", 100.0, 46.7, 0.110),
+        ("esi_j4", 100.0, 4.17, 0.110),
+    ] {
+        let m = cat.module(name).unwrap();
+        let j = m.joint.as_ref().unwrap();
+        assert_eq!((j.drive.ratio, j.output.rated_torque), (ratio, torque));
+        let z_in = m.port("in_radial").unwrap().frame.translation.vector.z;
+        let z_out = m.port("out_radial").unwrap().frame.translation.vector.z;
+        assert!(
+            (z_out - z_in - offset).abs() < 1e-12,
+            "{name}: link offset d of table 5.1"
+        );
+        let (lo, hi) = m.port("out_radial").unwrap().range.unwrap();
+        assert!(((hi - lo).to_degrees() - 340.0).abs() < 1e-9);
+    }
+    assert!((cat.module("esi_link").unwrap().envelope.length() - 0.430).abs() < 1e-12);
+}
+
+#[test]
+fn comment_only_and_empty_files_are_empty_catalogs() {
+    for text in ["", "# nothing here\n", "---\n# nothing\n"] {
+        let c = load_sources(&[("x.yaml".into(), text.into())]).unwrap();
+        assert!(c.modules.is_empty());
+    }
+}
+
+#[test]
+fn a_name_defined_twice_is_reported_with_both_places() {
+    let text = EMBEDDED
+        .iter()
+        .find(|(n, _)| *n == "interfaces.yaml")
+        .unwrap()
+        .1;
+    let e = load_sources(&[
+        ("a.yaml".into(), text.into()),
+        ("b.yaml".into(), text.into()),
+    ])
+    .unwrap_err();
+    let d = e.diagnostics();
+    assert_eq!(d.len(), 4, "{e}");
+    assert!(
+        d[0].to_string().starts_with("b.yaml:") && d[0].to_string().contains("first at a.yaml:"),
+        "{e}"
+    );
+}
+
+fn shipped_text(i: usize) -> &'static str {
+    EMBEDDED[i % EMBEDDED.len()].1
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        let _ = load_sources(&[("fuzz.yaml".into(), text)]);
+    }
+
+    #[test]
+    fn arbitrary_edits_of_shipped_files_never_panic(
+        file in 0usize..6,
+        at in 0usize..20_000,
+        cut in 0usize..40,
+        insert in "[ -~\n\t]{0,12}",
+    ) {
+        let text = shipped_text(file);
+        let mut s: Vec<char> = text.chars().collect();
+        let at = at % (s.len() + 1);
+        let end = (at + cut).min(s.len());
+        s.splice(at..end, insert.chars());
+        let edited: String = s.into_iter().collect();
+        let all: Vec<(PathBuf, String)> = EMBEDDED
+            .iter()
+            .enumerate()
+            .map(|(i, (n, t))| (PathBuf::from(*n), if i == file % EMBEDDED.len() { edited.clone() } else { (*t).to_owned() }))
+            .collect();
+        let _ = load_sources(&all);
+    }
+
+    #[test]
+    fn numbers_replaced_by_any_token_never_panic(
+        file in 0usize..6,
+        nth in 0usize..400,
+        token in prop_oneof![Just(".nan".to_owned()), Just("-.inf".to_owned()), Just("-1".to_owned()), Just("0".to_owned()), Just("1e999".to_owned()), Just("[]".to_owned()), Just("{}".to_owned()), Just("~".to_owned()), "[a-z]{1,5}"],
+    ) {
+        let text = shipped_text(file);
+        let spots: Vec<usize> = text.match_indices(|c: char| c.is_ascii_digit()).map(|(i, _)| i).collect();
+        prop_assume!(!spots.is_empty());
+        let i = spots[nth % spots.len()];
+        let edited = format!("{}{}{}", &text[..i], token, &text[i + 1..]);
+        let _ = load_sources(&[("edit.yaml".into(), edited)]);
+    }
+}

@@ -1,0 +1,280 @@
+//! Each command: load, call the libraries, emit.
+
+use crate::Failure;
+use crate::args::{AssemblyArg, CatalogAction, Cli, Command, Global, JointArgs};
+use crate::output::*;
+use anyhow::{Context, anyhow};
+use mrr_assembly::{Assembly, Enumeration};
+use mrr_catalog::{Catalog, Role};
+use mrr_kinematics::{DhTable, Model, Pose};
+use nalgebra::Matrix6xX;
+use std::collections::BTreeMap;
+
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    let catalog = load_catalog(&cli.global)?;
+    let g = &cli.global;
+    match cli.command {
+        Command::Catalog {
+            action: CatalogAction::Validate,
+        } => validate(g, &catalog),
+        Command::Catalog {
+            action: CatalogAction::List,
+        } => list(g, &catalog),
+        Command::Enumerate { layout } => enumerate(g, &catalog, &layout),
+        Command::Dh { assembly, modified } => dh(g, &catalog, &assembly, modified),
+        Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
+        Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),
+        Command::Urdf { assembly, output } => urdf(&catalog, &assembly, output.as_deref()),
+    }
+}
+
+fn load_catalog(g: &Global) -> Result<Catalog, Failure> {
+    match &g.catalog {
+        Some(path) => Ok(mrr_catalog::load_path(path)?),
+        None => mrr_catalog::embedded()
+            .map_err(|e| Failure::Internal(anyhow!(e).context("the embedded catalog is invalid"))),
+    }
+}
+
+fn validate(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    let errors = mrr_assembly::validate_catalog(cat);
+    if !errors.is_empty() {
+        let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+        return Err(Failure::Input(anyhow!("{}", text.join("\n"))));
+    }
+    emit(
+        g.format,
+        &ValidateDoc {
+            valid: true,
+            modules: cat.modules.len(),
+            layouts: cat.layouts.len(),
+            assemblies: cat.assemblies.len(),
+            tasks: cat.tasks.len(),
+        },
+    )
+}
+
+fn role(r: Role) -> &'static str {
+    match r {
+        Role::Joint => "joint",
+        Role::Tube => "tube",
+        Role::Base => "base",
+        Role::Tool => "tool",
+    }
+}
+
+fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    let modules = cat
+        .modules
+        .values()
+        .map(|m| ModuleEntry {
+            name: m.name.clone(),
+            family: m.family.clone(),
+            role: role(m.role),
+            mass_kg: m.joint.as_ref().map_or(m.mass, |j| j.base_mass()),
+            ports: m.ports.iter().map(|p| p.name.clone()).collect(),
+            description: m.description.clone(),
+        })
+        .collect();
+    let mut layouts = Vec::new();
+    for l in cat.layouts.values() {
+        let count = Enumeration::new(cat, &l.name)?.len();
+        layouts.push(LayoutEntry {
+            name: l.name.clone(),
+            modules: l.elements.iter().map(|e| e.module.clone()).collect(),
+            port_assemblies: count,
+            description: l.description.clone(),
+        });
+    }
+    let mut assemblies = Vec::new();
+    for a in cat.assemblies.values() {
+        let asm = mrr_assembly::from_def(cat, a)?;
+        assemblies.push(AssemblyEntry {
+            name: a.name.clone(),
+            id: asm.id,
+            description: a.description.clone(),
+        });
+    }
+    let tasks = cat
+        .tasks
+        .values()
+        .map(|t| TaskEntry {
+            name: t.name.clone(),
+            points: t.points.len(),
+            description: t.description.clone(),
+        })
+        .collect();
+    emit(
+        g.format,
+        &CatalogDoc {
+            modules,
+            layouts,
+            assemblies,
+            tasks,
+        },
+    )
+}
+
+fn joint_ports(asm: &Assembly<'_>) -> Vec<JointPorts> {
+    asm.joints()
+        .into_iter()
+        .zip(asm.joint_ports())
+        .map(|((node, _), (input, output))| JointPorts {
+            joint: node.name.clone(),
+            module: node.module.name.clone(),
+            input,
+            output: output.unwrap_or_default(),
+        })
+        .collect()
+}
+
+fn enumerate(g: &Global, cat: &Catalog, layout: &str) -> Result<(), Failure> {
+    let e = Enumeration::new(cat, layout)?;
+    let mut assemblies = Vec::with_capacity(e.len() as usize);
+    for (index, asm) in (0..e.len()).zip(e.iter()) {
+        let asm = asm?;
+        assemblies.push(EnumeratedAssembly {
+            id: asm.id.clone(),
+            index,
+            ports: joint_ports(&asm),
+            joint_kinds: asm.joint_kinds().iter().map(|k| k.as_str()).collect(),
+        });
+    }
+    emit(
+        g.format,
+        &EnumerateDoc {
+            layout: layout.to_owned(),
+            count: e.len(),
+            assemblies,
+        },
+    )
+}
+
+fn model<'c>(cat: &'c Catalog, a: &AssemblyArg) -> Result<(Assembly<'c>, Model), Failure> {
+    let asm = mrr_assembly::resolve(cat, &a.assembly)?;
+    let model = Model::new(&asm)?;
+    Ok((asm, model))
+}
+
+fn dh(g: &Global, cat: &Catalog, a: &AssemblyArg, modified: bool) -> Result<(), Failure> {
+    let (asm, model) = model(cat, a)?;
+    let mut table = DhTable::standard(&model);
+    if modified {
+        table = table.to_modified();
+    }
+    emit(
+        g.format,
+        &DhDoc {
+            assembly: asm.id,
+            convention: table.convention.as_str(),
+            rows: table
+                .rows
+                .iter()
+                .map(|r| DhRowDoc {
+                    a: r.a,
+                    alpha: r.alpha,
+                    d: r.d,
+                    theta_offset: r.theta_offset,
+                })
+                .collect(),
+            base: table.base.to_rows(),
+            tool: table.tool.to_rows(),
+        },
+    )
+}
+
+/// Parse and check `--q`: one finite value per joint, within its range
+/// unless `--ignore-limits`.
+fn joint_values(model: &Model, j: &JointArgs) -> Result<Vec<f64>, Failure> {
+    let mut q = Vec::new();
+    for (i, s) in j.q.split(',').enumerate() {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .with_context(|| format!("--q: value {} (`{s}`) is not a number", i + 1))?;
+        if !v.is_finite() {
+            return Err(anyhow!("--q: value {} is not finite", i + 1).into());
+        }
+        q.push(if j.deg { v.to_radians() } else { v });
+    }
+    if q.len() != model.dof() {
+        return Err(anyhow!(
+            "--q: {} values given, assembly `{}` has {} joints",
+            q.len(),
+            model.id,
+            model.dof()
+        )
+        .into());
+    }
+    if !j.ignore_limits {
+        for (v, joint) in q.iter().zip(&model.joints) {
+            if *v < joint.lower - 1e-12 || *v > joint.upper + 1e-12 {
+                return Err(anyhow!(
+                    "--q: joint {} = {:.6} rad is outside its range [{:.6}, {:.6}] rad ({} joint); pass --ignore-limits to accept",
+                    joint.name,
+                    v,
+                    joint.lower,
+                    joint.upper,
+                    joint.kind.as_str()
+                )
+                .into());
+            }
+        }
+    }
+    Ok(q)
+}
+
+fn fk(g: &Global, cat: &Catalog, a: &AssemblyArg, j: &JointArgs) -> Result<(), Failure> {
+    let (asm, model) = model(cat, a)?;
+    let q = joint_values(&model, j)?;
+    let mut frames = vec![Pose::IDENTITY; model.dof()];
+    let mut poses = vec![Pose::IDENTITY; model.parts.len()];
+    model.part_poses(&q, &mut frames, &mut poses);
+    let links: BTreeMap<String, Matrix4> = model
+        .parts
+        .iter()
+        .zip(&poses)
+        .map(|(p, t)| (p.name.clone(), t.to_rows()))
+        .collect();
+    let tool = model.tool_pose(&q);
+    emit(
+        g.format,
+        &FkDoc {
+            assembly: asm.id,
+            q,
+            tool: tool.to_rows(),
+            tool_link: "tcp".into(),
+            links,
+        },
+    )
+}
+
+fn jacobian(g: &Global, cat: &Catalog, a: &AssemblyArg, j: &JointArgs) -> Result<(), Failure> {
+    let (asm, model) = model(cat, a)?;
+    let q = joint_values(&model, j)?;
+    let mut jac = Matrix6xX::zeros(model.dof());
+    model.jacobian(&q, &mut jac);
+    let rows = (0..6)
+        .map(|r| (0..model.dof()).map(|c| jac[(r, c)]).collect())
+        .collect();
+    emit(
+        g.format,
+        &JacobianDoc {
+            assembly: asm.id,
+            q,
+            jacobian: rows,
+        },
+    )
+}
+
+fn urdf(cat: &Catalog, a: &AssemblyArg, output: Option<&std::path::Path>) -> Result<(), Failure> {
+    let (asm, model) = model(cat, a)?;
+    let name = asm.name.clone().unwrap_or_else(|| asm.id.clone());
+    let xml = mrr_urdf::to_string(&model, &name).map_err(|e| Failure::Internal(e.into()))?;
+    match output {
+        Some(path) => std::fs::write(path, xml)
+            .with_context(|| format!("cannot write `{}`", path.display()))?,
+        None => print!("{xml}"),
+    }
+    Ok(())
+}

@@ -1,0 +1,210 @@
+//! Every kind of bad catalog input, run through the real binary: exit 2, a
+//! message naming file, line and field, and no panic.
+
+use std::process::Command;
+
+/// (fixture, line, field, words of the message).
+const CASES: &[(&str, usize, &str, &str)] = &[
+    (
+        "malformed_yaml",
+        10,
+        "joints.j.description",
+        "mapping values are not allowed",
+    ),
+    (
+        "missing_field",
+        11,
+        "joints.j.motor",
+        "missing field `rated_power_w`",
+    ),
+    (
+        "wrong_type",
+        21,
+        "joints.j.harmonic_drive.ratio",
+        "invalid type: string \"one hundred\", expected f64",
+    ),
+    (
+        "unknown_field",
+        38,
+        "joints.j.mass",
+        "unknown field `rotr_kg`",
+    ),
+    (
+        "unknown_module",
+        75,
+        "layouts.two.sequence[2].module",
+        "unknown module `tub`",
+    ),
+    (
+        "unknown_port",
+        87,
+        "assemblies.graph.mates[2].child",
+        "module `j` has no port `in_radail`",
+    ),
+    (
+        "tube_fits_no_port",
+        56,
+        "links.tube.ports[1].interface",
+        "interface `i2` fits no input port of any module",
+    ),
+    (
+        "port_used_twice",
+        88,
+        "assemblies.graph.mates[3]",
+        "port `j1.out_radial` is used by more than one mate",
+    ),
+    (
+        "negative_mass",
+        49,
+        "links.tube.mass_kg",
+        "must be positive, is -1.5",
+    ),
+    (
+        "zero_mass",
+        35,
+        "joints.j.mass.rotational_kg",
+        "must be positive, is 0",
+    ),
+    (
+        "non_finite",
+        25,
+        "joints.j.harmonic_drive.stiffness_k1_nm_per_rad",
+        "inf is not a finite number",
+    ),
+    (
+        "empty_layout",
+        72,
+        "layouts.two.sequence",
+        "layout has no modules",
+    ),
+    (
+        "cycle",
+        89,
+        "assemblies.graph.mates[4]",
+        "mates form a cycle through j1 -> j2 -> t -> j1",
+    ),
+];
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(args)
+        .output()
+        .expect("run mrr");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn every_bad_fixture_is_reported_with_file_line_and_field() {
+    let dir = std::fs::read_dir("tests/fixtures/bad").unwrap();
+    let mut files: Vec<String> = dir
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let mut expected: Vec<String> = CASES.iter().map(|c| format!("{}.yaml", c.0)).collect();
+    expected.sort();
+    assert_eq!(
+        files, expected,
+        "every fixture has a case and every case a fixture"
+    );
+    for (name, line, field, words) in CASES {
+        let path = format!("tests/fixtures/bad/{name}.yaml");
+        let (code, _, err) = run(&["--catalog", &path, "catalog", "validate"]);
+        assert_eq!(code, 2, "{name}: exit code; stderr: {err}");
+        assert!(!err.contains("panicked"), "{name} panicked: {err}");
+        let located = format!("{path}:{line}:");
+        let line_of_error = err
+            .lines()
+            .find(|l| l.contains(&located))
+            .unwrap_or_else(|| panic!("{name}: no `{located}` in: {err}"));
+        assert!(
+            line_of_error.contains(&format!("`{field}`")),
+            "{name}: field `{field}` not named: {line_of_error}"
+        );
+        assert!(
+            line_of_error.contains(words),
+            "{name}: `{words}` not said: {line_of_error}"
+        );
+    }
+}
+
+#[test]
+fn the_good_fixture_is_valid_and_its_assemblies_build() {
+    let (code, out, err) = run(&[
+        "--catalog",
+        "tests/fixtures/good/mini.yaml",
+        "catalog",
+        "validate",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("catalog valid"));
+    for a in ["arm", "graph", "two:AR-RA"] {
+        let (code, _, err) = run(&[
+            "--catalog",
+            "tests/fixtures/good/mini.yaml",
+            "dh",
+            "--assembly",
+            a,
+        ]);
+        assert_eq!(code, 0, "{a}: {err}");
+    }
+}
+
+#[test]
+fn problems_in_several_files_are_all_reported() {
+    let dir = std::env::temp_dir().join(format!("mrr-bad-many-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mini = std::fs::read_to_string("tests/fixtures/good/mini.yaml").unwrap();
+    // Two mistakes in one file, and a third file that does not parse.
+    let two = mini
+        .replace("    mass_kg: 1.5\n", "    mass_kg: -1.5\n")
+        .replace("      ratio: 100\n", "      ratio: -100\n");
+    std::fs::write(dir.join("a.yaml"), two).unwrap();
+    std::fs::write(dir.join("b.yaml"), "tasks: [unclosed\n").unwrap();
+    let (code, _, err) = run(&["--catalog", dir.to_str().unwrap(), "catalog", "validate"]);
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(code, 2);
+    assert!(err.contains("3 problems"), "{err}");
+    assert!(
+        err.contains("a.yaml:")
+            && err.contains("`links.tube.mass_kg`")
+            && err.contains("`joints.j.harmonic_drive.ratio`"),
+        "{err}"
+    );
+    assert!(err.contains("b.yaml:"), "{err}");
+}
+
+#[test]
+fn bad_command_line_input_exits_2_without_panic() {
+    let cases: &[&[&str]] = &[
+        &["dh", "--assembly", "nonesuch"],
+        &["dh", "--assembly", "thesis:AA-RR"],
+        &["dh", "--assembly", "thesis:AX-RR-RR"],
+        &["dh", "--assembly", "thesis#64"],
+        &["dh", "--assembly", "thesis:AA-RR-RR@0,45,0,0,0,0"],
+        &["fk", "--assembly", "puma", "--q", "1,2"],
+        &["fk", "--assembly", "puma", "--q", "a,b,c"],
+        &["fk", "--assembly", "puma", "--q", "0,2,0"],
+        &["fk", "--assembly", "puma", "--q", "0,inf,0"],
+        &["enumerate", "--layout", "nonesuch"],
+        &["--catalog", "/nonexistent/catalog", "catalog", "list"],
+        &[
+            "urdf",
+            "--assembly",
+            "puma",
+            "-o",
+            "/nonexistent/dir/puma.urdf",
+        ],
+    ];
+    for args in cases {
+        let (code, _, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
