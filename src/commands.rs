@@ -171,14 +171,14 @@ fn dh(g: &Global, cat: &Catalog, a: &AssemblyArg, modified: bool) -> Result<(), 
                 .rows
                 .iter()
                 .map(|r| DhRowDoc {
-                    a: r.a,
-                    alpha: r.alpha,
-                    d: r.d,
-                    theta_offset: r.theta_offset,
+                    a: snap(r.a),
+                    alpha: snap(r.alpha),
+                    d: snap(r.d),
+                    theta_offset: snap(r.theta_offset),
                 })
                 .collect(),
-            base: table.base.to_rows(),
-            tool: table.tool.to_rows(),
+            base: rows(&table.base),
+            tool: rows(&table.tool),
         },
     )
 }
@@ -234,7 +234,7 @@ fn fk(g: &Global, cat: &Catalog, a: &AssemblyArg, j: &JointArgs) -> Result<(), F
         .parts
         .iter()
         .zip(&poses)
-        .map(|(p, t)| (p.name.clone(), t.to_rows()))
+        .map(|(p, t)| (p.name.clone(), rows(t)))
         .collect();
     let tool = model.tool_pose(&q);
     emit(
@@ -242,7 +242,7 @@ fn fk(g: &Global, cat: &Catalog, a: &AssemblyArg, j: &JointArgs) -> Result<(), F
         &FkDoc {
             assembly: asm.id,
             q,
-            tool: tool.to_rows(),
+            tool: rows(&tool),
             tool_link: "tcp".into(),
             links,
         },
@@ -255,7 +255,7 @@ fn jacobian(g: &Global, cat: &Catalog, a: &AssemblyArg, j: &JointArgs) -> Result
     let mut jac = Matrix6xX::zeros(model.dof());
     model.jacobian(&q, &mut jac);
     let rows = (0..6)
-        .map(|r| (0..model.dof()).map(|c| jac[(r, c)]).collect())
+        .map(|r| (0..model.dof()).map(|c| snap(jac[(r, c)])).collect())
         .collect();
     emit(
         g.format,

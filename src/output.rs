@@ -10,6 +10,17 @@ use std::fmt::Write as _;
 /// A row-major 4x4 homogeneous transform, metres.
 pub type Matrix4 = [[f64; 4]; 4];
 
+/// Round-off below 1e-12 (of metres or radians) prints as 0, so that
+/// outputs do not carry float noise such as `-0.000000` or `4e-17`.
+pub fn snap(x: f64) -> f64 {
+    if x.abs() < 1e-12 { 0.0 } else { x }
+}
+
+/// A pose as a snapped row-major matrix.
+pub fn rows(p: &mrr_kinematics::Pose) -> Matrix4 {
+    p.to_rows().map(|r| r.map(snap))
+}
+
 #[derive(Debug, Serialize)]
 pub struct JointPorts {
     pub joint: String,

@@ -1,0 +1,261 @@
+//! The CLI tour, end to end on the real binary: JSON shapes, angles, files,
+//! and golden files for the human-facing DH table and URDF.
+//!
+//! Golden files are refreshed with `MRR_BLESS=1 cargo test --test cli`.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn mrr(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(args)
+        .output()
+        .expect("run mrr");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let mut a = args.to_vec();
+    a.extend(["--format", "json"]);
+    let (code, out, err) = mrr(&a);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
+}
+
+fn matrix4(v: &Value) -> [[f64; 4]; 4] {
+    let mut m = [[0.0; 4]; 4];
+    for (i, row) in v.as_array().unwrap().iter().enumerate() {
+        for (j, x) in row.as_array().unwrap().iter().enumerate() {
+            m[i][j] = x.as_f64().unwrap();
+        }
+    }
+    m
+}
+
+#[test]
+fn enumerate_lists_64_thesis_assemblies_with_ids_that_resolve() {
+    let v = json(&["enumerate", "--layout", "thesis"]);
+    assert_eq!(v["layout"], "thesis");
+    assert_eq!(v["count"], 64);
+    let list = v["assemblies"].as_array().unwrap();
+    assert_eq!(list.len(), 64);
+    let mut ids: Vec<&str> = list.iter().map(|a| a["id"].as_str().unwrap()).collect();
+    for (i, a) in list.iter().enumerate() {
+        assert_eq!(a["index"], i as u64);
+        assert_eq!(a["ports"].as_array().unwrap().len(), 3);
+        for k in a["joint_kinds"].as_array().unwrap() {
+            assert!(k == "rotational" || k == "pivotal");
+        }
+        // An output port that is radial makes a pivotal joint.
+        for (p, k) in a["ports"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(a["joint_kinds"].as_array().unwrap())
+        {
+            assert_eq!(p["output"] == "out_radial", k == "pivotal");
+        }
+    }
+    ids.dedup();
+    assert_eq!(ids.len(), 64, "ids are unique");
+    // Ids and LAYOUT#INDEX name the same assembly.
+    let by_id = json(&["dh", "--assembly", list[27]["id"].as_str().unwrap()]);
+    let by_index = json(&["dh", "--assembly", "thesis#27"]);
+    assert_eq!(by_id, by_index);
+}
+
+#[test]
+fn dh_json_shape_and_named_assemblies() {
+    let v = json(&["dh", "--assembly", "puma"]);
+    assert_eq!(v["assembly"], "thesis:AA-RR-RR");
+    assert_eq!(v["convention"], "standard");
+    assert_eq!(v["rows"].as_array().unwrap().len(), 3);
+    for key in ["a", "alpha", "d", "theta_offset"] {
+        assert!(v["rows"][0][key].is_f64(), "{key}");
+    }
+    assert_eq!(v["base"].as_array().unwrap().len(), 4);
+    assert_eq!(v["tool"][3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
+    let m = json(&["dh", "--assembly", "puma", "--modified"]);
+    assert_eq!(m["convention"], "modified");
+    // Modified row 2 carries standard row 1's a and alpha.
+    assert_eq!(m["rows"][1]["alpha"], v["rows"][0]["alpha"]);
+    assert_eq!(m["rows"][1]["a"], v["rows"][0]["a"]);
+}
+
+#[test]
+fn fk_links_match_the_urdf_names_and_the_jacobian_matches_fk() {
+    let v = json(&["fk", "--assembly", "puma", "--q=-0.5,0.3,0.2"]);
+    assert_eq!(v["q"], serde_json::json!([-0.5, 0.3, 0.2]));
+    assert_eq!(v["tool_link"], "tcp");
+    let links = v["links"].as_object().unwrap();
+    let (_, urdf, _) = mrr(&["urdf", "--assembly", "puma"]);
+    let robot = urdf_rs::read_from_string(&urdf).unwrap();
+    let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    names.sort();
+    let mut keys: Vec<&str> = links.keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(names, keys);
+    assert_eq!(matrix4(&v["tool"]), matrix4(&links["tcp"]));
+    // Degrees and radians agree.
+    let d = json(&["fk", "--assembly", "puma", "--deg", "--q=-30,20,10"]);
+    let r = json(&[
+        "fk",
+        "--assembly",
+        "puma",
+        &format!(
+            "--q={},{},{}",
+            (-30f64).to_radians(),
+            20f64.to_radians(),
+            10f64.to_radians()
+        ),
+    ]);
+    let (md, mr) = (matrix4(&d["tool"]), matrix4(&r["tool"]));
+    for i in 0..4 {
+        for j in 0..4 {
+            assert!((md[i][j] - mr[i][j]).abs() < 1e-12);
+        }
+    }
+    // Jacobian: finite difference of the tool position through the CLI.
+    let q = [0.1, 0.2, 0.3];
+    let jv = json(&["jacobian", "--assembly", "puma", "--q", "0.1,0.2,0.3"]);
+    let jac = jv["jacobian"].as_array().unwrap();
+    assert_eq!(jac.len(), 6);
+    let h = 1e-6;
+    for c in 0..3 {
+        let mut qp = q;
+        qp[c] += h;
+        let mut qm = q;
+        qm[c] -= h;
+        let f = |q: [f64; 3]| {
+            matrix4(
+                &json(&[
+                    "fk",
+                    "--assembly",
+                    "puma",
+                    &format!("--q={},{},{}", q[0], q[1], q[2]),
+                ])["tool"],
+            )
+        };
+        let (tp, tm) = (f(qp), f(qm));
+        for r in 0..3 {
+            let fd = (tp[r][3] - tm[r][3]) / (2.0 * h);
+            assert!((jac[r][c].as_f64().unwrap() - fd).abs() < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn yaml_output_parses_to_the_same_document() {
+    let j = json(&["dh", "--assembly", "scara"]);
+    let (code, out, _) = mrr(&["dh", "--assembly", "scara", "--format", "yaml"]);
+    assert_eq!(code, 0);
+    let y: Value = serde_yaml::from_str(&out).unwrap();
+    // YAML floats round-trip to the last digit or so; compare as texts of numbers.
+    assert!(
+        same_with_tolerance(
+            &j.to_string().replace(',', " "),
+            &y.to_string().replace(',', " ")
+        ),
+        "{j}\n{y}"
+    );
+}
+
+#[test]
+fn urdf_to_a_file_equals_urdf_to_stdout() {
+    let path = std::env::temp_dir().join(format!("mrr-cli-{}.urdf", std::process::id()));
+    let (code, _, err) = mrr(&[
+        "urdf",
+        "--assembly",
+        "esi-config1",
+        "-o",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (_, stdout, _) = mrr(&["urdf", "--assembly", "esi-config1"]);
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), stdout);
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn catalog_list_and_validate_on_the_embedded_catalog() {
+    let v = json(&["catalog", "list"]);
+    let names: Vec<&str> = v["modules"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "small",
+        "medium",
+        "large",
+        "tube_lm",
+        "tube_ms",
+        "base_flange",
+        "tool_flange",
+        "esi_j1",
+    ] {
+        assert!(names.contains(&n), "{n}");
+    }
+    let layouts = v["layouts"].as_array().unwrap();
+    let thesis = layouts.iter().find(|l| l["name"] == "thesis").unwrap();
+    assert_eq!(thesis["port_assemblies"], 64);
+    let v = json(&["catalog", "validate"]);
+    assert_eq!(v["valid"], true);
+}
+
+/// Compare texts token by token, numbers within a tolerance.
+fn same_with_tolerance(a: &str, b: &str) -> bool {
+    let split = |s: &str| -> Vec<String> {
+        s.split(|c: char| c.is_whitespace() || "\"[]{}:".contains(c))
+            .filter(|t| !t.is_empty())
+            .map(str::to_owned)
+            .collect()
+    };
+    let (ta, tb) = (split(a), split(b));
+    ta.len() == tb.len()
+        && ta
+            .iter()
+            .zip(&tb)
+            .all(|(x, y)| match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(u), Ok(v)) => (u - v).abs() <= 1e-9 * (1.0 + u.abs()),
+                _ => x == y,
+            })
+}
+
+fn golden(name: &str, args: &[&str]) {
+    let (code, out, err) = mrr(args);
+    assert_eq!(code, 0, "{err}");
+    let path = std::path::Path::new("tests/golden").join(name);
+    if std::env::var_os("MRR_BLESS").is_some() {
+        std::fs::write(&path, &out).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&path).unwrap_or_else(|_| {
+        panic!(
+            "missing {}: run MRR_BLESS=1 cargo test --test cli",
+            path.display()
+        )
+    });
+    assert!(
+        same_with_tolerance(&out, &want),
+        "{} differs from `mrr {}`; refresh with MRR_BLESS=1 if intended\n--- got\n{out}",
+        path.display(),
+        args.join(" ")
+    );
+}
+
+#[test]
+fn golden_dh_tables_and_urdf() {
+    golden("puma_dh.txt", &["dh", "--assembly", "puma"]);
+    golden(
+        "scara_dh_modified.txt",
+        &["dh", "--assembly", "scara", "--modified"],
+    );
+    golden("esi-config1_dh.txt", &["dh", "--assembly", "esi-config1"]);
+    golden("puma.urdf", &["urdf", "--assembly", "puma"]);
+}
