@@ -71,7 +71,7 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             name: m.name.clone(),
             family: m.family.clone(),
             role: role(m.role),
-            mass_kg: m.joint.as_ref().map_or(m.mass, |j| j.base_mass()),
+            mass_kg: m.mass,
             ports: m.ports.iter().map(|p| p.name.clone()).collect(),
             description: m.description.clone(),
         })

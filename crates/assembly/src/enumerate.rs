@@ -327,7 +327,7 @@ impl<'c> Enumeration<'c> {
             .map(|k| Draft {
                 name: names[k].clone(),
                 module: Some(self.modules[k]),
-                source: Some(self.layout.elements[k].source.clone()),
+                source: Some(&self.layout.elements[k].source),
             })
             .collect();
         let mates = (0..n - 1)
@@ -341,7 +341,7 @@ impl<'c> Enumeration<'c> {
                     in_port[k + 1].map(|p| p.name.clone()).unwrap_or_default(),
                 ),
                 twist: self.twists[k],
-                source: Some(self.layout.elements[k + 1].source.clone()),
+                source: Some(&self.layout.elements[k + 1].source),
             })
             .collect();
         Assembly::build(id, name, drafts, mates)

@@ -88,15 +88,15 @@ pub struct Visit<'a, 'c> {
 pub(crate) struct Draft<'c> {
     pub name: String,
     pub module: Option<&'c Module>,
-    pub source: Option<Source>,
+    pub source: Option<&'c Source>,
 }
 
 /// A mate of a graph under construction, by names.
-pub(crate) struct DraftMate {
+pub(crate) struct DraftMate<'c> {
     pub parent: (String, String),
     pub child: (String, String),
     pub twist: f64,
-    pub source: Option<Source>,
+    pub source: Option<&'c Source>,
 }
 
 /// Do the keyways of two ports allow this twist? The child's keyway `b`
@@ -117,32 +117,33 @@ impl<'c> Assembly<'c> {
         id: String,
         name: Option<String>,
         drafts: Vec<Draft<'c>>,
-        mates: Vec<DraftMate>,
+        mates: Vec<DraftMate<'c>>,
     ) -> Result<Self, Error> {
         let mut diags = Vec::new();
-        let mut push = |source: &Option<Source>, problem| {
+        let mut push = |source: Option<&Source>, problem| {
             diags.push(Diagnostic {
-                source: source.clone(),
+                source: source.cloned(),
                 problem,
-            })
+            });
         };
         if drafts.is_empty() {
-            push(&None, Problem::Empty);
+            push(None, Problem::Empty);
         }
         let mut graph: DiGraph<Node<'c>, Mate<'c>> =
             DiGraph::with_capacity(drafts.len(), mates.len());
-        let mut by_name: BTreeMap<String, (NodeIndex, Option<Source>)> = BTreeMap::new();
+        let mut by_name: BTreeMap<&str, (NodeIndex, Option<&'c Source>)> = BTreeMap::new();
         for d in &drafts {
             let Some(module) = d.module else { continue };
             let ix = graph.add_node(Node {
                 name: d.name.clone(),
                 module,
             });
-            by_name.insert(d.name.clone(), (ix, d.source.clone()));
+            by_name.insert(d.name.as_str(), (ix, d.source));
         }
-        let mut used: BTreeMap<(String, String), ()> = BTreeMap::new();
+        // (node, port) pairs already mated, by the port's address in the catalog.
+        let mut used: Vec<(NodeIndex, *const Port)> = Vec::with_capacity(2 * mates.len());
         // Source of each edge, by edge index, to locate cycles.
-        let mut edge_sources: Vec<Option<Source>> = Vec::with_capacity(mates.len());
+        let mut edge_sources: Vec<Option<&'c Source>> = Vec::with_capacity(mates.len());
         for m in &mates {
             let mut ends = [None, None];
             for (k, ((inst, port), expected)) in
@@ -150,10 +151,10 @@ impl<'c> Assembly<'c> {
                     .into_iter()
                     .enumerate()
             {
-                let Some((ix, _)) = by_name.get(inst) else {
+                let Some((ix, _)) = by_name.get(inst.as_str()) else {
                     if !drafts.iter().any(|d| &d.name == inst) {
                         push(
-                            &m.source,
+                            m.source,
                             Problem::UnknownInstance {
                                 instance: inst.clone(),
                             },
@@ -164,7 +165,7 @@ impl<'c> Assembly<'c> {
                 let module = graph[*ix].module;
                 let Some(p) = module.port(port) else {
                     push(
-                        &m.source,
+                        m.source,
                         Problem::UnknownPort {
                             instance: inst.clone(),
                             port: port.clone(),
@@ -179,22 +180,24 @@ impl<'c> Assembly<'c> {
                         "output"
                     };
                     push(
-                        &m.source,
+                        m.source,
                         Problem::WrongSide {
                             port: format!("{inst}.{port}"),
                             expected,
                         },
                     );
                 }
-                if used.insert((inst.clone(), port.clone()), ()).is_some() {
+                let key = (*ix, std::ptr::from_ref(p));
+                if used.contains(&key) {
                     push(
-                        &m.source,
+                        m.source,
                         Problem::PortUsedTwice {
                             instance: inst.clone(),
                             port: port.clone(),
                         },
                     );
                 }
+                used.push(key);
                 ends[k] = Some((*ix, p));
             }
             let [Some((pi, pp)), Some((ci, cp))] = ends else {
@@ -206,7 +209,7 @@ impl<'c> Assembly<'c> {
             );
             if pp.interface != cp.interface {
                 push(
-                    &m.source,
+                    m.source,
                     Problem::InterfaceMismatch {
                         parent: pname.clone(),
                         parent_interface: pp.interface.clone(),
@@ -217,7 +220,7 @@ impl<'c> Assembly<'c> {
             }
             if !twist_allowed(pp, cp, m.twist) {
                 push(
-                    &m.source,
+                    m.source,
                     Problem::BadTwist {
                         parent: pname,
                         child: cname,
@@ -234,7 +237,7 @@ impl<'c> Assembly<'c> {
                     twist: m.twist,
                 },
             );
-            edge_sources.push(m.source.clone());
+            edge_sources.push(m.source);
         }
         // Tree rooted at the one base flange.
         let bases: Vec<NodeIndex> = graph
@@ -242,21 +245,21 @@ impl<'c> Assembly<'c> {
             .filter(|&i| graph[i].module.role == Role::Base)
             .collect();
         if bases.len() != 1 && graph.node_count() > 0 {
-            push(&None, Problem::BaseCount { count: bases.len() });
+            push(None, Problem::BaseCount { count: bases.len() });
         }
         for i in graph.node_indices() {
             let parents = graph.neighbors_directed(i, Direction::Incoming).count();
-            let src = by_name.get(&graph[i].name).and_then(|(_, s)| s.clone());
+            let src = by_name.get(graph[i].name.as_str()).and_then(|(_, s)| *s);
             if graph[i].module.role == Role::Base && parents > 0 {
                 push(
-                    &src,
+                    src,
                     Problem::BaseHasParent {
                         instance: graph[i].name.clone(),
                     },
                 );
             } else if parents > 1 {
                 push(
-                    &src,
+                    src,
                     Problem::SeveralParents {
                         instance: graph[i].name.clone(),
                     },
@@ -277,9 +280,9 @@ impl<'c> Assembly<'c> {
                             .edge_endpoints(e)
                             .is_some_and(|(a, b)| scc.contains(&a) && scc.contains(&b))
                     })
-                    .filter_map(|e| edge_sources.get(e.index()).cloned().flatten())
+                    .filter_map(|e| edge_sources.get(e.index()).copied().flatten())
                     .max_by_key(|s| (s.line, s.column));
-                push(&source, Problem::Cycle { instances: names });
+                push(source, Problem::Cycle { instances: names });
             }
         }
         let root = bases.first().copied();
@@ -302,9 +305,9 @@ impl<'c> Assembly<'c> {
             }
             for i in graph.node_indices() {
                 if !seen[i.index()] && graph[i].module.role != Role::Base {
-                    let src = by_name.get(&graph[i].name).and_then(|(_, s)| s.clone());
+                    let src = by_name.get(graph[i].name.as_str()).and_then(|(_, s)| *s);
                     push(
-                        &src,
+                        src,
                         Problem::Unreachable {
                             instance: graph[i].name.clone(),
                         },

@@ -74,7 +74,7 @@ pub fn parse_ports(s: &str) -> Result<Vec<(PortKind, PortKind)>, String> {
 }
 
 /// The assembly of a catalog definition.
-pub fn from_def<'c>(catalog: &'c Catalog, def: &AssemblyDef) -> Result<Assembly<'c>, Error> {
+pub fn from_def<'c>(catalog: &'c Catalog, def: &'c AssemblyDef) -> Result<Assembly<'c>, Error> {
     match &def.form {
         AssemblyForm::Layout {
             layout,
@@ -114,7 +114,7 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &AssemblyDef) -> Result<Assembly<
                     Draft {
                         name: i.name.clone(),
                         module,
-                        source: Some(i.source.clone()),
+                        source: Some(&i.source),
                     }
                 })
                 .collect();
@@ -124,7 +124,7 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &AssemblyDef) -> Result<Assembly<
                     parent: m.parent.clone(),
                     child: m.child.clone(),
                     twist: m.twist,
-                    source: Some(m.source.clone()),
+                    source: Some(&m.source),
                 })
                 .collect();
             match Assembly::build(def.name.clone(), Some(def.name.clone()), drafts, mates) {
