@@ -14,13 +14,13 @@ impl Model {
     pub fn tool_pose(&self, q: &[f64]) -> Pose {
         assert_eq!(
             q.len(),
-            self.joint_origin.len(),
+            self.origins.len(),
             "one joint value per joint"
         );
         let mut t = Pose::IDENTITY;
-        for (x, &qi) in self.joint_origin.iter().zip(q) {
+        for (x, &qi) in self.origins.iter().zip(q) {
             let (s, c) = qi.sin_cos();
-            t = (t * *x).then_rot_z(s, c);
+            t = x.step(&t, s, c);
         }
         t * self.tool
     }
@@ -33,13 +33,13 @@ impl Model {
     pub fn body_frames(&self, q: &[f64], frames: &mut [Pose]) -> Pose {
         assert_eq!(
             q.len(),
-            self.joint_origin.len(),
+            self.origins.len(),
             "one joint value per joint"
         );
         let mut t = Pose::IDENTITY;
-        for ((x, &qi), f) in self.joint_origin.iter().zip(q).zip(frames.iter_mut()) {
+        for ((x, &qi), f) in self.origins.iter().zip(q).zip(frames.iter_mut()) {
             let (s, c) = qi.sin_cos();
-            t = (t * *x).then_rot_z(s, c);
+            t = x.step(&t, s, c);
             *f = t;
         }
         t * self.tool
@@ -71,13 +71,13 @@ impl Model {
     /// If `q` or `j` has the wrong size.
     #[inline]
     pub fn jacobian(&self, q: &[f64], j: &mut Matrix6xX<f64>) -> Pose {
-        let n = self.joint_origin.len();
+        let n = self.origins.len();
         assert_eq!(q.len(), n, "one joint value per joint");
         assert_eq!(j.ncols(), n, "the Jacobian has one column per joint");
         let mut t = Pose::IDENTITY;
-        for (i, (x, &qi)) in self.joint_origin.iter().zip(q).enumerate() {
+        for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
             let (s, c) = qi.sin_cos();
-            t = (t * *x).then_rot_z(s, c);
+            t = x.step(&t, s, c);
             let z = t.rot.column(2);
             let mut col = j.column_mut(i);
             col[0] = t.pos.x;
@@ -104,9 +104,9 @@ impl Model {
     /// the root frame, into `out`.
     pub fn axes(&self, q: &[f64], out: &mut [(Vector3<f64>, Vector3<f64>)]) {
         let mut t = Pose::IDENTITY;
-        for ((x, &qi), o) in self.joint_origin.iter().zip(q).zip(out.iter_mut()) {
+        for ((x, &qi), o) in self.origins.iter().zip(q).zip(out.iter_mut()) {
             let (s, c) = qi.sin_cos();
-            t = (t * *x).then_rot_z(s, c);
+            t = x.step(&t, s, c);
             *o = (t.pos, t.z_axis());
         }
     }

@@ -154,3 +154,52 @@ impl Mul<&Pose> for &Pose {
         }
     }
 }
+
+/// A constant joint origin with the fast path that modular assemblies earn:
+/// key twists are quarter turns, so most joint origins rotate by a signed
+/// permutation of the axes, and composing with one is a column shuffle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Origin {
+    pub pose: Pose,
+    /// `rot` column j is `sign[j] * e_{perm[j]}`, when it is.
+    perm: Option<([usize; 3], [f64; 3])>,
+}
+
+impl Origin {
+    pub fn new(pose: Pose) -> Self {
+        let mut perm = [0usize; 3];
+        let mut sign = [0.0; 3];
+        for j in 0..3 {
+            let col = pose.rot.column(j);
+            let Some(k) = (0..3).find(|&k| (col[k].abs() - 1.0).abs() < 1e-12) else {
+                return Origin { pose, perm: None };
+            };
+            if (0..3).any(|m| m != k && col[m].abs() > 1e-12) {
+                return Origin { pose, perm: None };
+            }
+            perm[j] = k;
+            sign[j] = col[k].signum();
+        }
+        // Snap the rotation to the exact permutation it is.
+        let mut rot = Matrix3::zeros();
+        for j in 0..3 {
+            rot[(perm[j], j)] = sign[j];
+        }
+        Origin { pose: Pose { rot, pos: pose.pos }, perm: Some((perm, sign)) }
+    }
+
+    /// `t * self.pose * Rz(q)`, with `(s, c) = q.sin_cos()`.
+    #[inline(always)]
+    pub fn step(&self, t: &Pose, s: f64, c: f64) -> Pose {
+        match self.perm {
+            Some((p, g)) => {
+                let a = t.rot.column(p[0]);
+                let b = t.rot.column(p[1]);
+                let (ac, as_, bc, bs) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
+                let rot = Matrix3::from_columns(&[a * ac + b * bs, b * bc - a * as_, t.rot.column(p[2]) * g[2]]);
+                Pose { rot, pos: t.rot * self.pose.pos + t.pos }
+            }
+            None => (*t * self.pose).then_rot_z(s, c),
+        }
+    }
+}
