@@ -15,11 +15,29 @@ fn main() -> anyhow::Result<()> {
     let dh = DhTable::standard(&model);
     println!("standard DH: a (m), alpha (deg), d (m), theta_offset (deg)");
     for (i, r) in dh.rows.iter().enumerate() {
-        println!("  {}: {:8.4} {:8.2} {:8.4} {:8.2}", i + 1, r.a, r.alpha.to_degrees(), r.d, r.theta_offset.to_degrees());
+        println!(
+            "  {}: {:8.4} {:8.2} {:8.4} {:8.2}",
+            i + 1,
+            r.a,
+            r.alpha.to_degrees(),
+            r.d,
+            r.theta_offset.to_degrees()
+        );
     }
     let screw = &catalog.tasks["back-seat"].points[0];
     let (mut q, mut jac) = (vec![0.0; model.dof()], Matrix6xX::zeros(model.dof()));
-    let reached = model.ik_position(&screw.position, &[1.0, 0.8, 0.8], &mut q, &mut jac, &IkOptions::default());
-    println!("{} at {:?} m: reached {reached}, q = {:?} rad", screw.name, screw.position.as_slice(), q);
+    let reached = model.ik_position(
+        &screw.position,
+        &[1.0, 0.8, 0.8],
+        &mut q,
+        &mut jac,
+        &IkOptions::default(),
+    );
+    println!(
+        "{} at {:?} m: reached {reached}, q = {:?} rad",
+        screw.name,
+        screw.position.as_slice(),
+        q
+    );
     Ok(())
 }

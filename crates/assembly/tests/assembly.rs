@@ -30,7 +30,10 @@ fn every_thesis_index_gives_a_distinct_valid_assembly() {
     let mut sorted = in_order.clone();
     sorted.sort();
     assert_eq!(in_order, sorted);
-    assert!(matches!(e.get(64), Err(Error::IndexOutOfRange { count: 64, .. })));
+    assert!(matches!(
+        e.get(64),
+        Err(Error::IndexOutOfRange { count: 64, .. })
+    ));
     assert_eq!(e.range(60..100).count(), 4);
 }
 
@@ -56,18 +59,32 @@ fn joint_kind_follows_the_output_port() {
         ("thesis:RR-RR-RR", ["pivotal"; 3]),
         ("thesis:RA-AR-RA", ["rotational", "pivotal", "rotational"]),
     ] {
-        let got: Vec<&str> = resolve(cat, id).unwrap().joint_kinds().iter().map(|k| k.as_str()).collect();
+        let got: Vec<&str> = resolve(cat, id)
+            .unwrap()
+            .joint_kinds()
+            .iter()
+            .map(|k| k.as_str())
+            .collect();
         assert_eq!(got, kinds, "{id}");
     }
     let small = cat.module("small").unwrap();
-    assert_eq!(JointKind::of_output(small.port("out_axial").unwrap()), JointKind::Rotational);
-    assert_eq!(JointKind::of_output(small.port("out_radial").unwrap()), JointKind::Pivotal);
+    assert_eq!(
+        JointKind::of_output(small.port("out_axial").unwrap()),
+        JointKind::Rotational
+    );
+    assert_eq!(
+        JointKind::of_output(small.port("out_radial").unwrap()),
+        JointKind::Pivotal
+    );
 }
 
 #[test]
 fn four_keyways_allow_exactly_the_quarter_turns() {
     let small = catalog().module("small").unwrap();
-    let (a, b) = (small.port("out_axial").unwrap(), small.port("in_axial").unwrap());
+    let (a, b) = (
+        small.port("out_axial").unwrap(),
+        small.port("in_axial").unwrap(),
+    );
     for deg in [0.0, 90.0, 180.0, 270.0, -90.0, 450.0] {
         assert!(twist_allowed(a, b, f64::to_radians(deg)), "{deg}");
     }
@@ -80,11 +97,24 @@ fn four_keyways_allow_exactly_the_quarter_turns() {
 fn named_assemblies_resolve_to_their_ids() {
     let cat = catalog();
     assert_eq!(resolve(cat, "puma").unwrap().id, "thesis:AA-RR-RR");
-    assert_eq!(resolve(cat, "scara").unwrap().id, "thesis:AR-RR-RA@0,0,0,0,180,0");
+    assert_eq!(
+        resolve(cat, "scara").unwrap().id,
+        "thesis:AR-RR-RA@0,0,0,0,180,0"
+    );
     assert_eq!(resolve(cat, "puma").unwrap().name.as_deref(), Some("puma"));
     // An id with twists equal to the layout's is the plain id.
-    assert_eq!(resolve(cat, "thesis:AA-RR-RR@0,0,0,0,0,0").unwrap().id, "thesis:AA-RR-RR");
-    for bad in ["nonesuch", "thesis:AA-RR", "thesis:AQ-RR-RR", "thesis#x", "nolayout:AA", "thesis:AA-RR-RR@0,0"] {
+    assert_eq!(
+        resolve(cat, "thesis:AA-RR-RR@0,0,0,0,0,0").unwrap().id,
+        "thesis:AA-RR-RR"
+    );
+    for bad in [
+        "nonesuch",
+        "thesis:AA-RR",
+        "thesis:AQ-RR-RR",
+        "thesis#x",
+        "nolayout:AA",
+        "thesis:AA-RR-RR@0,0",
+    ] {
         assert!(resolve(cat, bad).is_err(), "{bad}");
     }
 }
@@ -95,8 +125,22 @@ fn a_layout_whose_tube_does_not_fit_is_rejected_at_its_element() {
     let mut cat = catalog().clone();
     let l = cat.layouts.get_mut("thesis").unwrap();
     l.elements.swap(2, 4);
-    let Err(Error::Invalid { diagnostics }) = Enumeration::new(&cat, "thesis") else { panic!("must fail") };
-    assert!(diagnostics.iter().all(|d| matches!(d.problem, Problem::LayoutMismatch { .. })));
-    assert!(diagnostics.iter().any(|d| d.to_string().contains("does not fit")));
-    assert!(diagnostics.iter().all(|d| d.source.as_ref().is_some_and(|s| s.line > 0)));
+    let Err(Error::Invalid { diagnostics }) = Enumeration::new(&cat, "thesis") else {
+        panic!("must fail")
+    };
+    assert!(
+        diagnostics
+            .iter()
+            .all(|d| matches!(d.problem, Problem::LayoutMismatch { .. }))
+    );
+    assert!(
+        diagnostics
+            .iter()
+            .any(|d| d.to_string().contains("does not fit"))
+    );
+    assert!(
+        diagnostics
+            .iter()
+            .all(|d| d.source.as_ref().is_some_and(|s| s.line > 0))
+    );
 }

@@ -12,11 +12,7 @@ impl Model {
     /// If `q.len()` is not [`Model::dof`].
     #[inline]
     pub fn tool_pose(&self, q: &[f64]) -> Pose {
-        assert_eq!(
-            q.len(),
-            self.origins.len(),
-            "one joint value per joint"
-        );
+        assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
         for (x, &qi) in self.origins.iter().zip(q) {
             let (s, c) = qi.sin_cos();
@@ -31,11 +27,7 @@ impl Model {
     /// # Panics
     /// If `q.len()` is not [`Model::dof`] or `frames` is shorter.
     pub fn body_frames(&self, q: &[f64], frames: &mut [Pose]) -> Pose {
-        assert_eq!(
-            q.len(),
-            self.origins.len(),
-            "one joint value per joint"
-        );
+        assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
         for ((x, &qi), f) in self.origins.iter().zip(q).zip(frames.iter_mut()) {
             let (s, c) = qi.sin_cos();

@@ -185,7 +185,10 @@ impl Origin {
         for j in 0..3 {
             rot[(perm[j], j)] = sign[j];
         }
-        Origin { pose: Pose { rot, pos: pose.pos }, perm: Some((perm, sign)) }
+        Origin {
+            pose: Pose { rot, pos: pose.pos },
+            perm: Some((perm, sign)),
+        }
     }
 
     /// `t * self.pose * Rz(q)`, with `(s, c) = q.sin_cos()`.
@@ -196,8 +199,15 @@ impl Origin {
                 let a = t.rot.column(p[0]);
                 let b = t.rot.column(p[1]);
                 let (ac, as_, bc, bs) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
-                let rot = Matrix3::from_columns(&[a * ac + b * bs, b * bc - a * as_, t.rot.column(p[2]) * g[2]]);
-                Pose { rot, pos: t.rot * self.pose.pos + t.pos }
+                let rot = Matrix3::from_columns(&[
+                    a * ac + b * bs,
+                    b * bc - a * as_,
+                    t.rot.column(p[2]) * g[2],
+                ]);
+                Pose {
+                    rot,
+                    pos: t.rot * self.pose.pos + t.pos,
+                }
             }
             None => (*t * self.pose).then_rot_z(s, c),
         }
