@@ -55,8 +55,6 @@ pub enum Problem {
     NotPerpendicular,
     /// A range whose lower bound is not below its upper bound.
     EmptyRange { lower: f64, upper: f64 },
-    /// A key twist that no pair of keyways allows.
-    BadTwist { twist_deg: f64 },
     /// Two items of one kind share a name.
     Duplicate {
         kind: &'static str,
@@ -96,9 +94,6 @@ impl fmt::Display for Problem {
             Problem::NotUnitVector { value } => write!(f, "{value:?} is not a unit vector"),
             Problem::NotPerpendicular => write!(f, "port normal and key must be perpendicular"),
             Problem::EmptyRange { lower, upper } => write!(f, "range [{lower}, {upper}] is empty"),
-            Problem::BadTwist { twist_deg } => {
-                write!(f, "key twist {twist_deg} deg matches no pair of keyways")
-            }
             Problem::Duplicate { kind, name, first } => {
                 write!(f, "{kind} `{name}` is defined twice (first at {first})")
             }
