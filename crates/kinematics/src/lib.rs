@@ -29,4 +29,4 @@ pub use error::Error;
 pub use ik::IkOptions;
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
-pub use pose::Pose;
+pub use pose::{JointOrigin, Pose};

@@ -15,7 +15,7 @@
 //! body's inertia is the parts' combined by the parallel-axis theorem.
 
 use crate::error::Error;
-use crate::pose::{Origin, Pose};
+use crate::pose::{JointOrigin, Pose};
 use mrr_assembly::{Assembly, JointKind};
 use mrr_catalog::{Module, Role, Shape, Solid};
 use nalgebra::{Matrix3, Vector3};
@@ -137,7 +137,7 @@ pub struct Model {
     /// The joints, base to tool.
     pub joints: Vec<Joint>,
     /// Joint `i`'s frame at q = 0 in body `i`'s parent frame (body i-1).
-    pub(crate) origins: Vec<Origin>,
+    pub(crate) origins: Vec<JointOrigin>,
     /// The tool centre point in the last body's frame.
     pub(crate) tool: Pose,
     /// Mass properties of bodies 0..=n, each in its own frame.
@@ -308,7 +308,7 @@ impl Model {
                         effort: spec.output.rated_torque,
                         velocity: spec.output.rated_speed,
                     });
-                    joint_origin.push(Origin::new(body_world[body].inverse() * t_world));
+                    joint_origin.push(JointOrigin::new(body_world[body].inverse() * t_world));
                     body_world.push(t_world);
                     let new_body = i + 1;
                     let rotor = m.rotor_solid().expect("joint modules have a rotor");
@@ -391,6 +391,11 @@ impl Model {
     /// The tool centre point in the last body's frame.
     pub fn tool_offset(&self) -> &Pose {
         &self.tool
+    }
+
+    /// The joint origins, with their fast composition.
+    pub fn joint_origins(&self) -> &[JointOrigin] {
+        &self.origins
     }
 
     /// Joint `i`'s frame at q = 0 in its parent body's frame.

@@ -28,11 +28,13 @@ impl Pose {
     };
 
     /// From parts.
+    #[inline]
     pub fn new(rot: Matrix3<f64>, pos: Vector3<f64>) -> Self {
         Pose { rot, pos }
     }
 
     /// A pure translation.
+    #[inline]
     pub fn translation(x: f64, y: f64, z: f64) -> Self {
         Pose {
             rot: Matrix3::identity(),
@@ -41,6 +43,7 @@ impl Pose {
     }
 
     /// Rotation by `angle` about z.
+    #[inline]
     pub fn rot_z(angle: f64) -> Self {
         let (s, c) = angle.sin_cos();
         Pose {
@@ -50,6 +53,7 @@ impl Pose {
     }
 
     /// Rotation by `angle` about x.
+    #[inline]
     pub fn rot_x(angle: f64) -> Self {
         let (s, c) = angle.sin_cos();
         Pose {
@@ -70,6 +74,7 @@ impl Pose {
     }
 
     /// The inverse transform.
+    #[inline]
     pub fn inverse(&self) -> Pose {
         let rt = self.rot.transpose();
         Pose {
@@ -79,16 +84,19 @@ impl Pose {
     }
 
     /// Apply to a point.
+    #[inline]
     pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rot * p + self.pos
     }
 
     /// The z axis of the frame.
+    #[inline]
     pub fn z_axis(&self) -> Vector3<f64> {
         self.rot.column(2).into_owned()
     }
 
     /// As a homogeneous 4x4 matrix.
+    #[inline]
     pub fn to_matrix(&self) -> Matrix4<f64> {
         let mut m = Matrix4::identity();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
@@ -97,6 +105,7 @@ impl Pose {
     }
 
     /// Row-major nested arrays, for JSON.
+    #[inline]
     pub fn to_rows(&self) -> [[f64; 4]; 4] {
         let m = self.to_matrix();
         let mut r = [[0.0; 4]; 4];
@@ -109,6 +118,7 @@ impl Pose {
     }
 
     /// From an isometry.
+    #[inline]
     pub fn from_isometry(iso: &Isometry3<f64>) -> Pose {
         Pose {
             rot: *iso.rotation.to_rotation_matrix().matrix(),
@@ -117,6 +127,7 @@ impl Pose {
     }
 
     /// To an isometry (re-orthonormalising the rotation).
+    #[inline]
     pub fn to_isometry(&self) -> Isometry3<f64> {
         let r = Rotation3::from_matrix(&self.rot);
         Isometry3::from_parts(
@@ -126,6 +137,7 @@ impl Pose {
     }
 
     /// Largest elementwise difference of rotation and translation.
+    #[inline]
     pub fn max_diff(&self, other: &Pose) -> f64 {
         let r = (self.rot - other.rot).abs().max();
         let p = (self.pos - other.pos).abs().max();
@@ -159,23 +171,26 @@ impl Mul<&Pose> for &Pose {
 /// key twists are quarter turns, so most joint origins rotate by a signed
 /// permutation of the axes, and composing with one is a column shuffle.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Origin {
+pub struct JointOrigin {
+    /// The constant transform.
     pub pose: Pose,
     /// `rot` column j is `sign[j] * e_{perm[j]}`, when it is.
     perm: Option<([usize; 3], [f64; 3])>,
 }
 
-impl Origin {
+impl JointOrigin {
+    /// Wrap a pose, detecting a signed-permutation rotation.
+    #[inline]
     pub fn new(pose: Pose) -> Self {
         let mut perm = [0usize; 3];
         let mut sign = [0.0; 3];
         for j in 0..3 {
             let col = pose.rot.column(j);
             let Some(k) = (0..3).find(|&k| (col[k].abs() - 1.0).abs() < 1e-12) else {
-                return Origin { pose, perm: None };
+                return JointOrigin { pose, perm: None };
             };
             if (0..3).any(|m| m != k && col[m].abs() > 1e-12) {
-                return Origin { pose, perm: None };
+                return JointOrigin { pose, perm: None };
             }
             perm[j] = k;
             sign[j] = col[k].signum();
@@ -185,7 +200,7 @@ impl Origin {
         for j in 0..3 {
             rot[(perm[j], j)] = sign[j];
         }
-        Origin {
+        JointOrigin {
             pose: Pose { rot, pos: pose.pos },
             perm: Some((perm, sign)),
         }
@@ -210,6 +225,25 @@ impl Origin {
                 }
             }
             None => (*t * self.pose).then_rot_z(s, c),
+        }
+    }
+
+    /// `self.pose.rot * Rz(q)`: the rotation of the joint's body in its
+    /// parent's frame.
+    #[inline(always)]
+    pub fn rotation(&self, s: f64, c: f64) -> Matrix3<f64> {
+        match self.perm {
+            Some((p, g)) => {
+                let mut r = Matrix3::zeros();
+                // Column j of the permutation is g[j] e_{p[j]}.
+                r[(p[0], 0)] = g[0] * c;
+                r[(p[1], 0)] = g[1] * s;
+                r[(p[0], 1)] = -g[0] * s;
+                r[(p[1], 1)] = g[1] * c;
+                r[(p[2], 2)] = g[2];
+                r
+            }
+            None => self.pose.then_rot_z(s, c).rot,
         }
     }
 }

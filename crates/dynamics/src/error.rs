@@ -1,0 +1,33 @@
+//! Errors of the dynamics crate.
+
+/// Why a dynamics operation failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A joint of the model is not a joint module of the catalog.
+    #[error("joint `{joint}`: module `{module}` is not a joint module of the catalog")]
+    NotAJoint {
+        /// Joint instance.
+        joint: String,
+        /// Module name.
+        module: String,
+    },
+    /// A CSV file is malformed.
+    #[error("{file}:{line}: {message}")]
+    Csv {
+        /// File name.
+        file: String,
+        /// Line, from 1.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Data that cannot determine the fit.
+    #[error("{what}: {why}")]
+    Degenerate {
+        /// Which fit.
+        what: &'static str,
+        /// Why.
+        why: String,
+    },
+}

@@ -1,0 +1,114 @@
+//! The harmonic-drive flexible joint of thesis chapter 3 (equations 3.3 to
+//! 3.7), in our symbols (ARCHITECTURE.md maps them):
+//!
+//! ```text
+//! delta = theta_m / N - q                       flexspline deflection
+//! tau_f = K1 delta + K3 delta^3                 flexspline torque (3.4)
+//! J_m theta_m'' + F_m(theta_m') + tau_f / N = tau_m       motor side (3.3)
+//! M(q) q'' + C(q, q') q' + g(q) + F_l(q') + tau_d = tau_f  link side (3.5, coupled)
+//! ```
+//!
+//! `N` is the input/output ratio (100 for the CSF drives). The link side is
+//! the whole coupled multibody, not the decoupled `J_l q'' + m g l sin q` of
+//! 3.5. Friction is viscous plus Coulomb, the Coulomb part smoothed as
+//! `F_c tanh(v / v_s)`: it integrates with fixed-step RK4 where `sign(v)`
+//! would chatter, and for `|v| >> v_s` it equals the thesis's form. Its
+//! stiffness near zero is `F_c / v_s`; with the default `v_s` (0.01 rad/s on
+//! the motor, 0.001 rad/s on the link) the fastest friction mode of the
+//! shipped joints stays below 0.6 / step at 10 kHz, inside RK4's stable region.
+
+use mrr_catalog::Module;
+
+/// Viscous plus smoothed Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Viscous coefficient, N m s/rad.
+    pub viscous: f64,
+    /// Coulomb level, N m.
+    pub coulomb: f64,
+    /// Smoothing velocity of the Coulomb part, rad/s.
+    pub v_smooth: f64,
+}
+
+impl Friction {
+    /// No friction.
+    pub const NONE: Friction = Friction {
+        viscous: 0.0,
+        coulomb: 0.0,
+        v_smooth: 1.0,
+    };
+
+    /// The friction torque at velocity `v` (opposing motion when subtracted).
+    #[inline]
+    pub fn torque(&self, v: f64) -> f64 {
+        self.viscous * v + self.coulomb * (v / self.v_smooth).tanh()
+    }
+}
+
+/// One flexible joint: motor, harmonic drive and their friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlexJoint {
+    /// Reduction ratio N (input/output).
+    pub ratio: f64,
+    /// Linear flexspline stiffness K1, N m/rad.
+    pub k1: f64,
+    /// Cubic flexspline stiffness K3, N m/rad^3.
+    pub k3: f64,
+    /// Motor rotor plus wave generator inertia J_m, kg m^2 (motor side).
+    pub motor_inertia: f64,
+    /// Motor-side friction F_m.
+    pub motor_friction: Friction,
+    /// Link-side friction F_l.
+    pub link_friction: Friction,
+    /// Motor peak torque, N m: the saturation of the commanded torque.
+    pub peak_torque: f64,
+}
+
+/// Default smoothing velocities of the Coulomb friction, rad/s.
+pub const MOTOR_V_SMOOTH: f64 = 0.01;
+/// See [`MOTOR_V_SMOOTH`].
+pub const LINK_V_SMOOTH: f64 = 0.001;
+
+impl FlexJoint {
+    /// The flexible joint of a catalog joint module; `None` for a module
+    /// that is not a joint.
+    pub fn from_module(m: &Module) -> Option<FlexJoint> {
+        let j = m.joint.as_ref()?;
+        Some(FlexJoint {
+            ratio: j.drive.ratio,
+            k1: j.drive.k1,
+            k3: j.drive.k3,
+            motor_inertia: j.motor.rotor_inertia + j.drive.inertia,
+            motor_friction: Friction {
+                viscous: j.motor.viscous_friction,
+                coulomb: j.motor.coulomb_friction,
+                v_smooth: MOTOR_V_SMOOTH,
+            },
+            link_friction: Friction {
+                viscous: j.drive.viscous_friction,
+                coulomb: j.drive.coulomb_friction,
+                v_smooth: LINK_V_SMOOTH,
+            },
+            peak_torque: j.motor.peak_torque,
+        })
+    }
+
+    /// Flexspline torque at deflection `delta` (rad, link side).
+    #[inline]
+    pub fn spring_torque(&self, delta: f64) -> f64 {
+        self.k1 * delta + self.k3 * delta * delta * delta
+    }
+
+    /// Stored spring energy at deflection `delta`.
+    pub fn spring_energy(&self, delta: f64) -> f64 {
+        let d2 = delta * delta;
+        0.5 * self.k1 * d2 + 0.25 * self.k3 * d2 * d2
+    }
+
+    /// The same joint without friction.
+    pub fn frictionless(mut self) -> Self {
+        self.motor_friction = Friction::NONE;
+        self.link_friction = Friction::NONE;
+        self
+    }
+}

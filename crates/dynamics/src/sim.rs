@@ -1,0 +1,408 @@
+//! A simulator of the whole robot with flexible joints: the coupled rigid
+//! multibody on the link side, one motor per joint, fixed-step RK4.
+//!
+//! State per joint: link angle and velocity `q, q'`, motor angle and
+//! velocity `theta_m, theta_m'` (motor side). Three more states integrate
+//! the energy flows: work of the motors, energy dissipated by friction, and
+//! work of the disturbance; so `E(t) - E(0) = W_motor - W_friction - W_dist`
+//! is an identity that the integration error alone can break.
+//!
+//! Inputs (motor torques, disturbance torques) are held between calls, as a
+//! zero-order hold between control updates. Motor torques are saturated at
+//! each joint's peak torque when set.
+
+use crate::flex::FlexJoint;
+use crate::rigid::{Payload, Rigid};
+use mrr_kinematics::Model;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::f64::consts::TAU;
+
+/// Encoders and their noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorConfig {
+    /// Motor encoder counts per motor revolution.
+    pub motor_counts_per_rev: u32,
+    /// Link encoder counts per link revolution, if the joint has one.
+    pub link_counts_per_rev: Option<u32>,
+    /// Standard deviation of the noise added to each angle before it is
+    /// quantised, rad.
+    pub noise_std: f64,
+}
+
+impl Default for SensorConfig {
+    /// assumed: a 20-bit motor encoder (AKM motors ship with high-resolution
+    /// feedback; the thesis does not say which), no link encoder, no noise.
+    fn default() -> Self {
+        SensorConfig {
+            motor_counts_per_rev: 1 << 20,
+            link_counts_per_rev: None,
+            noise_std: 0.0,
+        }
+    }
+}
+
+/// Simulator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Integration rate, Hz (RK4 step = 1 / rate).
+    pub rate_hz: f64,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Sensors.
+    pub sensors: SensorConfig,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            rate_hz: 10_000.0,
+            seed: 0,
+            sensors: SensorConfig::default(),
+        }
+    }
+}
+
+/// One sensor reading, preallocated by [`Reading::new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reading {
+    /// Simulation time, s.
+    pub time: f64,
+    /// Motor encoder counts, per joint.
+    pub motor_counts: Vec<i64>,
+    /// Link encoder counts, per joint (empty without link encoders).
+    pub link_counts: Vec<i64>,
+}
+
+impl Reading {
+    /// A reading for `n` joints.
+    pub fn new(n: usize) -> Self {
+        Reading {
+            time: 0.0,
+            motor_counts: vec![0; n],
+            link_counts: Vec::with_capacity(n),
+        }
+    }
+}
+
+/// Energy of the plant and its flows since the start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    /// Link kinetic energy `q'^T M q' / 2`.
+    pub link_kinetic: f64,
+    /// Motor kinetic energy `sum J_m theta_m'^2 / 2`.
+    pub motor_kinetic: f64,
+    /// Gravity potential energy.
+    pub potential: f64,
+    /// Spring energy of the flexsplines.
+    pub spring: f64,
+    /// Work done by the motors.
+    pub motor_work: f64,
+    /// Energy dissipated by friction.
+    pub dissipated: f64,
+    /// Work done against the disturbance torques.
+    pub disturbance_work: f64,
+}
+
+impl Energy {
+    /// Stored energy.
+    pub fn stored(&self) -> f64 {
+        self.link_kinetic + self.motor_kinetic + self.potential + self.spring
+    }
+}
+
+/// Right-hand side of the plant: dynamics plus held inputs and scratch.
+#[derive(Debug, Clone)]
+struct Plant {
+    rigid: Rigid,
+    joints: Vec<FlexJoint>,
+    tau_m: Vec<f64>,
+    tau_d: Vec<f64>,
+    tau_link: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl Plant {
+    /// `dx = f(x)`, state layout `[q, q', theta, theta', W_m, W_f, W_d]`.
+    fn deriv(&mut self, x: &[f64], dx: &mut [f64]) {
+        let n = self.joints.len();
+        let (q, rest) = x.split_at(n);
+        let (qd, rest) = rest.split_at(n);
+        let (th, rest) = rest.split_at(n);
+        let thd = &rest[..n];
+        let (mut pw, mut pf, mut pd) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let j = &self.joints[i];
+            let tau_f = j.spring_torque(th[i] / j.ratio - q[i]);
+            let fl = j.link_friction.torque(qd[i]);
+            let fm = j.motor_friction.torque(thd[i]);
+            self.tau_link[i] = tau_f - fl - self.tau_d[i];
+            dx[2 * n + i] = thd[i];
+            dx[3 * n + i] = (self.tau_m[i] - fm - tau_f / j.ratio) / j.motor_inertia;
+            pw += self.tau_m[i] * thd[i];
+            pf += fm * thd[i] + fl * qd[i];
+            pd += self.tau_d[i] * qd[i];
+        }
+        self.rigid.forward(q, qd, &self.tau_link, &mut self.qdd);
+        dx[..n].copy_from_slice(qd);
+        dx[n..2 * n].copy_from_slice(&self.qdd);
+        dx[4 * n] = pw;
+        dx[4 * n + 1] = pf;
+        dx[4 * n + 2] = pd;
+    }
+}
+
+/// The simulator.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    plant: Plant,
+    n: usize,
+    dt: f64,
+    time: f64,
+    x: Vec<f64>,
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+    sensors: SensorConfig,
+    rng: ChaCha8Rng,
+    noise: Option<Normal<f64>>,
+}
+
+impl Simulator {
+    /// A simulator of `model` with one flexible joint per joint, at rest
+    /// with every spring relaxed at q = 0.
+    ///
+    /// # Panics
+    /// If `joints` does not have one entry per joint, or the rate is not positive.
+    pub fn new(
+        model: &Model,
+        payload: Option<&Payload>,
+        joints: Vec<FlexJoint>,
+        config: SimConfig,
+    ) -> Self {
+        let n = model.dof();
+        assert_eq!(joints.len(), n, "one flexible joint per joint");
+        assert!(
+            config.rate_hz > 0.0 && config.rate_hz.is_finite(),
+            "a positive rate"
+        );
+        let len = 4 * n + 3;
+        let noise = (config.sensors.noise_std > 0.0)
+            .then(|| Normal::new(0.0, config.sensors.noise_std).expect("finite std"));
+        Simulator {
+            plant: Plant {
+                rigid: Rigid::new(model, payload),
+                joints,
+                tau_m: vec![0.0; n],
+                tau_d: vec![0.0; n],
+                tau_link: vec![0.0; n],
+                qdd: vec![0.0; n],
+            },
+            n,
+            dt: 1.0 / config.rate_hz,
+            time: 0.0,
+            x: vec![0.0; len],
+            k: [
+                vec![0.0; len],
+                vec![0.0; len],
+                vec![0.0; len],
+                vec![0.0; len],
+            ],
+            tmp: vec![0.0; len],
+            sensors: config.sensors,
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            noise,
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The integration step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Simulation time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The flexible joints.
+    pub fn joints(&self) -> &[FlexJoint] {
+        &self.plant.joints
+    }
+
+    /// The rigid-body dynamics (for gravity changes or queries).
+    pub fn rigid_mut(&mut self) -> &mut Rigid {
+        &mut self.plant.rigid
+    }
+
+    /// Set the state; velocities zero unless given. Resets energy flows.
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64], theta: &[f64], theta_d: &[f64]) {
+        let n = self.n;
+        self.x[..n].copy_from_slice(q);
+        self.x[n..2 * n].copy_from_slice(qd);
+        self.x[2 * n..3 * n].copy_from_slice(theta);
+        self.x[3 * n..4 * n].copy_from_slice(theta_d);
+        self.x[4 * n..].fill(0.0);
+    }
+
+    /// Rest at link angles `q` with the motors where the springs carry
+    /// gravity (motors held, link static): `theta = N (q + delta_g)`.
+    pub fn set_rest(&mut self, q: &[f64]) {
+        let n = self.n;
+        let mut g = vec![0.0; n];
+        self.plant.rigid.gravity_torques(q, &mut g);
+        let theta: Vec<f64> = (0..n)
+            .map(|i| {
+                let j = &self.plant.joints[i];
+                j.ratio * (q[i] + invert_spring(j, g[i]))
+            })
+            .collect();
+        self.set_state(q, &vec![0.0; n], &theta, &vec![0.0; n]);
+    }
+
+    /// Command motor torques (N m, motor side); each is saturated at its
+    /// joint's peak torque. Held until the next call.
+    pub fn set_motor_torque(&mut self, tau: &[f64]) {
+        for ((t, cmd), j) in self.plant.tau_m.iter_mut().zip(tau).zip(&self.plant.joints) {
+            *t = cmd.clamp(-j.peak_torque, j.peak_torque);
+        }
+    }
+
+    /// The motor torques being applied (after saturation).
+    pub fn motor_torque(&self) -> &[f64] {
+        &self.plant.tau_m
+    }
+
+    /// Set disturbance torques on the links (N m); held until the next call.
+    pub fn set_disturbance(&mut self, tau_d: &[f64]) {
+        self.plant.tau_d.copy_from_slice(tau_d);
+    }
+
+    /// Link angles.
+    pub fn q(&self) -> &[f64] {
+        &self.x[..self.n]
+    }
+    /// Link velocities.
+    pub fn qd(&self) -> &[f64] {
+        &self.x[self.n..2 * self.n]
+    }
+    /// Motor angles (motor side).
+    pub fn theta(&self) -> &[f64] {
+        &self.x[2 * self.n..3 * self.n]
+    }
+    /// Motor velocities (motor side).
+    pub fn theta_d(&self) -> &[f64] {
+        &self.x[3 * self.n..4 * self.n]
+    }
+
+    /// Flexspline deflection of joint i, `theta_m / N - q`.
+    pub fn deflection(&self, i: usize) -> f64 {
+        self.theta()[i] / self.plant.joints[i].ratio - self.q()[i]
+    }
+
+    /// Flexspline torque of joint i.
+    pub fn spring_torque(&self, i: usize) -> f64 {
+        self.plant.joints[i].spring_torque(self.deflection(i))
+    }
+
+    /// One RK4 step of `dt()`.
+    pub fn step(&mut self) {
+        let h = self.dt;
+        let len = self.x.len();
+        let [k1, k2, k3, k4] = &mut self.k;
+        self.plant.deriv(&self.x, k1);
+        for i in 0..len {
+            self.tmp[i] = self.x[i] + 0.5 * h * k1[i];
+        }
+        self.plant.deriv(&self.tmp, k2);
+        for i in 0..len {
+            self.tmp[i] = self.x[i] + 0.5 * h * k2[i];
+        }
+        self.plant.deriv(&self.tmp, k3);
+        for i in 0..len {
+            self.tmp[i] = self.x[i] + h * k3[i];
+        }
+        self.plant.deriv(&self.tmp, k4);
+        for i in 0..len {
+            self.x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        self.time += h;
+    }
+
+    /// Steps until `duration` more seconds have passed (rounded to steps).
+    pub fn run(&mut self, duration: f64) {
+        let steps = (duration / self.dt).round().max(0.0) as u64;
+        for _ in 0..steps {
+            self.step();
+        }
+    }
+
+    /// Read the encoders (with seeded noise, then quantised), into `out`.
+    pub fn read(&mut self, out: &mut Reading) {
+        out.time = self.time;
+        let n = self.n;
+        let cpr = f64::from(self.sensors.motor_counts_per_rev);
+        for i in 0..n {
+            let e = self.noise.map_or(0.0, |d| d.sample(&mut self.rng));
+            out.motor_counts[i] = ((self.x[2 * n + i] + e) / TAU * cpr).floor() as i64;
+        }
+        out.link_counts.clear();
+        if let Some(lc) = self.sensors.link_counts_per_rev {
+            let cpr = f64::from(lc);
+            for i in 0..n {
+                let e = self.noise.map_or(0.0, |d| d.sample(&mut self.rng));
+                out.link_counts
+                    .push(((self.x[i] + e) / TAU * cpr).floor() as i64);
+            }
+        }
+    }
+
+    /// Motor angle of encoder counts (the centre of the count's interval).
+    pub fn motor_angle_of(&self, counts: i64) -> f64 {
+        (counts as f64 + 0.5) * TAU / f64::from(self.sensors.motor_counts_per_rev)
+    }
+
+    /// Energy now, and the flows since the last `set_state`.
+    pub fn energy(&mut self) -> Energy {
+        let n = self.n;
+        let q: Vec<f64> = self.q().to_vec();
+        let qd: Vec<f64> = self.qd().to_vec();
+        let link_kinetic = self.plant.rigid.kinetic_energy(&q, &qd);
+        let potential = self.plant.rigid.potential_energy(&q);
+        let motor_kinetic = (0..n)
+            .map(|i| 0.5 * self.plant.joints[i].motor_inertia * self.theta_d()[i].powi(2))
+            .sum();
+        let spring = (0..n)
+            .map(|i| self.plant.joints[i].spring_energy(self.deflection(i)))
+            .sum();
+        Energy {
+            link_kinetic,
+            motor_kinetic,
+            potential,
+            spring,
+            motor_work: self.x[4 * n],
+            dissipated: self.x[4 * n + 1],
+            disturbance_work: self.x[4 * n + 2],
+        }
+    }
+}
+
+/// The deflection whose spring torque is `tau` (Newton on K1 d + K3 d^3).
+pub fn invert_spring(j: &FlexJoint, tau: f64) -> f64 {
+    let mut d = tau / j.k1;
+    for _ in 0..50 {
+        let f = j.spring_torque(d) - tau;
+        let df = j.k1 + 3.0 * j.k3 * d * d;
+        let step = f / df;
+        d -= step;
+        if step.abs() < 1e-15 {
+            break;
+        }
+    }
+    d
+}

@@ -1,0 +1,464 @@
+//! Dynamics against independent truths: RNEA columns, finite differences of
+//! the mass matrix, the pendulum's m g l sin q, gravity from the URDF's own
+//! inertials, energy conservation, the rigid limit of a stiff joint, the
+//! locked-motor natural frequency.
+
+use mrr_assembly::{Enumeration, resolve};
+use mrr_catalog::Catalog;
+use mrr_dynamics::{FlexJoint, G0, Payload, Rigid, SimConfig, Simulator, flex_joints};
+use mrr_kinematics::{Model, Pose};
+use nalgebra::{DMatrix, Vector3};
+use proptest::prelude::*;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The shipped catalog plus a one-joint pendulum: the largest joint on its
+/// radial input (horizontal axis), its yoke carrying a tube and a flange.
+const PENDULUM: &str = r#"
+links:
+  tool40:
+    role: tool
+    mass_kg: 2.0
+    shape:
+      cylinder: {diameter_mm: 120, length_mm: 20}
+    tcp_mm: [0, 0, 20]
+    ports:
+      - {name: in, side: input, kind: axial, interface: csf40, origin_mm: [0, 0, 0], normal: [0, 0, -1], key: [1, 0, 0], keyways_deg: [0, 90, 180, 270]}
+layouts:
+  pendulum:
+    sequence:
+      - module: base_flange
+      - module: large
+      - module: tube_lm
+      - module: tool40
+"#;
+
+fn catalog() -> &'static Catalog {
+    static C: OnceLock<Catalog> = OnceLock::new();
+    C.get_or_init(|| {
+        let mut files: Vec<(PathBuf, String)> = mrr_catalog::EMBEDDED
+            .iter()
+            .map(|(n, t)| (PathBuf::from(*n), (*t).to_owned()))
+            .collect();
+        files.push(("pendulum.yaml".into(), PENDULUM.into()));
+        mrr_catalog::load_sources(&files).unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
+fn model(id: &str) -> Model {
+    Model::new(&resolve(catalog(), id).unwrap()).unwrap()
+}
+
+fn models() -> &'static Vec<Model> {
+    static M: OnceLock<Vec<Model>> = OnceLock::new();
+    M.get_or_init(|| {
+        let mut v: Vec<Model> = Enumeration::new(catalog(), "thesis")
+            .unwrap()
+            .iter()
+            .map(|a| Model::new(&a.unwrap()).unwrap())
+            .collect();
+        for n in ["puma6", "esi-config1", "esi-config2"] {
+            v.push(model(n));
+        }
+        v
+    })
+}
+
+fn q_of(m: &Model, u: &[f64]) -> Vec<f64> {
+    m.limits()
+        .zip(u)
+        .map(|((lo, hi), x)| lo + (hi - lo) * x)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mass_matrix_equals_rnea_columns_and_is_spd(which in 0usize..67, u in proptest::collection::vec(0.0f64..1.0, 6), payload in 0.0f64..20.0) {
+        let m = &models()[which];
+        let n = m.dof();
+        let q = q_of(m, &u[..n]);
+        let mut d = Rigid::new(m, Some(&Payload::point(payload)));
+        let mm = d.mass_matrix(&q).clone();
+        d.set_gravity(Vector3::zeros());
+        let zero = vec![0.0; n];
+        let mut col = vec![0.0; n];
+        for j in 0..n {
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            d.rnea(&q, &zero, &e, &mut col);
+            for i in 0..n {
+                prop_assert!((mm[(i, j)] - col[i]).abs() < 1e-9 * (1.0 + mm[(i, j)].abs()), "{} M[{i},{j}]", m.id);
+            }
+        }
+        prop_assert!((mm.clone() - mm.transpose()).abs().max() < 1e-12);
+        prop_assert!(mm.clone().cholesky().is_some(), "{}: M must be positive definite", m.id);
+    }
+
+    #[test]
+    fn rnea_splits_into_m_qdd_plus_coriolis_plus_gravity_and_forward_inverts_it(
+        which in 0usize..67, u in proptest::collection::vec(0.0f64..1.0, 6), v in proptest::collection::vec(-1.0f64..1.0, 12)
+    ) {
+        let m = &models()[which];
+        let n = m.dof();
+        let q = q_of(m, &u[..n]);
+        let (qd, qdd) = (&v[..n], &v[6..6 + n]);
+        let mut d = Rigid::new(m, None);
+        let (mut tau, mut c, mut g, mut back) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        d.rnea(&q, qd, qdd, &mut tau);
+        d.coriolis(&q, qd, &mut c);
+        d.gravity_torques(&q, &mut g);
+        let mm = d.mass_matrix(&q).clone();
+        for i in 0..n {
+            let mq: f64 = (0..n).map(|j| mm[(i, j)] * qdd[j]).sum();
+            prop_assert!((tau[i] - mq - c[i] - g[i]).abs() < 1e-8 * (1.0 + tau[i].abs()));
+        }
+        prop_assert!(d.forward(&q, qd, &tau, &mut back));
+        for i in 0..n {
+            prop_assert!((back[i] - qdd[i]).abs() < 1e-7, "{}: qdd[{i}] {} vs {}", m.id, back[i], qdd[i]);
+        }
+    }
+}
+
+/// Lagrange: C(q, qd) qd = Mdot qd - 1/2 d/dq (qd^T M qd), by central
+/// differences of the CRBA mass matrix: an independent route to the
+/// velocity terms of RNEA.
+#[test]
+fn coriolis_matches_the_lagrangian_from_mass_matrix_differences() {
+    for m in [model("puma"), model("puma6"), model("esi-config2")] {
+        let n = m.dof();
+        let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 0.5 + 0.3 * i as f64).collect();
+        let mut d = Rigid::new(&m, None);
+        let mut c = vec![0.0; n];
+        d.coriolis(&q, &qd, &mut c);
+        let h = 1e-6;
+        let mut dm: Vec<DMatrix<f64>> = Vec::new();
+        for k in 0..n {
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[k] += h;
+            qm[k] -= h;
+            let mp = d.mass_matrix(&qp).clone();
+            let mn = d.mass_matrix(&qm).clone();
+            dm.push((mp - mn) / (2.0 * h));
+        }
+        for i in 0..n {
+            let mut lag = 0.0;
+            for k in 0..n {
+                for j in 0..n {
+                    lag += dm[k][(i, j)] * qd[k] * qd[j] - 0.5 * dm[i][(k, j)] * qd[k] * qd[j];
+                }
+            }
+            assert!(
+                (lag - c[i]).abs() < 1e-5 * (1.0 + c[i].abs()),
+                "{} joint {i}: {lag} vs {}",
+                m.id,
+                c[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn pendulum_gravity_torque_is_m_g_l_sin_q() {
+    let m = model("pendulum:RR");
+    assert_eq!(m.dof(), 1);
+    let mut d = Rigid::new(&m, None);
+    // The moving body's mass and the distance of its centre of mass from the
+    // axis, from the catalog: yoke, rotor, tube, flange.
+    let body = d.body(0);
+    let l = Vector3::new(body.com.x, body.com.y, 0.0).norm();
+    let mass = body.mass;
+    let expect_mass = 2.8 + 2.0 + 1.81 + 2.0; // rotor, yoke (25 - 23), tube_lm, tool40
+    assert!((mass - expect_mass).abs() < 1e-12, "{mass}");
+    // Find the hanging angle q0 (torque zero, stable), then check the shape.
+    let mut best = (f64::INFINITY, 0.0);
+    let mut tau = [0.0];
+    for k in 0..3600 {
+        let q = -std::f64::consts::PI + k as f64 * std::f64::consts::TAU / 3600.0;
+        d.gravity_torques(&[q], &mut tau);
+        let slope = {
+            let mut t2 = [0.0];
+            d.gravity_torques(&[q + 1e-6], &mut t2);
+            t2[0] - tau[0]
+        };
+        if slope > 0.0 && tau[0].abs() < best.0 {
+            best = (tau[0].abs(), q);
+        }
+    }
+    let q0 = best.1;
+    for k in 0..24 {
+        let q = -1.1 + 0.1 * k as f64;
+        d.gravity_torques(&[q0 + q], &mut tau);
+        // The axis is horizontal; q measured from hanging: tau = m g l sin q.
+        let expected = mass * G0 * l * q.sin();
+        assert!(
+            (tau[0] - expected).abs() < 1e-3 * mass * G0 * l,
+            "q {q}: {} vs {expected}",
+            tau[0]
+        );
+    }
+}
+
+/// Poses of every URDF link at q, by URDF semantics.
+fn urdf_link_poses(robot: &urdf_rs::Robot, q: &[f64]) -> Vec<(String, Pose)> {
+    let pose_of = |o: &urdf_rs::Pose| {
+        let r = nalgebra::Rotation3::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]);
+        Pose::new(*r.matrix(), Vector3::new(o.xyz[0], o.xyz[1], o.xyz[2]))
+    };
+    let mut poses: Vec<(String, Pose)> = vec![(robot.links[0].name.clone(), Pose::IDENTITY)];
+    let mut k = 0;
+    for j in &robot.joints {
+        let parent = poses.iter().find(|(n, _)| *n == j.parent.link).unwrap().1;
+        let mut t = parent * pose_of(&j.origin);
+        if j.joint_type == urdf_rs::JointType::Revolute {
+            t = t * Pose::rot_z(q[k]);
+            k += 1;
+        }
+        poses.push((j.child.link.clone(), t));
+    }
+    poses
+}
+
+/// Gravity torques computed from nothing but the URDF file: each joint
+/// holds the weight of every link beyond it about its own axis.
+#[test]
+fn gravity_agrees_with_the_urdf_inertials() {
+    for id in ["puma", "scara", "puma6", "esi-config1"] {
+        let m = model(id);
+        let robot = urdf_rs::read_from_string(&mrr_urdf::to_string(&m, id).unwrap()).unwrap();
+        let n = m.dof();
+        let q: Vec<f64> = (0..n).map(|i| 0.4 - 0.25 * i as f64).collect();
+        let poses = urdf_link_poses(&robot, &q);
+        let mut d = Rigid::new(&m, None);
+        let mut tau = vec![0.0; n];
+        d.gravity_torques(&q, &mut tau);
+        let revolute: Vec<&urdf_rs::Joint> = robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type == urdf_rs::JointType::Revolute)
+            .collect();
+        for (i, j) in revolute.iter().enumerate() {
+            let axis_frame = poses.iter().find(|(n, _)| *n == j.child.link).unwrap().1;
+            let (p, z) = (axis_frame.pos, axis_frame.z_axis());
+            // Links beyond joint i: those written after its child in the tree.
+            let start = poses.iter().position(|(n, _)| *n == j.child.link).unwrap();
+            let mut t = 0.0;
+            for (name, pose) in &poses[start..] {
+                let link = robot.links.iter().find(|l| &l.name == name).unwrap();
+                let c = &link.inertial.origin.xyz;
+                let com = pose.transform_point(&Vector3::new(c[0], c[1], c[2]));
+                let w = Vector3::new(0.0, 0.0, -G0) * link.inertial.mass.value;
+                t -= z.dot(&(com - p).cross(&w));
+            }
+            assert!(
+                (t - tau[i]).abs() < 1e-9 * (1.0 + t.abs()),
+                "{id} joint {i}: URDF {t} vs RNEA {}",
+                tau[i]
+            );
+        }
+    }
+}
+
+fn sim(id: &str, rate: f64, frictionless: bool) -> (Model, Simulator) {
+    let m = model(id);
+    let mut joints = flex_joints(&m, catalog()).unwrap();
+    if frictionless {
+        joints = joints.into_iter().map(FlexJoint::frictionless).collect();
+    }
+    let s = Simulator::new(
+        &m,
+        None,
+        joints,
+        SimConfig {
+            rate_hz: rate,
+            ..SimConfig::default()
+        },
+    );
+    (m, s)
+}
+
+fn drift(rate: f64) -> f64 {
+    let (m, mut s) = sim("puma", rate, true);
+    let n = m.dof();
+    // Released from rest away from equilibrium: the arm swings and the
+    // springs ring.
+    s.set_state(
+        &[0.2, 0.5, -0.4],
+        &vec![0.0; n],
+        &[0.0, 50.0, -40.0],
+        &vec![0.0; n],
+    );
+    let e0 = s.energy().stored();
+    let mut worst: f64 = 0.0;
+    for _ in 0..10 {
+        s.run(0.02);
+        worst = worst.max((s.energy().stored() - e0).abs());
+    }
+    worst / e0.abs().max(1.0)
+}
+
+#[test]
+fn frictionless_free_swing_conserves_energy_tighter_with_smaller_steps() {
+    let coarse = drift(5_000.0);
+    let fine = drift(20_000.0);
+    eprintln!("relative energy drift: {coarse:e} at 5 kHz, {fine:e} at 20 kHz");
+    assert!(fine < 1e-6, "relative drift at 20 kHz: {fine}");
+    // RK4: error ~ h^4, so a 4x smaller step should shrink it ~256x; ask 16x.
+    assert!(coarse > 16.0 * fine, "coarse {coarse} fine {fine}");
+}
+
+#[test]
+fn energy_balance_holds_with_friction_torque_and_disturbance() {
+    let (_, mut s) = sim("puma", 10_000.0, false);
+    s.set_rest(&[0.1, 0.3, -0.2]);
+    let e0 = s.energy();
+    s.set_motor_torque(&[0.5, -1.0, 0.3]);
+    s.set_disturbance(&[2.0, -3.0, 1.0]);
+    s.run(0.3);
+    let e = s.energy();
+    let balance = e.stored() - e0.stored() - (e.motor_work - e.dissipated - e.disturbance_work);
+    assert!(e.dissipated > 0.0 && e.motor_work.abs() > 0.0);
+    assert!(
+        balance.abs() < 1e-6 * (1.0 + e.motor_work.abs()),
+        "energy balance off by {balance}"
+    );
+}
+
+/// A very stiff flexspline without friction makes the rigid joint: link
+/// inertia plus the reflected motor inertia N^2 J_m, driven by N tau_m.
+#[test]
+fn a_stiff_frictionless_flexible_joint_is_the_rigid_joint() {
+    let m = model("pendulum:RR");
+    let mut j = flex_joints(&m, catalog()).unwrap()[0].frictionless();
+    j.k1 = 5.0e7;
+    j.k3 = 0.0;
+    let mut s = Simulator::new(
+        &m,
+        None,
+        vec![j],
+        SimConfig {
+            rate_hz: 40_000.0,
+            ..SimConfig::default()
+        },
+    );
+    s.rigid_mut().set_gravity(Vector3::zeros());
+    s.set_state(&[0.0], &[0.0], &[0.0], &[0.0]);
+    let tau_m = 2.0;
+    s.set_motor_torque(&[tau_m]);
+    s.run(0.5);
+    // Rigid: (J_l + N^2 J_m) q'' = N tau_m with constant J_l (one joint, no gravity).
+    let mut r = Rigid::new(&m, None);
+    let jl = r.mass_matrix(&[0.0])[(0, 0)];
+    let qdd = j.ratio * tau_m / (jl + j.ratio * j.ratio * j.motor_inertia);
+    let q_rigid = 0.5 * qdd * 0.25;
+    eprintln!(
+        "stiff joint after 0.5 s: flexible {} rad, rigid {q_rigid} rad",
+        s.q()[0]
+    );
+    assert!(
+        (s.q()[0] - q_rigid).abs() < 1e-3 * q_rigid.abs(),
+        "flexible {} rigid {q_rigid}",
+        s.q()[0]
+    );
+}
+
+/// Motor locked (enormous inertia), no gravity, small deflection: the link
+/// rings at sqrt(K1 / J_l), the spring-link frequency of the linear model.
+#[test]
+fn a_locked_motor_gives_the_spring_link_natural_frequency() {
+    let m = model("pendulum:RR");
+    let mut j = flex_joints(&m, catalog()).unwrap()[0].frictionless();
+    j.motor_inertia = 1.0e12;
+    let mut s = Simulator::new(
+        &m,
+        None,
+        vec![j],
+        SimConfig {
+            rate_hz: 20_000.0,
+            ..SimConfig::default()
+        },
+    );
+    s.rigid_mut().set_gravity(Vector3::zeros());
+    s.set_state(&[1e-5], &[0.0], &[0.0], &[0.0]);
+    let jl = Rigid::new(&m, None).mass_matrix(&[0.0])[(0, 0)];
+    let omega = (j.k1 / jl).sqrt();
+    // Time between the first and the eleventh downward zero crossing: ten periods.
+    let mut crossings = Vec::new();
+    let mut prev = s.q()[0];
+    while crossings.len() < 11 && s.time() < 5.0 {
+        s.step();
+        let now = s.q()[0];
+        if prev > 0.0 && now <= 0.0 {
+            let frac = prev / (prev - now);
+            crossings.push(s.time() - s.dt() * (1.0 - frac));
+        }
+        prev = now;
+    }
+    let period = (crossings[10] - crossings[0]) / 10.0;
+    let measured = std::f64::consts::TAU / period;
+    eprintln!("locked motor: measured {measured} rad/s, expected {omega} rad/s");
+    assert!(
+        (measured - omega).abs() < 1e-4 * omega,
+        "measured {measured} rad/s, sqrt(K1/J_l) = {omega}"
+    );
+}
+
+#[test]
+fn motor_torque_saturates_at_the_peak_torque() {
+    let (_, mut s) = sim("puma", 10_000.0, false);
+    let peaks: Vec<f64> = s.joints().iter().map(|j| j.peak_torque).collect();
+    s.set_motor_torque(&[1e6, -1e6, 0.5]);
+    assert_eq!(s.motor_torque(), &[peaks[0], -peaks[1], 0.5]);
+}
+
+#[test]
+fn the_simulator_is_deterministic_for_a_seed_and_varies_with_it() {
+    let run = |seed: u64| {
+        let m = model("puma");
+        let joints = flex_joints(&m, catalog()).unwrap();
+        let cfg = SimConfig {
+            seed,
+            sensors: mrr_dynamics::SensorConfig {
+                noise_std: 1e-4,
+                link_counts_per_rev: Some(1 << 18),
+                ..Default::default()
+            },
+            ..SimConfig::default()
+        };
+        let mut s = Simulator::new(&m, None, joints, cfg);
+        s.set_rest(&[0.0, 0.4, 0.2]);
+        s.set_motor_torque(&[0.2, 0.5, 0.1]);
+        let mut r = mrr_dynamics::Reading::new(3);
+        let mut out = Vec::new();
+        for _ in 0..20 {
+            s.run(0.005);
+            s.read(&mut r);
+            out.push((
+                r.motor_counts.clone(),
+                r.link_counts.clone(),
+                s.q().to_vec(),
+            ));
+        }
+        out
+    };
+    assert_eq!(run(7), run(7));
+    assert_ne!(run(7), run(8));
+}
+
+#[test]
+fn rest_holds_still_under_gravity() {
+    let (_, mut s) = sim("puma", 10_000.0, false);
+    let q0 = [0.3, 0.6, -0.5];
+    s.set_rest(&q0);
+    // Hold the motors by commanding the torque that balances the springs.
+    let hold: Vec<f64> = (0..3)
+        .map(|i| s.spring_torque(i) / s.joints()[i].ratio)
+        .collect();
+    s.set_motor_torque(&hold);
+    s.run(0.2);
+    for (q, q0) in s.q().iter().zip(q0) {
+        assert!((q - q0).abs() < 1e-9, "{q} drifted from {q0}");
+    }
+}
