@@ -71,6 +71,73 @@ pub enum Command {
         #[command(flatten)]
         q: JointArgs,
     },
+    /// Rigid-body dynamics at one state: mass matrix, inverse-dynamics torques, gravity.
+    Dynamics {
+        #[command(flatten)]
+        assembly: AssemblyArg,
+        /// Joint angles, comma separated (radians; degrees with --deg).
+        #[arg(long, value_name = "Q1,...", allow_hyphen_values = true)]
+        q: String,
+        /// Joint velocities (rad/s; deg/s with --deg); zero if absent.
+        #[arg(long, value_name = "QD1,...", allow_hyphen_values = true)]
+        qd: Option<String>,
+        /// Joint accelerations (rad/s^2; deg/s^2 with --deg); zero if absent.
+        #[arg(long, value_name = "QDD1,...", allow_hyphen_values = true)]
+        qdd: Option<String>,
+        /// Read angles and their rates in degrees.
+        #[arg(long)]
+        deg: bool,
+        /// Accept joint angles outside the joint ranges.
+        #[arg(long)]
+        ignore_limits: bool,
+        /// Point-mass payload at the tool centre point, kg.
+        #[arg(long, value_name = "KG", default_value_t = 0.0)]
+        payload: f64,
+    },
+    /// Simulate the robot with flexible joints under constant or sinusoidal motor torques.
+    Simulate {
+        #[command(flatten)]
+        assembly: AssemblyArg,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 1.0)]
+        duration: f64,
+        /// Integration rate, Hz (RK4).
+        #[arg(long, default_value_t = 10_000.0)]
+        rate: f64,
+        /// Start at rest at these link angles (rad); zeros if absent.
+        #[arg(long, value_name = "Q1,...", allow_hyphen_values = true)]
+        q0: Option<String>,
+        /// Motor torques, motor side, N m; zeros if absent.
+        #[arg(long, value_name = "T1,...", allow_hyphen_values = true)]
+        torque: Option<String>,
+        /// Modulate the torques by sin(2 pi f t) at this frequency, Hz.
+        #[arg(long, value_name = "HZ")]
+        sine: Option<f64>,
+        /// Hold the motors at the torques that balance gravity at the start,
+        /// added to --torque.
+        #[arg(long)]
+        hold: bool,
+        /// Point-mass payload at the tool centre point, kg.
+        #[arg(long, value_name = "KG", default_value_t = 0.0)]
+        payload: f64,
+        /// Seed of the sensor noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// CSV of the states, one row per sample.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
+        /// SVG plot of the link angles.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+        /// Rows per second in the CSV.
+        #[arg(long, default_value_t = 1000.0)]
+        sample: f64,
+    },
+    /// Fit stiffness or friction from measurements, or make synthetic ones.
+    Calibrate {
+        #[command(subcommand)]
+        action: CalibrateAction,
+    },
     /// Write an assembly's URDF.
     Urdf {
         #[command(flatten)]
@@ -79,6 +146,58 @@ pub enum Command {
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum CalibrateAction {
+    /// Fit K1 and K3 of tau = K1 theta + K3 theta^3 (columns torque_nm,torsion_rad).
+    Stiffness {
+        /// The CSV file.
+        file: PathBuf,
+        /// SVG of the data and the fit (default: the CSV's path with .svg).
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+    },
+    /// Fit viscous and Coulomb friction in both directions (columns velocity_rad_s,torque_nm).
+    Friction {
+        /// The CSV file.
+        file: PathBuf,
+        /// SVG of the data and the fit (default: the CSV's path with .svg).
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+    },
+    /// Make synthetic calibration data from a catalog joint, with seeded noise.
+    Synth {
+        /// Catalog joint module.
+        #[arg(long, default_value = "small")]
+        joint: String,
+        /// Which data.
+        #[arg(long, value_enum)]
+        kind: CalibrationKind,
+        /// Number of points.
+        #[arg(long, default_value_t = 61)]
+        points: usize,
+        /// Largest torsion (rad) or velocity (rad/s).
+        #[arg(long)]
+        max: Option<f64>,
+        /// Noise standard deviation, N m.
+        #[arg(long)]
+        noise: Option<f64>,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output CSV; standard output without it.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CalibrationKind {
+    /// torque_nm,torsion_rad
+    Stiffness,
+    /// velocity_rad_s,torque_nm
+    Friction,
 }
 
 #[derive(Debug, Subcommand)]

@@ -25,6 +25,55 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
         Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),
         Command::Urdf { assembly, output } => urdf(&catalog, &assembly, output.as_deref()),
+        Command::Dynamics {
+            assembly,
+            q,
+            qd,
+            qdd,
+            deg,
+            ignore_limits,
+            payload,
+        } => crate::dyncmd::dynamics(
+            g,
+            &catalog,
+            &assembly,
+            &q,
+            qd.as_deref(),
+            qdd.as_deref(),
+            deg,
+            ignore_limits,
+            payload,
+        ),
+        Command::Simulate {
+            assembly,
+            duration,
+            rate,
+            q0,
+            torque,
+            sine,
+            hold,
+            payload,
+            seed,
+            output,
+            svg,
+            sample,
+        } => {
+            let args = crate::dyncmd::SimArgs {
+                duration,
+                rate,
+                q0: q0.as_deref(),
+                torque: torque.as_deref(),
+                sine,
+                hold,
+                payload,
+                seed,
+                output: output.as_deref(),
+                svg: svg.as_deref(),
+                sample,
+            };
+            crate::dyncmd::simulate(g, &catalog, &assembly, &args)
+        }
+        Command::Calibrate { action } => crate::dyncmd::calibrate(g, &catalog, &action),
     }
 }
 
@@ -150,7 +199,7 @@ fn enumerate(g: &Global, cat: &Catalog, layout: &str) -> Result<(), Failure> {
     )
 }
 
-fn model<'c>(cat: &'c Catalog, a: &AssemblyArg) -> Result<(Assembly<'c>, Model), Failure> {
+pub fn model<'c>(cat: &'c Catalog, a: &AssemblyArg) -> Result<(Assembly<'c>, Model), Failure> {
     let asm = mrr_assembly::resolve(cat, &a.assembly)?;
     let model = Model::new(&asm)?;
     Ok((asm, model))
@@ -183,43 +232,53 @@ fn dh(g: &Global, cat: &Catalog, a: &AssemblyArg, modified: bool) -> Result<(), 
     )
 }
 
-/// Parse and check `--q`: one finite value per joint, within its range
-/// unless `--ignore-limits`.
-fn joint_values(model: &Model, j: &JointArgs) -> Result<Vec<f64>, Failure> {
-    let mut q = Vec::new();
-    for (i, s) in j.q.split(',').enumerate() {
-        let v: f64 = s
+/// A comma-separated list of `n` finite numbers, degrees converted when `deg`.
+pub fn parse_list(name: &str, text: &str, n: usize, deg: bool) -> Result<Vec<f64>, Failure> {
+    let mut v = Vec::new();
+    for (i, s) in text.split(',').enumerate() {
+        let x: f64 = s
             .trim()
             .parse()
-            .with_context(|| format!("--q: value {} (`{s}`) is not a number", i + 1))?;
-        if !v.is_finite() {
-            return Err(anyhow!("--q: value {} is not finite", i + 1).into());
+            .with_context(|| format!("{name}: value {} (`{s}`) is not a number", i + 1))?;
+        if !x.is_finite() {
+            return Err(anyhow!("{name}: value {} is not finite", i + 1).into());
         }
-        q.push(if j.deg { v.to_radians() } else { v });
+        v.push(if deg { x.to_radians() } else { x });
     }
-    if q.len() != model.dof() {
+    if v.len() != n {
         return Err(anyhow!(
-            "--q: {} values given, assembly `{}` has {} joints",
-            q.len(),
-            model.id,
-            model.dof()
+            "{name}: {} values given, the assembly has {n} joints",
+            v.len()
         )
         .into());
     }
-    if !j.ignore_limits {
-        for (v, joint) in q.iter().zip(&model.joints) {
-            if *v < joint.lower - 1e-12 || *v > joint.upper + 1e-12 {
-                return Err(anyhow!(
-                    "--q: joint {} = {:.6} rad is outside its range [{:.6}, {:.6}] rad ({} joint); pass --ignore-limits to accept",
-                    joint.name,
-                    v,
-                    joint.lower,
-                    joint.upper,
-                    joint.kind.as_str()
-                )
-                .into());
-            }
+    Ok(v)
+}
+
+/// Refuse joint angles outside the joint ranges.
+pub fn check_limits(model: &Model, q: &[f64]) -> Result<(), Failure> {
+    for (v, joint) in q.iter().zip(&model.joints) {
+        if *v < joint.lower - 1e-12 || *v > joint.upper + 1e-12 {
+            return Err(anyhow!(
+                "joint {} = {:.6} rad is outside its range [{:.6}, {:.6}] rad ({} joint); pass --ignore-limits to accept",
+                joint.name,
+                v,
+                joint.lower,
+                joint.upper,
+                joint.kind.as_str()
+            )
+            .into());
         }
+    }
+    Ok(())
+}
+
+/// Parse and check `--q`: one finite value per joint, within its range
+/// unless `--ignore-limits`.
+fn joint_values(model: &Model, j: &JointArgs) -> Result<Vec<f64>, Failure> {
+    let q = parse_list("--q", &j.q, model.dof(), j.deg)?;
+    if !j.ignore_limits {
+        check_limits(model, &q)?;
     }
     Ok(q)
 }

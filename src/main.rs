@@ -6,6 +6,7 @@
 
 mod args;
 mod commands;
+mod dyncmd;
 mod output;
 
 use clap::Parser;

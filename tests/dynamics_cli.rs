@@ -1,0 +1,243 @@
+//! `mrr dynamics`, `mrr calibrate` and `mrr simulate` end to end.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn mrr(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(args)
+        .output()
+        .expect("run mrr");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let mut a = args.to_vec();
+    a.extend(["--format", "json"]);
+    let (code, out, err) = mrr(&a);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("mrr-dyn-{}-{name}", std::process::id()))
+}
+
+/// Virtual work: a point mass m at the tool loads joint i with
+/// `J_v[z][i] m g` (gravity along -z). The Jacobian comes from `mrr jacobian`.
+#[test]
+fn payload_gravity_is_the_jacobian_transpose_of_its_weight() {
+    let q = "0.4,0.6,-0.5";
+    let bare = json(&["dynamics", "--assembly", "puma", "--q", q]);
+    let loaded = json(&[
+        "dynamics",
+        "--assembly",
+        "puma",
+        "--q",
+        q,
+        "--payload",
+        "13.6",
+    ]);
+    let jac = json(&["jacobian", "--assembly", "puma", "--q", q]);
+    let jz = nums(&jac["jacobian"][2]);
+    let (g0, g1) = (nums(&bare["gravity"]), nums(&loaded["gravity"]));
+    for i in 0..3 {
+        let expected = jz[i] * 13.6 * 9.80665;
+        assert!(
+            (g1[i] - g0[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            "joint {i}: {} vs {expected}",
+            g1[i] - g0[i]
+        );
+    }
+    // At rest, tau is gravity; M is symmetric.
+    assert_eq!(nums(&bare["tau"]), nums(&bare["gravity"]));
+    let m = &bare["mass_matrix"];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert_eq!(m[i][j], m[j][i]);
+        }
+    }
+    assert_eq!(bare["assembly"], "thesis:AA-RR-RR");
+}
+
+#[test]
+fn dynamics_tau_is_m_qdd_plus_bias() {
+    let q = "0.1,0.2,0.3";
+    let a = json(&[
+        "dynamics",
+        "--assembly",
+        "puma",
+        "--q",
+        q,
+        "--qd",
+        "0.3,-0.2,0.5",
+        "--qdd",
+        "1,-2,0.5",
+    ]);
+    let m = &a["mass_matrix"];
+    let (tau, g, c) = (nums(&a["tau"]), nums(&a["gravity"]), nums(&a["coriolis"]));
+    let qdd = [1.0, -2.0, 0.5];
+    for i in 0..3 {
+        let mq: f64 = (0..3).map(|j| m[i][j].as_f64().unwrap() * qdd[j]).sum();
+        assert!((tau[i] - mq - g[i] - c[i]).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn calibration_round_trip_recovers_the_catalog_figures() {
+    let (st, fr) = (tmp("st.csv"), tmp("fr.csv"));
+    let (code, _, err) = mrr(&[
+        "calibrate",
+        "synth",
+        "--kind",
+        "stiffness",
+        "--max",
+        "0.05",
+        "--noise",
+        "0.5",
+        "--seed",
+        "4",
+        "-o",
+        st.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s = json(&["calibrate", "stiffness", st.to_str().unwrap()]);
+    let k1 = nums(&s["k1_ci"]);
+    assert!(k1[0] <= 4.0e4 && 4.0e4 <= k1[1], "K1 interval {k1:?}");
+    for key in ["k1", "k3", "k1_ci", "k3_ci", "rms_residual"] {
+        assert!(!s[key].is_null(), "{key}");
+    }
+    let svg = std::fs::read_to_string(st.with_extension("svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("torsion (rad)"));
+    // The default output is a catalog YAML fragment that parses.
+    let (_, yaml, _) = mrr(&["calibrate", "stiffness", st.to_str().unwrap()]);
+    let frag: serde_yaml::Value = serde_yaml::from_str(&yaml).unwrap();
+    assert!(frag["stiffness_k1_nm_per_rad"].as_f64().unwrap() > 3.9e4);
+    mrr(&[
+        "calibrate",
+        "synth",
+        "--kind",
+        "friction",
+        "--seed",
+        "2",
+        "-o",
+        fr.to_str().unwrap(),
+    ]);
+    let f = json(&["calibrate", "friction", fr.to_str().unwrap()]);
+    let (v, c) = (nums(&f["viscous_ci"]), nums(&f["coulomb_ci"]));
+    assert!(
+        v[0] <= 0.226 && 0.226 <= v[1] && c[0] <= 0.0187 && 0.0187 <= c[1],
+        "{f}"
+    );
+    assert_eq!(f["asymmetric"], false);
+    assert!(f.get("positive").is_none());
+    for p in [&st, &fr] {
+        std::fs::remove_file(p).ok();
+        std::fs::remove_file(p.with_extension("svg")).ok();
+    }
+}
+
+#[test]
+fn bad_or_degenerate_calibration_data_exits_2_naming_the_line() {
+    for (file, kind, words) in [
+        (
+            "not_a_number",
+            "stiffness",
+            "not_a_number.csv:3: column `torsion_rad`: `abc` is not a number",
+        ),
+        ("short_row", "stiffness", "short_row.csv:3:"),
+        (
+            "wrong_header",
+            "stiffness",
+            "wrong_header.csv:1: header has no column `torque_nm`",
+        ),
+        (
+            "non_finite",
+            "stiffness",
+            "non_finite.csv:3: column `torsion_rad`: `inf` is not finite",
+        ),
+        ("empty", "stiffness", "empty.csv:1: no data rows"),
+        ("one_velocity", "friction", "one velocity only"),
+        ("no_torque_range", "stiffness", "torque has no range"),
+    ] {
+        let path = format!("tests/fixtures/csv/{file}.csv");
+        let (code, _, err) = mrr(&[
+            "calibrate",
+            kind,
+            &path,
+            "--svg",
+            tmp("x.svg").to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{file}: {err}");
+        assert!(
+            err.contains(words) && !err.contains("panicked"),
+            "{file}: {err}"
+        );
+    }
+}
+
+#[test]
+fn simulate_writes_states_deterministically_and_balances_energy() {
+    let csv = tmp("sim.csv");
+    let args = [
+        "simulate",
+        "--assembly",
+        "puma",
+        "--q0",
+        "0,0.3,0.2",
+        "--duration",
+        "0.2",
+        "--torque",
+        "0.5,-0.5,0.2",
+        "--sine",
+        "5",
+        "--sample",
+        "100",
+        "-o",
+        csv.to_str().unwrap(),
+    ];
+    let a = json(&args);
+    let first = std::fs::read_to_string(&csv).unwrap();
+    let b = json(&args);
+    let second = std::fs::read_to_string(&csv).unwrap();
+    std::fs::remove_file(&csv).ok();
+    assert_eq!(first, second, "same inputs, same bytes");
+    assert_eq!(a, b);
+    let lines: Vec<&str> = first.lines().collect();
+    assert_eq!(
+        lines[0],
+        "t_s,q1,q2,q3,qd1,qd2,qd3,theta_m1,theta_m2,theta_m3,tau_f1,tau_f2,tau_f3,tau_m1,tau_m2,tau_m3"
+    );
+    assert_eq!(lines.len(), 1 + 21, "0.2 s at 100 rows/s, both ends");
+    assert_eq!(a["steps"], 2000);
+    assert!(a["energy_balance_error_j"].as_f64().unwrap().abs() < 1e-6);
+    assert!(a["dissipated_j"].as_f64().unwrap() > 0.0);
+    // Held at rest, the arm stays put.
+    let held = json(&[
+        "simulate",
+        "--assembly",
+        "puma",
+        "--q0",
+        "0,0.3,0.2",
+        "--duration",
+        "0.2",
+        "--hold",
+    ]);
+    let q = nums(&held["final_q"]);
+    assert!(
+        (q[1] - 0.3).abs() < 1e-9 && (q[2] - 0.2).abs() < 1e-9,
+        "{q:?}"
+    );
+}
