@@ -58,6 +58,8 @@ pub struct Rigid {
     f: Vec<Vector3<f64>>,
     m: Vec<Vector3<f64>>,
     world: Vec<Pose>,
+    /// Per joint, root frame: axis direction z and its moment p x z.
+    axis: Vec<(Vector3<f64>, Vector3<f64>)>,
     cm: Vec<f64>,
     cc: Vec<Vector3<f64>>,
     ci: Vec<Matrix3<f64>>,
@@ -108,6 +110,7 @@ impl Rigid {
             f: vec![Vector3::zeros(); n],
             m: vec![Vector3::zeros(); n],
             world: vec![Pose::IDENTITY; n],
+            axis: vec![(Vector3::zeros(), Vector3::zeros()); n],
             cm: vec![0.0; n],
             cc: vec![Vector3::zeros(); n],
             ci: vec![Matrix3::zeros(); n],
@@ -274,12 +277,14 @@ impl Rigid {
         // and M_ji = z_j . n0 + u_j . f (the power of that force on joint j).
         for i in 0..n {
             let zi = self.world[i].z_axis();
-            let ui = self.world[i].pos.cross(&zi);
+            self.axis[i] = (zi, self.world[i].pos.cross(&zi));
+        }
+        for i in 0..n {
+            let (zi, ui) = self.axis[i];
             let n0 = self.ci[i] * zi + self.cc[i].cross(&ui);
             let f = ui * self.cm[i] + zi.cross(&self.cc[i]);
             for j in 0..=i {
-                let zj = self.world[j].z_axis();
-                let uj = self.world[j].pos.cross(&zj);
+                let (zj, uj) = &self.axis[j];
                 let mij = zj.dot(&n0) + uj.dot(&f);
                 self.mass_matrix[(j, i)] = mij;
                 self.mass_matrix[(i, j)] = mij;
