@@ -43,6 +43,15 @@ pub enum Command {
         #[command(subcommand)]
         action: CatalogAction,
     },
+    /// Screen every port assembly of a layout: singularity, manipulability,
+    /// reach, workspace, self-collision, task reachability, equivalence.
+    #[command(args_conflicts_with_subcommands = true)]
+    Screen {
+        #[command(flatten)]
+        opts: ScreenOpts,
+        #[command(subcommand)]
+        sub: Option<ScreenSub>,
+    },
     /// List every port assembly of a layout.
     Enumerate {
         /// Layout name.
@@ -145,6 +154,56 @@ pub enum Command {
         /// Output file; standard output without it.
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Args)]
+pub struct ScreenOpts {
+    /// Layout to screen.
+    #[arg(long, default_value = "thesis")]
+    pub layout: String,
+    /// Joint-space samples per assembly (Halton sequence within limits).
+    #[arg(long, default_value_t = 2048)]
+    pub samples: usize,
+    /// Task rows of the Jacobian: position, or pose (default: position for
+    /// n <= 3 joints, pose otherwise).
+    #[arg(long, value_enum)]
+    pub task: Option<TaskRows>,
+    /// Task points of the catalog to reach, or `none`.
+    #[arg(long, default_value = "back-seat")]
+    pub task_points: String,
+    /// Skip self-collision checks.
+    #[arg(long)]
+    pub no_collision: bool,
+    /// Voxel edge of the workspace volume, m.
+    #[arg(long, default_value_t = 0.05)]
+    pub voxel: f64,
+    /// Inverse condition number below which a sample is near-singular.
+    #[arg(long, default_value_t = 0.01)]
+    pub near_singular: f64,
+    /// Process only the K-th of N index ranges and write JSON lines.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Write a static HTML report to this folder.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TaskRows {
+    /// The 3 linear rows.
+    Position,
+    /// All 6 rows.
+    Pose,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ScreenSub {
+    /// Join the JSON-lines outputs of `--shard` runs into one result.
+    Merge {
+        /// Shard files, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
     },
 }
 

@@ -21,6 +21,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             action: CatalogAction::List,
         } => list(g, &catalog),
         Command::Enumerate { layout } => enumerate(g, &catalog, &layout),
+        Command::Screen { opts, sub } => crate::screen::run(g, &catalog, &opts, sub.as_ref()),
         Command::Dh { assembly, modified } => dh(g, &catalog, &assembly, modified),
         Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
         Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),

@@ -8,6 +8,7 @@ mod args;
 mod commands;
 mod dyncmd;
 mod output;
+mod screen;
 
 use clap::Parser;
 use std::process::ExitCode;

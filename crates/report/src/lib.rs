@@ -14,6 +14,8 @@
 //! assert!(svg.starts_with("<svg") && svg.contains("flexspline stiffness"));
 //! ```
 
+pub mod screening;
+
 use plotters::prelude::*;
 
 /// Why a chart could not be drawn.

@@ -1,0 +1,360 @@
+//! The screening report: a summary page and one page per assembly, static
+//! HTML with inline SVG, so the folder opens from disk with no network.
+//! Returns the files; the caller writes them.
+
+use crate::{Chart, Error, Series, svg};
+use mrr_screening::{AssemblyResult, Class};
+use plotters::prelude::*;
+use std::fmt::Write as _;
+
+/// Everything a page needs about one assembly beyond its result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PageInput<'a> {
+    /// The screening result (with `samples` kept).
+    pub result: &'a AssemblyResult,
+    /// The skeleton at q = 0 in the root frame, m: points from the base to
+    /// the tool centre point (the centres of the parts, in chain order).
+    pub skeleton: Vec<[f64; 3]>,
+    /// The URDF file, relative to the report folder.
+    pub urdf: String,
+}
+
+/// A file of the report: path relative to the report folder, and contents.
+pub type File = (String, String);
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}svg{max-width:100%;height:auto}";
+
+fn page(title: &str, body: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head>\n<body>\n{body}</body></html>\n",
+        esc(title)
+    )
+}
+
+/// Page path of an assembly.
+pub fn page_path(r: &AssemblyResult) -> String {
+    format!("assemblies/{}.html", r.index)
+}
+
+/// The summary page.
+pub fn summary(
+    layout: &str,
+    samples: usize,
+    results: &[AssemblyResult],
+    classes: &[Class],
+) -> String {
+    let mut b = format!(
+        "<h1>Screening of layout <code>{}</code></h1>\n<p>{} port assemblies, {samples} joint-space samples each, {} kinematic classes. ",
+        esc(layout),
+        results.len(),
+        classes.len()
+    );
+    let count = |v: &str| results.iter().filter(|r| r.verdict == v).count();
+    let _ = writeln!(
+        b,
+        "{} accepted, {} duplicates, {} rejected.</p>",
+        count("accept"),
+        count("duplicate"),
+        count("reject")
+    );
+    b.push_str("<table id=\"summary\">\n<tr><th>index</th><th class=\"l\">id</th><th class=\"l\">verdict</th><th>task rank</th><th>manipulability (median)</th><th>inverse condition (median)</th><th>reach (m)</th><th>workspace (m^3)</th><th>collision-free</th><th>task reached</th><th class=\"l\">reasons</th></tr>\n");
+    for r in results {
+        let _ = writeln!(
+            b,
+            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{:.0} %</td><td>{:.0} %</td><td class=\"l\">{}</td></tr>",
+            r.index,
+            page_path(r),
+            esc(&r.id),
+            r.verdict,
+            r.verdict,
+            r.task_rank,
+            r.manipulability.manipulability.median,
+            r.manipulability.inverse_condition.median,
+            r.reach,
+            r.workspace_volume,
+            100.0 * r.collision_free_fraction,
+            100.0 * r.task.reachable_fraction,
+            esc(&r.reasons.join("; "))
+        );
+    }
+    b.push_str("</table>\n<h2>Kinematic classes</h2>\n<ul>\n");
+    for c in classes {
+        let _ = writeln!(
+            b,
+            "<li><code>{}</code>: {}</li>",
+            esc(&c.name),
+            c.members
+                .iter()
+                .map(|m| esc(m))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    b.push_str("</ul>\n");
+    page(&format!("mrr screening: {layout}"), &b)
+}
+
+fn err(title: &str, e: impl std::fmt::Display) -> Error {
+    Error::Draw {
+        title: title.to_owned(),
+        message: e.to_string(),
+    }
+}
+
+/// A colour from blue (0) to yellow (1), a viridis-like ramp.
+fn ramp(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = t * 4.0;
+    let i = (x.floor() as usize).min(3);
+    let f = x - i as f64;
+    let (a, b) = (stops[i], stops[i + 1]);
+    let c = |u: f64, v: f64| (u + (v - u) * f).round() as u8;
+    RGBColor(c(a.0, b.0), c(a.1, b.1), c(a.2, b.2))
+}
+
+/// Tool positions in a slab about a plane, coloured by manipulability.
+fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Error> {
+    let (u, v) = match axis {
+        2 => (0, 1),
+        1 => (0, 2),
+        _ => (1, 2),
+    };
+    let names = ["x (m)", "y (m)", "z (m)"];
+    let vals: Vec<f64> = r.samples.iter().map(|s| s.tool[axis]).collect();
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let mid = 0.5 * (lo + hi);
+    let slab = ((hi - lo) / 8.0).max(r.voxel);
+    let pts: Vec<_> = r
+        .samples
+        .iter()
+        .filter(|s| (s.tool[axis] - mid).abs() <= slab)
+        .collect();
+    let wmax = r
+        .samples
+        .iter()
+        .map(|s| s.manipulability)
+        .fold(0.0, f64::max);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (420, 380)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(title, e))?;
+        let span = |k: usize| {
+            let (a, b) = r
+                .samples
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                    (a.min(s.tool[k]), b.max(s.tool[k]))
+                });
+            if a.is_finite() && b > a {
+                (a - 0.05, b + 0.05)
+            } else {
+                (-1.0, 1.0)
+            }
+        };
+        let ((x0, x1), (y0, y1)) = (span(u), span(v));
+        let mut c = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "{title}: {} = {mid:.2} m +- {slab:.2}",
+                    ["x", "y", "z"][axis]
+                ),
+                ("sans-serif", 14),
+            )
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(title, e))?;
+        c.configure_mesh()
+            .x_desc(names[u])
+            .y_desc(names[v])
+            .draw()
+            .map_err(|e| err(title, e))?;
+        c.draw_series(pts.iter().map(|s| {
+            let t = if wmax > 0.0 {
+                s.manipulability / wmax
+            } else {
+                0.0
+            };
+            Circle::new((s.tool[u], s.tool[v]), 3, ramp(t).filled())
+        }))
+        .map_err(|e| err(title, e))?;
+        root.present().map_err(|e| err(title, e))?;
+    }
+    Ok(out)
+}
+
+fn histogram_svg(r: &AssemblyResult) -> Result<String, Error> {
+    let title = "inverse condition number";
+    let bins = 20usize;
+    let mut counts = vec![0u32; bins];
+    for s in &r.samples {
+        let b = ((s.inverse_condition * bins as f64) as usize).min(bins - 1);
+        counts[b] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(1).max(1);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (420, 300)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(title, e))?;
+        let mut c = ChartBuilder::on(&root)
+            .caption(
+                "histogram of the inverse condition number",
+                ("sans-serif", 14),
+            )
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(0.0..1.0, 0u32..top + top / 10 + 1)
+            .map_err(|e| err(title, e))?;
+        c.configure_mesh()
+            .x_desc("sigma_min / sigma_max")
+            .y_desc("samples")
+            .draw()
+            .map_err(|e| err(title, e))?;
+        c.draw_series(counts.iter().enumerate().map(|(i, &n)| {
+            let (a, b) = (i as f64 / bins as f64, (i + 1) as f64 / bins as f64);
+            Rectangle::new([(a, 0), (b, n)], RGBColor(31, 119, 180).filled())
+        }))
+        .map_err(|e| err(title, e))?;
+        root.present().map_err(|e| err(title, e))?;
+    }
+    Ok(out)
+}
+
+fn skeleton_svg(points: &[[f64; 3]], u: usize, v: usize, title: &str) -> Result<String, Error> {
+    let names = ["x (m)", "y (m)", "z (m)"];
+    let line: Vec<(f64, f64)> = points.iter().map(|p| (p[u], p[v])).collect();
+    let chart = Chart {
+        title: title.into(),
+        x_label: names[u].into(),
+        y_label: names[v].into(),
+        series: vec![
+            Series::line("chain", line.clone()),
+            Series::points("parts", line),
+        ],
+    };
+    svg(&chart, 320, 300)
+}
+
+/// One assembly's page.
+pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
+    let r = p.result;
+    let mut b = format!(
+        "<p><a href=\"../index.html\">all assemblies</a></p>\n<h1><code>{}</code></h1>\n",
+        esc(&r.id)
+    );
+    let _ = writeln!(
+        b,
+        "<p>Verdict: <b class=\"{}\">{}</b>{}. Joint kinds: {}. Class: <code>{}</code>. <a href=\"../{}\">URDF</a>.</p>",
+        r.verdict,
+        r.verdict,
+        if r.reasons.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", esc(&r.reasons.join("; ")))
+        },
+        r.joint_kinds.join(", "),
+        esc(&r.equivalence_class),
+        esc(&p.urdf)
+    );
+    let m = &r.manipulability;
+    let _ = writeln!(
+        b,
+        "<p>Task ({}) rank {} of {}; {} independent tool motions. Manipulability min/median/max {:.4} / {:.4} / {:.4}; inverse condition {:.4} / {:.4} / {:.4}; near-singular (below {}) {:.1} % of samples. Reach {:.3} m; workspace {:.3} m^3 at {} m voxels; collision-free {:.1} %.</p>",
+        r.task_rows,
+        r.task_rank,
+        r.dh.len()
+            .min(if r.task_rows == "position" { 3 } else { 6 }),
+        r.generic_rank,
+        m.manipulability.min,
+        m.manipulability.median,
+        m.manipulability.max,
+        m.inverse_condition.min,
+        m.inverse_condition.median,
+        m.inverse_condition.max,
+        m.near_singular_threshold,
+        100.0 * m.near_singular_fraction,
+        r.reach,
+        r.workspace_volume,
+        r.voxel,
+        100.0 * r.collision_free_fraction
+    );
+    b.push_str("<h2>Standard DH table</h2>\n<table><tr><th>joint</th><th>a (m)</th><th>alpha (deg)</th><th>d (m)</th><th>theta offset (deg)</th></tr>\n");
+    for (i, row) in r.dh.iter().enumerate() {
+        let _ = writeln!(
+            b,
+            "<tr><td>{}</td><td>{:.4}</td><td>{:.2}</td><td>{:.4}</td><td>{:.2}</td></tr>",
+            i + 1,
+            row[0],
+            row[1].to_degrees(),
+            row[2],
+            row[3].to_degrees()
+        );
+    }
+    b.push_str("</table>\n<h2>Joint ranges</h2>\n<table><tr><th class=\"l\">joint</th><th>catalog (deg)</th><th>interference-limited (deg)</th></tr>\n");
+    for j in &r.joint_ranges {
+        let lim = j.interference.map_or("home collides".to_owned(), |i| {
+            format!("{:.1} .. {:.1}", i[0].to_degrees(), i[1].to_degrees())
+        });
+        let _ = writeln!(
+            b,
+            "<tr><td class=\"l\">{}</td><td>{:.1} .. {:.1}</td><td>{lim}</td></tr>",
+            j.joint,
+            j.catalog[0].to_degrees(),
+            j.catalog[1].to_degrees()
+        );
+    }
+    b.push_str("</table>\n<h2>Task points</h2>\n<table><tr><th class=\"l\">point</th><th class=\"l\">reachable</th><th>manipulability</th></tr>\n");
+    for t in &r.task.points {
+        let _ = writeln!(
+            b,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td></tr>",
+            esc(&t.name),
+            t.reachable,
+            t.manipulability.map_or("-".into(), |w| format!("{w:.4}"))
+        );
+    }
+    b.push_str("</table>\n<h2>Skeleton at home</h2>\n<div>");
+    for (u, v, t) in [
+        (0, 1, "top (x-y)"),
+        (0, 2, "front (x-z)"),
+        (1, 2, "side (y-z)"),
+    ] {
+        b.push_str(&skeleton_svg(&p.skeleton, u, v, t)?);
+    }
+    b.push_str("</div>\n<h2>Workspace slices, coloured by manipulability</h2>\n<div>");
+    if r.samples.is_empty() {
+        b.push_str("<p>No samples kept.</p>");
+    } else {
+        for (axis, t) in [
+            (2, "horizontal slice"),
+            (1, "vertical slice"),
+            (0, "vertical slice"),
+        ] {
+            b.push_str(&slice_svg(r, axis, t)?);
+        }
+        b.push_str("</div>\n<h2>Conditioning</h2>\n<div>");
+        b.push_str(&histogram_svg(r)?);
+    }
+    b.push_str("</div>\n");
+    Ok(page(&r.id, &b))
+}

@@ -1,0 +1,203 @@
+//! Self-collision of a model's collision geometry with parry3d-f64.
+//!
+//! Every part with geometry becomes a parry shape (cylinders turned from
+//! parry's y axis to our z axis, tubes as their outer cylinder, boxes as
+//! cuboids), shrunk by a margin so that parts that only touch, such as mated
+//! faces, do not count. Pairs of parts on the same body never count (they
+//! are one rigid piece), nor pairs joined directly in the part tree (a
+//! joint's stator and rotor, a tube and the module it is bolted to touch by
+//! design). Every other pair, including a forearm folding back onto its own
+//! upper arm across one joint, is prefiltered by bounding spheres, then
+//! tested by `intersection_test`. The
+//! ground is the plane z = 0 of the root frame: a moving part whose lowest
+//! point is below it collides.
+
+use mrr_kinematics::{Model, Pose, Shape};
+use nalgebra::Vector3;
+use parry3d_f64::math::{Pose as PPose, Rot3, Vec3};
+use parry3d_f64::query::intersection_test;
+use parry3d_f64::shape::{Cuboid, Cylinder, Shape as PShape};
+
+/// Margin by which shapes shrink before testing, m.
+pub const DEFAULT_MARGIN: f64 = 0.002;
+
+#[derive(Debug, Clone)]
+enum Geom {
+    Cylinder {
+        radius: f64,
+        half: f64,
+        shape: Cylinder,
+    },
+    Cuboid {
+        half: Vector3<f64>,
+        shape: Cuboid,
+    },
+}
+
+#[derive(Debug, Clone)]
+struct Item {
+    part: usize,
+    body: usize,
+    /// Shape centre (axes of the part) in the part frame.
+    center: Vector3<f64>,
+    radius: f64,
+    geom: Geom,
+}
+
+/// The collision model of one kinematic model, with scratch for poses.
+#[derive(Debug, Clone)]
+pub struct Collider {
+    items: Vec<Item>,
+    pairs: Vec<(usize, usize)>,
+    frames: Vec<Pose>,
+    parts: Vec<Pose>,
+    world: Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)>,
+}
+
+/// What collided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hit {
+    /// Two parts (indices into `Model::parts`).
+    Parts(usize, usize),
+    /// A part and the ground.
+    Ground(usize),
+}
+
+impl Collider {
+    /// The collision model of `model`, shapes shrunk by `margin`.
+    pub fn new(model: &Model, margin: f64) -> Self {
+        let mut items = Vec::new();
+        for (k, p) in model.parts.iter().enumerate() {
+            let Some(g) = &p.geometry else { continue };
+            let geom = match g.shape {
+                Shape::Cylinder { radius, length }
+                | Shape::Tube {
+                    outer_radius: radius,
+                    length,
+                    ..
+                } => {
+                    let (r, h) = (
+                        (radius - margin).max(1e-4),
+                        (length / 2.0 - margin).max(1e-4),
+                    );
+                    Geom::Cylinder {
+                        radius: r,
+                        half: h,
+                        shape: Cylinder::new(h, r),
+                    }
+                }
+                Shape::Box { size } => {
+                    let half = (size / 2.0).map(|x| (x - margin).max(1e-4));
+                    Geom::Cuboid {
+                        half,
+                        shape: Cuboid::new(Vec3::new(half.x, half.y, half.z)),
+                    }
+                }
+            };
+            let radius = match &geom {
+                Geom::Cylinder { radius, half, .. } => radius.hypot(*half),
+                Geom::Cuboid { half, .. } => half.norm(),
+            };
+            items.push(Item {
+                part: k,
+                body: p.body,
+                center: g.center,
+                radius,
+                geom,
+            });
+        }
+        let joined = |a: usize, b: usize| {
+            model.parts[a].parent == Some(b) || model.parts[b].parent == Some(a)
+        };
+        let mut pairs = Vec::new();
+        for a in 0..items.len() {
+            for b in a + 1..items.len() {
+                let (pa, pb) = (items[a].part, items[b].part);
+                if items[a].body != items[b].body && !joined(pa, pb) {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        Collider {
+            world: vec![(Vector3::zeros(), nalgebra::Matrix3::identity()); items.len()],
+            items,
+            pairs,
+            frames: vec![Pose::IDENTITY; model.dof()],
+            parts: vec![Pose::IDENTITY; model.parts.len()],
+        }
+    }
+
+    /// Number of part pairs that can collide.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// The first collision at `q`, if any.
+    pub fn check(&mut self, model: &Model, q: &[f64]) -> Option<Hit> {
+        model.part_poses(q, &mut self.frames, &mut self.parts);
+        for (w, it) in self.world.iter_mut().zip(&self.items) {
+            let p = &self.parts[it.part];
+            *w = (p.transform_point(&it.center), p.rot);
+        }
+        for (k, it) in self.items.iter().enumerate() {
+            if it.body == 0 {
+                continue;
+            }
+            let (c, r) = &self.world[k];
+            let z = r.row(2);
+            let depth = match &it.geom {
+                // Lowest point: the axis ends, pushed down by the rim.
+                Geom::Cylinder { radius, half, .. } => {
+                    let az = z[2];
+                    half * az.abs() + radius * (1.0 - az * az).max(0.0).sqrt()
+                }
+                Geom::Cuboid { half, .. } => {
+                    half.x * z[0].abs() + half.y * z[1].abs() + half.z * z[2].abs()
+                }
+            };
+            if c.z - depth < 0.0 {
+                return Some(Hit::Ground(it.part));
+            }
+        }
+        for &(a, b) in &self.pairs {
+            let (ca, _) = &self.world[a];
+            let (cb, _) = &self.world[b];
+            let rr = self.items[a].radius + self.items[b].radius;
+            if (ca - cb).norm_squared() > rr * rr {
+                continue;
+            }
+            let (pa, pb) = (self.parry_pose(a), self.parry_pose(b));
+            let hit = intersection_test(&pa, self.shape(a), &pb, self.shape(b))
+                .map(|r| r.intersecting)
+                .unwrap_or(false);
+            if hit {
+                return Some(Hit::Parts(self.items[a].part, self.items[b].part));
+            }
+        }
+        None
+    }
+
+    fn shape(&self, k: usize) -> &dyn PShape {
+        match &self.items[k].geom {
+            Geom::Cylinder { shape, .. } => shape,
+            Geom::Cuboid { shape, .. } => shape,
+        }
+    }
+
+    fn parry_pose(&self, k: usize) -> PPose {
+        let (c, r) = &self.world[k];
+        // parry's cylinders run along y; ours along z: turn +90 deg about x.
+        let r = match self.items[k].geom {
+            Geom::Cylinder { .. } => {
+                r * nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0)
+            }
+            Geom::Cuboid { .. } => *r,
+        };
+        let m = parry3d_f64::math::Mat3::from_cols(
+            Vec3::new(r[(0, 0)], r[(1, 0)], r[(2, 0)]),
+            Vec3::new(r[(0, 1)], r[(1, 1)], r[(2, 1)]),
+            Vec3::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
+        );
+        PPose::from_parts(Vec3::new(c.x, c.y, c.z), Rot3::from_mat3(&m))
+    }
+}

@@ -1,0 +1,598 @@
+//! Screening of port assemblies: which of a layout's 4^n assemblies are
+//! useful robots.
+//!
+//! For each assembly, over a deterministic Halton sample of its joint space
+//! within limits: the generic rank of the task Jacobian (structural
+//! singularity), singular-value statistics (manipulability as the product of
+//! the singular values, so it stays meaningful for n < 6; the inverse
+//! condition number; the near-singular fraction), reach, workspace volume by
+//! voxel occupancy, self-collision with parry3d-f64 (collision-free
+//! fraction, interference-limited joint ranges about home), reachability of
+//! task points by IK within limits and without collision; across
+//! assemblies, kinematic equivalence classes of equal DH tables.
+//!
+//! ```
+//! let catalog = mrr_catalog::embedded().unwrap();
+//! let asm = mrr_assembly::resolve(&catalog, "thesis:AA-AA-AA").unwrap();
+//! let config = mrr_screening::Config { samples: 64, ..Default::default() };
+//! let r = mrr_screening::screen_assembly(&asm, 0, &config).unwrap();
+//! assert!(r.structurally_singular && r.generic_rank == 1);
+//! ```
+
+mod collide;
+mod sample;
+mod singular;
+
+pub use collide::{Collider, DEFAULT_MARGIN, Hit};
+pub use sample::{halton, joint_sample, radical_inverse};
+pub use singular::{Task, rank, singular_values};
+
+use mrr_assembly::{Assembly, Enumeration};
+use mrr_kinematics::{DhTable, IkOptions, Model};
+use nalgebra::{Matrix6xX, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashSet};
+
+/// Why screening failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The assembly could not be built.
+    #[error(transparent)]
+    Assembly(#[from] mrr_assembly::Error),
+    /// The kinematic model could not be built.
+    #[error(transparent)]
+    Model(#[from] mrr_kinematics::Error),
+    /// A setting is out of range.
+    #[error("screening setting `{name}`: {why}")]
+    Config {
+        /// Setting.
+        name: &'static str,
+        /// Why.
+        why: String,
+    },
+}
+
+/// Screening settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Joint-space samples per assembly.
+    pub samples: usize,
+    /// The task rows; `None`: position for n <= 3, pose otherwise.
+    pub task: Option<Task>,
+    /// Samples whose inverse condition number is below this are near-singular.
+    pub near_singular: f64,
+    /// Relative singular-value threshold of the rank.
+    pub rank_tolerance: f64,
+    /// Voxel edge of the workspace volume, m.
+    pub voxel: f64,
+    /// Check self-collision.
+    pub collision: bool,
+    /// Shrink collision shapes by this, m.
+    pub margin: f64,
+    /// Step of the interference-range sweep, rad.
+    pub range_step: f64,
+    /// Task points (name, position in the root frame).
+    pub task_points: Vec<(String, Vector3<f64>)>,
+    /// Keep per-sample data for plots.
+    pub keep_samples: bool,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            samples: 2048,
+            task: None,
+            near_singular: 0.01,
+            rank_tolerance: 1e-6,
+            voxel: 0.05,
+            collision: true,
+            margin: DEFAULT_MARGIN,
+            range_step: 2f64.to_radians(),
+            task_points: Vec::new(),
+            keep_samples: false,
+        }
+    }
+}
+
+/// Minimum, median and maximum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Minimum.
+    pub min: f64,
+    /// Median.
+    pub median: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Stats {
+    fn of(v: &mut [f64]) -> Stats {
+        if v.is_empty() {
+            return Stats {
+                min: 0.0,
+                median: 0.0,
+                max: 0.0,
+            };
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Stats {
+            min: v[0],
+            median,
+            max: v[n - 1],
+        }
+    }
+}
+
+/// Singular-value statistics over the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manipulability {
+    /// The product of the task Jacobian's singular values.
+    pub manipulability: Stats,
+    /// Smallest over largest singular value.
+    pub inverse_condition: Stats,
+    /// Fraction of samples whose inverse condition number is below the threshold.
+    pub near_singular_fraction: f64,
+    /// That threshold.
+    pub near_singular_threshold: f64,
+}
+
+/// A joint's range: the catalog's and the one interference leaves about home.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointRange {
+    /// Joint instance.
+    pub joint: String,
+    /// Catalog range, rad.
+    pub catalog: [f64; 2],
+    /// Largest collision-free interval about q = 0 within the catalog range,
+    /// moving this joint alone; `None` when home itself collides.
+    pub interference: Option<[f64; 2]>,
+}
+
+/// One task point's reachability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointResult {
+    /// Point name.
+    pub name: String,
+    /// Whether an IK solution exists within limits and without collision.
+    pub reachable: bool,
+    /// That solution, rad.
+    pub q: Option<Vec<f64>>,
+    /// Manipulability there.
+    pub manipulability: Option<f64>,
+}
+
+/// Task reachability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskResult {
+    /// Points.
+    pub points: Vec<PointResult>,
+    /// Fraction reachable.
+    pub reachable_fraction: f64,
+}
+
+/// A sample kept for plots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SamplePoint {
+    /// Tool position, m.
+    pub tool: [f64; 3],
+    /// Manipulability.
+    pub manipulability: f64,
+    /// Inverse condition number.
+    pub inverse_condition: f64,
+    /// Collision-free.
+    pub free: bool,
+}
+
+/// The screening result of one assembly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AssemblyResult {
+    /// Assembly id.
+    pub id: String,
+    /// Enumeration index.
+    pub index: u64,
+    /// Joint kinds.
+    pub joint_kinds: Vec<String>,
+    /// `position` or `pose`.
+    pub task_rows: String,
+    /// Generic rank of the full 6 x n Jacobian: the number of independent
+    /// tool motions the chain has (1 when all axes are collinear).
+    pub generic_rank: usize,
+    /// Generic rank of the task Jacobian (its largest rank over the samples).
+    pub task_rank: usize,
+    /// Whether the task rank is below min(n, task rows).
+    pub structurally_singular: bool,
+    /// The equivalence class (the id of its first member).
+    pub equivalence_class: String,
+    /// Singular-value statistics.
+    pub manipulability: Manipulability,
+    /// Largest tool distance from the first joint axis, m.
+    pub reach: f64,
+    /// Workspace volume by voxel occupancy of the sampled tool positions, m^3
+    /// (a lower bound that grows with the samples).
+    pub workspace_volume: f64,
+    /// Voxel edge, m.
+    pub voxel: f64,
+    /// Fraction of samples without self-collision (1 when not checked).
+    pub collision_free_fraction: f64,
+    /// Whether the home pose collides.
+    pub home_collides: bool,
+    /// Per-joint ranges.
+    pub joint_ranges: Vec<JointRange>,
+    /// Task reachability.
+    pub task: TaskResult,
+    /// Standard DH table: `[a, alpha, d, theta_offset]` per joint.
+    pub dh: Vec<[f64; 4]>,
+    /// DH base and tool, row-major 3 x 4 each.
+    pub dh_base: [f64; 12],
+    /// See `dh_base`.
+    pub dh_tool: [f64; 12],
+    /// `accept`, `duplicate` or `reject`.
+    pub verdict: String,
+    /// Why.
+    pub reasons: Vec<String>,
+    /// Per-sample data, for plots (empty unless `keep_samples`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub samples: Vec<SamplePoint>,
+}
+
+fn rows34(p: &mrr_kinematics::Pose) -> [f64; 12] {
+    let m = p.to_rows();
+    let mut o = [0.0; 12];
+    for i in 0..3 {
+        for j in 0..4 {
+            o[i * 4 + j] = m[i][j];
+        }
+    }
+    o
+}
+
+/// Distance of `p` from the line through `o` along unit `u`.
+fn line_distance(p: &Vector3<f64>, o: &Vector3<f64>, u: &Vector3<f64>) -> f64 {
+    let d = p - o;
+    (d - u * u.dot(&d)).norm()
+}
+
+/// Screen one assembly (its verdict and class are completed by [`classify`]).
+pub fn screen_assembly(
+    asm: &Assembly<'_>,
+    index: u64,
+    cfg: &Config,
+) -> Result<AssemblyResult, Error> {
+    if cfg.samples == 0 {
+        return Err(Error::Config {
+            name: "samples",
+            why: "at least one sample".into(),
+        });
+    }
+    let model = Model::new(asm)?;
+    let n = model.dof();
+    let task = cfg.task.unwrap_or(Task::default_for(n));
+    let k = task.rows().min(n);
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let mut q = vec![0.0; n];
+    let mut jac = Matrix6xX::zeros(n);
+    let mut sv = vec![0.0; k];
+    let mut sv6 = vec![0.0; n.min(6)];
+    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
+    model.axes(&q, &mut axes);
+    let (o1, u1) = axes[0];
+    let mut collider = cfg.collision.then(|| Collider::new(&model, cfg.margin));
+    let (mut manip, mut invc) = (
+        Vec::with_capacity(cfg.samples),
+        Vec::with_capacity(cfg.samples),
+    );
+    let (mut generic_rank, mut task_rank, mut near, mut free, mut reach) =
+        (0, 0, 0usize, 0usize, 0.0f64);
+    let mut voxels: HashSet<[i64; 3]> = HashSet::with_capacity(cfg.samples);
+    let mut kept = Vec::new();
+    for s in 0..cfg.samples {
+        joint_sample(s, &limits, &mut q);
+        let tool = model.jacobian(&q, &mut jac);
+        singular_values(&jac, task, &mut sv);
+        task_rank = task_rank.max(rank(&sv, cfg.rank_tolerance));
+        // The chain's mobility is generic after a few samples.
+        if s < 32 {
+            singular_values(&jac, Task::Pose, &mut sv6);
+            generic_rank = generic_rank.max(rank(&sv6, cfg.rank_tolerance));
+        }
+        let w: f64 = sv.iter().product();
+        let ic = if sv[0] > 0.0 { sv[k - 1] / sv[0] } else { 0.0 };
+        if ic < cfg.near_singular {
+            near += 1;
+        }
+        manip.push(w);
+        invc.push(ic);
+        reach = reach.max(line_distance(&tool.pos, &o1, &u1));
+        voxels.insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
+        let is_free = collider
+            .as_mut()
+            .is_none_or(|c| c.check(&model, &q).is_none());
+        if is_free {
+            free += 1;
+        }
+        if cfg.keep_samples {
+            kept.push(SamplePoint {
+                tool: [tool.pos.x, tool.pos.y, tool.pos.z],
+                manipulability: w,
+                inverse_condition: ic,
+                free: is_free,
+            });
+        }
+    }
+    let zero = vec![0.0; n];
+    let home_collides = collider
+        .as_mut()
+        .is_some_and(|c| c.check(&model, &zero).is_some());
+    let joint_ranges = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let interference = match collider.as_mut() {
+                None => Some([j.lower, j.upper]),
+                Some(_) if home_collides => None,
+                Some(c) => Some([
+                    sweep(&model, c, i, j.lower, cfg.range_step),
+                    sweep(&model, c, i, j.upper, cfg.range_step),
+                ]),
+            };
+            JointRange {
+                joint: j.name.clone(),
+                catalog: [j.lower, j.upper],
+                interference,
+            }
+        })
+        .collect();
+    let task_result = reach_task(&model, collider.as_mut(), &cfg.task_points, task);
+    let dh = DhTable::standard(&model);
+    let samples = cfg.samples as f64;
+    Ok(AssemblyResult {
+        id: asm.id.clone(),
+        index,
+        joint_kinds: asm
+            .joint_kinds()
+            .iter()
+            .map(|k| k.as_str().to_owned())
+            .collect(),
+        task_rows: task.as_str().into(),
+        generic_rank,
+        task_rank,
+        structurally_singular: task_rank < k,
+        equivalence_class: String::new(),
+        manipulability: Manipulability {
+            manipulability: Stats::of(&mut manip),
+            inverse_condition: Stats::of(&mut invc),
+            near_singular_fraction: near as f64 / samples,
+            near_singular_threshold: cfg.near_singular,
+        },
+        reach,
+        workspace_volume: voxels.len() as f64 * cfg.voxel.powi(3),
+        voxel: cfg.voxel,
+        collision_free_fraction: free as f64 / samples,
+        home_collides,
+        joint_ranges,
+        task: task_result,
+        dh: dh
+            .rows
+            .iter()
+            .map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+            .collect(),
+        dh_base: rows34(&dh.base),
+        dh_tool: rows34(&dh.tool),
+        verdict: String::new(),
+        reasons: Vec::new(),
+        samples: kept,
+    })
+}
+
+/// From q = 0 toward `end` (one joint moving), the last collision-free
+/// angle: steps of `step`, then bisection to 0.05 deg.
+fn sweep(model: &Model, c: &mut Collider, joint: usize, end: f64, step: f64) -> f64 {
+    let mut q = vec![0.0; model.dof()];
+    let dir = end.signum();
+    let mut ok = 0.0;
+    loop {
+        let next = if (end - ok).abs() <= step {
+            end
+        } else {
+            ok + dir * step
+        };
+        q[joint] = next;
+        if c.check(model, &q).is_some() {
+            let (mut lo, mut hi) = (ok, next);
+            while (hi - lo).abs() > 0.05f64.to_radians() {
+                let mid = 0.5 * (lo + hi);
+                q[joint] = mid;
+                if c.check(model, &q).is_some() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return lo;
+        }
+        ok = next;
+        if next == end {
+            return end;
+        }
+    }
+}
+
+fn reach_task(
+    model: &Model,
+    mut collider: Option<&mut Collider>,
+    points: &[(String, Vector3<f64>)],
+    task: Task,
+) -> TaskResult {
+    let n = model.dof();
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let opts = IkOptions {
+        tolerance: 1e-5,
+        max_iterations: 150,
+        damping: 1e-2,
+    };
+    let (mut q, mut seed) = (vec![0.0; n], vec![0.0; n]);
+    let mut jac = Matrix6xX::zeros(n);
+    let k = task.rows().min(n);
+    let mut sv = vec![0.0; k];
+    let mut out = Vec::with_capacity(points.len());
+    for (name, p) in points {
+        let mut found = None;
+        // Multi-start from a fixed Halton set of seeds within limits.
+        for s in 0..24 {
+            joint_sample(s * 7 + 3, &limits, &mut seed);
+            if model.ik_position(p, &seed, &mut q, &mut jac, &opts)
+                && collider
+                    .as_deref_mut()
+                    .is_none_or(|c| c.check(model, &q).is_none())
+            {
+                model.jacobian(&q, &mut jac);
+                singular_values(&jac, task, &mut sv);
+                found = Some((q.clone(), sv.iter().product::<f64>()));
+                break;
+            }
+        }
+        out.push(PointResult {
+            name: name.clone(),
+            reachable: found.is_some(),
+            manipulability: found.as_ref().map(|f| f.1),
+            q: found.map(|f| f.0),
+        });
+    }
+    let reached = out.iter().filter(|p| p.reachable).count();
+    TaskResult {
+        reachable_fraction: if out.is_empty() {
+            1.0
+        } else {
+            reached as f64 / out.len() as f64
+        },
+        points: out,
+    }
+}
+
+/// The key of a result's kinematics: DH rows, base and tool, rounded to 1e-6.
+fn dh_key(r: &AssemblyResult) -> Vec<i64> {
+    let q = |x: f64| (x * 1e6).round() as i64;
+    r.dh.iter()
+        .flatten()
+        .chain(&r.dh_base)
+        .chain(&r.dh_tool)
+        .map(|x| q(*x))
+        .collect()
+}
+
+/// An equivalence class: assemblies with the same DH table, base and tool.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Class {
+    /// The id of its first member (lowest index).
+    pub name: String,
+    /// Members, by index order.
+    pub members: Vec<String>,
+}
+
+/// Complete results: equivalence classes, verdicts and reasons. Results
+/// must be in index order; the outcome depends on nothing else, so merged
+/// shards classify exactly as one run.
+pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
+    let mut by_key: BTreeMap<Vec<i64>, usize> = BTreeMap::new();
+    let mut classes: Vec<Class> = Vec::new();
+    for r in results.iter_mut() {
+        let key = dh_key(r);
+        let c = *by_key.entry(key).or_insert_with(|| {
+            classes.push(Class {
+                name: r.id.clone(),
+                members: Vec::new(),
+            });
+            classes.len() - 1
+        });
+        classes[c].members.push(r.id.clone());
+        r.equivalence_class = classes[c].name.clone();
+        let mut reasons = Vec::new();
+        let mut reject = false;
+        let k = if r.task_rows == "position" { 3 } else { 6 }.min(r.dh.len());
+        if r.structurally_singular {
+            reject = true;
+            reasons.push(format!(
+                "structurally singular: task rank {} < {k} ({} independent tool motions)",
+                r.task_rank, r.generic_rank
+            ));
+        }
+        if r.home_collides {
+            reject = true;
+            reasons.push("self-collision at the home pose".into());
+        }
+        let missed: Vec<&str> = r
+            .task
+            .points
+            .iter()
+            .filter(|p| !p.reachable)
+            .map(|p| p.name.as_str())
+            .collect();
+        if !missed.is_empty() {
+            reject = true;
+            reasons.push(format!("task points unreachable: {}", missed.join(", ")));
+        }
+        if r.collision_free_fraction < 0.5 {
+            reasons.push(format!(
+                "self-collides in {:.0} % of joint space",
+                100.0 * (1.0 - r.collision_free_fraction)
+            ));
+        }
+        let duplicate = r.equivalence_class != r.id;
+        if duplicate {
+            reasons.push(format!("same kinematics as {}", r.equivalence_class));
+        }
+        r.verdict = if reject {
+            "reject"
+        } else if duplicate {
+            "duplicate"
+        } else {
+            "accept"
+        }
+        .into();
+        r.reasons = reasons;
+    }
+    classes
+}
+
+/// Screen the assemblies `range` of a layout in parallel (rayon), calling
+/// `progress` once per assembly done. Results come back in index order,
+/// unclassified.
+pub fn screen_range(
+    e: &Enumeration<'_>,
+    range: std::ops::Range<u64>,
+    cfg: &Config,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<AssemblyResult>, Error> {
+    let end = range.end.min(e.len());
+    (range.start.min(end)..end)
+        .into_par_iter()
+        .map(|i| {
+            let asm = e.get(i)?;
+            let r = screen_assembly(&asm, i, cfg);
+            progress();
+            r
+        })
+        .collect()
+}
+
+/// The `k`-th (1-based) of `n` contiguous index ranges of `0..count`.
+pub fn shard(count: u64, k: u64, n: u64) -> Result<std::ops::Range<u64>, Error> {
+    if n == 0 || k == 0 || k > n {
+        return Err(Error::Config {
+            name: "shard",
+            why: format!("{k}/{n}: K must be in 1..=N"),
+        });
+    }
+    let lo = count * (k - 1) / n;
+    let hi = count * k / n;
+    Ok(lo..hi)
+}

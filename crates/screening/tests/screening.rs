@@ -1,0 +1,224 @@
+//! Screening against known answers: the all-rotational assembly, PUMA's
+//! singular sets, collisions that must and must not be found, interference
+//! ranges, equivalence classes.
+
+use mrr_assembly::{Enumeration, resolve};
+use mrr_catalog::Catalog;
+use mrr_kinematics::Model;
+use mrr_screening::{
+    Collider, Config, DEFAULT_MARGIN, Task, classify, joint_sample, rank, screen_assembly,
+    screen_range, singular_values,
+};
+use nalgebra::{Matrix6xX, Vector3};
+use std::sync::OnceLock;
+
+fn catalog() -> &'static Catalog {
+    static C: OnceLock<Catalog> = OnceLock::new();
+    C.get_or_init(|| mrr_catalog::embedded().unwrap())
+}
+
+fn cfg(samples: usize) -> Config {
+    Config {
+        samples,
+        ..Config::default()
+    }
+}
+
+#[test]
+fn the_all_rotational_thesis_assembly_is_structurally_singular_with_rank_1() {
+    let asm = resolve(catalog(), "thesis:AA-AA-AA").unwrap();
+    let r = screen_assembly(&asm, 0, &cfg(256)).unwrap();
+    assert!(r.structurally_singular);
+    assert_eq!(
+        r.generic_rank, 1,
+        "three collinear axes give one independent motion"
+    );
+    assert_eq!(
+        r.task_rank, 0,
+        "the tool sits on the common axis: no position motion"
+    );
+    assert_eq!(r.reach, 0.0);
+}
+
+fn puma() -> Model {
+    Model::new(&resolve(catalog(), "puma").unwrap()).unwrap()
+}
+
+fn inv_cond(m: &Model, q: &[f64]) -> f64 {
+    let mut j = Matrix6xX::zeros(3);
+    m.jacobian(q, &mut j);
+    let mut sv = [0.0; 3];
+    singular_values(&j, Task::Position, &mut sv);
+    sv[2] / sv[0]
+}
+
+#[test]
+fn puma_is_not_singular_and_its_singular_sets_are_where_they_belong() {
+    let asm = resolve(catalog(), "puma").unwrap();
+    let r = screen_assembly(
+        &asm,
+        15,
+        &Config {
+            keep_samples: true,
+            ..cfg(2048)
+        },
+    )
+    .unwrap();
+    assert!(!r.structurally_singular && r.task_rank == 3 && r.generic_rank == 3);
+    let m = puma();
+    // Elbow stretched: q3 = 0 puts the forearm on the upper arm's line.
+    assert!(inv_cond(&m, &[0.4, 0.3, 0.0]) < 1e-12);
+    // Wrist centre (here the tool) on the first axis: solve q3 for q2 = 0.3.
+    let (a2, f) = (0.62, 0.345);
+    let q3 = (-a2 * 0.3f64.sin() / f).asin() - 0.3;
+    assert!(inv_cond(&m, &[1.0, 0.3, q3]) < 1e-9);
+    assert!(
+        inv_cond(&m, &[1.0, 0.3, 0.6]) > 0.05,
+        "a generic pose is well conditioned"
+    );
+    // Every near-singular sample lies near one of the two sets.
+    let limits: Vec<(f64, f64)> = m.limits().collect();
+    let mut q = [0.0; 3];
+    let mut near = 0;
+    for (k, s) in r.samples.iter().enumerate() {
+        if s.inverse_condition >= 0.01 {
+            continue;
+        }
+        near += 1;
+        joint_sample(k, &limits, &mut q);
+        let tool = m.tool_pose(&q).pos;
+        let off_axis = tool.x.hypot(tool.y);
+        assert!(
+            q[2].abs() < 0.1 || off_axis < 0.05,
+            "near-singular sample {k} at q {q:?}, tool {off_axis} m off the axis"
+        );
+    }
+    assert!(
+        near > 10,
+        "the sample finds the singular sets ({near} samples)"
+    );
+    assert!((r.manipulability.near_singular_fraction - near as f64 / 2048.0).abs() < 1e-12);
+}
+
+#[test]
+fn collisions_that_exist_are_found_and_free_poses_are_free() {
+    let cat = catalog();
+    // The shoulder's yoke points its tube into the floor at home.
+    let m = Model::new(&resolve(cat, "thesis:AR-AR-AA").unwrap()).unwrap();
+    let mut c = Collider::new(&m, DEFAULT_MARGIN);
+    assert!(matches!(
+        c.check(&m, &[0.0; 3]),
+        Some(mrr_screening::Hit::Ground(_))
+    ));
+    // PUMA at home, straight up, is clear; folding the elbow into the upper arm is not.
+    let p = puma();
+    let mut c = Collider::new(&p, DEFAULT_MARGIN);
+    assert!(c.pair_count() > 0);
+    assert_eq!(c.check(&p, &[0.0, 0.0, 0.0]), None);
+    assert_eq!(c.check(&p, &[0.5, 0.6, -0.6]), None);
+    let folded = c.check(&p, &[0.0, 0.2, 3.0]);
+    assert!(
+        matches!(folded, Some(mrr_screening::Hit::Parts(..))),
+        "elbow folded onto the upper arm: {folded:?}"
+    );
+}
+
+#[test]
+fn interference_ranges_never_exceed_the_catalog_and_shrink_where_bodies_meet() {
+    let cat = catalog();
+    let e = Enumeration::new(cat, "thesis").unwrap();
+    let results = screen_range(&e, 0..64, &cfg(64), &|| {}).unwrap();
+    let mut shrunk = 0;
+    for r in &results {
+        for j in &r.joint_ranges {
+            if let Some([lo, hi]) = j.interference {
+                assert!(
+                    lo >= j.catalog[0] - 1e-12
+                        && hi <= j.catalog[1] + 1e-12
+                        && lo <= 0.0
+                        && hi >= 0.0,
+                    "{} {}",
+                    r.id,
+                    j.joint
+                );
+                if lo > j.catalog[0] + 1e-6 || hi < j.catalog[1] - 1e-6 {
+                    shrunk += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        shrunk > 0,
+        "some thesis assemblies lose range to interference"
+    );
+    // PUMA's pivotal ranges (+-65 deg) clear its own yokes: nothing meets.
+    let puma = &results[15];
+    assert_eq!(puma.id, "thesis:AA-RR-RR");
+    for j in &puma.joint_ranges {
+        assert_eq!(j.interference, Some(j.catalog), "{}", j.joint);
+    }
+    // The waist of RA-AA-RA: the sideways-mounted largest joint swings its
+    // payload into the floor long before its catalog range.
+    let ra = results.iter().find(|r| r.id == "thesis:RA-AA-RA").unwrap();
+    let [lo, hi] = ra.joint_ranges[0].interference.unwrap();
+    assert!(hi < 0.5 && lo > -0.5, "waist limited to [{lo}, {hi}] rad");
+}
+
+#[test]
+fn equivalence_classes_group_equal_dh_tables_and_are_stable() {
+    let cat = catalog();
+    let e = Enumeration::new(cat, "thesis").unwrap();
+    let mut a = screen_range(&e, 0..64, &cfg(32), &|| {}).unwrap();
+    let mut b = a.clone();
+    let (ca, cb) = (classify(&mut a), classify(&mut b));
+    assert_eq!(ca, cb);
+    // Every thesis port assembly is its own robot: no two share a DH table
+    // with base and tool (docs: README, screening).
+    assert_eq!(ca.len(), 64);
+    // A copy of PUMA under another id joins PUMA's class.
+    let mut c = a.clone();
+    let mut dup = c[15].clone();
+    dup.id = "copy-of-puma".into();
+    dup.index = 64;
+    c.push(dup);
+    let classes = classify(&mut c);
+    assert_eq!(classes.len(), 64);
+    assert_eq!(c[64].equivalence_class, "thesis:AA-RR-RR");
+    assert_eq!(c[64].verdict, "duplicate");
+    assert!(
+        c[64]
+            .reasons
+            .iter()
+            .any(|r| r.contains("same kinematics as thesis:AA-RR-RR"))
+    );
+}
+
+#[test]
+fn task_points_of_the_back_seat_are_reached_only_by_arms_that_can() {
+    let cat = catalog();
+    let pts: Vec<(String, Vector3<f64>)> = cat.tasks["back-seat"]
+        .points
+        .iter()
+        .map(|p| (p.name.clone(), p.position))
+        .collect();
+    let config = Config {
+        task_points: pts,
+        ..cfg(64)
+    };
+    let puma = screen_assembly(&resolve(cat, "puma").unwrap(), 15, &config).unwrap();
+    assert_eq!(puma.task.reachable_fraction, 1.0);
+    let m = puma_model_q(&puma.task.points[0].q.clone().unwrap());
+    assert!((m - cat.tasks["back-seat"].points[0].position).norm() < 1e-4);
+    let rot = screen_assembly(&resolve(cat, "thesis:AA-AA-AA").unwrap(), 0, &config).unwrap();
+    assert_eq!(rot.task.reachable_fraction, 0.0);
+}
+
+fn puma_model_q(q: &[f64]) -> Vector3<f64> {
+    puma().tool_pose(q).pos
+}
+
+#[test]
+fn rank_counts_singular_values_above_the_tolerance() {
+    assert_eq!(rank(&[1.0, 0.5, 1e-9], 1e-6), 2);
+    assert_eq!(rank(&[0.0, 0.0], 1e-6), 0);
+}
