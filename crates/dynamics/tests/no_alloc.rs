@@ -1,5 +1,7 @@
 //! RNEA, CRBA, forward dynamics and the simulator step allocate nothing.
 
+#![cfg(debug_assertions)] // assert_no_alloc checks only in debug builds.
+
 use assert_no_alloc::{AllocDisabler, assert_no_alloc};
 use mrr_dynamics::{Payload, Reading, Rigid, SimConfig, Simulator, flex_joints};
 

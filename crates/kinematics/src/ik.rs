@@ -38,11 +38,24 @@ impl Model {
         opts: &IkOptions,
     ) -> bool {
         q.copy_from_slice(seed);
+        // A seed that stops improving (against a limit, or out of reach)
+        // is abandoned after 20 iterations without 1 % progress.
+        let (mut best, mut since) = (f64::INFINITY, 0);
         for _ in 0..opts.max_iterations {
             let tool = self.jacobian(q, jac);
             let e = target - tool.pos;
-            if e.norm() < opts.tolerance {
+            let err = e.norm();
+            if err < opts.tolerance {
                 return true;
+            }
+            if err < 0.99 * best {
+                best = err;
+                since = 0;
+            } else {
+                since += 1;
+                if since >= 20 {
+                    return false;
+                }
             }
             let jv = jac.fixed_rows::<3>(0);
             let jjt: Matrix3<f64> =

@@ -1,6 +1,8 @@
 //! The hot paths allocate nothing: run under an allocator that aborts the
 //! test process on any allocation inside `assert_no_alloc`.
 
+#![cfg(debug_assertions)] // assert_no_alloc checks only in debug builds.
+
 use assert_no_alloc::{AllocDisabler, assert_no_alloc};
 use mrr_kinematics::{Model, Pose};
 use nalgebra::{Matrix6xX, Vector3};

@@ -1,2 +1,49 @@
-//! placeholder
-fn main() {}
+//! Criterion benches of screening. Figures and targets: docs/benchmarks.md.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use mrr_assembly::Enumeration;
+use mrr_screening::{Config, classify, screen_range};
+use std::time::Duration;
+
+fn screening(c: &mut Criterion) {
+    let cat = mrr_catalog::embedded().unwrap();
+    let pts: Vec<_> = cat.tasks["back-seat"]
+        .points
+        .iter()
+        .map(|p| (p.name.clone(), p.position))
+        .collect();
+    let thesis = Enumeration::new(&cat, "thesis").unwrap();
+    let full = Config {
+        samples: 2048,
+        task_points: pts,
+        ..Config::default()
+    };
+    let mut g = c.benchmark_group("screen");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    g.throughput(Throughput::Elements(64));
+    g.bench_function("thesis_64_assemblies_2048_samples_collision_task", |b| {
+        b.iter(|| {
+            let mut r = screen_range(&thesis, 0..64, &full, &|| {}).unwrap();
+            classify(&mut r).len()
+        });
+    });
+    // The 6-module layout has 4096 assemblies; a 256-assembly slice of it
+    // gives the throughput without a minute per iteration.
+    let wrist = Enumeration::new(&cat, "thesis-wrist").unwrap();
+    let light = Config {
+        samples: 512,
+        collision: false,
+        ..Config::default()
+    };
+    g.throughput(Throughput::Elements(256));
+    g.bench_function(
+        "thesis_wrist_256_assemblies_512_samples_no_collision",
+        |b| {
+            b.iter(|| screen_range(&wrist, 0..256, &light, &|| {}).unwrap().len());
+        },
+    );
+    g.finish();
+}
+
+criterion_group!(benches, screening);
+criterion_main!(benches);

@@ -40,8 +40,55 @@ struct Item {
     body: usize,
     /// Shape centre (axes of the part) in the part frame.
     center: Vector3<f64>,
+    /// The bounding capsule: half-length along `axis` (in the part frame)
+    /// and radius.
+    axis: Vector3<f64>,
+    half: f64,
     radius: f64,
+    /// Bounding-sphere radius.
+    sphere: f64,
     geom: Geom,
+}
+
+/// Distance between segments `p0 + s d0` and `p1 + t d1`, s, t in [-1, 1].
+fn segment_distance(
+    p0: &Vector3<f64>,
+    d0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    d1: &Vector3<f64>,
+) -> f64 {
+    // Closest points of two segments (Ericson, Real-Time Collision Detection 5.1.9),
+    // on the parametrisation x = centre + u * half-vector, u in [-1, 1].
+    let r = p0 - p1;
+    let (a, e, f) = (d0.dot(d0), d1.dot(d1), d1.dot(&r));
+    let (s, t) = if a <= 1e-18 && e <= 1e-18 {
+        (0.0, 0.0)
+    } else if a <= 1e-18 {
+        (0.0, (f / e).clamp(-1.0, 1.0))
+    } else {
+        let c = d0.dot(&r);
+        if e <= 1e-18 {
+            ((-c / a).clamp(-1.0, 1.0), 0.0)
+        } else {
+            let b = d0.dot(d1);
+            let den = a * e - b * b;
+            let mut s = if den > 1e-18 {
+                ((b * f - c * e) / den).clamp(-1.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < -1.0 {
+                t = -1.0;
+                s = ((-b - c) / a).clamp(-1.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(-1.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p0 + d0 * s) - (p1 + d1 * t)).norm()
 }
 
 /// The collision model of one kinematic model, with scratch for poses.
@@ -94,15 +141,24 @@ impl Collider {
                     }
                 }
             };
-            let radius = match &geom {
-                Geom::Cylinder { radius, half, .. } => radius.hypot(*half),
-                Geom::Cuboid { half, .. } => half.norm(),
+            // Capsule bound: the cylinder's axis, or the box's longest axis.
+            let (axis, half, radius) = match &geom {
+                Geom::Cylinder { radius, half, .. } => (Vector3::z(), *half, *radius),
+                Geom::Cuboid { half, .. } => {
+                    let k = half.imax();
+                    let mut rest = *half;
+                    rest[k] = 0.0;
+                    (Vector3::ith(k, 1.0), half[k], rest.norm())
+                }
             };
             items.push(Item {
                 part: k,
                 body: p.body,
                 center: g.center,
+                axis,
+                half,
                 radius,
+                sphere: radius.hypot(half),
                 geom,
             });
         }
@@ -160,10 +216,15 @@ impl Collider {
             }
         }
         for &(a, b) in &self.pairs {
-            let (ca, _) = &self.world[a];
-            let (cb, _) = &self.world[b];
-            let rr = self.items[a].radius + self.items[b].radius;
-            if (ca - cb).norm_squared() > rr * rr {
+            let ((ca, ra), (cb, rb)) = (&self.world[a], &self.world[b]);
+            let (ia, ib) = (&self.items[a], &self.items[b]);
+            let rr = ia.radius + ib.radius;
+            // Broad phase: bounding spheres, then bounding capsules.
+            let s = ia.sphere + ib.sphere;
+            if (ca - cb).norm_squared() > s * s {
+                continue;
+            }
+            if segment_distance(ca, &(ra * ia.axis * ia.half), cb, &(rb * ib.axis * ib.half)) > rr {
                 continue;
             }
             let (pa, pb) = (self.parry_pose(a), self.parry_pose(b));

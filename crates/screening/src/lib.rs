@@ -444,8 +444,27 @@ fn reach_task(
     let k = task.rows().min(n);
     let mut sv = vec![0.0; k];
     let mut out = Vec::with_capacity(points.len());
+    // A rigorous reach bound: the chain of joint origins and the tool, by
+    // the triangle inequality, from the first joint's origin.
+    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
+    model.axes(&vec![0.0; n], &mut axes);
+    let tool0 = model.tool_pose(&vec![0.0; n]).pos;
+    let bound: f64 = axes
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0).norm())
+        .sum::<f64>()
+        + (tool0 - axes[n - 1].0).norm();
     for (name, p) in points {
         let mut found = None;
+        if (p - axes[0].0).norm() > bound + 1e-9 {
+            out.push(PointResult {
+                name: name.clone(),
+                reachable: false,
+                q: None,
+                manipulability: None,
+            });
+            continue;
+        }
         // Multi-start from a fixed Halton set of seeds within limits.
         for s in 0..24 {
             joint_sample(s * 7 + 3, &limits, &mut seed);

@@ -1,0 +1,208 @@
+//! `mrr screen` end to end: JSON shape, shards merged byte for byte, and the
+//! HTML report rendered by headless Chromium with no missing resources.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn mrr(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(args)
+        .output()
+        .expect("run mrr");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("mrr-screen-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&p).unwrap();
+    p
+}
+
+#[test]
+fn screen_json_has_the_documented_shape() {
+    let (code, out, err) = mrr(&["screen", "--samples", "64", "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["layout"], "thesis");
+    assert_eq!(v["samples"], 64);
+    let list = v["assemblies"].as_array().unwrap();
+    assert_eq!(list.len(), 64);
+    for key in [
+        "id",
+        "structurally_singular",
+        "generic_rank",
+        "equivalence_class",
+        "manipulability",
+        "reach",
+        "workspace_volume",
+        "collision_free_fraction",
+        "joint_ranges",
+        "task",
+        "verdict",
+        "reasons",
+    ] {
+        assert!(list[0].get(key).is_some(), "field {key}");
+    }
+    assert_eq!(v["classes"].as_array().unwrap().len(), 64, "every thesis port assembly is its own robot");
+    let puma = list.iter().find(|a| a["id"] == "thesis:AA-RR-RR").unwrap();
+    assert_eq!(puma["verdict"], "accept");
+    let rot = &list[0];
+    assert_eq!(rot["id"], "thesis:AA-AA-AA");
+    assert_eq!(rot["structurally_singular"], true);
+    assert_eq!(rot["generic_rank"], 1);
+}
+
+#[test]
+fn merged_shards_equal_one_unsharded_run_byte_for_byte() {
+    let dir = tmp("shards");
+    let common = ["screen", "--samples", "48", "--format", "json"];
+    let (code, whole, err) = mrr(&common);
+    assert_eq!(code, 0, "{err}");
+    let mut files = Vec::new();
+    // Out of order on purpose: merge sorts by index.
+    for k in [3, 1, 2] {
+        let mut args = common.to_vec();
+        let s = format!("{k}/3");
+        args.extend(["--shard", &s]);
+        let (code, lines, err) = mrr(&args);
+        assert_eq!(code, 0, "{err}");
+        assert!(lines.lines().count() > 1);
+        let f = dir.join(format!("shard{k}.jsonl"));
+        std::fs::write(&f, lines).unwrap();
+        files.push(f.display().to_string());
+    }
+    let mut args = vec!["screen", "merge"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--format", "json"]);
+    let (code, merged, err) = mrr(&args);
+    assert_eq!(code, 0, "{err}");
+    if merged != whole {
+        let at = merged
+            .lines()
+            .zip(whole.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(0);
+        let (m, w): (Vec<&str>, Vec<&str>) = (merged.lines().collect(), whole.lines().collect());
+        panic!(
+            "merged differs from unsharded at line {}: `{}` vs `{}`",
+            at + 1,
+            m.get(at).unwrap_or(&""),
+            w.get(at).unwrap_or(&"")
+        );
+    }
+    // A missing shard is an error, not a short result.
+    let (code, _, err) = mrr(&["screen", "merge", &files[0], &files[1]]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("missing") || err.contains("of 64"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+fn local_refs(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["href=\"", "src=\""] {
+        let mut rest = html;
+        while let Some(i) = rest.find(attr) {
+            rest = &rest[i + attr.len()..];
+            let end = rest.find('"').unwrap_or(0);
+            let target = &rest[..end];
+            if !target.starts_with("http") && !target.starts_with('#') && !target.is_empty() {
+                out.push(target.to_owned());
+            }
+        }
+    }
+    out
+}
+
+fn chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
+#[test]
+fn the_report_is_self_contained_and_renders_in_headless_chromium() {
+    let dir = tmp("report");
+    let (code, _, err) = mrr(&[
+        "screen",
+        "--samples",
+        "64",
+        "--report",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // Every local link of every page resolves; nothing points off the machine.
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let mut pages = vec![(dir.join("index.html"), index.clone())];
+    for r in local_refs(&index) {
+        let p = dir.join(&r);
+        assert!(p.exists(), "index.html links {r}, which is missing");
+        if r.ends_with(".html") {
+            pages.push((p.clone(), std::fs::read_to_string(&p).unwrap()));
+        }
+    }
+    assert_eq!(pages.len(), 65);
+    for (path, html) in &pages {
+        assert!(
+            !html.contains("http://") && !html.contains("https://")
+                || html
+                    .matches("http")
+                    .all(|_| html.contains("xmlns=\"http://www.w3.org/2000/svg\"")),
+            "{} reaches the network",
+            path.display()
+        );
+        let base = path.parent().unwrap();
+        for r in local_refs(html) {
+            assert!(
+                base.join(&r).exists() || Path::new(&r).is_absolute(),
+                "{} links {r}, which is missing",
+                path.display()
+            );
+        }
+    }
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install Debian's chromium for this test"
+        );
+        eprintln!("chromium not installed: skipping the rendering half outside CI");
+        return;
+    };
+    let profile = tmp("chromium-profile");
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            &format!("--user-data-dir={}", profile.display()),
+            "--dump-dom",
+        ])
+        .arg(format!("file://{}", dir.join("index.html").display()))
+        .output()
+        .expect("run chromium");
+    let dom = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dom.contains("id=\"summary\""), "the summary table rendered");
+    assert_eq!(dom.matches("<tr>").count(), 65, "a header and 64 rows");
+    assert!(dom.contains("thesis:AA-RR-RR"));
+    std::fs::remove_dir_all(dir).ok();
+    std::fs::remove_dir_all(profile).ok();
+}
