@@ -48,7 +48,11 @@ fn screen_json_has_the_documented_shape() {
     ] {
         assert!(list[0].get(key).is_some(), "field {key}");
     }
-    assert_eq!(v["classes"].as_array().unwrap().len(), 64, "every thesis port assembly is its own robot");
+    assert_eq!(
+        v["classes"].as_array().unwrap().len(),
+        64,
+        "every thesis port assembly is its own robot"
+    );
     let puma = list.iter().find(|a| a["id"] == "thesis:AA-RR-RR").unwrap();
     assert_eq!(puma["verdict"], "accept");
     let rot = &list[0];
