@@ -180,7 +180,7 @@ pub fn run(
             b.inc(1);
         }
     };
-    let mut results = mrr_screening::screen_range(&e, range.clone(), &cfg, &tick)?;
+    let results = mrr_screening::screen_range(&e, range.clone(), &cfg, &tick)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -199,10 +199,22 @@ pub fn run(
         print!("{out}");
         return Ok(());
     }
+    finish(g, st, results, |results, classes| match &o.report {
+        Some(dir) => write_report(&e, dir, &o.layout, o.samples, results, classes),
+        None => Ok(()),
+    })
+}
+
+/// Classify, let `before` use the complete results (the report), drop the
+/// kept samples, and emit: the one path for whole runs and merged shards.
+fn finish(
+    g: &Global,
+    st: Settings,
+    mut results: Vec<AssemblyResult>,
+    before: impl FnOnce(&[AssemblyResult], &[Class]) -> Result<(), Failure>,
+) -> Result<(), Failure> {
     let classes = mrr_screening::classify(&mut results);
-    if let Some(dir) = &o.report {
-        write_report(&e, dir, &st, &results, &classes)?;
-    }
+    before(&results, &classes)?;
     for r in &mut results {
         r.samples.clear();
     }
@@ -271,23 +283,14 @@ fn merge(g: &Global, files: &[std::path::PathBuf]) -> Result<(), Failure> {
         )
         .into());
     }
-    let classes = mrr_screening::classify(&mut results);
-    emit(
-        g.format,
-        &ScreenDoc {
-            layout: st.layout.clone(),
-            samples: st.samples,
-            settings: st,
-            assemblies: results,
-            classes,
-        },
-    )
+    finish(g, st, results, |_, _| Ok(()))
 }
 
 fn write_report(
     e: &Enumeration<'_>,
     dir: &Path,
-    st: &Settings,
+    layout: &str,
+    samples: usize,
     results: &[AssemblyResult],
     classes: &[Class],
 ) -> Result<(), Failure> {
@@ -303,7 +306,7 @@ fn write_report(
     };
     write(
         "index.html",
-        &mrr_report::screening::summary(&st.layout, st.samples, results, classes),
+        &mrr_report::screening::summary(layout, samples, results, classes),
     )?;
     for r in results {
         let asm = e.get(r.index)?;

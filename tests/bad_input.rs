@@ -1,7 +1,8 @@
 //! Every kind of bad catalog input, run through the real binary: exit 2, a
 //! message naming file, line and field, and no panic.
 
-use std::process::Command;
+mod common;
+use common::mrr;
 
 /// (fixture, line, field, words of the message).
 const CASES: &[(&str, usize, &str, &str)] = &[
@@ -85,18 +86,6 @@ const CASES: &[(&str, usize, &str, &str)] = &[
     ),
 ];
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args(args)
-        .output()
-        .expect("run mrr");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
 #[test]
 fn every_bad_fixture_is_reported_with_file_line_and_field() {
     let dir = std::fs::read_dir("tests/fixtures/bad").unwrap();
@@ -112,7 +101,7 @@ fn every_bad_fixture_is_reported_with_file_line_and_field() {
     );
     for (name, line, field, words) in CASES {
         let path = format!("tests/fixtures/bad/{name}.yaml");
-        let (code, _, err) = run(&["--catalog", &path, "catalog", "validate"]);
+        let (code, _, err) = mrr(&["--catalog", &path, "catalog", "validate"]);
         assert_eq!(code, 2, "{name}: exit code; stderr: {err}");
         assert!(!err.contains("panicked"), "{name} panicked: {err}");
         let located = format!("{path}:{line}:");
@@ -133,7 +122,7 @@ fn every_bad_fixture_is_reported_with_file_line_and_field() {
 
 #[test]
 fn the_good_fixture_is_valid_and_its_assemblies_build() {
-    let (code, out, err) = run(&[
+    let (code, out, err) = mrr(&[
         "--catalog",
         "tests/fixtures/good/mini.yaml",
         "catalog",
@@ -142,7 +131,7 @@ fn the_good_fixture_is_valid_and_its_assemblies_build() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("catalog valid"));
     for a in ["arm", "graph", "two:AR-RA"] {
-        let (code, _, err) = run(&[
+        let (code, _, err) = mrr(&[
             "--catalog",
             "tests/fixtures/good/mini.yaml",
             "dh",
@@ -164,7 +153,7 @@ fn problems_in_several_files_are_all_reported() {
         .replace("      ratio: 100\n", "      ratio: -100\n");
     std::fs::write(dir.join("a.yaml"), two).unwrap();
     std::fs::write(dir.join("b.yaml"), "tasks: [unclosed\n").unwrap();
-    let (code, _, err) = run(&["--catalog", dir.to_str().unwrap(), "catalog", "validate"]);
+    let (code, _, err) = mrr(&["--catalog", dir.to_str().unwrap(), "catalog", "validate"]);
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(code, 2);
     assert!(err.contains("3 problems"), "{err}");
@@ -200,7 +189,7 @@ fn bad_command_line_input_exits_2_without_panic() {
         ],
     ];
     for args in cases {
-        let (code, _, err) = run(args);
+        let (code, _, err) = mrr(args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(
             err.starts_with("error: ") && !err.contains("panicked"),

@@ -3,28 +3,10 @@
 //!
 //! Golden files are refreshed with `MRR_BLESS=1 cargo test --test cli`.
 
+mod common;
+use common::{json, mrr};
+
 use serde_json::Value;
-use std::process::Command;
-
-fn mrr(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args(args)
-        .output()
-        .expect("run mrr");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let mut a = args.to_vec();
-    a.extend(["--format", "json"]);
-    let (code, out, err) = mrr(&a);
-    assert_eq!(code, 0, "{args:?}: {err}");
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
-}
 
 fn matrix4(v: &Value) -> [[f64; 4]; 4] {
     let mut m = [[0.0; 4]; 4];

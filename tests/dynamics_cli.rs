@@ -1,27 +1,9 @@
 //! `mrr dynamics`, `mrr calibrate` and `mrr simulate` end to end.
 
+mod common;
+use common::{json, mrr};
+
 use serde_json::Value;
-use std::process::Command;
-
-fn mrr(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args(args)
-        .output()
-        .expect("run mrr");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let mut a = args.to_vec();
-    a.extend(["--format", "json"]);
-    let (code, out, err) = mrr(&a);
-    assert_eq!(code, 0, "{args:?}: {err}");
-    serde_json::from_str(&out).unwrap()
-}
 
 fn nums(v: &Value) -> Vec<f64> {
     v.as_array()

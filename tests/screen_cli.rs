@@ -1,21 +1,12 @@
 //! `mrr screen` end to end: JSON shape, shards merged byte for byte, and the
 //! HTML report rendered by headless Chromium with no missing resources.
 
+mod common;
+use common::mrr;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn mrr(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args(args)
-        .output()
-        .expect("run mrr");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
 
 fn tmp(name: &str) -> PathBuf {
     let p = std::env::temp_dir().join(format!("mrr-screen-{}-{name}", std::process::id()));

@@ -349,6 +349,19 @@ pub fn read_columns(
     Ok((a, b))
 }
 
+/// A seeded Gaussian noise source of standard deviation `noise` (0 when
+/// negative or not finite).
+fn noise_source(noise: f64, seed: u64) -> (ChaCha8Rng, Normal<f64>) {
+    let std = if noise.is_finite() {
+        noise.max(0.0)
+    } else {
+        0.0
+    };
+    let d =
+        Normal::new(0.0, std).unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero std is valid"));
+    (ChaCha8Rng::seed_from_u64(seed), d)
+}
+
 /// Synthetic stiffness data of a joint: `points` torsions evenly spread in
 /// `[-max, max]` rad, torque from K1 and K3 plus seeded Gaussian noise
 /// (standard deviation `noise` N m).
@@ -359,9 +372,7 @@ pub fn synth_stiffness(
     noise: f64,
     seed: u64,
 ) -> (Vec<f64>, Vec<f64>) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let d = Normal::new(0.0, noise.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero std is valid"));
+    let (mut rng, d) = noise_source(noise, seed);
     let torsion: Vec<f64> = (0..points)
         .map(|i| -max_torsion + 2.0 * max_torsion * i as f64 / (points.max(2) - 1) as f64)
         .collect();
@@ -382,9 +393,7 @@ pub fn synth_friction(
     noise: f64,
     seed: u64,
 ) -> (Vec<f64>, Vec<f64>) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let d = Normal::new(0.0, noise.max(0.0))
-        .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero std is valid"));
+    let (mut rng, d) = noise_source(noise, seed);
     let half = (points / 2).max(2);
     let mut v = Vec::with_capacity(2 * half);
     for i in 0..half {

@@ -40,59 +40,24 @@ pub fn singular_values(j: &Matrix6xX<f64>, task: Task, out: &mut [f64]) {
     let rows = task.rows();
     let n = j.ncols();
     let k = rows.min(n);
+    // Entry (a, b) of the k x k Gram matrix.
+    let gram = |a: usize, b: usize| -> f64 {
+        if rows <= n {
+            (0..n).map(|c| j[(a, c)] * j[(b, c)]).sum()
+        } else {
+            (0..rows).map(|r| j[(r, a)] * j[(r, b)]).sum()
+        }
+    };
+    let mut ev = [0.0; 6];
     if k <= 3 {
         // Small Gram matrices take the 3 x 3 path: several times cheaper.
-        let mut g = Matrix3::<f64>::zeros();
-        for a in 0..k {
-            for b in a..k {
-                let mut s = 0.0;
-                if rows <= n {
-                    for c in 0..n {
-                        s += j[(a, c)] * j[(b, c)];
-                    }
-                } else {
-                    for r in 0..rows {
-                        s += j[(r, a)] * j[(r, b)];
-                    }
-                }
-                g[(a, b)] = s;
-                g[(b, a)] = s;
-            }
-        }
-        let mut e = g.symmetric_eigenvalues();
-        let ev = e.as_mut_slice();
-        ev.sort_by(|a, b| b.total_cmp(a));
-        for (o, l) in out.iter_mut().zip(&ev[..k]) {
-            *o = l.max(0.0).sqrt();
-        }
-        return;
-    }
-    let mut g = Matrix6::<f64>::zeros();
-    if rows <= n {
-        for a in 0..rows {
-            for b in a..rows {
-                let mut s = 0.0;
-                for c in 0..n {
-                    s += j[(a, c)] * j[(b, c)];
-                }
-                g[(a, b)] = s;
-                g[(b, a)] = s;
-            }
-        }
+        let g = Matrix3::from_fn(|a, b| if a < k && b < k { gram(a, b) } else { 0.0 });
+        ev[..3].copy_from_slice(g.symmetric_eigenvalues().as_slice());
     } else {
-        for a in 0..n {
-            for b in a..n {
-                let mut s = 0.0;
-                for r in 0..rows {
-                    s += j[(r, a)] * j[(r, b)];
-                }
-                g[(a, b)] = s;
-                g[(b, a)] = s;
-            }
-        }
+        let g = Matrix6::from_fn(|a, b| if a < k && b < k { gram(a, b) } else { 0.0 });
+        ev.copy_from_slice(g.symmetric_eigenvalues().as_slice());
     }
-    let mut e = g.symmetric_eigenvalues();
-    let ev = e.as_mut_slice();
+    let ev = &mut ev[..if k <= 3 { 3 } else { 6 }];
     ev.sort_by(|a, b| b.total_cmp(a));
     for (o, l) in out.iter_mut().zip(&ev[..k]) {
         *o = l.max(0.0).sqrt();
