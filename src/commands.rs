@@ -334,7 +334,7 @@ fn urdf(cat: &Catalog, a: &AssemblyArg, output: Option<&std::path::Path>) -> Res
     match output {
         Some(path) => std::fs::write(path, xml)
             .with_context(|| format!("cannot write `{}`", path.display()))?,
-        None => print!("{xml}"),
+        None => crate::output::stdout(&xml)?,
     }
     Ok(())
 }

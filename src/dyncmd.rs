@@ -558,7 +558,7 @@ pub fn calibrate(g: &Global, cat: &Catalog, action: &CalibrateAction) -> Result<
             match output {
                 Some(p) => std::fs::write(p, text)
                     .with_context(|| format!("cannot write `{}`", p.display()))?,
-                None => print!("{text}"),
+                None => crate::output::stdout(&text)?,
             }
             Ok(())
         }

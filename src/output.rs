@@ -143,8 +143,21 @@ pub fn emit<T: Serialize + Table>(format: Format, doc: &T) -> Result<(), Failure
         }
         Format::Yaml => serde_yaml::to_string(doc).map_err(|e| Failure::Internal(e.into()))?,
     };
-    print!("{text}");
-    Ok(())
+    stdout(&text)
+}
+
+/// Write to standard output. A closed pipe (`mrr ... | head`) ends the
+/// output quietly, as for any Unix filter; other write errors are failures.
+pub fn stdout(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Failure::Internal(
+            anyhow::Error::new(e).context("cannot write to standard output"),
+        )),
+    }
 }
 
 fn matrix(out: &mut String, name: &str, m: &Matrix4) {

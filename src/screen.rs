@@ -196,7 +196,7 @@ pub fn run(
             out.push_str(&serde_json::to_string(r).map_err(|e| Failure::Internal(e.into()))?);
             out.push('\n');
         }
-        print!("{out}");
+        crate::output::stdout(&out)?;
         return Ok(());
     }
     finish(g, st, results, |results, classes| match &o.report {

@@ -241,3 +241,24 @@ fn golden_dh_tables_and_urdf() {
     golden("esi-config1_dh.txt", &["dh", "--assembly", "esi-config1"]);
     golden("puma.urdf", &["urdf", "--assembly", "puma"]);
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::io::Read as _;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(["enumerate", "--layout", "thesis-wrist", "--format", "json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The reader is gone, like `| head -c 16`.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !err.contains("panicked"),
+        "{:?}: {err}",
+        out.status
+    );
+}
