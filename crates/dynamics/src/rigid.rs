@@ -213,10 +213,25 @@ impl Rigid {
     pub fn gravity_torques(&mut self, q: &[f64], tau: &mut [f64]) {
         assert!(q.len() == self.n && tau.len() == self.n);
         self.rotations(q);
-        // qd = qdd = 0: the rhs buffer lends its zeros.
+        self.rnea_at_rest_acceleration(None, true, tau);
+    }
+
+    /// RNEA with qdd = 0 (and qd = 0 when `qd` is `None`) on the current
+    /// rotations: the rhs buffer lends its zeros, so nothing allocates.
+    fn rnea_at_rest_acceleration(
+        &mut self,
+        qd: Option<&[f64]>,
+        with_gravity: bool,
+        tau: &mut [f64],
+    ) {
         let mut zeros = std::mem::take(&mut self.rhs);
         zeros.fill(0.0);
-        self.rnea_with_rotations(zeros.as_slice(), zeros.as_slice(), true, tau);
+        self.rnea_with_rotations(
+            qd.unwrap_or(zeros.as_slice()),
+            zeros.as_slice(),
+            with_gravity,
+            tau,
+        );
         self.rhs = zeros;
     }
 
@@ -224,20 +239,14 @@ impl Rigid {
     pub fn coriolis(&mut self, q: &[f64], qd: &[f64], tau: &mut [f64]) {
         assert!(q.len() == self.n && qd.len() == self.n && tau.len() == self.n);
         self.rotations(q);
-        let mut zeros = std::mem::take(&mut self.rhs);
-        zeros.fill(0.0);
-        self.rnea_with_rotations(qd, zeros.as_slice(), false, tau);
-        self.rhs = zeros;
+        self.rnea_at_rest_acceleration(Some(qd), false, tau);
     }
 
     /// The bias torques `C(q, qd) qd + g(q)`, into `tau`.
     pub fn bias(&mut self, q: &[f64], qd: &[f64], tau: &mut [f64]) {
         assert!(q.len() == self.n && qd.len() == self.n && tau.len() == self.n);
         self.rotations(q);
-        let mut zeros = std::mem::take(&mut self.rhs);
-        zeros.fill(0.0);
-        self.rnea_with_rotations(qd, zeros.as_slice(), true, tau);
-        self.rhs = zeros;
+        self.rnea_at_rest_acceleration(Some(qd), true, tau);
     }
 
     /// The joint-space mass matrix `M(q)`, by CRBA; the returned reference
@@ -301,11 +310,8 @@ impl Rigid {
         );
         self.rotations(q);
         self.crba_with_rotations();
-        let mut zeros = std::mem::take(&mut self.rhs);
-        zeros.fill(0.0);
         // qdd doubles as the bias buffer.
-        self.rnea_with_rotations(qd, zeros.as_slice(), true, qdd);
-        self.rhs = zeros;
+        self.rnea_at_rest_acceleration(Some(qd), true, qdd);
         for i in 0..self.n {
             self.rhs[i] = tau[i] - qdd[i];
         }
