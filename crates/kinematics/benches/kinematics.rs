@@ -27,6 +27,18 @@ fn kinematics(c: &mut Criterion) {
             b.iter(|| DhTable::standard(black_box(&m)))
         });
     }
+    // The floor under FK: the six sin_cos calls that any 6-joint FK makes.
+    let angles: [f64; 6] = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1];
+    c.bench_function("sin_cos/6", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for x in black_box(&angles) {
+                let (s, c) = x.sin_cos();
+                acc += s * c;
+            }
+            acc
+        })
+    });
     let e = Enumeration::new(&cat, "thesis").unwrap();
     c.bench_function("enumerate_64/assemblies", |b| {
         b.iter(|| {
