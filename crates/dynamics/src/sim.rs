@@ -187,8 +187,10 @@ impl Simulator {
             "a positive rate"
         );
         let len = 4 * n + 3;
+        // Zero, negative or non-finite noise means no noise.
         let noise = (config.sensors.noise_std > 0.0)
-            .then(|| Normal::new(0.0, config.sensors.noise_std).expect("finite std"));
+            .then(|| Normal::new(0.0, config.sensors.noise_std).ok())
+            .flatten();
         Simulator {
             plant: Plant {
                 rigid: Rigid::new(model, payload),

@@ -462,3 +462,22 @@ fn rest_holds_still_under_gravity() {
         assert!((q - q0).abs() < 1e-9, "{q} drifted from {q0}");
     }
 }
+
+#[test]
+fn non_finite_sensor_noise_means_no_noise_not_a_panic() {
+    let m = model("puma");
+    let joints = flex_joints(&m, catalog()).unwrap();
+    let cfg = SimConfig {
+        sensors: mrr_dynamics::SensorConfig {
+            noise_std: f64::INFINITY,
+            ..Default::default()
+        },
+        ..SimConfig::default()
+    };
+    let mut s = Simulator::new(&m, None, joints.clone(), cfg);
+    let mut clean = Simulator::new(&m, None, joints, SimConfig::default());
+    let (mut a, mut b) = (mrr_dynamics::Reading::new(3), mrr_dynamics::Reading::new(3));
+    s.read(&mut a);
+    clean.read(&mut b);
+    assert_eq!(a, b);
+}

@@ -31,6 +31,15 @@ pub enum Error {
         /// Assembly id.
         assembly: String,
     },
+    /// A module with the joint role carries no joint data (a hand-built
+    /// catalog; the loader never makes one).
+    #[error("assembly `{assembly}`: module `{module}` has the joint role but no joint data")]
+    NotAJointModule {
+        /// Assembly id.
+        assembly: String,
+        /// Module name.
+        module: String,
+    },
     /// A joint's used output port has no range.
     #[error("joint `{joint}` of assembly `{assembly}`: output port `{port}` has no range")]
     NoRange {

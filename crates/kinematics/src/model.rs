@@ -268,10 +268,12 @@ impl Model {
             });
             match m.role {
                 Role::Joint => {
-                    let spec = m
-                        .joint
-                        .as_ref()
-                        .expect("catalog guarantees joint data on joint modules");
+                    let (Some(spec), Some(rotor)) = (m.joint.as_ref(), m.rotor_solid()) else {
+                        return Err(Error::NotAJointModule {
+                            assembly: asm.id.clone(),
+                            module: m.name.clone(),
+                        });
+                    };
                     let out_mate = out_mates[v.index];
                     let kind = out_mate.map_or(JointKind::Rotational, |mm| {
                         JointKind::of_output(mm.parent_port)
@@ -311,7 +313,6 @@ impl Model {
                     joint_origin.push(JointOrigin::new(body_world[body].inverse() * t_world));
                     body_world.push(t_world);
                     let new_body = i + 1;
-                    let rotor = m.rotor_solid().expect("joint modules have a rotor");
                     let (mp, geom) = solid_part(&rotor);
                     let rotor_ix = parts.len();
                     parts.push(Part {

@@ -288,3 +288,14 @@ fn esi_configurations_read_as_documented() {
         "configuration 2: joint 3 across joint 2"
     );
 }
+
+#[test]
+fn a_hand_built_joint_without_joint_data_is_an_error_not_a_panic() {
+    let mut cat = catalog().clone();
+    cat.modules.get_mut("small").unwrap().joint = None;
+    let asm = resolve(&cat, "puma").unwrap();
+    assert!(matches!(
+        Model::new(&asm),
+        Err(mrr_kinematics::Error::NotAJointModule { .. })
+    ));
+}
