@@ -274,6 +274,15 @@ pub fn screen_assembly(
     }
     let model = Model::new(asm)?;
     let n = model.dof();
+    if n > sample::PRIMES.len() {
+        return Err(Error::Config {
+            name: "joints",
+            why: format!(
+                "{n} joints; the Halton sample covers at most {}",
+                sample::PRIMES.len()
+            ),
+        });
+    }
     let task = cfg.task.unwrap_or(Task::default_for(n));
     let k = task.rows().min(n);
     let limits: Vec<(f64, f64)> = model.limits().collect();

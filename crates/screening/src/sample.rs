@@ -2,7 +2,10 @@
 //! sequence (radical inverses in the first primes), scaled to the joint
 //! limits. Index 0 is skipped, so no sample sits exactly on the lower limits.
 
-const PRIMES: [u64; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
+/// The bases of the Halton sequence: one prime per joint.
+pub const PRIMES: [u64; 24] = [
+    2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89,
+];
 
 /// The radical inverse of `i` in base `b`: `i`'s digits mirrored about the point.
 pub fn radical_inverse(mut i: u64, b: u64) -> f64 {
@@ -19,7 +22,7 @@ pub fn radical_inverse(mut i: u64, b: u64) -> f64 {
 /// Sample `k` (from 0) of the Halton sequence in `dims` dimensions, into `out`.
 ///
 /// # Panics
-/// If `dims` exceeds the 16 supported dimensions.
+/// If `dims` exceeds the supported dimensions (`PRIMES.len()`).
 pub fn halton(k: usize, out: &mut [f64]) {
     assert!(out.len() <= PRIMES.len(), "at most {} joints", PRIMES.len());
     for (d, o) in out.iter_mut().enumerate() {
