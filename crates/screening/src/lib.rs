@@ -272,6 +272,21 @@ pub fn screen_assembly(
             why: "at least one sample".into(),
         });
     }
+    // The margin may be zero; the others must be positive (a zero sweep
+    // step would never end).
+    for (name, v, min) in [
+        ("voxel", cfg.voxel, 0.0),
+        ("range_step", cfg.range_step, 0.0),
+        ("rank_tolerance", cfg.rank_tolerance, 0.0),
+        ("margin", cfg.margin + 1.0, 0.0),
+    ] {
+        if !(v.is_finite() && v > min) {
+            return Err(Error::Config {
+                name,
+                why: format!("{v} must be a positive number"),
+            });
+        }
+    }
     let model = Model::new(asm)?;
     let n = model.dof();
     if n > sample::PRIMES.len() {
