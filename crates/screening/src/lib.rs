@@ -272,20 +272,24 @@ pub fn screen_assembly(
             why: "at least one sample".into(),
         });
     }
-    // The margin may be zero; the others must be positive (a zero sweep
-    // step would never end).
-    for (name, v, min) in [
-        ("voxel", cfg.voxel, 0.0),
-        ("range_step", cfg.range_step, 0.0),
-        ("rank_tolerance", cfg.rank_tolerance, 0.0),
-        ("margin", cfg.margin + 1.0, 0.0),
+    // A zero sweep step would never end; a negative margin would grow shapes.
+    for (name, v) in [
+        ("voxel", cfg.voxel),
+        ("range_step", cfg.range_step),
+        ("rank_tolerance", cfg.rank_tolerance),
     ] {
-        if !(v.is_finite() && v > min) {
+        if !(v.is_finite() && v > 0.0) {
             return Err(Error::Config {
                 name,
                 why: format!("{v} must be a positive number"),
             });
         }
+    }
+    if !(cfg.margin.is_finite() && cfg.margin >= 0.0) {
+        return Err(Error::Config {
+            name: "margin",
+            why: format!("{} must be a length >= 0", cfg.margin),
+        });
     }
     let model = Model::new(asm)?;
     let n = model.dof();
