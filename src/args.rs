@@ -103,6 +103,24 @@ pub enum Command {
         #[arg(long, value_name = "KG", default_value_t = 0.0)]
         payload: f64,
     },
+    /// Joint bounds and control-law constants of the decentralized robust
+    /// controller (thesis eqs. 4.8-4.11, 4.15-4.39), for the controller to load.
+    Bounds {
+        #[command(flatten)]
+        assembly: AssemblyArg,
+        /// Largest payload at the tool centre point, kg.
+        #[arg(long, value_name = "KG", default_value_t = 13.6)]
+        payload: f64,
+        /// Desired motion of every joint: sine:AMPLITUDE_DEG,PERIOD_S (eq. 5.3).
+        #[arg(long, default_value = "sine:90,10")]
+        trajectory: String,
+        /// Link-side proportional gain of the fictitious control, 1/s^2.
+        #[arg(long, default_value_t = 100.0)]
+        kp: f64,
+        /// Workspace samples.
+        #[arg(long, default_value_t = 512)]
+        samples: usize,
+    },
     /// Simulate the robot with flexible joints under constant or sinusoidal motor torques.
     Simulate {
         #[command(flatten)]

@@ -75,6 +75,13 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             crate::dyncmd::simulate(g, &catalog, &assembly, &args)
         }
         Command::Calibrate { action } => crate::dyncmd::calibrate(g, &catalog, &action),
+        Command::Bounds {
+            assembly,
+            payload,
+            trajectory,
+            kp,
+            samples,
+        } => crate::dyncmd::bounds(g, &catalog, &assembly, payload, &trajectory, kp, samples),
     }
 }
 

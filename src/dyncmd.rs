@@ -564,3 +564,101 @@ pub fn calibrate(g: &Global, cat: &Catalog, action: &CalibrateAction) -> Result<
         }
     }
 }
+
+#[derive(Debug, Serialize)]
+pub struct BoundsDoc {
+    pub assembly: String,
+    pub payload_max_kg: f64,
+    pub trajectory: String,
+    pub motion: mrr_control::MotionBounds,
+    pub link_kp: f64,
+    pub samples: usize,
+    pub joints: Vec<mrr_control::JointBounds>,
+}
+
+impl Table for BoundsDoc {
+    fn table(&self) -> String {
+        let m = &self.motion;
+        let mut s = format!(
+            "{}: bounds for payloads 0..{} kg and {} (speed <= {:.4} rad/s, acceleration <= {:.4} rad/s^2, jerk <= {:.4} rad/s^3)\n",
+            self.assembly, self.payload_max_kg, self.trajectory, m.velocity, m.acceleration, m.jerk
+        );
+        let _ = writeln!(
+            s,
+            "{:<6} {:>18} {:>10} {:>10} {:>9} {:>9} {:>8} {:>10} {:>10} {:>10}",
+            "joint",
+            "inertia kg m^2",
+            "gravity",
+            "coupling",
+            "K10",
+            "K22",
+            "K2",
+            "K30",
+            "K'30",
+            "K'31"
+        );
+        for b in &self.joints {
+            let k = &b.constants;
+            let _ = writeln!(
+                s,
+                "{:<6} {:>8.4}..{:<8.4} {:>10.3} {:>10.3} {:>9.3} {:>9.3} {:>8.4} {:>10.3} {:>10.5} {:>10.5}",
+                b.joint,
+                b.inertia[0],
+                b.inertia[1],
+                b.gravity,
+                b.coupling,
+                k.k10,
+                k.k22,
+                k.link_kd,
+                k.k30,
+                k.k30_prime,
+                k.k31_prime
+            );
+        }
+        s.push_str("(torques in N m; --format yaml or json for every field)\n");
+        s
+    }
+}
+
+pub fn bounds(
+    g: &Global,
+    cat: &Catalog,
+    a: &AssemblyArg,
+    payload_kg: f64,
+    trajectory: &str,
+    kp: f64,
+    samples: usize,
+) -> Result<(), Failure> {
+    let (asm, model) = model(cat, a)?;
+    let spec = trajectory.strip_prefix("sine:").ok_or_else(|| {
+        anyhow!("--trajectory: `{trajectory}` is not sine:AMPLITUDE_DEG,PERIOD_S")
+    })?;
+    let v = parse_list("--trajectory", spec, 2, false)?;
+    if v[0] <= 0.0 || v[1] <= 0.0 {
+        return Err(anyhow!("--trajectory: amplitude and period must be positive").into());
+    }
+    if samples == 0 || !(kp.is_finite() && kp > 0.0) {
+        return Err(anyhow!("--samples and --kp must be positive").into());
+    }
+    let motion = mrr_control::MotionBounds::sinusoid(v[0].to_radians(), v[1]);
+    let cfg = mrr_control::Config {
+        samples,
+        payload_max: payload_kg,
+        motion: vec![motion; model.dof()],
+        link_kp: kp,
+        margin: 0.05,
+    };
+    let joints = mrr_control::joint_bounds(&model, cat, &cfg)?;
+    emit(
+        g.format,
+        &BoundsDoc {
+            assembly: asm.id,
+            payload_max_kg: payload_kg,
+            trajectory: trajectory.into(),
+            motion,
+            link_kp: kp,
+            samples,
+            joints,
+        },
+    )
+}

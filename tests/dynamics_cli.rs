@@ -223,3 +223,49 @@ fn simulate_writes_states_deterministically_and_balances_energy() {
         "{q:?}"
     );
 }
+
+#[test]
+fn bounds_json_carries_every_joint_and_refuses_bad_trajectories() {
+    let v = json(&[
+        "bounds",
+        "--assembly",
+        "esi-config1",
+        "--payload",
+        "13.6",
+        "--samples",
+        "64",
+    ]);
+    let joints = v["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 4);
+    for j in joints {
+        let i = nums(&j["inertia"]);
+        assert!(0.0 < i[0] && i[0] <= i[1]);
+        for key in [
+            "k10",
+            "k11",
+            "k12",
+            "k13",
+            "k20",
+            "k21",
+            "k22",
+            "k23",
+            "k30",
+            "k31",
+            "k30_prime",
+            "k31_prime",
+            "link_kd",
+        ] {
+            assert!(j["constants"][key].as_f64().unwrap().is_finite(), "{key}");
+        }
+    }
+    // Table 5.2: joints 1 and 2 have 160:1 drives, 3 and 4 100:1.
+    let ratios: Vec<f64> = joints
+        .iter()
+        .map(|j| j["ratio"].as_f64().unwrap())
+        .collect();
+    assert_eq!(ratios, [160.0, 160.0, 100.0, 100.0]);
+    for bad in ["sine:90", "ramp:1,2", "sine:-1,10"] {
+        let (code, _, err) = mrr(&["bounds", "--assembly", "puma", "--trajectory", bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+    }
+}

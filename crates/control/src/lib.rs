@@ -1,0 +1,321 @@
+//! Joint bounds for the decentralized robust controller of thesis chapter 4.
+//!
+//! Each joint's controller knows nothing about the rest of the robot but
+//! bounds: on its link-side inertia (eq. 4.8), friction (4.9), flexspline
+//! stiffness (4.10) and disturbance (4.11: gravity and the coupling torque
+//! of the other joints' motion). [`joint_bounds`] computes them for an
+//! assembly over a deterministic sample of its workspace and a payload
+//! range, and builds the constants of the control law from them: K10 to K13
+//! (4.15-4.16), K20 to K23 (4.26-4.27), K30, K31 and their primed forms
+//! (4.35-4.39), all in this crate's units (ARCHITECTURE.md maps them to the
+//! thesis's).
+//!
+//! Sampled maxima can miss the true maximum between samples; every sampled
+//! bound is inflated by `Config::margin` (5 % by default, plus 1e-9 for
+//! extremes that are round-off), and the tests
+//! check the bounds against the states of a simulated run.
+//!
+//! ```
+//! let catalog = mrr_catalog::embedded().unwrap();
+//! let asm = mrr_assembly::resolve(&catalog, "puma").unwrap();
+//! let model = mrr_kinematics::Model::new(&asm).unwrap();
+//! let config = mrr_control::Config::for_sinusoid(3, 90f64.to_radians(), 10.0);
+//! let b = mrr_control::joint_bounds(&model, &catalog, &config).unwrap();
+//! assert!(b[1].gravity > 0.0 && b[1].inertia[0] <= b[1].inertia[1]);
+//! ```
+
+use mrr_catalog::Catalog;
+use mrr_dynamics::{FlexJoint, Payload, Rigid, flex_joints, invert_spring};
+use mrr_kinematics::Model;
+use serde::{Deserialize, Serialize};
+
+/// Why bounds could not be computed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A joint is not a catalog joint module.
+    #[error(transparent)]
+    Dynamics(#[from] mrr_dynamics::Error),
+    /// A setting is out of range.
+    #[error("bounds setting `{name}`: {why}")]
+    Config {
+        /// Setting.
+        name: &'static str,
+        /// Why.
+        why: String,
+    },
+}
+
+/// Bounds on one joint's desired motion: sup |qd'|, |qd''|, |qd'''|.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MotionBounds {
+    /// rad/s.
+    pub velocity: f64,
+    /// rad/s^2.
+    pub acceleration: f64,
+    /// rad/s^3.
+    pub jerk: f64,
+}
+
+impl MotionBounds {
+    /// The bounds of `A sin(2 pi t / T)` (thesis eq. 5.3).
+    pub fn sinusoid(amplitude: f64, period: f64) -> Self {
+        let w = std::f64::consts::TAU / period;
+        MotionBounds {
+            velocity: amplitude * w,
+            acceleration: amplitude * w * w,
+            jerk: amplitude * w * w * w,
+        }
+    }
+}
+
+/// Settings of [`joint_bounds`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Workspace samples (Halton, within limits).
+    pub samples: usize,
+    /// Largest payload at the tool centre point, kg (the smallest is 0).
+    pub payload_max: f64,
+    /// Desired-motion bounds of every joint.
+    pub motion: Vec<MotionBounds>,
+    /// Link-side proportional gain of the fictitious control (thesis K1 of
+    /// eq. 4.17), 1/s^2; enters K31.
+    pub link_kp: f64,
+    /// Relative inflation of every sampled bound.
+    pub margin: f64,
+}
+
+impl Config {
+    /// `n` joints all following `A sin(2 pi t / T)`, the thesis's 13.6 kg
+    /// payload range, 512 samples, link gain 100 /s^2 (assumed; table 5.7
+    /// does not print it), 5 % margin.
+    pub fn for_sinusoid(n: usize, amplitude: f64, period: f64) -> Self {
+        Config {
+            samples: 512,
+            payload_max: Payload::THESIS_WRIST_KG,
+            motion: vec![MotionBounds::sinusoid(amplitude, period); n],
+            link_kp: 100.0,
+            margin: 0.05,
+        }
+    }
+}
+
+/// Viscous plus Coulomb friction bound `F1 + F2 |v|` (eq. 4.9).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrictionBound {
+    /// F1: the Coulomb level, N m.
+    pub coulomb: f64,
+    /// F2: the viscous coefficient, N m s/rad.
+    pub viscous: f64,
+}
+
+/// The constants of the control law (thesis 4.15-4.16, 4.26-4.27,
+/// 4.35-4.39), in our units: link side in rad and N m, motor side in motor
+/// rad (`theta_m`), so `N` multiplies where the thesis divides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Constants {
+    /// K10 = F_ls + max |g| + disturbance bound, N m.
+    pub k10: f64,
+    /// K11 = K_s1 (our k1), N m/rad.
+    pub k11: f64,
+    /// K12 = F_ld, N m s/rad.
+    pub k12: f64,
+    /// K13 = K_s2 (our k3), N m/rad^3.
+    pub k13: f64,
+    /// K20 = F_ms, N m (motor side).
+    pub k20: f64,
+    /// K21 = F_md, N m s/rad (motor side).
+    pub k21: f64,
+    /// K22 = k1 / N: the spring torque reaching the motor per rad of deflection.
+    pub k22: f64,
+    /// K23 = k3 / N.
+    pub k23: f64,
+    /// The link derivative gain that removes the link acceleration error
+    /// from the bound (the first observation after 4.35): K2 = K12 / J_max, 1/s.
+    pub link_kd: f64,
+    /// K30 (4.35), motor rad/s: bound on the fictitious control's rate.
+    pub k30: f64,
+    /// K31 (4.35), motor rad per link rad/s.
+    pub k31: f64,
+    /// K'30 (4.39), N m.
+    pub k30_prime: f64,
+    /// K'31 (4.38), N m s/rad.
+    pub k31_prime: f64,
+}
+
+/// Everything one joint's controller may know about the robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointBounds {
+    /// Joint instance.
+    pub joint: String,
+    /// Catalog module.
+    pub module: String,
+    /// Link-side inertia range, min and max of M_ii over the workspace and payloads, kg m^2 (4.8).
+    pub inertia: [f64; 2],
+    /// max |g_i| over the workspace and payloads, N m.
+    pub gravity: f64,
+    /// max |sum_{j != i} M_ij qdd_j + c_i(q, qd)| for the motion bounds, N m.
+    pub coupling: f64,
+    /// The disturbance bound of 4.11: the coupling torque, N m.
+    pub disturbance: f64,
+    /// Link-side friction (4.9).
+    pub friction: FrictionBound,
+    /// Motor-side friction.
+    pub motor_friction: FrictionBound,
+    /// Flexspline stiffness [K1, K3] (4.10).
+    pub stiffness: [f64; 2],
+    /// Largest flexspline deflection: the spring carrying the largest link torque, rad.
+    pub deflection: f64,
+    /// Largest deflection rate, rad/s.
+    pub deflection_rate: f64,
+    /// Motor rotor plus wave generator inertia, kg m^2.
+    pub motor_inertia: f64,
+    /// Reduction ratio N.
+    pub ratio: f64,
+    /// Motor torque limit (peak), N m.
+    pub torque_limit: f64,
+    /// The control-law constants.
+    pub constants: Constants,
+}
+
+/// Bounds of every joint of `model` (catalog data for the drives).
+pub fn joint_bounds(
+    model: &Model,
+    catalog: &Catalog,
+    cfg: &Config,
+) -> Result<Vec<JointBounds>, Error> {
+    let n = model.dof();
+    if cfg.motion.len() != n {
+        return Err(Error::Config {
+            name: "motion",
+            why: format!("{} motion bounds for {n} joints", cfg.motion.len()),
+        });
+    }
+    if cfg.samples == 0
+        || !(cfg.payload_max.is_finite() && cfg.payload_max >= 0.0)
+        || !(cfg.margin.is_finite() && cfg.margin >= 0.0)
+    {
+        return Err(Error::Config {
+            name: "samples, payload_max, margin",
+            why: "need samples > 0 and finite non-negative payload and margin".into(),
+        });
+    }
+    if n > 12 {
+        return Err(Error::Config {
+            name: "joints",
+            why: format!("{n} joints: velocity-box vertices (2^n) are enumerated up to 12"),
+        });
+    }
+    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?;
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let (mut jmin, mut jmax, mut gmax, mut cmax) = (
+        vec![f64::INFINITY; n],
+        vec![0.0f64; n],
+        vec![0.0f64; n],
+        vec![0.0f64; n],
+    );
+    let mut q = vec![0.0; n];
+    let (mut g, mut c) = (vec![0.0; n], vec![0.0; n]);
+    let mut v = vec![0.0; n];
+    for payload in [0.0, cfg.payload_max] {
+        let mut d = Rigid::new(
+            model,
+            (payload > 0.0).then(|| Payload::point(payload)).as_ref(),
+        );
+        for s in 0..cfg.samples {
+            mrr_screening::joint_sample(s, &limits, &mut q);
+            d.gravity_torques(&q, &mut g);
+            let m = d.mass_matrix(&q).clone();
+            for i in 0..n {
+                jmin[i] = jmin[i].min(m[(i, i)]);
+                jmax[i] = jmax[i].max(m[(i, i)]);
+                gmax[i] = gmax[i].max(g[i].abs());
+            }
+            // Coriolis is quadratic in qd: its extremes over the velocity
+            // box are sampled at the box's vertices.
+            let mut best_c = vec![0.0f64; n];
+            for signs in 0..(1u32 << n) {
+                for j in 0..n {
+                    v[j] = if signs >> j & 1 == 1 {
+                        cfg.motion[j].velocity
+                    } else {
+                        -cfg.motion[j].velocity
+                    };
+                }
+                d.coriolis(&q, &v, &mut c);
+                for i in 0..n {
+                    best_c[i] = best_c[i].max(c[i].abs());
+                }
+            }
+            for i in 0..n {
+                let inertial: f64 = (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| m[(i, j)].abs() * cfg.motion[j].acceleration)
+                    .sum();
+                cmax[i] = cmax[i].max(inertial + best_c[i]);
+            }
+        }
+    }
+    // Inflate the sampled extremes; the absolute floor covers extremes that
+    // are round-off (the gravity torque of a vertical axis).
+    let up = 1.0 + cfg.margin;
+    let floor = 1e-9;
+    Ok((0..n)
+        .map(|i| {
+            let jt = &joints[i];
+            let (j_lo, j_hi) = (jmin[i] / up, jmax[i] * up);
+            let (grav, coupling) = (gmax[i] * up + floor, cmax[i] * up + floor);
+            let mb = cfg.motion[i];
+            let f1 = jt.link_friction.coulomb;
+            let f2 = jt.link_friction.viscous;
+            // The largest link torque the spring carries, and its rate.
+            let torque = j_hi * mb.acceleration + grav + coupling + f1 + f2 * mb.velocity;
+            let deflection = invert_spring(jt, torque).abs();
+            let deflection_rate = (j_hi * mb.jerk + grav * mb.velocity) / jt.k1;
+            let n_ratio = jt.ratio;
+            let (k11, k12, k13) = (jt.k1, f2, jt.k3);
+            let link_kd = k12 / j_hi;
+            let k30 = n_ratio / k11 * (j_hi * mb.jerk + k12 * mb.acceleration + k11 * mb.velocity)
+                + 3.0 * n_ratio * k13 / k11 * deflection * deflection * deflection_rate;
+            let k31 = n_ratio / k11 * (j_hi * cfg.link_kp - k11).abs();
+            let constants = Constants {
+                k10: f1 + grav + coupling,
+                k11,
+                k12,
+                k13,
+                k20: jt.motor_friction.coulomb,
+                k21: jt.motor_friction.viscous,
+                k22: jt.k1 / n_ratio,
+                k23: jt.k3 / n_ratio,
+                link_kd,
+                k30,
+                k31,
+                k30_prime: jt.motor_inertia * (n_ratio * mb.velocity + k30),
+                k31_prime: jt.motor_inertia * ((k31 + k11 / (n_ratio * j_lo)) / n_ratio + 1.0),
+            };
+            JointBounds {
+                joint: model.joints[i].name.clone(),
+                module: model.joints[i].module.clone(),
+                inertia: [j_lo, j_hi],
+                gravity: grav,
+                coupling,
+                disturbance: coupling,
+                friction: FrictionBound {
+                    coulomb: f1,
+                    viscous: f2,
+                },
+                motor_friction: FrictionBound {
+                    coulomb: jt.motor_friction.coulomb,
+                    viscous: jt.motor_friction.viscous,
+                },
+                stiffness: [jt.k1, jt.k3],
+                deflection,
+                deflection_rate,
+                motor_inertia: jt.motor_inertia,
+                ratio: n_ratio,
+                torque_limit: jt.peak_torque,
+                constants,
+            }
+        })
+        .collect())
+}
