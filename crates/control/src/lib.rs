@@ -1,4 +1,6 @@
-//! Joint bounds for the decentralized robust controller of thesis chapter 4.
+//! The decentralized robust joint controller of thesis chapter 4: its joint
+//! bounds, the control law, a PID baseline, the velocity observer of eqs.
+//! 5.1-5.2, and desired trajectories.
 //!
 //! Each joint's controller knows nothing about the rest of the robot but
 //! bounds: on its link-side inertia (eq. 4.8), friction (4.9), flexspline
@@ -23,6 +25,12 @@
 //! let b = mrr_control::joint_bounds(&model, &catalog, &config).unwrap();
 //! assert!(b[1].gravity > 0.0 && b[1].inertia[0] <= b[1].inertia[1]);
 //! ```
+
+mod law;
+mod trajectory;
+
+pub use law::{JointState, Observer, Pid, PidGains, Robust, RobustParams};
+pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
 use mrr_dynamics::{FlexJoint, Payload, Rigid, flex_joints, invert_spring};
