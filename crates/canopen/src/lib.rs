@@ -1,0 +1,19 @@
+//! CAN and CANopen for the closed loop, without I/O: classical CAN frames
+//! with their exact wire length (stuff bits counted from the CRC'd bit
+//! sequence), the CiA 301 predefined connection set and NMT/heartbeat
+//! messages with decoders that name the frame and byte of any problem, and
+//! the CiA 402 drive state machine. Transports and the SDO/PDO layers build
+//! on these. This crate knows nothing about robots.
+//!
+//! ```
+//! use mrr_canopen::{CanFrame, worst_case_bits};
+//! let sync = CanFrame::standard(0x080, &[]).unwrap();
+//! assert!(sync.bit_count() >= 47 && sync.bit_count() <= worst_case_bits(0, false));
+//! ```
+
+pub mod cia402;
+mod frame;
+mod nmt;
+
+pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
+pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};
