@@ -2,8 +2,9 @@
 //! with their exact wire length (stuff bits counted from the CRC'd bit
 //! sequence), the CiA 301 predefined connection set and NMT/heartbeat
 //! messages with decoders that name the frame and byte of any problem, and
-//! the CiA 402 drive state machine. Transports and the SDO/PDO layers build
-//! on these. This crate knows nothing about robots.
+//! the CiA 402 drive state machine, and a CAN bus simulated in virtual time
+//! (arbitration, exact frame times, load and latency, injected faults). The
+//! socket transports and the SDO/PDO layers build on these. This crate knows nothing about robots.
 //!
 //! ```
 //! use mrr_canopen::{CanFrame, worst_case_bits};
@@ -11,6 +12,7 @@
 //! assert!(sync.bit_count() >= 47 && sync.bit_count() <= worst_case_bits(0, false));
 //! ```
 
+pub mod bus;
 pub mod cia402;
 mod frame;
 mod nmt;
