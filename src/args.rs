@@ -165,10 +165,31 @@ pub enum Command {
         #[command(subcommand)]
         action: CalibrateAction,
     },
+    /// The emulated CiA 402 drive.
+    Drive {
+        #[command(subcommand)]
+        action: DriveAction,
+    },
     /// Write an assembly's URDF.
     Urdf {
         #[command(flatten)]
         assembly: AssemblyArg,
+        /// Output file; standard output without it.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DriveAction {
+    /// Write the drive's object dictionary as an EDS file (CiA 306).
+    Eds {
+        /// Node id, 1 to 127.
+        #[arg(long, default_value_t = 1)]
+        node: u8,
+        /// Catalog joint module whose motor rated torque fills 0x6076.
+        #[arg(long, default_value = "small")]
+        joint: String,
         /// Output file; standard output without it.
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,

@@ -26,6 +26,14 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
         Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),
         Command::Urdf { assembly, output } => urdf(&catalog, &assembly, output.as_deref()),
+        Command::Drive {
+            action:
+                crate::args::DriveAction::Eds {
+                    node,
+                    joint,
+                    output,
+                },
+        } => drive_eds(&catalog, node, &joint, output.as_deref()),
         Command::Dynamics {
             assembly,
             q,
@@ -342,6 +350,33 @@ fn urdf(cat: &Catalog, a: &AssemblyArg, output: Option<&std::path::Path>) -> Res
         Some(path) => std::fs::write(path, xml)
             .with_context(|| format!("cannot write `{}`", path.display()))?,
         None => crate::output::stdout(&xml)?,
+    }
+    Ok(())
+}
+
+fn drive_eds(
+    cat: &Catalog,
+    node: u8,
+    joint: &str,
+    output: Option<&std::path::Path>,
+) -> Result<(), Failure> {
+    if !(1..=127).contains(&node) {
+        return Err(anyhow!("--node: {node} is not in 1..=127").into());
+    }
+    let m = cat
+        .module(joint)
+        .ok_or_else(|| anyhow!("--joint: no module `{joint}` in the catalog"))?;
+    let spec = m
+        .joint
+        .as_ref()
+        .ok_or_else(|| anyhow!("--joint: `{joint}` is not a joint module"))?;
+    let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
+    let od = mrr_canopen::od::drive_dictionary(node, rated_mnm);
+    let eds = od.eds(&format!("mrr emulated CiA 402 drive for `{joint}`"), "mrr");
+    match output {
+        Some(path) => std::fs::write(path, eds)
+            .with_context(|| format!("cannot write `{}`", path.display()))?,
+        None => crate::output::stdout(&eds)?,
     }
     Ok(())
 }

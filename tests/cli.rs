@@ -262,3 +262,39 @@ fn a_closed_pipe_ends_the_output_quietly() {
         out.status
     );
 }
+
+#[test]
+fn drive_eds_writes_the_dictionary_and_refuses_bad_nodes() {
+    let path = std::env::temp_dir().join(format!("mrr-eds-{}.eds", std::process::id()));
+    let (code, _, err) = mrr(&[
+        "drive",
+        "eds",
+        "--node",
+        "3",
+        "--joint",
+        "medium",
+        "-o",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let eds = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    // 0x6076 carries the medium motor's 1.96 N m of table 2.1, in mN m.
+    let rated = eds.split("[6076]").nth(1).unwrap();
+    assert!(
+        rated.contains(&format!("DefaultValue=0x{:X}", 1960)),
+        "{rated}"
+    );
+    assert!(
+        eds.contains("[1018sub4]")
+            && eds
+                .split("[1018sub4]")
+                .nth(1)
+                .unwrap()
+                .contains("DefaultValue=0x3")
+    );
+    for bad in ["0", "128"] {
+        let (code, _, _) = mrr(&["drive", "eds", "--node", bad]);
+        assert_eq!(code, 2);
+    }
+}

@@ -16,6 +16,7 @@ pub mod bus;
 pub mod cia402;
 mod frame;
 mod nmt;
+pub mod od;
 
 pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
 pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};
