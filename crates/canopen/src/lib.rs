@@ -17,6 +17,7 @@ pub mod cia402;
 mod frame;
 mod nmt;
 pub mod od;
+pub mod pdo;
 
 pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
 pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};

@@ -1,0 +1,168 @@
+//! PDO mapping: the objects a PDO carries, read from the mapping parameters
+//! (0x1600.. for RPDOs, 0x1A00.. for TPDOs; each entry `index << 16 |
+//! sub << 8 | bits`), and packing and unpacking their values, little endian.
+
+use crate::DecodeError;
+use crate::od::ObjectDictionary;
+
+/// One mapped object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Mapped {
+    /// Object index.
+    pub index: u16,
+    /// Sub-index.
+    pub sub: u8,
+    /// Length, bits (8, 16 or 32).
+    pub bits: u8,
+}
+
+impl Mapped {
+    /// The mapping-entry value.
+    pub fn entry(self) -> u32 {
+        (u32::from(self.index) << 16) | (u32::from(self.sub) << 8) | u32::from(self.bits)
+    }
+    /// From a mapping-entry value.
+    pub fn from_entry(e: u32) -> Self {
+        Mapped {
+            index: (e >> 16) as u16,
+            sub: (e >> 8) as u8,
+            bits: e as u8,
+        }
+    }
+}
+
+/// Why a mapping is unusable.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MapError {
+    /// The mapping parameter is not in the dictionary.
+    #[error("no mapping parameter 0x{index:04X}")]
+    NoParameter {
+        /// The parameter's index.
+        index: u16,
+    },
+    /// A mapped object is not in the dictionary, or not mappable.
+    #[error(
+        "mapping 0x{index:04X} entry {entry}: object 0x{object:04X}:{sub} is not a mappable object"
+    )]
+    NotMappable {
+        /// Mapping parameter.
+        index: u16,
+        /// Entry number.
+        entry: u8,
+        /// Object.
+        object: u16,
+        /// Its sub-index.
+        sub: u8,
+    },
+    /// The mapped length differs from the object's, or the PDO exceeds 64 bits.
+    #[error("mapping 0x{index:04X}: {why}")]
+    Length {
+        /// Mapping parameter.
+        index: u16,
+        /// Why.
+        why: String,
+    },
+}
+
+/// A validated PDO mapping.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PdoMap {
+    /// The objects, in frame order.
+    pub objects: Vec<Mapped>,
+}
+
+impl PdoMap {
+    /// Read and check the mapping stored at `param` (0x1600 + n or 0x1A00 + n).
+    pub fn from_dictionary(od: &ObjectDictionary, param: u16) -> Result<PdoMap, MapError> {
+        let count = od
+            .get(param, 0)
+            .ok_or(MapError::NoParameter { index: param })?
+            .value as u8;
+        let mut objects = Vec::with_capacity(usize::from(count));
+        let mut total = 0u32;
+        for e in 1..=count {
+            let raw = od
+                .get(param, e)
+                .ok_or(MapError::NoParameter { index: param })?
+                .value;
+            let m = Mapped::from_entry(raw);
+            let obj =
+                od.get(m.index, m.sub)
+                    .filter(|o| o.pdo_mappable)
+                    .ok_or(MapError::NotMappable {
+                        index: param,
+                        entry: e,
+                        object: m.index,
+                        sub: m.sub,
+                    })?;
+            if usize::from(m.bits) != 8 * obj.data_type.size() {
+                return Err(MapError::Length {
+                    index: param,
+                    why: format!(
+                        "entry {e} maps {} bits of a {}-bit object",
+                        m.bits,
+                        8 * obj.data_type.size()
+                    ),
+                });
+            }
+            total += u32::from(m.bits);
+            objects.push(m);
+        }
+        if total > 64 {
+            return Err(MapError::Length {
+                index: param,
+                why: format!("{total} bits do not fit 8 bytes"),
+            });
+        }
+        Ok(PdoMap { objects })
+    }
+
+    /// Bytes of the PDO.
+    pub fn len(&self) -> usize {
+        self.objects.iter().map(|m| usize::from(m.bits / 8)).sum()
+    }
+
+    /// Whether it maps nothing.
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+
+    /// Pack the objects' current values from the dictionary into `out`;
+    /// returns the length.
+    pub fn pack(&self, od: &ObjectDictionary, out: &mut [u8; 8]) -> usize {
+        let mut at = 0;
+        for m in &self.objects {
+            let n = usize::from(m.bits / 8);
+            let v = od.get(m.index, m.sub).map_or(0, |e| e.value);
+            out[at..at + n].copy_from_slice(&v.to_le_bytes()[..n]);
+            at += n;
+        }
+        at
+    }
+
+    /// Unpack a received PDO into the dictionary; errors name the frame and byte.
+    pub fn unpack(
+        &self,
+        cob_id: u32,
+        data: &[u8],
+        od: &mut ObjectDictionary,
+    ) -> Result<(), DecodeError> {
+        if data.len() != self.len() {
+            return Err(DecodeError {
+                cob_id,
+                byte: data.len().min(self.len()),
+                message: format!("PDO maps {} bytes, frame has {}", self.len(), data.len()),
+            });
+        }
+        let mut at = 0;
+        for m in &self.objects {
+            let n = usize::from(m.bits / 8);
+            let mut v = [0u8; 4];
+            v[..n].copy_from_slice(&data[at..at + n]);
+            od.set(m.index, m.sub, u32::from_le_bytes(v));
+            at += n;
+        }
+        Ok(())
+    }
+}
