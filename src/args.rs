@@ -165,6 +165,29 @@ pub enum Command {
         #[command(subcommand)]
         action: CalibrateAction,
     },
+    /// The closed loop over a simulated CAN bus: a CANopen controller node,
+    /// one emulated CiA 402 drive per joint, the flexible-joint plant.
+    Demo {
+        /// Assembly.
+        #[arg(long, short = 'a', default_value = "puma", value_name = "ID")]
+        assembly: String,
+        /// SYNC (control) rate, Hz.
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// Bus bit rate, bit/s.
+        #[arg(long, default_value_t = 1e6)]
+        bitrate: f64,
+        /// Seed of sensor noise and bus faults.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Faults, repeatable: drop:COB[:P], delay:COB:S, corrupt:COB|all:P,
+        /// silent:NODE@T, bus-off:NODE@T, lost:NODE@T, drive-fault:NODE@T.
+        #[arg(long, value_name = "SPEC")]
+        fault: Vec<String>,
+    },
     /// The emulated CiA 402 drive.
     Drive {
         #[command(subcommand)]

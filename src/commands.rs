@@ -26,6 +26,16 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
         Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),
         Command::Urdf { assembly, output } => urdf(&catalog, &assembly, output.as_deref()),
+        Command::Demo {
+            assembly,
+            rate,
+            duration,
+            bitrate,
+            seed,
+            fault,
+        } => crate::demo::run(
+            g, &catalog, &assembly, rate, duration, bitrate, seed, &fault,
+        ),
         Command::Drive {
             action:
                 crate::args::DriveAction::Eds {

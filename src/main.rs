@@ -6,6 +6,7 @@
 
 mod args;
 mod commands;
+mod demo;
 mod dyncmd;
 mod output;
 mod screen;

@@ -298,3 +298,42 @@ fn drive_eds_writes_the_dictionary_and_refuses_bad_nodes() {
         assert_eq!(code, 2);
     }
 }
+
+#[test]
+fn demo_json_has_the_documented_shape_and_reports_the_reaction() {
+    let v = json(&[
+        "demo",
+        "--assembly",
+        "puma",
+        "--duration",
+        "0.6",
+        "--fault",
+        "lost:2@0.3",
+    ]);
+    for key in [
+        "rate_hz",
+        "cycles",
+        "deadline_misses",
+        "bus_load",
+        "latency_us",
+        "joints",
+        "faults",
+        "reaction",
+    ] {
+        assert!(v.get(key).is_some(), "{key}");
+    }
+    assert_eq!(v["joints"].as_array().unwrap().len(), 3);
+    assert!(v["joints"][0]["mse_deg2"].is_f64());
+    assert_eq!(v["reaction"]["kind"], "missing_feedback");
+    assert_eq!(v["reaction"]["node"], 2);
+    for bad in [
+        "bogus",
+        "drop:0x999",
+        "drop:0x182:2",
+        "lost:0@1",
+        "delay:0x182:-1",
+    ] {
+        let (code, _, err) = mrr(&["demo", "--duration", "0.1", "--fault", bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+    }
+}

@@ -121,6 +121,9 @@ pub struct SimBus {
     seq: u64,
     stats: Stats,
     start: f64,
+    /// The frame on the wire: its sequence number, end time, and
+    /// whether it will be corrupted.
+    inflight: Option<(u64, f64, bool)>,
 }
 
 impl SimBus {
@@ -140,6 +143,7 @@ impl SimBus {
             seq: 0,
             stats: Stats::default(),
             start: 0.0,
+            inflight: None,
         }
     }
 
@@ -197,6 +201,48 @@ impl SimBus {
     /// at `until` finish in a later call.
     pub fn run_until(&mut self, until: f64, mut deliver: impl FnMut(&Delivery)) {
         loop {
+            // Finish the frame on the wire first: once started, a frame runs
+            // to its end whatever the horizon of this call.
+            if let Some((seq, end, corrupted)) = self.inflight {
+                if end > until {
+                    self.now = self.now.max(until);
+                    return;
+                }
+                self.inflight = None;
+                self.now = end;
+                let Some(i) = self.pending.iter().position(|p| p.seq == seq) else {
+                    continue;
+                };
+                if corrupted {
+                    // Error frame; the frame stays queued and retransmits.
+                    let t_err = f64::from(ERROR_FRAME_BITS) / self.bitrate;
+                    self.now += t_err;
+                    self.stats.busy += t_err;
+                    self.stats.errors += 1;
+                    continue;
+                }
+                let p = self.pending.remove(i);
+                let drop_p = self.probability(&p.frame, |f| match *f {
+                    Fault::Drop { cob_id, p } => Some((cob_id, p)),
+                    _ => None,
+                });
+                if drop_p > 0.0 && self.rng.random::<f64>() < drop_p {
+                    self.stats.lost += 1;
+                    continue;
+                }
+                let d = Delivery {
+                    from: p.from,
+                    frame: p.frame,
+                    queued: p.queued,
+                    delivered: self.now,
+                };
+                let latency = d.delivered - d.queued;
+                self.stats.delivered += 1;
+                self.stats.latency_sum += latency;
+                self.stats.max_latency = self.stats.max_latency.max(latency);
+                deliver(&d);
+                continue;
+            }
             // Drop what muted nodes still hold.
             let before = self.pending.len();
             let now = self.now;
@@ -208,15 +254,14 @@ impl SimBus {
                 .collect();
             self.pending.retain(|p| !muted.contains(&p.from));
             self.stats.lost += (before - self.pending.len()) as u64;
-            // Arbitration among frames ready now; lowest id, then oldest.
+            // Arbitration among frames ready now: lowest id, then oldest.
             let ready = self
                 .pending
                 .iter()
-                .enumerate()
-                .filter(|(_, p)| p.ready <= self.now)
-                .min_by_key(|(_, p)| (p.frame.raw_id(), p.seq))
-                .map(|(i, _)| i);
-            let Some(i) = ready else {
+                .filter(|p| p.ready <= self.now)
+                .min_by_key(|p| (p.frame.raw_id(), p.seq))
+                .copied();
+            let Some(p) = ready else {
                 // Idle until the next frame becomes ready, or the horizon.
                 let next = self
                     .pending
@@ -230,59 +275,29 @@ impl SimBus {
                 self.now = next;
                 continue;
             };
-            let p = self.pending[i];
             let t_frame = p.frame.duration(self.bitrate);
-            if self.now + t_frame > until {
-                self.now = until;
-                return;
-            }
-            let drop_p: f64 = self
-                .faults
-                .iter()
-                .filter_map(|f| match *f {
-                    Fault::Drop { cob_id, p: prob } if SimBus::matches(cob_id, &p.frame) => {
-                        Some(prob)
-                    }
-                    _ => None,
-                })
-                .fold(0.0, f64::max);
-            let corrupt_p: f64 = self
-                .faults
-                .iter()
-                .filter_map(|f| match *f {
-                    Fault::Corrupt { cob_id, p: prob } if SimBus::matches(cob_id, &p.frame) => {
-                        Some(prob)
-                    }
-                    _ => None,
-                })
-                .fold(0.0, f64::max);
-            self.now += t_frame;
+            let corrupt_p = self.probability(&p.frame, |f| match *f {
+                Fault::Corrupt { cob_id, p } => Some((cob_id, p)),
+                _ => None,
+            });
+            let corrupted = corrupt_p > 0.0 && self.rng.random::<f64>() < corrupt_p;
             self.stats.busy += t_frame;
-            if corrupt_p > 0.0 && self.rng.random::<f64>() < corrupt_p {
-                // Error frame; the frame stays queued and retransmits.
-                let t_err = f64::from(ERROR_FRAME_BITS) / self.bitrate;
-                self.now += t_err;
-                self.stats.busy += t_err;
-                self.stats.errors += 1;
-                continue;
-            }
-            self.pending.remove(i);
-            if drop_p > 0.0 && self.rng.random::<f64>() < drop_p {
-                self.stats.lost += 1;
-                continue;
-            }
-            let d = Delivery {
-                from: p.from,
-                frame: p.frame,
-                queued: p.queued,
-                delivered: self.now,
-            };
-            let latency = d.delivered - d.queued;
-            self.stats.delivered += 1;
-            self.stats.latency_sum += latency;
-            self.stats.max_latency = self.stats.max_latency.max(latency);
-            deliver(&d);
+            self.inflight = Some((p.seq, self.now + t_frame, corrupted));
         }
+    }
+
+    /// The largest probability of the fault rules `pick` selects that match `frame`.
+    fn probability(
+        &self,
+        frame: &CanFrame,
+        pick: impl Fn(&Fault) -> Option<(Option<u32>, f64)>,
+    ) -> f64 {
+        self.faults
+            .iter()
+            .filter_map(pick)
+            .filter(|(cob, _)| SimBus::matches(*cob, frame))
+            .map(|(_, p)| p)
+            .fold(0.0, f64::max)
     }
 
     /// Frames waiting for the bus.

@@ -136,4 +136,19 @@ fn a_frame_on_the_bus_at_the_horizon_finishes_later() {
     let d = collect(&mut bus, 1e-3);
     assert_eq!(d.len(), 1);
     assert!(d[0].frame.is_data_frame());
+    // It started at 0 and ran through the horizon: no restart.
+    assert!((d[0].delivered - f64::from(f(0x181, 8).bit_count()) * 1e-6).abs() < 1e-12);
+    // Slicing time finely changes nothing.
+    let mut sliced = SimBus::new(1e6, 0);
+    let mut plain = SimBus::new(1e6, 0);
+    for b in [&mut sliced, &mut plain] {
+        for id in [0x300, 0x080, 0x181] {
+            b.send(1, f(id, 8));
+        }
+    }
+    let mut a = Vec::new();
+    for k in 1..=100 {
+        sliced.run_until(k as f64 * 10e-6, |d| a.push(*d));
+    }
+    assert_eq!(a, collect(&mut plain, 1e-3));
 }

@@ -1,0 +1,200 @@
+//! An emulated CiA 402 drive node: NMT slave, SDO server on its object
+//! dictionary, RPDO1 (controlword, target torque) in, TPDO1 (statusword,
+//! position actual, torque actual) out on every SYNC, heartbeat producer,
+//! EMCY on a fault.
+//!
+//! Stale commands: a target torque takes effect at the SYNC after it
+//! arrives and only for that cycle. A cycle without a fresh RPDO applies
+//! zero torque; three in a row make the drive quick-stop on its own.
+
+use embedded_can::Frame;
+use mrr_canopen::cia402::{Drive, State};
+use mrr_canopen::od::{ObjectDictionary, drive_dictionary};
+use mrr_canopen::pdo::PdoMap;
+use mrr_canopen::{CanFrame, HeartbeatState, Message, NmtCommand, cob};
+
+/// Missed command cycles after which the drive quick-stops by itself.
+pub const MISSED_LIMIT: u32 = 3;
+
+/// NMT state of a node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Nmt {
+    /// Pre-operational: SDO only.
+    PreOperational,
+    /// Operational: PDOs too.
+    Operational,
+    /// Stopped.
+    Stopped,
+}
+
+/// One emulated drive.
+#[derive(Debug, Clone)]
+pub struct DriveNode {
+    /// CANopen node id.
+    pub node: u8,
+    /// Its object dictionary.
+    pub od: ObjectDictionary,
+    /// CiA 402 state machine.
+    pub cia402: Drive,
+    /// NMT state.
+    pub nmt: Nmt,
+    rated_torque: f64,
+    counts_per_rad: f64,
+    fresh: bool,
+    missed: u32,
+    applied: f64,
+    next_heartbeat: f64,
+    heartbeat_period: f64,
+    silent: bool,
+}
+
+impl DriveNode {
+    /// A drive for a motor of `rated_torque` N m with a `counts_per_rev` encoder.
+    pub fn new(node: u8, rated_torque: f64, counts_per_rev: u32) -> Self {
+        DriveNode {
+            node,
+            od: drive_dictionary(node, (rated_torque * 1000.0).round() as u32),
+            cia402: Drive::new(),
+            nmt: Nmt::PreOperational,
+            rated_torque,
+            counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
+            fresh: false,
+            missed: 0,
+            applied: 0.0,
+            next_heartbeat: 0.0,
+            heartbeat_period: 0.1,
+            silent: false,
+        }
+    }
+
+    /// The motor torque the drive applies now, N m.
+    pub fn applied_torque(&self) -> f64 {
+        self.applied
+    }
+
+    /// A fault in the drive (an overcurrent, say): EMCY and fault reaction.
+    pub fn fail(&mut self, out: &mut Vec<CanFrame>) {
+        self.cia402.fault();
+        self.cia402.fault_reaction_done();
+        self.applied = 0.0;
+        self.od.set(0x1001, 0, 0x01);
+        out.push(
+            Message::Emcy {
+                node: self.node,
+                code: 0x2310,
+                register: 0x01,
+            }
+            .encode(),
+        );
+    }
+
+    /// The node goes silent (unplugged): it neither answers nor sends.
+    pub fn go_silent(&mut self) {
+        self.silent = true;
+        self.applied = 0.0;
+    }
+
+    /// Handle a received frame; replies go to `out`. `motor_angle` and
+    /// `motor_torque_actual` are the plant's current values for TPDOs.
+    pub fn receive(&mut self, f: &CanFrame, motor_angle: f64, out: &mut Vec<CanFrame>) {
+        if self.silent {
+            return;
+        }
+        let id = f.raw_id();
+        let n = u32::from(self.node);
+        match Message::decode(f) {
+            Ok(Some(Message::Nmt { command, node })) if node == 0 || node == self.node => {
+                self.nmt = match command {
+                    NmtCommand::Start => Nmt::Operational,
+                    NmtCommand::Stop => Nmt::Stopped,
+                    NmtCommand::PreOperational
+                    | NmtCommand::ResetNode
+                    | NmtCommand::ResetCommunication => Nmt::PreOperational,
+                };
+            }
+            Ok(Some(Message::Sync)) if self.nmt == Nmt::Operational => {
+                self.on_sync(motor_angle, out)
+            }
+            _ => {}
+        }
+        if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped {
+            let r = self.od.serve_sdo(f.data());
+            out.push(CanFrame::standard((cob::SDO_TX + n) as u16, &r).expect("valid SDO frame"));
+        } else if id == cob::RPDO[0] + n
+            && self.nmt == Nmt::Operational
+            && let Ok(map) = PdoMap::from_dictionary(&self.od, 0x1600)
+            && map.unpack(id, f.data(), &mut self.od).is_ok()
+        {
+            let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
+            self.cia402.apply(cw);
+            self.fresh = true;
+        }
+    }
+
+    fn on_sync(&mut self, motor_angle: f64, out: &mut Vec<CanFrame>) {
+        // The command of the last cycle takes effect now, once.
+        if self.cia402.state() == State::QuickStopActive {
+            self.cia402.quick_stop_done();
+        }
+        if self.cia402.torque_enabled() && self.fresh {
+            let per_mille = self.od.get(0x6071, 0).map_or(0, |e| e.value) as u16 as i16;
+            self.applied = f64::from(per_mille) / 1000.0 * self.rated_torque;
+            self.missed = 0;
+        } else {
+            self.applied = 0.0;
+            if self.cia402.torque_enabled() {
+                self.missed += 1;
+                if self.missed >= MISSED_LIMIT {
+                    self.cia402
+                        .apply(mrr_canopen::cia402::controlword::QUICK_STOP);
+                }
+            }
+        }
+        self.fresh = false;
+        self.od
+            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
+        self.od.set(
+            0x6064,
+            0,
+            ((motor_angle * self.counts_per_rad).round() as i64 as i32) as u32,
+        );
+        self.od.set(
+            0x6077,
+            0,
+            u32::from((self.applied / self.rated_torque * 1000.0).round() as i16 as u16),
+        );
+        if let Ok(map) = PdoMap::from_dictionary(&self.od, 0x1A00) {
+            let mut data = [0u8; 8];
+            let len = map.pack(&self.od, &mut data);
+            out.push(
+                CanFrame::standard((cob::TPDO[0] + u32::from(self.node)) as u16, &data[..len])
+                    .expect("valid PDO"),
+            );
+        }
+    }
+
+    /// Produce the heartbeat when due.
+    pub fn tick(&mut self, now: f64, out: &mut Vec<CanFrame>) {
+        if self.silent || now < self.next_heartbeat {
+            return;
+        }
+        self.next_heartbeat = now + self.heartbeat_period;
+        let state = match self.nmt {
+            Nmt::Operational => HeartbeatState::Operational,
+            Nmt::PreOperational => HeartbeatState::PreOperational,
+            Nmt::Stopped => HeartbeatState::Stopped,
+        };
+        out.push(
+            Message::Heartbeat {
+                node: self.node,
+                state,
+            }
+            .encode(),
+        );
+    }
+
+    /// Motor angle of an encoder count.
+    pub fn angle_of(&self, counts: i32) -> f64 {
+        f64::from(counts) / self.counts_per_rad
+    }
+}

@@ -1,0 +1,352 @@
+//! The closed loop over CAN, in virtual time: one emulated CiA 402 drive per
+//! joint around the coupled flexible-joint plant, a CANopen controller node
+//! that boots them (SDO configuration, NMT start, CiA 402 enable), produces
+//! SYNC, reads TPDOs, runs one decentralized controller per joint and sends
+//! RPDOs, and a watchdog that quick-stops every drive on missing feedback, a
+//! lost heartbeat, an EMCY or a drive fault. Everything is deterministic
+//! for a seed.
+//!
+//! ```
+//! let catalog = mrr_catalog::embedded().unwrap();
+//! let cfg = mrr_rig::DemoConfig { duration: 0.3, ..mrr_rig::DemoConfig::new("puma") };
+//! let r = mrr_rig::demo(&catalog, &cfg).unwrap();
+//! assert!(r.cycles > 0 && r.reaction.is_none());
+//! ```
+
+mod controller;
+mod drive;
+
+pub use controller::{Reaction, ReactionKind};
+pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
+
+use controller::Controller;
+use mrr_canopen::CanFrame;
+use mrr_canopen::bus::{Fault, SimBus};
+use mrr_control::{PidGains, Sinusoid, Trajectory};
+use mrr_dynamics::{Reading, SimConfig, Simulator, flex_joints};
+use mrr_kinematics::Model;
+use serde::Serialize;
+
+/// Why a demo could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The assembly.
+    #[error(transparent)]
+    Assembly(#[from] mrr_assembly::Error),
+    /// The model.
+    #[error(transparent)]
+    Model(#[from] mrr_kinematics::Error),
+    /// The drives.
+    #[error(transparent)]
+    Dynamics(#[from] mrr_dynamics::Error),
+    /// A setting.
+    #[error("demo setting `{name}`: {why}")]
+    Config {
+        /// Setting.
+        name: &'static str,
+        /// Why.
+        why: String,
+    },
+}
+
+/// A fault to inject.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DemoFault {
+    /// A bus fault rule.
+    Bus(Fault),
+    /// Drive `node` (1-based) faults at time `at`.
+    DriveFault {
+        /// Node id.
+        node: u8,
+        /// When, s.
+        at: f64,
+    },
+    /// Drive `node` goes silent at `at` (unplugged).
+    NodeLost {
+        /// Node id.
+        node: u8,
+        /// When, s.
+        at: f64,
+    },
+}
+
+/// Demo settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoConfig {
+    /// Assembly.
+    pub assembly: String,
+    /// Control (SYNC) rate, Hz.
+    pub rate_hz: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Bit rate, bit/s.
+    pub bitrate: f64,
+    /// Seed of sensor noise and bus faults.
+    pub seed: u64,
+    /// Faults to inject.
+    pub faults: Vec<DemoFault>,
+    /// Cycles of missing feedback before the watchdog quick-stops.
+    pub watchdog_cycles: u32,
+    /// Heartbeat consumer timeout, s.
+    pub heartbeat_timeout: f64,
+    /// Amplitude and period of the sinusoid every joint follows about its start.
+    pub trajectory: (f64, f64),
+    /// PID gains (link side, N m per rad).
+    pub pid: PidGains,
+}
+
+impl DemoConfig {
+    /// 1 kHz at 1 Mbit/s for 2 s, 0.2 rad over 2 s, watchdog 3 cycles, heartbeat timeout 0.35 s.
+    pub fn new(assembly: &str) -> Self {
+        DemoConfig {
+            assembly: assembly.into(),
+            rate_hz: 1000.0,
+            duration: 2.0,
+            bitrate: 1e6,
+            seed: 0,
+            faults: Vec::new(),
+            watchdog_cycles: 3,
+            heartbeat_timeout: 0.35,
+            trajectory: (0.2, 2.0),
+            pid: PidGains {
+                kp: 2000.0,
+                ki: 500.0,
+                kd: 200.0,
+                tf: 0.005,
+            },
+        }
+    }
+}
+
+/// Latency statistics, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Latency {
+    /// Mean queue-to-delivery latency.
+    pub mean: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+/// One joint's tracking.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointResult {
+    /// Joint instance.
+    pub joint: String,
+    /// Mean squared error while running, deg^2.
+    pub mse_deg2: f64,
+    /// Largest |applied motor torque| / peak torque.
+    pub peak_torque_ratio: f64,
+}
+
+/// What a demo measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemoResult {
+    /// SYNC rate, Hz.
+    pub rate_hz: f64,
+    /// Control cycles run (after boot).
+    pub cycles: u64,
+    /// Cycles whose feedback was incomplete at the compute instant.
+    pub deadline_misses: u64,
+    /// Bus load over the run.
+    pub bus_load: f64,
+    /// Bus latency.
+    pub latency_us: Latency,
+    /// Time the boot (SDO configuration, start, enable) took, s.
+    pub boot_s: f64,
+    /// Per joint.
+    pub joints: Vec<JointResult>,
+    /// Faults injected, described.
+    pub faults: Vec<String>,
+    /// The watchdog's reaction, if any.
+    pub reaction: Option<Reaction>,
+    /// Frames delivered, lost, corrupted.
+    pub frames: (u64, u64, u64),
+    /// Each drive's CiA 402 state at the end.
+    pub final_states: Vec<String>,
+}
+
+/// Run the closed loop.
+pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResult, Error> {
+    for (name, v) in [
+        ("rate_hz", cfg.rate_hz),
+        ("duration", cfg.duration),
+        ("bitrate", cfg.bitrate),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::Config {
+                name,
+                why: format!("{v} must be positive"),
+            });
+        }
+    }
+    if cfg.rate_hz > 5000.0 {
+        return Err(Error::Config {
+            name: "rate_hz",
+            why: "at most 5 kHz: the plant runs at 10 kHz".into(),
+        });
+    }
+    let model = Model::new(&mrr_assembly::resolve(catalog, &cfg.assembly)?)?;
+    let n = model.dof();
+    if n > 127 {
+        return Err(Error::Config {
+            name: "assembly",
+            why: "more than 127 drives".into(),
+        });
+    }
+    let joints = flex_joints(&model, catalog)?;
+    let plant_cfg = SimConfig {
+        seed: cfg.seed,
+        ..SimConfig::default()
+    };
+    let cpr = plant_cfg.sensors.motor_counts_per_rev;
+    let mut sim = Simulator::new(&model, None, joints.clone(), plant_cfg);
+    let q0 = vec![0.0; n];
+    let q0: Vec<f64> = q0
+        .iter()
+        .zip(model.limits())
+        .map(|(_, (lo, hi))| {
+            if lo > 0.0 || hi < 0.0 {
+                0.5 * (lo + hi)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    sim.set_rest(&q0);
+    // 0x6076, the rated torque target torques are per mille of: the motor's (table 2.1).
+    let rated: Vec<f64> = model
+        .joints
+        .iter()
+        .map(|j| {
+            catalog
+                .module(&j.module)
+                .and_then(|m| m.joint.as_ref())
+                .map_or(1.0, |s| s.motor.rated_torque)
+        })
+        .collect();
+    let mut drives: Vec<DriveNode> = (0..n)
+        .map(|i| DriveNode::new((i + 1) as u8, rated[i], cpr))
+        .collect();
+    let mut ctl = Controller::new(&joints, &rated, cfg, cpr, sim.theta());
+    let mut bus = SimBus::new(cfg.bitrate, cfg.seed);
+    for f in &cfg.faults {
+        if let DemoFault::Bus(b) = f {
+            bus.inject(*b);
+        }
+    }
+    let dt = sim.dt();
+    let traj: Vec<Sinusoid> = q0
+        .iter()
+        .map(|q| Sinusoid {
+            amplitude: cfg.trajectory.0,
+            period: cfg.trajectory.1,
+            offset: *q,
+        })
+        .collect();
+    let mut reading = Reading::new(n);
+    let mut se = vec![0.0; n];
+    let mut peak = vec![0.0f64; n];
+    let mut samples = 0u64;
+    let mut outbox: Vec<(usize, CanFrame)> = Vec::new();
+    let steps = (cfg.duration / dt).round() as u64;
+    let mut triggered = vec![false; cfg.faults.len()];
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        for (k, f) in cfg.faults.iter().enumerate() {
+            match *f {
+                DemoFault::DriveFault { node, at } if !triggered[k] && t >= at => {
+                    triggered[k] = true;
+                    let mut out = Vec::new();
+                    if let Some(d) = drives.get_mut(usize::from(node).wrapping_sub(1)) {
+                        d.fail(&mut out);
+                    }
+                    outbox.extend(out.into_iter().map(|fr| (usize::from(node), fr)));
+                }
+                DemoFault::NodeLost { node, at } if !triggered[k] && t >= at => {
+                    triggered[k] = true;
+                    if let Some(d) = drives.get_mut(usize::from(node).wrapping_sub(1)) {
+                        d.go_silent();
+                    }
+                }
+                _ => {}
+            }
+        }
+        sim.read(&mut reading);
+        let theta: Vec<f64> = reading
+            .motor_counts
+            .iter()
+            .map(|c| sim.motor_angle_of(*c))
+            .collect();
+        let mut out = Vec::new();
+        ctl.tick(t, &traj, &mut out);
+        outbox.extend(out.into_iter().map(|f| (0, f)));
+        for d in &mut drives {
+            let mut out = Vec::new();
+            d.tick(t, &mut out);
+            outbox.extend(out.into_iter().map(|f| (usize::from(d.node), f)));
+        }
+        // The bus in 10 us slices, so replies queue close to when they are made.
+        for slice in 1..=10 {
+            for (from, f) in outbox.drain(..) {
+                bus.send(from, f);
+            }
+            let until = t + dt * f64::from(slice) / 10.0;
+            let mut delivered = Vec::new();
+            bus.run_until(until, |d| delivered.push(*d));
+            for d in delivered {
+                if d.from != 0 {
+                    ctl.receive(&d.frame, d.delivered);
+                }
+                for (i, node) in drives.iter_mut().enumerate() {
+                    if d.from != usize::from(node.node) {
+                        let mut out = Vec::new();
+                        node.receive(&d.frame, theta[i], &mut out);
+                        outbox.extend(out.into_iter().map(|f| (usize::from(node.node), f)));
+                    }
+                }
+            }
+        }
+        let tau: Vec<f64> = drives.iter().map(DriveNode::applied_torque).collect();
+        sim.set_motor_torque(&tau);
+        if ctl.running() {
+            samples += 1;
+            for i in 0..n {
+                let e = traj[i].sample(t)[0] - sim.q()[i];
+                se[i] += e.to_degrees().powi(2);
+                peak[i] = peak[i].max(sim.motor_torque()[i].abs() / joints[i].peak_torque);
+            }
+        }
+        sim.step();
+    }
+    let st = bus.stats();
+    Ok(DemoResult {
+        rate_hz: cfg.rate_hz,
+        cycles: ctl.cycles(),
+        deadline_misses: ctl.deadline_misses(),
+        bus_load: bus.load(),
+        latency_us: Latency {
+            mean: st.mean_latency() * 1e6,
+            max: st.max_latency * 1e6,
+        },
+        boot_s: ctl.boot_time().unwrap_or(cfg.duration),
+        joints: (0..n)
+            .map(|i| JointResult {
+                joint: model.joints[i].name.clone(),
+                mse_deg2: if samples > 0 {
+                    se[i] / samples as f64
+                } else {
+                    0.0
+                },
+                peak_torque_ratio: peak[i],
+            })
+            .collect(),
+        faults: cfg.faults.iter().map(|f| format!("{f:?}")).collect(),
+        reaction: ctl.reaction(),
+        frames: (st.delivered, st.lost, st.errors),
+        final_states: drives
+            .iter()
+            .map(|d| format!("{:?}", d.cia402.state()))
+            .collect(),
+    })
+}

@@ -1,0 +1,149 @@
+//! The closed loop over CAN: nominal operation, and the watchdog's reaction
+//! to each injected fault.
+
+use mrr_canopen::bus::Fault;
+use mrr_rig::{DemoConfig, DemoFault, ReactionKind, demo};
+
+fn cat() -> mrr_catalog::Catalog {
+    mrr_catalog::embedded().unwrap()
+}
+
+#[test]
+fn nominal_operation_boots_tracks_and_stays_within_limits() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    assert!(r.boot_s > 0.0 && r.boot_s < 0.05, "boot {}", r.boot_s);
+    let expected = ((1.0 - r.boot_s) * 1000.0) as u64;
+    assert!(
+        r.cycles + 2 >= expected && r.cycles <= expected + 2,
+        "{} cycles",
+        r.cycles
+    );
+    assert_eq!(r.deadline_misses, 0);
+    assert!(r.bus_load > 0.3 && r.bus_load < 1.0);
+    assert_eq!(r.frames.1 + r.frames.2, 0);
+    for j in &r.joints {
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+    }
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let cfg = DemoConfig {
+        duration: 0.4,
+        faults: vec![DemoFault::Bus(Fault::Drop {
+            cob_id: Some(0x182),
+            p: 0.2,
+        })],
+        seed: 5,
+        ..DemoConfig::new("puma")
+    };
+    let a = serde_json::to_string(&demo(&cat(), &cfg).unwrap()).unwrap();
+    let b = serde_json::to_string(&demo(&cat(), &cfg).unwrap()).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn lost_feedback_frames_cost_deadlines_and_three_in_a_row_stop_the_robot() {
+    let cfg = DemoConfig {
+        duration: 1.5,
+        faults: vec![DemoFault::Bus(Fault::Drop {
+            cob_id: Some(0x182),
+            p: 0.3,
+        })],
+        seed: 2,
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    assert!(r.deadline_misses > 0 && r.frames.1 > 0);
+    // 0.3^3 per cycle: within 1.5 s three losses in a row are all but certain.
+    let reaction = r.reaction.expect("the watchdog acts");
+    assert_eq!(
+        (reaction.kind, reaction.node),
+        (ReactionKind::MissingFeedback, 2)
+    );
+}
+
+#[test]
+fn a_lost_node_a_drive_fault_and_a_flaky_bus_each_get_their_reaction() {
+    let lost = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            faults: vec![DemoFault::NodeLost { node: 3, at: 0.5 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    let r = lost.reaction.unwrap();
+    assert_eq!((r.kind, r.node), (ReactionKind::MissingFeedback, 3));
+    assert!(r.at > 0.5 && r.at < 0.505, "three 1 ms cycles: {}", r.at);
+    // The drives still on the bus were quick-stopped; none applies torque.
+    assert!(
+        lost.final_states[..2]
+            .iter()
+            .all(|s| s == "SwitchOnDisabled" || s == "QuickStopActive"),
+        "{:?}",
+        lost.final_states
+    );
+    let fault = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            faults: vec![DemoFault::DriveFault { node: 1, at: 0.5 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    let r = fault.reaction.unwrap();
+    assert_eq!((r.kind, r.node), (ReactionKind::Emergency, 1));
+    assert!(r.at >= 0.5 && r.at < 0.502);
+    assert_eq!(fault.final_states[0], "Fault");
+    assert!(
+        fault.final_states[1..]
+            .iter()
+            .all(|s| s != "OperationEnabled"),
+        "{:?}",
+        fault.final_states
+    );
+    // Corrupted frames are retransmitted: deadlines may slip, nothing is lost.
+    let flaky = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 0.5,
+            faults: vec![DemoFault::Bus(Fault::Corrupt {
+                cob_id: None,
+                p: 0.02,
+            })],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(flaky.frames.2 > 0 && flaky.frames.1 == 0);
+}
+
+#[test]
+fn a_silent_node_from_the_start_fails_the_boot() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 0.2,
+            faults: vec![DemoFault::NodeLost { node: 2, at: 0.0 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        r.reaction.map(|x| (x.kind, x.node)),
+        Some((ReactionKind::BootFailed, 2))
+    );
+    assert_eq!(r.cycles, 0);
+}
