@@ -188,6 +188,11 @@ pub enum Command {
         #[arg(long, value_name = "SPEC")]
         fault: Vec<String>,
     },
+    /// A virtual CAN bus for several processes.
+    Bus {
+        #[command(subcommand)]
+        action: BusAction,
+    },
     /// The emulated CiA 402 drive.
     Drive {
         #[command(subcommand)]
@@ -200,6 +205,26 @@ pub enum Command {
         /// Output file; standard output without it.
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BusAction {
+    /// Serve socketcand's protocol on a loopback address: relay frames
+    /// between clients, each taking its bit time. Prints the bound address.
+    Serve {
+        /// Address to listen on (port 0: any free port).
+        #[arg(long, default_value = "127.0.0.1:29536")]
+        listen: std::net::SocketAddr,
+        /// Bit rate of the modelled bus, bit/s.
+        #[arg(long, default_value_t = 1e6)]
+        bitrate: f64,
+        /// Allow a non-loopback address.
+        #[arg(long)]
+        allow_remote: bool,
+        /// Stop after this many seconds (default: run until killed).
+        #[arg(long)]
+        duration: Option<f64>,
     },
 }
 

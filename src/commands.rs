@@ -26,6 +26,15 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fk { assembly, q } => fk(g, &catalog, &assembly, &q),
         Command::Jacobian { assembly, q } => jacobian(g, &catalog, &assembly, &q),
         Command::Urdf { assembly, output } => urdf(&catalog, &assembly, output.as_deref()),
+        Command::Bus {
+            action:
+                crate::args::BusAction::Serve {
+                    listen,
+                    bitrate,
+                    allow_remote,
+                    duration,
+                },
+        } => bus_serve(listen, bitrate, allow_remote, duration),
         Command::Demo {
             assembly,
             rate,
@@ -389,4 +398,41 @@ fn drive_eds(
         None => crate::output::stdout(&eds)?,
     }
     Ok(())
+}
+
+fn bus_serve(
+    listen: std::net::SocketAddr,
+    bitrate: f64,
+    allow_remote: bool,
+    duration: Option<f64>,
+) -> Result<(), Failure> {
+    use mrr_canopen::socketcand;
+    if !(bitrate.is_finite() && bitrate > 0.0) {
+        return Err(anyhow!("--bitrate must be positive").into());
+    }
+    let listener = socketcand::bind(listen, allow_remote)?;
+    let addr = listener
+        .local_addr()
+        .map_err(|e| Failure::Internal(e.into()))?;
+    crate::output::stdout(&format!("listening on {addr}\n"))?;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(anyhow!("--duration must be positive").into());
+        }
+        let s = std::sync::Arc::clone(&stop);
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_secs_f64(d));
+            s.store(true, std::sync::atomic::Ordering::Relaxed);
+        });
+    }
+    socketcand::serve(
+        listener,
+        socketcand::ServeOptions {
+            bitrate,
+            allow_remote,
+        },
+        stop,
+    )
+    .map_err(|e| Failure::Internal(e.into()))
 }

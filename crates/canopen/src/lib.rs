@@ -18,6 +18,7 @@ mod frame;
 mod nmt;
 pub mod od;
 pub mod pdo;
+pub mod socketcand;
 
 pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
 pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};

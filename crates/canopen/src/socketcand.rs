@@ -1,0 +1,458 @@
+//! socketcand's ASCII protocol over TCP: the parser, a client transport,
+//! and a virtual bus server that relays frames between its clients and
+//! models their bit time, so several processes (and third-party tools such
+//! as python-can's socketcand interface) can share one bus. The server
+//! sends no discovery beacons and refuses non-loopback addresses unless
+//! told otherwise.
+
+use crate::frame::CanFrame;
+use embedded_can::Frame;
+use std::io::{BufRead, BufReader, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// A protocol or transport failure.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Socket I/O.
+    #[error("socketcand I/O")]
+    Io(#[from] std::io::Error),
+    /// A message that does not parse: the message and the byte offset.
+    #[error("socketcand message `{message}`, byte {byte}: {why}")]
+    Parse {
+        /// The message as received.
+        message: String,
+        /// Byte offset of the problem.
+        byte: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// The peer answered something else than the handshake expects.
+    #[error("socketcand handshake: expected `{expected}`, got `{got}`")]
+    Handshake {
+        /// Expected.
+        expected: &'static str,
+        /// Received.
+        got: String,
+    },
+    /// A listening address that is not loopback, without permission.
+    #[error("refusing to listen on {addr}: not a loopback address (--allow-remote overrides)")]
+    NotLoopback {
+        /// The address.
+        addr: SocketAddr,
+    },
+}
+
+/// One message of the protocol.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Msg {
+    /// `< hi >`.
+    Hi,
+    /// `< ok >`.
+    Ok,
+    /// `< open CHANNEL >`.
+    Open(String),
+    /// `< rawmode >`.
+    RawMode,
+    /// `< send ID DLC B0 B1 ... >` (client to server).
+    Send(CanFrame),
+    /// `< frame ID SECONDS.MICROS DATAHEX >` (server to client).
+    Frame(CanFrame, f64),
+    /// `< error TEXT >`.
+    Error(String),
+}
+
+fn parse_err(m: &str, byte: usize, why: impl Into<String>) -> Error {
+    Error::Parse {
+        message: m.to_owned(),
+        byte,
+        why: why.into(),
+    }
+}
+
+fn hex_id(m: &str, tok: &str, at: usize) -> Result<embedded_can::Id, Error> {
+    let v = u32::from_str_radix(tok, 16)
+        .map_err(|_| parse_err(m, at, format!("`{tok}` is not a hex identifier")))?;
+    match tok.len() {
+        1..=3 => embedded_can::StandardId::new(v as u16)
+            .filter(|_| v <= 0x7FF)
+            .map(embedded_can::Id::Standard)
+            .ok_or_else(|| parse_err(m, at, "11-bit identifier above 0x7FF")),
+        8 => embedded_can::ExtendedId::new(v)
+            .map(embedded_can::Id::Extended)
+            .ok_or_else(|| parse_err(m, at, "29-bit identifier too large")),
+        _ => Err(parse_err(
+            m,
+            at,
+            "identifiers have 3 (11-bit) or 8 (29-bit) hex digits",
+        )),
+    }
+}
+
+impl Msg {
+    /// Parse one `< ... >` message.
+    pub fn parse(m: &str) -> Result<Msg, Error> {
+        let t = m.trim();
+        if !t.starts_with('<') {
+            return Err(parse_err(m, 0, "a message starts with `<`"));
+        }
+        if !t.ends_with('>') {
+            return Err(parse_err(m, t.len(), "a message ends with `>`"));
+        }
+        let inner = &t[1..t.len() - 1];
+        // Token positions, for error offsets.
+        let mut toks = Vec::new();
+        let mut pos = 1;
+        for tok in inner.split(' ') {
+            if !tok.is_empty() {
+                toks.push((tok, pos));
+            }
+            pos += tok.len() + 1;
+        }
+        let Some(&(cmd, _)) = toks.first() else {
+            return Err(parse_err(m, 1, "empty message"));
+        };
+        match (cmd, toks.len()) {
+            ("hi", 1) => Ok(Msg::Hi),
+            ("ok", 1) => Ok(Msg::Ok),
+            ("rawmode", 1) => Ok(Msg::RawMode),
+            ("open", 2) => Ok(Msg::Open(toks[1].0.to_owned())),
+            ("error", _) => Ok(Msg::Error(
+                toks[1..].iter().map(|t| t.0).collect::<Vec<_>>().join(" "),
+            )),
+            ("send", n) if n >= 3 => {
+                let id = hex_id(m, toks[1].0, toks[1].1)?;
+                let dlc = usize::from_str_radix(toks[2].0, 16)
+                    .map_err(|_| parse_err(m, toks[2].1, "DLC is not hex"))?;
+                if dlc > 8 {
+                    return Err(parse_err(m, toks[2].1, format!("DLC {dlc} above 8")));
+                }
+                if n - 3 != dlc {
+                    return Err(parse_err(
+                        m,
+                        toks[2].1,
+                        format!("DLC {dlc} but {} data bytes", n - 3),
+                    ));
+                }
+                let mut data = Vec::with_capacity(dlc);
+                for &(b, at) in &toks[3..] {
+                    data.push(
+                        u8::from_str_radix(b, 16)
+                            .map_err(|_| parse_err(m, at, format!("`{b}` is not a hex byte")))?,
+                    );
+                }
+                CanFrame::new(id, &data)
+                    .map(Msg::Send)
+                    .ok_or_else(|| parse_err(m, toks[2].1, "invalid frame"))
+            }
+            ("frame", 3 | 4) => {
+                let id = hex_id(m, toks[1].0, toks[1].1)?;
+                let ts: f64 = toks[2]
+                    .0
+                    .parse()
+                    .map_err(|_| parse_err(m, toks[2].1, "timestamp is not SECONDS.MICROS"))?;
+                let hex = toks.get(3).map_or("", |t| t.0);
+                if hex.len() % 2 != 0 || hex.len() > 16 {
+                    return Err(parse_err(
+                        m,
+                        toks.get(3).map_or(0, |t| t.1),
+                        "data is up to 8 bytes of two hex digits",
+                    ));
+                }
+                let mut data = Vec::new();
+                for k in (0..hex.len()).step_by(2) {
+                    data.push(
+                        u8::from_str_radix(&hex[k..k + 2], 16)
+                            .map_err(|_| parse_err(m, toks[3].1 + k, "not hex"))?,
+                    );
+                }
+                CanFrame::new(id, &data)
+                    .map(|f| Msg::Frame(f, ts))
+                    .ok_or_else(|| parse_err(m, toks[1].1, "invalid frame"))
+            }
+            _ => Err(parse_err(
+                m,
+                1,
+                format!("unknown command `{cmd}` or wrong argument count"),
+            )),
+        }
+    }
+
+    /// The message's text.
+    pub fn render(&self) -> String {
+        let id = |f: &CanFrame| {
+            if f.is_extended() {
+                format!("{:08X}", f.raw_id())
+            } else {
+                format!("{:03X}", f.raw_id())
+            }
+        };
+        match self {
+            Msg::Hi => "< hi >".into(),
+            Msg::Ok => "< ok >".into(),
+            Msg::RawMode => "< rawmode >".into(),
+            Msg::Open(c) => format!("< open {c} >"),
+            Msg::Error(e) => format!("< error {e} >"),
+            Msg::Send(f) => {
+                let mut s = format!("< send {} {:X}", id(f), f.data().len());
+                for b in f.data() {
+                    s.push_str(&format!(" {b:02X}"));
+                }
+                s + " >"
+            }
+            Msg::Frame(f, ts) => {
+                let hex: String = f.data().iter().map(|b| format!("{b:02X}")).collect();
+                format!("< frame {} {:.6} {hex} >", id(f), ts)
+            }
+        }
+    }
+}
+
+/// Read one `< ... >` message from a stream (messages may share lines).
+fn read_msg(r: &mut impl BufRead) -> Result<Option<String>, Error> {
+    let mut buf = Vec::new();
+    // Skip to '<', then read to '>'.
+    let mut byte = [0u8; 1];
+    loop {
+        if r.read(&mut byte)? == 0 {
+            return Ok(None);
+        }
+        if byte[0] == b'<' {
+            buf.push(b'<');
+            break;
+        }
+    }
+    loop {
+        if r.read(&mut byte)? == 0 {
+            return Ok(None);
+        }
+        buf.push(byte[0]);
+        if byte[0] == b'>' {
+            return Ok(Some(String::from_utf8_lossy(&buf).into_owned()));
+        }
+        if buf.len() > 256 {
+            return Err(parse_err(
+                &String::from_utf8_lossy(&buf),
+                256,
+                "message longer than 256 bytes",
+            ));
+        }
+    }
+}
+
+/// A client of a socketcand server (or of `mrr bus serve`).
+#[derive(Debug)]
+pub struct Client {
+    reader: BufReader<TcpStream>,
+    writer: TcpStream,
+}
+
+impl Client {
+    /// Connect, open `channel` and enter raw mode.
+    pub fn connect(addr: SocketAddr, channel: &str) -> Result<Client, Error> {
+        let s = TcpStream::connect(addr)?;
+        s.set_nodelay(true)?;
+        let mut c = Client {
+            reader: BufReader::new(s.try_clone()?),
+            writer: s,
+        };
+        c.expect(Msg::Hi, "< hi >")?;
+        c.write(&Msg::Open(channel.into()))?;
+        c.expect(Msg::Ok, "< ok >")?;
+        c.write(&Msg::RawMode)?;
+        c.expect(Msg::Ok, "< ok >")?;
+        Ok(c)
+    }
+
+    fn write(&mut self, m: &Msg) -> Result<(), Error> {
+        self.writer.write_all(m.render().as_bytes())?;
+        Ok(())
+    }
+
+    fn expect(&mut self, want: Msg, text: &'static str) -> Result<(), Error> {
+        let got = read_msg(&mut self.reader)?.unwrap_or_default();
+        if Msg::parse(&got).ok() == Some(want) {
+            Ok(())
+        } else {
+            Err(Error::Handshake {
+                expected: text,
+                got,
+            })
+        }
+    }
+
+    /// Send a frame.
+    pub fn send(&mut self, f: &CanFrame) -> Result<(), Error> {
+        self.write(&Msg::Send(*f))
+    }
+
+    /// The next frame with its bus timestamp, waiting at most `timeout`.
+    pub fn recv(&mut self, timeout: Duration) -> Result<Option<(CanFrame, f64)>, Error> {
+        self.reader.get_ref().set_read_timeout(Some(timeout))?;
+        match read_msg(&mut self.reader) {
+            Ok(Some(m)) => match Msg::parse(&m)? {
+                Msg::Frame(f, ts) => Ok(Some((f, ts))),
+                Msg::Error(e) => Err(parse_err(&m, 0, format!("server error: {e}"))),
+                _ => Ok(None),
+            },
+            Ok(None) => Ok(None),
+            Err(Error::Io(e))
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                Ok(None)
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
+/// Settings of [`serve`].
+#[derive(Debug, Clone, Copy)]
+pub struct ServeOptions {
+    /// Bit rate of the modelled bus.
+    pub bitrate: f64,
+    /// Allow a non-loopback listening address.
+    pub allow_remote: bool,
+}
+
+/// Bind a listener, refusing non-loopback addresses unless allowed.
+pub fn bind(addr: SocketAddr, allow_remote: bool) -> Result<TcpListener, Error> {
+    if !addr.ip().is_loopback() && !allow_remote {
+        return Err(Error::NotLoopback { addr });
+    }
+    Ok(TcpListener::bind(addr)?)
+}
+
+/// Serve a virtual bus on `listener` until `stop` is set: greet each client,
+/// accept `open` and `rawmode`, relay each `send` to every other client as a
+/// `frame`, serialised on one bus whose frames take their exact bit time.
+/// Malformed messages get `< error ... >` naming the byte.
+pub fn serve(
+    listener: TcpListener,
+    opts: ServeOptions,
+    stop: Arc<AtomicBool>,
+) -> Result<(), Error> {
+    listener.set_nonblocking(true)?;
+    let clients: Arc<Mutex<Vec<(usize, TcpStream)>>> = Arc::new(Mutex::new(Vec::new()));
+    let (tx, rx) = mpsc::channel::<(usize, CanFrame)>();
+    let start = Instant::now();
+    // The bus: one frame at a time, each for its bit time.
+    let relay_clients = Arc::clone(&clients);
+    let relay_stop = Arc::clone(&stop);
+    let relay = std::thread::spawn(move || {
+        let mut free_at = 0.0f64;
+        while !relay_stop.load(Ordering::Relaxed) {
+            let Ok((from, f)) = rx.recv_timeout(Duration::from_millis(20)) else {
+                continue;
+            };
+            let now = start.elapsed().as_secs_f64();
+            let end = now.max(free_at) + f.duration(opts.bitrate);
+            free_at = end;
+            let wait = end - start.elapsed().as_secs_f64();
+            if wait > 0.0 {
+                std::thread::sleep(Duration::from_secs_f64(wait));
+            }
+            let text = Msg::Frame(f, end).render();
+            if let Ok(mut cs) = relay_clients.lock() {
+                cs.retain_mut(|(id, s)| *id == from || s.write_all(text.as_bytes()).is_ok());
+            }
+        }
+    });
+    let mut next_id = 0usize;
+    while !stop.load(Ordering::Relaxed) {
+        match listener.accept() {
+            Ok((s, peer)) => {
+                if !peer.ip().is_loopback() && !opts.allow_remote {
+                    continue;
+                }
+                s.set_nonblocking(false)?;
+                s.set_nodelay(true)?;
+                next_id += 1;
+                let id = next_id;
+                let (tx, clients, stop) = (tx.clone(), Arc::clone(&clients), Arc::clone(&stop));
+                std::thread::spawn(move || {
+                    let _ = client_loop(id, s, &tx, &clients, &stop);
+                });
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(5))
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let _ = relay.join();
+    Ok(())
+}
+
+fn client_loop(
+    id: usize,
+    s: TcpStream,
+    tx: &mpsc::Sender<(usize, CanFrame)>,
+    clients: &Mutex<Vec<(usize, TcpStream)>>,
+    stop: &AtomicBool,
+) -> Result<(), Error> {
+    let mut w = s.try_clone()?;
+    s.set_read_timeout(Some(Duration::from_millis(50)))?;
+    let mut r = BufReader::new(s);
+    w.write_all(Msg::Hi.render().as_bytes())?;
+    let mut registered = false;
+    while !stop.load(Ordering::Relaxed) {
+        let m = match read_msg(&mut r) {
+            Ok(Some(m)) => m,
+            Ok(None) => break,
+            Err(Error::Io(e))
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue;
+            }
+            Err(e) => {
+                w.write_all(
+                    Msg::Error(e.to_string().replace(['<', '>'], ""))
+                        .render()
+                        .as_bytes(),
+                )?;
+                continue;
+            }
+        };
+        match Msg::parse(&m) {
+            Ok(Msg::Open(_)) => w.write_all(Msg::Ok.render().as_bytes())?,
+            Ok(Msg::RawMode) => {
+                w.write_all(Msg::Ok.render().as_bytes())?;
+                if !registered {
+                    clients
+                        .lock()
+                        .map_err(|_| std::io::Error::other("poisoned"))?
+                        .push((id, w.try_clone()?));
+                    registered = true;
+                }
+            }
+            Ok(Msg::Send(f)) => {
+                let _ = tx.send((id, f));
+            }
+            Ok(other) => w.write_all(
+                Msg::Error(format!("unexpected {}", other.render()))
+                    .render()
+                    .as_bytes(),
+            )?,
+            Err(e) => w.write_all(
+                Msg::Error(e.to_string().replace(['<', '>'], ""))
+                    .render()
+                    .as_bytes(),
+            )?,
+        }
+    }
+    if let Ok(mut cs) = clients.lock() {
+        cs.retain(|(i, _)| *i != id);
+    }
+    Ok(())
+}

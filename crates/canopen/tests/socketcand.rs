@@ -1,0 +1,115 @@
+//! socketcand: the messages, and the virtual bus server with real clients on loopback.
+
+use embedded_can::Frame;
+use mrr_canopen::CanFrame;
+use mrr_canopen::socketcand::{Client, Error, Msg, ServeOptions, bind, serve};
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+#[test]
+fn messages_round_trip() {
+    let f = CanFrame::standard(0x181, &[0x0A, 0xFF]).unwrap();
+    assert_eq!(Msg::Send(f).render(), "< send 181 2 0A FF >");
+    assert_eq!(Msg::parse("< send 181 2 0A FF >").unwrap(), Msg::Send(f));
+    assert_eq!(
+        Msg::parse("< frame 181 1.000123 0AFF >").unwrap(),
+        Msg::Frame(f, 1.000123)
+    );
+    assert_eq!(
+        Msg::parse(&Msg::Frame(f, 2.5).render()).unwrap(),
+        Msg::Frame(f, 2.5)
+    );
+    let e = CanFrame::new(mrr_canopen::extended_id(0x1234_5678).unwrap(), &[1]).unwrap();
+    assert_eq!(Msg::parse(&Msg::Send(e).render()).unwrap(), Msg::Send(e));
+    assert_eq!(
+        Msg::parse("< frame 080 0.5 >").unwrap(),
+        Msg::Frame(CanFrame::standard(0x080, &[]).unwrap(), 0.5)
+    );
+    for m in [Msg::Hi, Msg::Ok, Msg::RawMode, Msg::Open("vcan0".into())] {
+        assert_eq!(Msg::parse(&m.render()).unwrap(), m);
+    }
+}
+
+#[test]
+fn malformed_messages_name_their_byte() {
+    let byte = |m: &str| match Msg::parse(m) {
+        Err(Error::Parse { byte, .. }) => byte,
+        other => panic!("{m}: {other:?}"),
+    };
+    assert_eq!(byte("send 181 0 >"), 0);
+    assert_eq!(byte("< send 1X1 0 >"), 7);
+    assert_eq!(byte("< send 181 3 01 02 >"), 11);
+    assert_eq!(byte("< send 181 2 01 GG >"), 16);
+    assert_eq!(byte("< send 800 0 >"), 7, "11-bit ids stop at 0x7FF");
+    assert_eq!(byte("< send 181 9 >"), 11);
+    assert_eq!(byte("< warp 9 >"), 1);
+}
+
+#[test]
+fn listening_off_loopback_is_refused_without_permission() {
+    let any: SocketAddr = "0.0.0.0:0".parse().unwrap();
+    assert!(matches!(bind(any, false), Err(Error::NotLoopback { .. })));
+}
+
+#[test]
+fn the_server_relays_between_clients_with_bit_time() {
+    let listener = bind("127.0.0.1:0".parse().unwrap(), false).unwrap();
+    let addr = listener.local_addr().unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = Arc::clone(&stop);
+    let server = std::thread::spawn(move || {
+        serve(
+            listener,
+            ServeOptions {
+                bitrate: 1e6,
+                allow_remote: false,
+            },
+            s2,
+        )
+    });
+    let mut a = Client::connect(addr, "vcan0").unwrap();
+    let mut b = Client::connect(addr, "vcan0").unwrap();
+    let f = CanFrame::standard(0x181, &[1, 2, 3, 4, 5, 6, 7, 8]).unwrap();
+    a.send(&f).unwrap();
+    let (got, ts) = b
+        .recv(Duration::from_secs(2))
+        .unwrap()
+        .expect("b receives a's frame");
+    assert_eq!(got, f);
+    assert!(
+        ts >= f64::from(f.bit_count()) * 1e-6,
+        "timestamp {ts} after the frame's bit time"
+    );
+    assert_eq!(
+        a.recv(Duration::from_millis(200)).unwrap(),
+        None,
+        "no echo to the sender"
+    );
+    // Back-to-back frames are serialised on the bus.
+    b.send(&f).unwrap();
+    b.send(&f).unwrap();
+    let (_, t1) = a.recv(Duration::from_secs(2)).unwrap().unwrap();
+    let (_, t2) = a.recv(Duration::from_secs(2)).unwrap().unwrap();
+    assert!(
+        t2 - t1 >= f64::from(f.bit_count()) * 1e-6 - 1e-9,
+        "{t1} {t2}"
+    );
+    // A raw client sending garbage gets an error naming the byte.
+    let mut raw = TcpStream::connect(addr).unwrap();
+    raw.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    raw.write_all(b"< open vcan0 >< rawmode >< send 1X1 0 >")
+        .unwrap();
+    let mut text = String::new();
+    let mut buf = [0u8; 256];
+    while !text.contains("< error") {
+        let n = raw.read(&mut buf).unwrap();
+        assert!(n > 0);
+        text.push_str(&String::from_utf8_lossy(&buf[..n]));
+    }
+    assert!(text.contains("byte 7"), "{text}");
+    stop.store(true, Ordering::Relaxed);
+    server.join().unwrap().unwrap();
+}
