@@ -183,6 +183,10 @@ pub enum Command {
         /// Seed of sensor noise and bus faults.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Cycles without feedback (controller) or command (drive) before a
+        /// quick stop. Raise it on a lossy bus.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        watchdog: u32,
         /// Faults, repeatable: drop:COB[:P], delay:COB:S, corrupt:COB|all:P,
         /// silent:NODE@T, bus-off:NODE@T, lost:NODE@T, drive-fault:NODE@T.
         #[arg(long, value_name = "SPEC")]

@@ -41,9 +41,10 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             duration,
             bitrate,
             seed,
+            watchdog,
             fault,
         } => crate::demo::run(
-            g, &catalog, &assembly, rate, duration, bitrate, seed, &fault,
+            g, &catalog, &assembly, rate, duration, bitrate, seed, watchdog, &fault,
         ),
         Command::Drive {
             action:

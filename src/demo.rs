@@ -142,6 +142,7 @@ pub fn run(
     duration: f64,
     bitrate: f64,
     seed: u64,
+    watchdog: u32,
     faults: &[String],
 ) -> Result<(), Failure> {
     let faults = faults
@@ -154,6 +155,7 @@ pub fn run(
         bitrate,
         seed,
         faults,
+        watchdog_cycles: watchdog,
         ..DemoConfig::new(assembly)
     };
     let r = mrr_rig::demo(cat, &cfg)?;

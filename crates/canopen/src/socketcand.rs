@@ -74,9 +74,18 @@ fn parse_err(m: &str, byte: usize, why: impl Into<String>) -> Error {
     }
 }
 
+/// Strict hex: ASCII hex digits only (`from_str_radix` alone would take a
+/// leading `+`).
+fn hex_u32(tok: &str) -> Option<u32> {
+    if tok.is_empty() || tok.len() > 8 || !tok.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    u32::from_str_radix(tok, 16).ok()
+}
+
 fn hex_id(m: &str, tok: &str, at: usize) -> Result<embedded_can::Id, Error> {
-    let v = u32::from_str_radix(tok, 16)
-        .map_err(|_| parse_err(m, at, format!("`{tok}` is not a hex identifier")))?;
+    let v =
+        hex_u32(tok).ok_or_else(|| parse_err(m, at, format!("`{tok}` is not a hex identifier")))?;
     match tok.len() {
         1..=3 => embedded_can::StandardId::new(v as u16)
             .filter(|_| v <= 0x7FF)
@@ -126,8 +135,9 @@ impl Msg {
             )),
             ("send", n) if n >= 3 => {
                 let id = hex_id(m, toks[1].0, toks[1].1)?;
-                let dlc = usize::from_str_radix(toks[2].0, 16)
-                    .map_err(|_| parse_err(m, toks[2].1, "DLC is not hex"))?;
+                let dlc = hex_u32(toks[2].0)
+                    .ok_or_else(|| parse_err(m, toks[2].1, "DLC is not hex"))?
+                    as usize;
                 if dlc > 8 {
                     return Err(parse_err(m, toks[2].1, format!("DLC {dlc} above 8")));
                 }
@@ -141,8 +151,10 @@ impl Msg {
                 let mut data = Vec::with_capacity(dlc);
                 for &(b, at) in &toks[3..] {
                     data.push(
-                        u8::from_str_radix(b, 16)
-                            .map_err(|_| parse_err(m, at, format!("`{b}` is not a hex byte")))?,
+                        hex_u32(b)
+                            .filter(|_| b.len() <= 2)
+                            .ok_or_else(|| parse_err(m, at, format!("`{b}` is not a hex byte")))?
+                            as u8,
                     );
                 }
                 CanFrame::new(id, &data)
@@ -154,7 +166,9 @@ impl Msg {
                 let ts: f64 = toks[2]
                     .0
                     .parse()
-                    .map_err(|_| parse_err(m, toks[2].1, "timestamp is not SECONDS.MICROS"))?;
+                    .ok()
+                    .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+                    .ok_or_else(|| parse_err(m, toks[2].1, "timestamp is not SECONDS.MICROS"))?;
                 let hex = toks.get(3).map_or("", |t| t.0);
                 if hex.len() % 2 != 0 || hex.len() > 16 {
                     return Err(parse_err(
@@ -163,12 +177,14 @@ impl Msg {
                         "data is up to 8 bytes of two hex digits",
                     ));
                 }
+                // By bytes: the text may hold multi-byte characters.
                 let mut data = Vec::new();
-                for k in (0..hex.len()).step_by(2) {
-                    data.push(
-                        u8::from_str_radix(&hex[k..k + 2], 16)
-                            .map_err(|_| parse_err(m, toks[3].1 + k, "not hex"))?,
-                    );
+                for (k, pair) in hex.as_bytes().chunks(2).enumerate() {
+                    let digit = |b: u8| (b as char).to_digit(16);
+                    match (digit(pair[0]), digit(pair[1])) {
+                        (Some(hi), Some(lo)) => data.push((hi * 16 + lo) as u8),
+                        _ => return Err(parse_err(m, toks[3].1 + 2 * k, "not hex")),
+                    }
                 }
                 CanFrame::new(id, &data)
                     .map(|f| Msg::Frame(f, ts))

@@ -46,6 +46,11 @@ fn malformed_messages_name_their_byte() {
     assert_eq!(byte("< send 800 0 >"), 7, "11-bit ids stop at 0x7FF");
     assert_eq!(byte("< send 181 9 >"), 11);
     assert_eq!(byte("< warp 9 >"), 1);
+    // Found by the property tests below: a multi-byte character inside the
+    // data, a signed identifier, a timestamp that is not a time.
+    assert_eq!(byte("< frame 181 1.0 0A\u{FFFD}B >"), 18);
+    assert_eq!(byte("< send +81 0 >"), 7);
+    assert_eq!(byte("< frame 181 NaN 0A >"), 12);
 }
 
 #[test]
@@ -112,4 +117,70 @@ fn the_server_relays_between_clients_with_bit_time() {
     assert!(text.contains("byte 7"), "{text}");
     stop.store(true, Ordering::Relaxed);
     server.join().unwrap().unwrap();
+}
+
+mod garbage {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn frame() -> impl Strategy<Value = CanFrame> {
+        (
+            any::<bool>(),
+            0u32..0x2000_0000,
+            proptest::collection::vec(any::<u8>(), 0..=8),
+        )
+            .prop_map(|(ext, id, data)| {
+                if ext {
+                    CanFrame::new(mrr_canopen::extended_id(id).unwrap(), &data).unwrap()
+                } else {
+                    CanFrame::standard((id & 0x7FF) as u16, &data).unwrap()
+                }
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        /// Arbitrary bytes never panic the parser; an error names a byte
+        /// inside the message (or just past its end).
+        #[test]
+        fn arbitrary_bytes_are_parsed_or_refused(bytes in proptest::collection::vec(any::<u8>(), 0..64)) {
+            let text = String::from_utf8_lossy(&bytes);
+            if let Err(Error::Parse { byte, .. }) = Msg::parse(&text) {
+                prop_assert!(byte <= text.len());
+            }
+        }
+
+        /// Near-misses of real messages: a valid message with one byte
+        /// changed, dropped or doubled.
+        #[test]
+        fn mutated_messages_are_parsed_or_refused(f in frame(), ts in 0.0f64..1e6, at in 0usize..64, b in any::<u8>(), op in 0u8..3) {
+            for m in [Msg::Send(f).render(), Msg::Frame(f, ts).render()] {
+                let mut bytes = m.into_bytes();
+                let at = at % bytes.len();
+                match op {
+                    0 => bytes[at] = b,
+                    1 => { bytes.remove(at); }
+                    _ => bytes.insert(at, bytes[at]),
+                }
+                let text = String::from_utf8_lossy(&bytes);
+                if let Err(Error::Parse { byte, .. }) = Msg::parse(&text) {
+                    prop_assert!(byte <= text.len());
+                }
+            }
+        }
+
+        /// Every frame survives render and parse.
+        #[test]
+        fn every_frame_round_trips(f in frame(), ts in 0.0f64..1e6) {
+            prop_assert_eq!(Msg::parse(&Msg::Send(f).render()).unwrap(), Msg::Send(f));
+            match Msg::parse(&Msg::Frame(f, ts).render()).unwrap() {
+                Msg::Frame(g, t) => {
+                    prop_assert_eq!(g, f);
+                    prop_assert!((t - ts).abs() < 1e-6);
+                }
+                other => prop_assert!(false, "{:?}", other),
+            }
+        }
+    }
 }

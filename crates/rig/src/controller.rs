@@ -22,6 +22,9 @@ pub enum ReactionKind {
     Emergency,
     /// A drive reported fault.
     DriveFault,
+    /// A drive left operation enabled by itself (its own watchdog, or a
+    /// quick stop the controller did not ask for).
+    DriveStopped,
     /// An SDO of the boot was aborted or unanswered.
     BootFailed,
 }
@@ -44,6 +47,13 @@ enum Phase {
     Running,
     Stopped,
 }
+
+/// How long the controller waits for an SDO response before asking again, s.
+const SDO_TIMEOUT: f64 = 0.01;
+/// Requests per SDO before the boot fails.
+const SDO_TRIES: u8 = 3;
+/// How long the drives may take from NMT start to operation enabled, s.
+const ENABLE_TIMEOUT: f64 = 0.5;
 
 /// The boot configuration of each drive: CST mode and the PDO mappings.
 const BOOT: [(u16, u8, u32, usize); 11] = [
@@ -71,7 +81,9 @@ pub(crate) struct Controller {
     boot_step: Vec<usize>,
     boot_sent: Vec<bool>,
     boot_done_at: Option<f64>,
-    sdo_deadline: f64,
+    sdo_deadline: Vec<f64>,
+    sdo_tries: Vec<u8>,
+    enable_since: f64,
     fresh: Vec<Option<(u16, i32)>>,
     missed: Vec<u32>,
     last_heartbeat: Vec<f64>,
@@ -109,7 +121,9 @@ impl Controller {
             boot_step: vec![0; n],
             boot_sent: vec![false; n],
             boot_done_at: None,
-            sdo_deadline: 0.0,
+            sdo_deadline: vec![0.0; n],
+            sdo_tries: vec![0; n],
+            enable_since: 0.0,
             fresh: vec![None; n],
             missed: vec![0; n],
             last_heartbeat: vec![0.0; n],
@@ -177,7 +191,19 @@ impl Controller {
                                 .expect("valid SDO"),
                         );
                         self.boot_sent[i] = true;
-                        self.sdo_deadline = now + 0.05;
+                        self.sdo_tries[i] += 1;
+                        self.sdo_deadline[i] = now + SDO_TIMEOUT;
+                    }
+                }
+                // An unanswered request is sent again (an expedited download
+                // is idempotent), up to SDO_TRIES times in all.
+                for i in 0..self.n {
+                    if self.boot_sent[i] && now > self.sdo_deadline[i] {
+                        if self.sdo_tries[i] < SDO_TRIES {
+                            self.boot_sent[i] = false;
+                        } else {
+                            self.react(ReactionKind::BootFailed, i as u8 + 1, now);
+                        }
                     }
                 }
                 if self.boot_step.iter().all(|&s| s == BOOT.len()) {
@@ -189,11 +215,9 @@ impl Controller {
                         .encode(),
                     );
                     self.phase = Phase::Enable;
+                    self.enable_since = now;
                     self.next_sync = now + self.period;
                     self.last_heartbeat.iter_mut().for_each(|h| *h = now);
-                } else if now > self.sdo_deadline && self.boot_sent.iter().any(|&s| s) {
-                    let node = self.boot_sent.iter().position(|&s| s).unwrap_or(0) as u8 + 1;
-                    self.react(ReactionKind::BootFailed, node, now);
                 }
             }
             Phase::Enable | Phase::Running | Phase::Stopped => {
@@ -247,7 +271,29 @@ impl Controller {
                 .map(|f| f.and_then(|(sw, _)| State::from_statusword(sw)))
                 .collect();
             let all = |s: State| states.iter().all(|x| *x == Some(s));
-            self.enable_word = if all(State::OperationEnabled) {
+            if now - self.enable_since > ENABLE_TIMEOUT {
+                let node = states
+                    .iter()
+                    .position(|s| *s != Some(State::OperationEnabled))
+                    .unwrap_or(0);
+                self.react(ReactionKind::BootFailed, node as u8 + 1, now);
+                return;
+            }
+            if !complete {
+                // A drive did not answer this SYNC: perhaps it missed the
+                // NMT start. Say it again (a no-op for a started node) and
+                // hold the last control word rather than step back.
+                out.push(
+                    Message::Nmt {
+                        command: NmtCommand::Start,
+                        node: 0,
+                    }
+                    .encode(),
+                );
+            }
+            self.enable_word = if !complete {
+                self.enable_word
+            } else if all(State::OperationEnabled) {
                 self.phase = Phase::Running;
                 self.boot_done_at = Some(now);
                 cw::ENABLE_OPERATION
@@ -270,9 +316,17 @@ impl Controller {
             match self.fresh[i] {
                 Some((sw, counts)) => {
                     self.missed[i] = 0;
-                    if State::from_statusword(sw) == Some(State::Fault) {
-                        self.react(ReactionKind::DriveFault, i as u8 + 1, now);
-                        break;
+                    match State::from_statusword(sw) {
+                        Some(State::OperationEnabled) => {}
+                        Some(State::Fault) => {
+                            self.react(ReactionKind::DriveFault, i as u8 + 1, now);
+                            break;
+                        }
+                        _ => {
+                            // Torque off on one joint: stop the others too.
+                            self.react(ReactionKind::DriveStopped, i as u8 + 1, now);
+                            break;
+                        }
                     }
                     // Link angle from the motor encoder, relative to the start.
                     let theta = f64::from(counts) / self.counts_per_rad;
@@ -319,13 +373,22 @@ impl Controller {
         }
         let i = node - 1;
         if id & 0x780 == cob::SDO_TX && self.phase == Phase::Boot {
+            if !self.boot_sent[i] {
+                // A late answer to a request already repeated: ignored.
+                return;
+            }
             let (index, sub, _, _) = BOOT[self.boot_step[i].min(BOOT.len() - 1)];
             match sdo_decode_response(id, f.data(), index, sub) {
                 Ok(SdoResponse::Downloaded) => {
                     self.boot_step[i] += 1;
                     self.boot_sent[i] = false;
+                    self.sdo_tries[i] = 0;
                 }
-                _ => self.react(ReactionKind::BootFailed, node as u8, now),
+                // The drive refused: configuration cannot go on.
+                Ok(_) => self.react(ReactionKind::BootFailed, node as u8, now),
+                // Not an answer to the outstanding request (a stale or
+                // garbled frame): ignored; the timeout asks again.
+                Err(_) => {}
             }
         } else if id & 0x780 == cob::TPDO[0]
             && f.data().len() == 8
@@ -380,5 +443,65 @@ mod tests {
             .map(|f| u16::from_le_bytes([f.data()[0], f.data()[1]]))
             .collect();
         assert!(words.ends_with(&[cw::QUICK_STOP; 3]), "{words:?}");
+    }
+
+    fn puma_controller() -> Controller {
+        let cat = mrr_catalog::embedded().unwrap();
+        let model =
+            mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+        let joints = mrr_dynamics::flex_joints(&model, &cat).unwrap();
+        let cfg = DemoConfig::new("puma");
+        Controller::new(&joints, &[0.81, 1.96, 4.08], &cfg, 1 << 20, &[0.0; 3])
+    }
+
+    #[test]
+    fn a_drive_that_stops_by_itself_stops_the_others() {
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        let traj = [Sinusoid {
+            amplitude: 0.1,
+            period: 1.0,
+            offset: 0.0,
+        }; 3];
+        let on = State::OperationEnabled.statusword();
+        let stopped = State::QuickStopActive.statusword();
+        c.fresh = vec![Some((on, 0)), Some((on, 0)), Some((stopped, 0))];
+        let mut out = Vec::new();
+        c.compute(0.0, &traj, &mut out);
+        assert_eq!(
+            c.reaction.map(|r| (r.kind, r.node)),
+            Some((ReactionKind::DriveStopped, 3))
+        );
+        let words: Vec<u16> = out
+            .iter()
+            .filter(|f| f.raw_id() >= 0x201)
+            .map(|f| u16::from_le_bytes([f.data()[0], f.data()[1]]))
+            .collect();
+        assert!(words.ends_with(&[cw::QUICK_STOP; 3]), "{words:?}");
+    }
+
+    #[test]
+    fn an_unanswered_sdo_is_asked_again_then_the_boot_fails() {
+        let mut c = puma_controller();
+        let traj = [Sinusoid {
+            amplitude: 0.1,
+            period: 1.0,
+            offset: 0.0,
+        }; 3];
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        let mut sent_to_1 = 0;
+        // Nobody answers: each drive is asked SDO_TRIES times, SDO_TIMEOUT apart.
+        while c.reaction.is_none() && t < 1.0 {
+            out.clear();
+            c.tick(t, &traj, &mut out);
+            sent_to_1 += out.iter().filter(|f| f.raw_id() == 0x601).count();
+            t += 1e-4;
+        }
+        assert_eq!(sent_to_1, usize::from(SDO_TRIES));
+        let r = c.reaction.unwrap();
+        assert_eq!(r.kind, ReactionKind::BootFailed);
+        let expected = f64::from(SDO_TRIES) * SDO_TIMEOUT;
+        assert!((r.at - expected).abs() < 1e-3, "{} vs {expected}", r.at);
     }
 }

@@ -13,7 +13,8 @@ use mrr_canopen::od::{ObjectDictionary, drive_dictionary};
 use mrr_canopen::pdo::PdoMap;
 use mrr_canopen::{CanFrame, HeartbeatState, Message, NmtCommand, cob};
 
-/// Missed command cycles after which the drive quick-stops by itself.
+/// Missed command cycles after which the drive quick-stops by itself, unless
+/// set otherwise with [`DriveNode::with_missed_limit`].
 pub const MISSED_LIMIT: u32 = 3;
 
 /// NMT state of a node.
@@ -42,6 +43,7 @@ pub struct DriveNode {
     counts_per_rad: f64,
     fresh: bool,
     missed: u32,
+    missed_limit: u32,
     applied: f64,
     next_heartbeat: f64,
     heartbeat_period: f64,
@@ -60,11 +62,20 @@ impl DriveNode {
             counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
             fresh: false,
             missed: 0,
+            missed_limit: MISSED_LIMIT,
             applied: 0.0,
             next_heartbeat: 0.0,
             heartbeat_period: 0.1,
             silent: false,
         }
+    }
+
+    /// Quick-stop after `cycles` SYNCs without a fresh command (at least 1).
+    /// Match the controller's watchdog, so neither side gives up first on a
+    /// lossy bus.
+    pub fn with_missed_limit(mut self, cycles: u32) -> Self {
+        self.missed_limit = cycles.max(1);
+        self
     }
 
     /// The motor torque the drive applies now, N m.
@@ -144,7 +155,7 @@ impl DriveNode {
             self.applied = 0.0;
             if self.cia402.torque_enabled() {
                 self.missed += 1;
-                if self.missed >= MISSED_LIMIT {
+                if self.missed >= self.missed_limit {
                     self.cia402
                         .apply(mrr_canopen::cia402::controlword::QUICK_STOP);
                 }

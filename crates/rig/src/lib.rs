@@ -226,7 +226,9 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         })
         .collect();
     let mut drives: Vec<DriveNode> = (0..n)
-        .map(|i| DriveNode::new((i + 1) as u8, rated[i], cpr))
+        .map(|i| {
+            DriveNode::new((i + 1) as u8, rated[i], cpr).with_missed_limit(cfg.watchdog_cycles)
+        })
         .collect();
     let mut ctl = Controller::new(&joints, &rated, cfg, cpr, sim.theta());
     let mut bus = SimBus::new(cfg.bitrate, cfg.seed);

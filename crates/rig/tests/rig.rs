@@ -147,3 +147,55 @@ fn a_silent_node_from_the_start_fails_the_boot() {
     );
     assert_eq!(r.cycles, 0);
 }
+
+#[test]
+fn five_percent_frame_loss_keeps_tracking_within_bound() {
+    // Every frame on the bus (SYNC, PDOs, SDOs, NMT, heartbeats) is lost with
+    // probability 0.05. A cycle misses a joint's feedback if its SYNC or its
+    // TPDO is lost (p ~ 0.0975); ten in a row (p ~ 1e-10) trip the watchdog.
+    // The boot repeats unanswered SDOs and the NMT start, so it gets through.
+    let nominal = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 2.0,
+            watchdog_cycles: 10,
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    for seed in 1..=3 {
+        let r = demo(
+            &cat(),
+            &DemoConfig {
+                duration: 2.0,
+                watchdog_cycles: 10,
+                seed,
+                faults: vec![DemoFault::Bus(Fault::Drop {
+                    cob_id: None,
+                    p: 0.05,
+                })],
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap();
+        assert!(r.reaction.is_none(), "seed {seed}: {:?}", r.reaction);
+        assert!(r.boot_s < 0.1, "seed {seed}: boot {}", r.boot_s);
+        // A cycle is complete when its SYNC and all three TPDOs arrive:
+        // 1 - 0.95^4 ~ 0.185 of the cycles miss some feedback.
+        let miss = r.deadline_misses as f64 / r.cycles as f64;
+        assert!(miss > 0.14 && miss < 0.23, "seed {seed}: {miss}");
+        for (j, n) in r.joints.iter().zip(&nominal.joints) {
+            eprintln!("seed {seed} {} {} vs {}", j.joint, j.mse_deg2, n.mse_deg2);
+            assert!(j.peak_torque_ratio <= 1.0, "{j:?}");
+            // The stated bound: a missed cycle applies no torque, so the
+            // error grows, but stays within 4x nominal plus 0.5 deg^2.
+            assert!(
+                j.mse_deg2 < 4.0 * n.mse_deg2 + 0.5,
+                "seed {seed}: {} vs nominal {}",
+                j.mse_deg2,
+                n.mse_deg2
+            );
+        }
+        assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    }
+}
