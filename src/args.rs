@@ -187,8 +187,12 @@ pub enum Command {
         /// quick stop. Raise it on a lossy bus.
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
         watchdog: u32,
+        /// After a reaction, try a fault reset and enable again this many
+        /// seconds later, once every drive answers. Default: stay stopped.
+        #[arg(long, value_name = "SECONDS")]
+        fault_reset: Option<f64>,
         /// Faults, repeatable: drop:COB[:P], delay:COB:S, corrupt:COB|all:P,
-        /// silent:NODE@T, bus-off:NODE@T, lost:NODE@T, drive-fault:NODE@T.
+        /// silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T.
         #[arg(long, value_name = "SPEC")]
         fault: Vec<String>,
     },

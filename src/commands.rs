@@ -42,9 +42,18 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             bitrate,
             seed,
             watchdog,
+            fault_reset,
             fault,
         } => crate::demo::run(
-            g, &catalog, &assembly, rate, duration, bitrate, seed, watchdog, &fault,
+            g,
+            &catalog,
+            &assembly,
+            rate,
+            duration,
+            bitrate,
+            seed,
+            (watchdog, fault_reset),
+            &fault,
         ),
         Command::Drive {
             action:

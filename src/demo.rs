@@ -35,15 +35,18 @@ impl Table for DemoResult {
             "frames delivered {}, lost {}, corrupted {}",
             self.frames.0, self.frames.1, self.frames.2
         );
-        match &self.reaction {
-            Some(r) => {
-                let _ = writeln!(
-                    s,
-                    "reaction: quick stop of every drive at {:.4} s, {:?} of node {}",
-                    r.at, r.kind, r.node
-                );
+        if self.reactions.is_empty() {
+            s.push_str("reaction: none\n");
+        }
+        for (k, r) in self.reactions.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "reaction: quick stop of every drive at {:.4} s, {:?} of node {}",
+                r.at, r.kind, r.node
+            );
+            if let Some(t) = self.recovered_at.get(k) {
+                let _ = writeln!(s, "fault reset at {t:.4} s: enabling again");
             }
-            None => s.push_str("reaction: none\n"),
         }
         let _ = writeln!(
             s,
@@ -114,8 +117,16 @@ pub fn parse_fault(spec: &str) -> Result<DemoFault, Failure> {
             DemoFault::Bus(Fault::Silent { node: usize::from(node), at })
         }
         ("bus-off", [na]) => {
+            // NODE@T, or NODE@T..U for a node that recovers at U.
+            let (na, until) = match na.split_once("..") {
+                Some((na, u)) => (na, u.parse::<f64>().with_context(|| format!("--fault `{spec}`: `{u}` is not a time"))?),
+                None => (*na, f64::INFINITY),
+            };
             let (node, at) = node_at(na)?;
-            DemoFault::Bus(Fault::BusOff { node: usize::from(node), at })
+            if until.is_nan() || until <= at {
+                return Err(anyhow!("--fault `{spec}`: recovery must come after the bus-off").into());
+            }
+            DemoFault::Bus(Fault::BusOff { node: usize::from(node), at, until })
         }
         ("lost", [na]) => {
             let (node, at) = node_at(na)?;
@@ -125,7 +136,7 @@ pub fn parse_fault(spec: &str) -> Result<DemoFault, Failure> {
             let (node, at) = node_at(na)?;
             DemoFault::DriveFault { node, at }
         }
-        _ => return Err(anyhow!("--fault `{spec}`: unknown kind or arguments (drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T, lost:NODE@T, drive-fault:NODE@T)").into()),
+        _ => return Err(anyhow!("--fault `{spec}`: unknown kind or arguments (drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T)").into()),
     };
     Ok(f)
 }
@@ -142,9 +153,12 @@ pub fn run(
     duration: f64,
     bitrate: f64,
     seed: u64,
-    watchdog: u32,
+    (watchdog, fault_reset): (u32, Option<f64>),
     faults: &[String],
 ) -> Result<(), Failure> {
+    if fault_reset.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+        return Err(anyhow!("--fault-reset must be a time >= 0 in seconds").into());
+    }
     let faults = faults
         .iter()
         .map(|s| parse_fault(s))
@@ -156,6 +170,7 @@ pub fn run(
         seed,
         faults,
         watchdog_cycles: watchdog,
+        fault_reset,
         ..DemoConfig::new(assembly)
     };
     let r = mrr_rig::demo(cat, &cfg)?;

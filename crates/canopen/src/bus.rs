@@ -64,12 +64,17 @@ pub enum Fault {
         /// From, s.
         at: f64,
     },
-    /// From time `at`, the node is bus-off: it sends nothing and its queue is lost.
+    /// From time `at` until `until`, the node is bus-off: it sends nothing and
+    /// its queue is lost. At `until` it has recovered (ISO 11898-1: after 128
+    /// x 11 recessive bits, or when its host restarts the controller) and
+    /// takes part again; `f64::INFINITY` for never.
     BusOff {
         /// Node.
         node: NodeId,
         /// From, s.
         at: f64,
+        /// Recovered at, s.
+        until: f64,
     },
 }
 
@@ -173,7 +178,11 @@ impl SimBus {
     }
 
     fn node_muted(&self, node: NodeId, t: f64) -> bool {
-        self.faults.iter().any(|f| matches!(*f, Fault::Silent { node: n, at } | Fault::BusOff { node: n, at } if n == node && t >= at))
+        self.faults.iter().any(|f| match *f {
+            Fault::Silent { node: n, at } => n == node && t >= at,
+            Fault::BusOff { node: n, at, until } => n == node && t >= at && t < until,
+            _ => false,
+        })
     }
 
     /// Queue a frame from `from` at the current time.

@@ -97,6 +97,11 @@ pub(crate) struct Controller {
     cycles: u64,
     deadline_misses: u64,
     reaction: Option<Reaction>,
+    reactions: Vec<Reaction>,
+    stopped_at: f64,
+    fault_reset: Option<f64>,
+    recovered_at: Vec<f64>,
+    pids0: Vec<Pid>,
     enable_word: u16,
     enable_cycles: u32,
 }
@@ -111,6 +116,10 @@ impl Controller {
     ) -> Self {
         let n = joints.len();
         let period = 1.0 / cfg.rate_hz;
+        let pids: Vec<Pid> = joints
+            .iter()
+            .map(|j| Pid::new(cfg.pid, j.ratio, j.peak_torque, period))
+            .collect();
         Controller {
             n,
             period,
@@ -127,10 +136,7 @@ impl Controller {
             fresh: vec![None; n],
             missed: vec![0; n],
             last_heartbeat: vec![0.0; n],
-            pids: joints
-                .iter()
-                .map(|j| Pid::new(cfg.pid, j.ratio, j.peak_torque, period))
-                .collect(),
+            pids: pids.clone(),
             ratio: joints.iter().map(|j| j.ratio).collect(),
             rated: rated.to_vec(),
             counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
@@ -140,6 +146,11 @@ impl Controller {
             cycles: 0,
             deadline_misses: 0,
             reaction: None,
+            reactions: Vec::new(),
+            stopped_at: 0.0,
+            fault_reset: cfg.fault_reset,
+            recovered_at: Vec::new(),
+            pids0: pids,
             enable_word: cw::SHUTDOWN,
             enable_cycles: 0,
         }
@@ -157,14 +168,23 @@ impl Controller {
     pub(crate) fn reaction(&self) -> Option<Reaction> {
         self.reaction
     }
+    pub(crate) fn reactions(&self) -> &[Reaction] {
+        &self.reactions
+    }
+    pub(crate) fn recovered_at(&self) -> &[f64] {
+        &self.recovered_at
+    }
     pub(crate) fn boot_time(&self) -> Option<f64> {
         self.boot_done_at
     }
 
     fn react(&mut self, kind: ReactionKind, node: u8, at: f64) {
-        if self.reaction.is_none() {
-            self.reaction = Some(Reaction { kind, node, at });
+        if self.phase != Phase::Stopped {
+            let r = Reaction { kind, node, at };
+            self.reaction.get_or_insert(r);
+            self.reactions.push(r);
             self.phase = Phase::Stopped;
+            self.stopped_at = at;
         }
     }
 
@@ -241,7 +261,10 @@ impl Controller {
                     && now + 1e-12 >= at
                 {
                     self.compute_at = None;
-                    if self.phase == Phase::Stopped {
+                    if self.phase == Phase::Stopped && self.may_reset(now) {
+                        self.fault_reset(now, out);
+                        self.compute(now, traj, out);
+                    } else if self.phase == Phase::Stopped {
                         // Every cycle, so a lost frame cannot leave a drive enabled.
                         self.quick_stop(out);
                     } else {
@@ -250,6 +273,38 @@ impl Controller {
                 }
             }
         }
+    }
+
+    /// A fault reset is tried once the configured time has passed since the
+    /// reaction, every drive answered this cycle's SYNC and every heartbeat
+    /// is fresh: the cause (a node off the bus, a fault) has gone.
+    fn may_reset(&self, now: f64) -> bool {
+        self.fault_reset.is_some_and(|d| now - self.stopped_at >= d)
+            && self.fresh.iter().all(Option::is_some)
+            && self
+                .last_heartbeat
+                .iter()
+                .all(|h| now - h <= self.heartbeat_timeout)
+            && self.boot_done_at.is_some()
+    }
+
+    /// Back to the enable sequence: watchdog counters and controllers start
+    /// afresh (no integral carried over from before the stop); a drive in
+    /// fault gets the fault-reset edge from the enable sequence.
+    fn fault_reset(&mut self, now: f64, out: &mut Vec<CanFrame>) {
+        self.recovered_at.push(now);
+        self.phase = Phase::Enable;
+        self.enable_since = now;
+        self.enable_word = cw::SHUTDOWN;
+        self.missed.iter_mut().for_each(|m| *m = 0);
+        self.pids.clone_from(&self.pids0);
+        out.push(
+            Message::Nmt {
+                command: NmtCommand::Start,
+                node: 0,
+            }
+            .encode(),
+        );
     }
 
     fn quick_stop(&mut self, out: &mut Vec<CanFrame>) {
@@ -295,8 +350,12 @@ impl Controller {
                 self.enable_word
             } else if all(State::OperationEnabled) {
                 self.phase = Phase::Running;
-                self.boot_done_at = Some(now);
+                self.boot_done_at.get_or_insert(now);
                 cw::ENABLE_OPERATION
+            } else if states.contains(&Some(State::Fault)) {
+                // The rising edge of bit 7 clears the fault (the drive goes to
+                // switch on disabled); the others ignore it.
+                cw::FAULT_RESET
             } else if all(State::SwitchedOn) {
                 cw::ENABLE_OPERATION
             } else if all(State::ReadyToSwitchOn) {

@@ -94,6 +94,9 @@ pub struct DemoConfig {
     pub trajectory: (f64, f64),
     /// PID gains (link side, N m per rad).
     pub pid: PidGains,
+    /// Seconds after a reaction to try a fault reset and enable again, once
+    /// every drive answers and heartbeats are fresh; `None`: stay stopped.
+    pub fault_reset: Option<f64>,
 }
 
 impl DemoConfig {
@@ -115,6 +118,7 @@ impl DemoConfig {
                 kd: 200.0,
                 tf: 0.005,
             },
+            fault_reset: None,
         }
     }
 }
@@ -158,8 +162,12 @@ pub struct DemoResult {
     pub joints: Vec<JointResult>,
     /// Faults injected, described.
     pub faults: Vec<String>,
-    /// The watchdog's reaction, if any.
+    /// The watchdog's first reaction, if any.
     pub reaction: Option<Reaction>,
+    /// Every reaction, in order (more than one only with fault resets).
+    pub reactions: Vec<Reaction>,
+    /// When each fault reset put the drives back into the enable sequence, s.
+    pub recovered_at: Vec<f64>,
     /// Frames delivered, lost, corrupted.
     pub frames: (u64, u64, u64),
     /// Each drive's CiA 402 state at the end.
@@ -345,6 +353,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             .collect(),
         faults: cfg.faults.iter().map(|f| format!("{f:?}")).collect(),
         reaction: ctl.reaction(),
+        reactions: ctl.reactions().to_vec(),
+        recovered_at: ctl.recovered_at().to_vec(),
         frames: (st.delivered, st.lost, st.errors),
         final_states: drives
             .iter()

@@ -199,3 +199,96 @@ fn five_percent_frame_loss_keeps_tracking_within_bound() {
         assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
     }
 }
+
+#[test]
+fn bus_off_quick_stops_and_a_fault_reset_recovers() {
+    let cfg = DemoConfig {
+        duration: 2.0,
+        faults: vec![DemoFault::Bus(Fault::BusOff {
+            node: 2,
+            at: 0.5,
+            until: 0.6,
+        })],
+        fault_reset: Some(0.2),
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    // Node 2's feedback stops: three missed cycles, then quick stop.
+    assert_eq!(r.reactions.len(), 1, "{:?}", r.reactions);
+    let stop = r.reactions[0];
+    assert_eq!((stop.kind, stop.node), (ReactionKind::MissingFeedback, 2));
+    assert!(stop.at > 0.5 && stop.at < 0.505, "{}", stop.at);
+    // The node is back at 0.6; the reset waits the configured 0.2 s after
+    // the stop, then the enable sequence runs again and the loop tracks.
+    assert_eq!(r.recovered_at.len(), 1);
+    let back = r.recovered_at[0];
+    assert!(back >= stop.at + 0.2 && back < stop.at + 0.21, "{back}");
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    for j in &r.joints {
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 20.0, "{j:?}");
+    }
+    // Control cycles stop between the stop and the reset (~0.2 s of 2 s).
+    let expected = ((2.0 - r.boot_s - (back - stop.at)) * 1000.0) as u64;
+    assert!(
+        r.cycles.abs_diff(expected) < 10,
+        "{} vs {expected}",
+        r.cycles
+    );
+
+    // A node that stays off the bus is never reset: the drives stay stopped.
+    let never = demo(
+        &cat(),
+        &DemoConfig {
+            faults: vec![DemoFault::Bus(Fault::BusOff {
+                node: 2,
+                at: 0.5,
+                until: f64::INFINITY,
+            })],
+            ..cfg.clone()
+        },
+    )
+    .unwrap();
+    assert!(never.recovered_at.is_empty());
+    assert!(
+        never.final_states.iter().all(|s| s != "OperationEnabled"),
+        "{:?}",
+        never.final_states
+    );
+    // Without a configured reset the stop is final, even after the node is back.
+    let no_reset = demo(
+        &cat(),
+        &DemoConfig {
+            fault_reset: None,
+            ..cfg
+        },
+    )
+    .unwrap();
+    assert!(no_reset.recovered_at.is_empty());
+    assert!(
+        no_reset
+            .final_states
+            .iter()
+            .all(|s| s != "OperationEnabled")
+    );
+}
+
+#[test]
+fn a_drive_fault_is_cleared_by_the_fault_reset() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.5,
+            faults: vec![DemoFault::DriveFault { node: 1, at: 0.5 }],
+            fault_reset: Some(0.1),
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reactions[0].kind, ReactionKind::Emergency);
+    assert_eq!(r.recovered_at.len(), 1);
+    assert!(
+        r.final_states.iter().all(|s| s == "OperationEnabled"),
+        "{:?}",
+        r.final_states
+    );
+}
