@@ -192,7 +192,8 @@ pub enum Command {
         #[arg(long, value_name = "SECONDS")]
         fault_reset: Option<f64>,
         /// Faults, repeatable: drop:COB[:P], delay:COB:S, corrupt:COB|all:P,
-        /// silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T.
+        /// silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T,
+        /// inject:COB:HEX@T (a foreign frame, e.g. a wrong-length PDO).
         #[arg(long, value_name = "SPEC")]
         fault: Vec<String>,
     },

@@ -32,8 +32,8 @@ impl Table for DemoResult {
         }
         let _ = writeln!(
             s,
-            "frames delivered {}, lost {}, corrupted {}",
-            self.frames.0, self.frames.1, self.frames.2
+            "frames delivered {}, lost {}, corrupted {}; bad frames ignored {}",
+            self.frames.0, self.frames.1, self.frames.2, self.bad_frames
         );
         if self.reactions.is_empty() {
             s.push_str("reaction: none\n");
@@ -128,6 +128,27 @@ pub fn parse_fault(spec: &str) -> Result<DemoFault, Failure> {
             }
             DemoFault::Bus(Fault::BusOff { node: usize::from(node), at, until })
         }
+        ("inject", [c, hex_at]) => {
+            // inject:COB:HEX@T, e.g. inject:0x181:0102@0.5 (a 2-byte TPDO).
+            let (hex, at) = hex_at
+                .split_once('@')
+                .ok_or_else(|| anyhow!("--fault `{spec}`: inject:COB:HEX@SECONDS"))?;
+            let at: f64 = at.parse().with_context(|| format!("--fault `{spec}`: `{at}` is not a time"))?;
+            if !(at.is_finite() && at >= 0.0) {
+                return Err(anyhow!("--fault `{spec}`: the time must be >= 0").into());
+            }
+            let id = cob(c)?.ok_or_else(|| anyhow!("--fault `{spec}`: inject needs one COB-ID"))?;
+            if hex.len() % 2 != 0 || hex.len() > 16 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(anyhow!("--fault `{spec}`: data is up to 8 bytes of two hex digits").into());
+            }
+            let data: Vec<u8> = (0..hex.len())
+                .step_by(2)
+                .map(|k| u8::from_str_radix(&hex[k..k + 2], 16).unwrap_or(0))
+                .collect();
+            let frame = mrr_canopen::CanFrame::standard(id as u16, &data)
+                .ok_or_else(|| anyhow!("--fault `{spec}`: not an 11-bit frame"))?;
+            DemoFault::Inject { frame, at }
+        }
         ("lost", [na]) => {
             let (node, at) = node_at(na)?;
             DemoFault::NodeLost { node, at }
@@ -136,7 +157,7 @@ pub fn parse_fault(spec: &str) -> Result<DemoFault, Failure> {
             let (node, at) = node_at(na)?;
             DemoFault::DriveFault { node, at }
         }
-        _ => return Err(anyhow!("--fault `{spec}`: unknown kind or arguments (drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T)").into()),
+        _ => return Err(anyhow!("--fault `{spec}`: unknown kind or arguments (drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T, inject:COB:HEX@T)").into()),
     };
     Ok(f)
 }
@@ -161,7 +182,15 @@ pub fn run(
     }
     let faults = faults
         .iter()
-        .map(|s| parse_fault(s))
+        .map(|s| {
+            parse_fault(s).map_err(|e| match e {
+                // Every message names the spec it is about.
+                Failure::Input(e) if !format!("{e:#}").contains(s.as_str()) => {
+                    Failure::Input(e.context(format!("--fault `{s}`")))
+                }
+                other => other,
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let cfg = DemoConfig {
         rate_hz: rate,

@@ -332,10 +332,44 @@ fn demo_json_has_the_documented_shape_and_reports_the_reaction() {
         "drop:0x182:2",
         "lost:0@1",
         "delay:0x182:-1",
+        "bus-off:2@0.5..0.4",
+        "bus-off:2@0.5..x",
+        "inject:0x181:012@0.1",
+        "inject:0x181:GG@0.1",
+        "inject:all:01@0.1",
+        "inject:0x181:01",
+        "inject:0x181:0102030405060708AA@0.1",
     ] {
         let (code, _, err) = mrr(&["demo", "--duration", "0.1", "--fault", bad]);
         assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains(bad), "{bad}: {err}");
     }
+    for bad in [["--watchdog", "0"], ["--fault-reset", "-1"]] {
+        let (code, _, err) = mrr(&["demo", "--duration", "0.1", bad[0], bad[1]]);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+    // A bus-off node that recovers, with a fault reset: both reported.
+    let v = json(&[
+        "demo",
+        "--duration",
+        "1",
+        "--fault",
+        "bus-off:2@0.4..0.5",
+        "--fault-reset",
+        "0.15",
+        "--fault",
+        "inject:0x182:01@0.2",
+    ]);
+    assert_eq!(v["reactions"].as_array().unwrap().len(), 1);
+    assert_eq!(v["recovered_at"].as_array().unwrap().len(), 1);
+    assert_eq!(v["bad_frames"], 1);
+    assert!(
+        v["final_states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s == "OperationEnabled")
+    );
 }
 
 #[test]

@@ -98,6 +98,7 @@ pub(crate) struct Controller {
     deadline_misses: u64,
     reaction: Option<Reaction>,
     reactions: Vec<Reaction>,
+    bad_frames: u64,
     stopped_at: f64,
     fault_reset: Option<f64>,
     recovered_at: Vec<f64>,
@@ -147,6 +148,7 @@ impl Controller {
             deadline_misses: 0,
             reaction: None,
             reactions: Vec::new(),
+            bad_frames: 0,
             stopped_at: 0.0,
             fault_reset: cfg.fault_reset,
             recovered_at: Vec::new(),
@@ -167,6 +169,11 @@ impl Controller {
     }
     pub(crate) fn reaction(&self) -> Option<Reaction> {
         self.reaction
+    }
+    /// Frames received and not used: undecodable, of an unknown COB-ID, a
+    /// PDO of the wrong length, a malformed or unexpected SDO response.
+    pub(crate) fn bad_frames(&self) -> u64 {
+        self.bad_frames
     }
     pub(crate) fn reactions(&self) -> &[Reaction] {
         &self.reactions
@@ -413,21 +420,31 @@ impl Controller {
 
     pub(crate) fn receive(&mut self, f: &CanFrame, now: f64) {
         let id = f.raw_id();
+        let ours = |node: u8| (1..=self.n).contains(&usize::from(node));
         match Message::decode(f) {
-            Ok(Some(Message::Heartbeat { node, .. })) => {
-                if let Some(h) = self.last_heartbeat.get_mut(usize::from(node) - 1) {
-                    *h = now;
-                }
+            Ok(Some(Message::Heartbeat { node, .. })) if ours(node) => {
+                self.last_heartbeat[usize::from(node) - 1] = now;
                 return;
             }
-            Ok(Some(Message::Emcy { node, .. })) => {
+            Ok(Some(Message::Emcy { node, .. })) if ours(node) => {
                 self.react(ReactionKind::Emergency, node, now);
                 return;
             }
-            _ => {}
+            Ok(Some(_)) => {
+                // Another node's heartbeat or EMCY, or NMT/SYNC from another
+                // master: not ours to act on.
+                self.bad_frames += 1;
+                return;
+            }
+            Err(_) => {
+                self.bad_frames += 1;
+                return;
+            }
+            Ok(None) => {}
         }
         let node = (id & 0x7F) as usize;
-        if node == 0 || node > self.n {
+        if f.is_extended() || node == 0 || node > self.n {
+            self.bad_frames += 1;
             return;
         }
         let i = node - 1;
@@ -447,16 +464,23 @@ impl Controller {
                 Ok(_) => self.react(ReactionKind::BootFailed, node as u8, now),
                 // Not an answer to the outstanding request (a stale or
                 // garbled frame): ignored; the timeout asks again.
-                Err(_) => {}
+                Err(_) => self.bad_frames += 1,
             }
-        } else if id & 0x780 == cob::TPDO[0]
-            && f.data().len() == 8
-            && now - self.cycle_start < self.period
-        {
-            let d = f.data();
-            let sw = u16::from_le_bytes([d[0], d[1]]);
-            let counts = i32::from_le_bytes([d[2], d[3], d[4], d[5]]);
-            self.fresh[i] = Some((sw, counts));
+        } else if id & 0x780 == cob::SDO_TX {
+            // An SDO answer outside the boot: nothing was asked.
+            self.bad_frames += 1;
+        } else if id & 0x780 == cob::TPDO[0] {
+            if f.data().len() != 8 {
+                self.bad_frames += 1;
+            } else if now - self.cycle_start < self.period {
+                let d = f.data();
+                let sw = u16::from_le_bytes([d[0], d[1]]);
+                let counts = i32::from_le_bytes([d[2], d[3], d[4], d[5]]);
+                self.fresh[i] = Some((sw, counts));
+            }
+        } else {
+            // RPDOs from another master, TPDO2-4, SDO requests: unknown here.
+            self.bad_frames += 1;
         }
     }
 }

@@ -44,6 +44,7 @@ pub struct DriveNode {
     fresh: bool,
     missed: u32,
     missed_limit: u32,
+    bad_frames: u64,
     applied: f64,
     next_heartbeat: f64,
     heartbeat_period: f64,
@@ -63,6 +64,7 @@ impl DriveNode {
             fresh: false,
             missed: 0,
             missed_limit: MISSED_LIMIT,
+            bad_frames: 0,
             applied: 0.0,
             next_heartbeat: 0.0,
             heartbeat_period: 0.1,
@@ -76,6 +78,11 @@ impl DriveNode {
     pub fn with_missed_limit(mut self, cycles: u32) -> Self {
         self.missed_limit = cycles.max(1);
         self
+    }
+
+    /// RPDOs received that did not fit the mapping.
+    pub fn bad_frames(&self) -> u64 {
+        self.bad_frames
     }
 
     /// The motor torque the drive applies now, N m.
@@ -131,14 +138,17 @@ impl DriveNode {
         if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped {
             let r = self.od.serve_sdo(f.data());
             out.push(CanFrame::standard((cob::SDO_TX + n) as u16, &r).expect("valid SDO frame"));
-        } else if id == cob::RPDO[0] + n
-            && self.nmt == Nmt::Operational
-            && let Ok(map) = PdoMap::from_dictionary(&self.od, 0x1600)
-            && map.unpack(id, f.data(), &mut self.od).is_ok()
-        {
-            let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
-            self.cia402.apply(cw);
-            self.fresh = true;
+        } else if id == cob::RPDO[0] + n && self.nmt == Nmt::Operational {
+            match PdoMap::from_dictionary(&self.od, 0x1600) {
+                Ok(map) if map.unpack(id, f.data(), &mut self.od).is_ok() => {
+                    let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
+                    self.cia402.apply(cw);
+                    self.fresh = true;
+                }
+                // Wrong length for the mapping: ignored, counted; the cycle
+                // goes without a fresh command.
+                _ => self.bad_frames += 1,
+            }
         }
     }
 

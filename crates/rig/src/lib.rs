@@ -55,6 +55,14 @@ pub enum Error {
 pub enum DemoFault {
     /// A bus fault rule.
     Bus(Fault),
+    /// A foreign node (id 127 on the bus) sends `frame` at `at`: garbage, a
+    /// wrong-length PDO, a malformed SDO, an unknown COB-ID.
+    Inject {
+        /// The frame.
+        frame: CanFrame,
+        /// When, s.
+        at: f64,
+    },
     /// Drive `node` (1-based) faults at time `at`.
     DriveFault {
         /// Node id.
@@ -168,11 +176,31 @@ pub struct DemoResult {
     pub reactions: Vec<Reaction>,
     /// When each fault reset put the drives back into the enable sequence, s.
     pub recovered_at: Vec<f64>,
+    /// Frames received and ignored as bad, by the controller and the drives.
+    pub bad_frames: u64,
     /// Frames delivered, lost, corrupted.
     pub frames: (u64, u64, u64),
     /// Each drive's CiA 402 state at the end.
     pub final_states: Vec<String>,
 }
+
+fn describe(f: &DemoFault) -> String {
+    match f {
+        DemoFault::Inject { frame, at } => {
+            use embedded_can::Frame as _;
+            let data: Vec<String> = frame.data().iter().map(|b| format!("{b:02X}")).collect();
+            format!(
+                "Inject 0x{:03X} [{}] at {at} s",
+                frame.raw_id(),
+                data.join(" ")
+            )
+        }
+        other => format!("{other:?}"),
+    }
+}
+
+/// The bus node that sends injected frames.
+const INJECTOR: usize = 127;
 
 /// Run the closed loop.
 pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResult, Error> {
@@ -273,6 +301,10 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
                     }
                     outbox.extend(out.into_iter().map(|fr| (usize::from(node), fr)));
                 }
+                DemoFault::Inject { frame, at } if !triggered[k] && t >= at => {
+                    triggered[k] = true;
+                    outbox.push((INJECTOR, frame));
+                }
                 DemoFault::NodeLost { node, at } if !triggered[k] && t >= at => {
                     triggered[k] = true;
                     if let Some(d) = drives.get_mut(usize::from(node).wrapping_sub(1)) {
@@ -351,9 +383,10 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
                 peak_torque_ratio: peak[i],
             })
             .collect(),
-        faults: cfg.faults.iter().map(|f| format!("{f:?}")).collect(),
+        faults: cfg.faults.iter().map(describe).collect(),
         reaction: ctl.reaction(),
         reactions: ctl.reactions().to_vec(),
+        bad_frames: ctl.bad_frames() + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
         recovered_at: ctl.recovered_at().to_vec(),
         frames: (st.delivered, st.lost, st.errors),
         final_states: drives

@@ -292,3 +292,48 @@ fn a_drive_fault_is_cleared_by_the_fault_reset() {
         r.final_states
     );
 }
+
+#[test]
+fn bad_frames_are_counted_and_ignored() {
+    let frame = |id: u16, data: &[u8]| mrr_canopen::CanFrame::standard(id, data).unwrap();
+    let inject = [
+        // During the boot: a malformed SDO answer (3 bytes) to node 1's request.
+        (frame(0x581, &[0x60, 0x60, 0x60]), 0.002),
+        // Running: a TPDO of the wrong length, an unknown node's heartbeat,
+        // a 2-byte RPDO from another master (the drive counts it too), an
+        // SDO answer nobody asked for, an undecodable EMCY, TPDO2.
+        (frame(0x182, &[1, 2]), 0.3),
+        (frame(0x77F, &[5]), 0.31),
+        (frame(0x201, &[0x0F, 0x00]), 0.32),
+        (frame(0x583, &[0x43, 0, 0, 0, 0, 0, 0, 0]), 0.33),
+        (frame(0x081, &[1]), 0.34),
+        (frame(0x281, &[0; 8]), 0.35),
+    ];
+    let cfg = DemoConfig {
+        duration: 0.6,
+        faults: inject
+            .iter()
+            .map(|&(frame, at)| DemoFault::Inject { frame, at })
+            .collect(),
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    assert_eq!(r.bad_frames, 8, "7 frames, the RPDO counted twice");
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    let clean = demo(
+        &cat(),
+        &DemoConfig {
+            faults: Vec::new(),
+            ..cfg
+        },
+    )
+    .unwrap();
+    assert_eq!(clean.bad_frames, 0);
+    for (j, c) in r.joints.iter().zip(&clean.joints) {
+        assert!(
+            (j.mse_deg2 - c.mse_deg2).abs() < 0.1 * c.mse_deg2 + 0.01,
+            "{j:?} vs {c:?}"
+        );
+    }
+}
