@@ -366,6 +366,9 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
     // 0x1000: CiA 402 device profile (0x0192), servo drive (0x0002 in the upper word).
     put(0x1000, 0, "Device type", U32, Const, false, 0x0002_0192);
     put(0x1001, 0, "Error register", U8, Ro, true, 0);
+    // 0x1006: the SYNC period in us; 0 = not checked. A drive uses it to
+    // refuse a command older than one cycle (a SYNC was lost in between).
+    put(0x1006, 0, "Communication cycle period", U32, Rw, false, 0);
     put(0x1017, 0, "Producer heartbeat time", U16, Rw, false, 100);
     for (sub, name, v) in [
         (0, "Highest sub-index supported", 4),

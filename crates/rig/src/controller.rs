@@ -51,9 +51,12 @@ enum Phase {
 /// How long the controller waits for an SDO response before asking again, s.
 const SDO_TIMEOUT: f64 = 0.01;
 /// Requests per SDO before the boot fails.
-const SDO_TRIES: u8 = 3;
+const SDO_TRIES: u8 = 5;
 /// How long the drives may take from NMT start to operation enabled, s.
 const ENABLE_TIMEOUT: f64 = 0.5;
+
+/// Boot steps: `BOOT`, then 0x1006.
+const BOOT_STEPS: usize = BOOT.len() + 1;
 
 /// The boot configuration of each drive: CST mode and the PDO mappings.
 const BOOT: [(u16, u8, u32, usize); 11] = [
@@ -209,8 +212,8 @@ impl Controller {
         match self.phase {
             Phase::Boot => {
                 for i in 0..self.n {
-                    if !self.boot_sent[i] && self.boot_step[i] < BOOT.len() {
-                        let (index, sub, v, size) = BOOT[self.boot_step[i]];
+                    if !self.boot_sent[i] && self.boot_step[i] < BOOT_STEPS {
+                        let (index, sub, v, size) = self.boot_entry(self.boot_step[i]);
                         let req = sdo_download_request(index, sub, v, size)
                             .expect("boot sizes are 1, 2 or 4");
                         out.push(
@@ -233,7 +236,7 @@ impl Controller {
                         }
                     }
                 }
-                if self.boot_step.iter().all(|&s| s == BOOT.len()) {
+                if self.boot_step.iter().all(|&s| s == BOOT_STEPS) {
                     out.push(
                         Message::Nmt {
                             command: NmtCommand::Start,
@@ -312,6 +315,14 @@ impl Controller {
             }
             .encode(),
         );
+    }
+
+    /// Boot step `k`: the fixed configuration, then the cycle period (0x1006,
+    /// us), so each drive can refuse a command that missed its SYNC.
+    fn boot_entry(&self, k: usize) -> (u16, u8, u32, usize) {
+        BOOT.get(k)
+            .copied()
+            .unwrap_or((0x1006, 0, (self.period * 1e6).round() as u32, 4))
     }
 
     fn quick_stop(&mut self, out: &mut Vec<CanFrame>) {
@@ -453,7 +464,7 @@ impl Controller {
                 // A late answer to a request already repeated: ignored.
                 return;
             }
-            let (index, sub, _, _) = BOOT[self.boot_step[i].min(BOOT.len() - 1)];
+            let (index, sub, _, _) = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1));
             match sdo_decode_response(id, f.data(), index, sub) {
                 Ok(SdoResponse::Downloaded) => {
                     self.boot_step[i] += 1;

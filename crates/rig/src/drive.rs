@@ -42,6 +42,9 @@ pub struct DriveNode {
     rated_torque: f64,
     counts_per_rad: f64,
     fresh: bool,
+    fresh_at: f64,
+    last_sync: f64,
+    stale: u64,
     missed: u32,
     missed_limit: u32,
     bad_frames: u64,
@@ -62,6 +65,9 @@ impl DriveNode {
             rated_torque,
             counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
             fresh: false,
+            fresh_at: 0.0,
+            last_sync: 0.0,
+            stale: 0,
             missed: 0,
             missed_limit: MISSED_LIMIT,
             bad_frames: 0,
@@ -78,6 +84,11 @@ impl DriveNode {
     pub fn with_missed_limit(mut self, cycles: u32) -> Self {
         self.missed_limit = cycles.max(1);
         self
+    }
+
+    /// Commands refused at a SYNC as older than one cycle period.
+    pub fn stale_commands(&self) -> u64 {
+        self.stale
     }
 
     /// RPDOs received that did not fit the mapping.
@@ -114,7 +125,7 @@ impl DriveNode {
 
     /// Handle a received frame; replies go to `out`. `motor_angle` and
     /// `motor_torque_actual` are the plant's current values for TPDOs.
-    pub fn receive(&mut self, f: &CanFrame, motor_angle: f64, out: &mut Vec<CanFrame>) {
+    pub fn receive(&mut self, f: &CanFrame, now: f64, motor_angle: f64, out: &mut Vec<CanFrame>) {
         if self.silent {
             return;
         }
@@ -131,7 +142,7 @@ impl DriveNode {
                 };
             }
             Ok(Some(Message::Sync)) if self.nmt == Nmt::Operational => {
-                self.on_sync(motor_angle, out)
+                self.on_sync(now, motor_angle, out)
             }
             _ => {}
         }
@@ -144,6 +155,7 @@ impl DriveNode {
                     let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
                     self.cia402.apply(cw);
                     self.fresh = true;
+                    self.fresh_at = now;
                 }
                 // Wrong length for the mapping: ignored, counted; the cycle
                 // goes without a fresh command.
@@ -152,8 +164,16 @@ impl DriveNode {
         }
     }
 
-    fn on_sync(&mut self, motor_angle: f64, out: &mut Vec<CanFrame>) {
-        // The command of the last cycle takes effect now, once.
+    fn on_sync(&mut self, now: f64, motor_angle: f64, out: &mut Vec<CanFrame>) {
+        // The command of the last cycle takes effect now, once. With a cycle
+        // period configured (0x1006), a command older than one period was
+        // meant for a SYNC this drive never heard: it is stale, and refused.
+        let period = self.od.get(0x1006, 0).map_or(0, |e| e.value);
+        self.last_sync = now;
+        if self.fresh && period > 0 && now - self.fresh_at > f64::from(period) * 1e-6 {
+            self.fresh = false;
+            self.stale += 1;
+        }
         if self.cia402.state() == State::QuickStopActive {
             self.cia402.quick_stop_done();
         }
@@ -196,6 +216,12 @@ impl DriveNode {
 
     /// Produce the heartbeat when due.
     pub fn tick(&mut self, now: f64, out: &mut Vec<CanFrame>) {
+        // SYNC loss: no SYNC for 1.5 cycle periods, the torque held since
+        // the last one is stale. Off until the next SYNC brings a command.
+        let period = self.od.get(0x1006, 0).map_or(0, |e| e.value);
+        if self.applied != 0.0 && period > 0 && now - self.last_sync > 1.5e-6 * f64::from(period) {
+            self.applied = 0.0;
+        }
         if self.silent || now < self.next_heartbeat {
             return;
         }

@@ -176,6 +176,13 @@ pub struct DemoResult {
     pub reactions: Vec<Reaction>,
     /// When each fault reset put the drives back into the enable sequence, s.
     pub recovered_at: Vec<f64>,
+    /// Commands the drives refused at a SYNC as older than one cycle (a SYNC
+    /// between was lost).
+    pub stale_refused: u64,
+    /// SYNCs at which a drive applied a torque from a command older than one
+    /// cycle, or plant steps with a torque held 1.5 cycles past the last
+    /// SYNC, as an outside monitor of the bus sees them. Always 0.
+    pub stale_applied: u64,
     /// Frames received and ignored as bad, by the controller and the drives.
     pub bad_frames: u64,
     /// Frames delivered, lost, corrupted.
@@ -288,6 +295,10 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
     let mut samples = 0u64;
     let mut outbox: Vec<(usize, CanFrame)> = Vec::new();
     let steps = (cfg.duration / dt).round() as u64;
+    let period = 1.0 / cfg.rate_hz;
+    let mut last_cmd = vec![f64::NEG_INFINITY; n];
+    let mut stale_applied = 0u64;
+    let mut last_sync = vec![f64::NEG_INFINITY; n];
     let mut triggered = vec![false; cfg.faults.len()];
     for step in 0..steps {
         let t = step as f64 * dt;
@@ -340,13 +351,34 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
                 if d.from != 0 {
                     ctl.receive(&d.frame, d.delivered);
                 }
+                let id = d.frame.raw_id();
                 for (i, node) in drives.iter_mut().enumerate() {
                     if d.from != usize::from(node.node) {
                         let mut out = Vec::new();
-                        node.receive(&d.frame, theta[i], &mut out);
+                        node.receive(&d.frame, d.delivered, theta[i], &mut out);
                         outbox.extend(out.into_iter().map(|f| (usize::from(node.node), f)));
                     }
+                    // The independent stale-torque monitor: a torque applied at
+                    // a SYNC must come from a command the controller sent
+                    // within the last period.
+                    if d.from == 0 && id == mrr_canopen::cob::RPDO[0] + u32::from(node.node) {
+                        last_cmd[i] = d.delivered;
+                    }
+                    if d.from == 0 && id == mrr_canopen::cob::SYNC {
+                        last_sync[i] = d.delivered;
+                        if node.applied_torque() != 0.0 && d.delivered - last_cmd[i] > period + 1e-9
+                        {
+                            stale_applied += 1;
+                        }
+                    }
                 }
+            }
+        }
+        // ... and a torque held with no SYNC for 1.5 periods (plus a plant
+        // step, the drive's clock) is stale too.
+        for (i, d) in drives.iter().enumerate() {
+            if d.applied_torque() != 0.0 && t + dt - last_sync[i] > 1.5 * period + dt + 1e-9 {
+                stale_applied += 1;
             }
         }
         let tau: Vec<f64> = drives.iter().map(DriveNode::applied_torque).collect();
@@ -386,6 +418,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         faults: cfg.faults.iter().map(describe).collect(),
         reaction: ctl.reaction(),
         reactions: ctl.reactions().to_vec(),
+        stale_refused: drives.iter().map(DriveNode::stale_commands).sum(),
+        stale_applied,
         bad_frames: ctl.bad_frames() + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
         recovered_at: ctl.recovered_at().to_vec(),
         frames: (st.delivered, st.lost, st.errors),

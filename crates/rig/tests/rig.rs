@@ -337,3 +337,161 @@ fn bad_frames_are_counted_and_ignored() {
         );
     }
 }
+
+/// A drive in operation enabled, RPDO1 = controlword + target torque, with
+/// `period_us` in 0x1006.
+fn enabled_drive(period_us: u32) -> (mrr_rig::DriveNode, f64) {
+    use mrr_canopen::cia402::controlword as cw;
+    let mut d = mrr_rig::DriveNode::new(1, 2.0, 1 << 16);
+    for (i, s, v) in [
+        (0x1600, 0, 0),
+        (0x1600, 1, 0x6040_0010),
+        (0x1600, 2, 0x6071_0010),
+        (0x1600, 0, 2),
+        (0x6060, 0, 10),
+        (0x1006, 0, period_us),
+    ] {
+        assert!(d.od.set(i, s, v), "{i:04X}:{s}");
+    }
+    d.nmt = mrr_rig::Nmt::Operational;
+    let mut t = 0.0;
+    let mut out = Vec::new();
+    for word in [cw::SHUTDOWN, cw::SWITCH_ON, cw::ENABLE_OPERATION] {
+        command(&mut d, t + 0.0005, word, 0);
+        sync(&mut d, t + 0.001, &mut out);
+        t += 0.001;
+    }
+    assert_eq!(
+        d.cia402.state(),
+        mrr_canopen::cia402::State::OperationEnabled
+    );
+    (d, t)
+}
+
+fn command(d: &mut mrr_rig::DriveNode, t: f64, word: u16, per_mille: i16) {
+    let (c, q) = (word.to_le_bytes(), per_mille.to_le_bytes());
+    let f = mrr_canopen::CanFrame::standard(0x201, &[c[0], c[1], q[0], q[1]]).unwrap();
+    d.receive(&f, t, 0.0, &mut Vec::new());
+}
+
+fn sync(d: &mut mrr_rig::DriveNode, t: f64, out: &mut Vec<mrr_canopen::CanFrame>) {
+    let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
+    d.tick(t, out);
+    d.receive(&f, t, 0.0, out);
+}
+
+#[test]
+fn a_drive_refuses_a_command_that_missed_its_sync() {
+    use mrr_canopen::cia402::controlword as cw;
+    let mut out = Vec::new();
+    let (mut d, t) = enabled_drive(1000);
+    // Command at t + 0.7 ms, its SYNC at t + 1 ms: applied, 50 % of 2 N m.
+    command(&mut d, t + 0.0007, cw::ENABLE_OPERATION, 500);
+    sync(&mut d, t + 0.001, &mut out);
+    assert!((d.applied_torque() - 1.0).abs() < 1e-12);
+    // The next command arrives, its SYNC (t + 2 ms) is lost. 1.5 periods
+    // after the last SYNC the held torque is dropped...
+    command(&mut d, t + 0.0017, cw::ENABLE_OPERATION, 800);
+    d.tick(t + 0.0024, &mut out);
+    assert!(
+        (d.applied_torque() - 1.0).abs() < 1e-12,
+        "held within 1.5 T"
+    );
+    d.tick(t + 0.0026, &mut out);
+    assert_eq!(d.applied_torque(), 0.0, "SYNC lost: torque off");
+    // ... and at the SYNC after (t + 3 ms) the 1.3 ms old command is refused.
+    sync(&mut d, t + 0.003, &mut out);
+    assert_eq!(d.applied_torque(), 0.0);
+    assert_eq!(d.stale_commands(), 1);
+
+    // Without a cycle period the drive cannot tell: it applies the old one.
+    let (mut d, t) = enabled_drive(0);
+    command(&mut d, t + 0.0017, cw::ENABLE_OPERATION, 800);
+    d.tick(t + 0.0026, &mut out);
+    sync(&mut d, t + 0.003, &mut out);
+    assert!((d.applied_torque() - 1.6).abs() < 1e-12);
+    assert_eq!(d.stale_commands(), 0);
+}
+
+#[test]
+fn no_fault_makes_a_drive_apply_a_stale_torque() {
+    for (fault, watchdog, reset) in [
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x080),
+                p: 0.2,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: None,
+                p: 0.05,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x202),
+                p: 0.3,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Delay {
+                cob_id: Some(0x201),
+                by: 0.0006,
+            }),
+            3,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Corrupt {
+                cob_id: None,
+                p: 0.02,
+            }),
+            3,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::BusOff {
+                node: 2,
+                at: 0.5,
+                until: 0.6,
+            }),
+            3,
+            Some(0.1),
+        ),
+        (DemoFault::NodeLost { node: 1, at: 0.5 }, 3, None),
+        (DemoFault::DriveFault { node: 3, at: 0.5 }, 3, Some(0.1)),
+    ] {
+        let r = demo(
+            &cat(),
+            &DemoConfig {
+                duration: 1.5,
+                faults: vec![fault],
+                watchdog_cycles: watchdog,
+                fault_reset: reset,
+                seed: 4,
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap();
+        assert_eq!(r.stale_applied, 0, "{fault:?}");
+        for j in &r.joints {
+            assert!(j.peak_torque_ratio <= 1.0, "{fault:?}: {j:?}");
+        }
+        if matches!(
+            fault,
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x080),
+                ..
+            })
+        ) {
+            assert!(r.stale_refused > 100, "lost SYNCs leave commands to refuse");
+        }
+    }
+}
