@@ -500,20 +500,36 @@ impl Controller {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_drive_without_fresh_feedback_gets_no_command_computed_from_old_data() {
+    const TRAJ: [Sinusoid; 3] = [Sinusoid {
+        amplitude: 0.1,
+        period: 1.0,
+        offset: 0.0,
+    }; 3];
+
+    fn puma_controller() -> Controller {
         let cat = mrr_catalog::embedded().unwrap();
         let model =
             mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
         let joints = mrr_dynamics::flex_joints(&model, &cat).unwrap();
         let cfg = DemoConfig::new("puma");
-        let mut c = Controller::new(&joints, &[0.81, 1.96, 4.08], &cfg, 1 << 20, &[0.0; 3]);
+        Controller::new(&joints, &[0.81, 1.96, 4.08], &cfg, 1 << 20, &[0.0; 3])
+    }
+
+    /// The last control word sent to each of the three drives is quick stop.
+    fn assert_ends_with_quick_stops(out: &[CanFrame]) {
+        let words: Vec<u16> = out
+            .iter()
+            .filter(|f| f.raw_id() >= 0x201)
+            .map(|f| u16::from_le_bytes([f.data()[0], f.data()[1]]))
+            .collect();
+        assert!(words.ends_with(&[cw::QUICK_STOP; 3]), "{words:?}");
+    }
+
+    #[test]
+    fn a_drive_without_fresh_feedback_gets_no_command_computed_from_old_data() {
+        let mut c = puma_controller();
         c.phase = Phase::Running;
-        let traj = [Sinusoid {
-            amplitude: 0.1,
-            period: 1.0,
-            offset: 0.0,
-        }; 3];
+        let traj = TRAJ;
         // Feedback from drives 1 and 3 only; drive 2's is stale (last cycle's).
         c.fresh = vec![Some((0x27, 0)), None, Some((0x27, 0))];
         let mut out = Vec::new();
@@ -531,32 +547,14 @@ mod tests {
             c.reaction.map(|r| (r.kind, r.node)),
             Some((ReactionKind::MissingFeedback, 2))
         );
-        let words: Vec<u16> = out
-            .iter()
-            .filter(|f| f.raw_id() >= 0x201)
-            .map(|f| u16::from_le_bytes([f.data()[0], f.data()[1]]))
-            .collect();
-        assert!(words.ends_with(&[cw::QUICK_STOP; 3]), "{words:?}");
-    }
-
-    fn puma_controller() -> Controller {
-        let cat = mrr_catalog::embedded().unwrap();
-        let model =
-            mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
-        let joints = mrr_dynamics::flex_joints(&model, &cat).unwrap();
-        let cfg = DemoConfig::new("puma");
-        Controller::new(&joints, &[0.81, 1.96, 4.08], &cfg, 1 << 20, &[0.0; 3])
+        assert_ends_with_quick_stops(&out);
     }
 
     #[test]
     fn a_drive_that_stops_by_itself_stops_the_others() {
         let mut c = puma_controller();
         c.phase = Phase::Running;
-        let traj = [Sinusoid {
-            amplitude: 0.1,
-            period: 1.0,
-            offset: 0.0,
-        }; 3];
+        let traj = TRAJ;
         let on = State::OperationEnabled.statusword();
         let stopped = State::QuickStopActive.statusword();
         c.fresh = vec![Some((on, 0)), Some((on, 0)), Some((stopped, 0))];
@@ -566,22 +564,13 @@ mod tests {
             c.reaction.map(|r| (r.kind, r.node)),
             Some((ReactionKind::DriveStopped, 3))
         );
-        let words: Vec<u16> = out
-            .iter()
-            .filter(|f| f.raw_id() >= 0x201)
-            .map(|f| u16::from_le_bytes([f.data()[0], f.data()[1]]))
-            .collect();
-        assert!(words.ends_with(&[cw::QUICK_STOP; 3]), "{words:?}");
+        assert_ends_with_quick_stops(&out);
     }
 
     #[test]
     fn an_unanswered_sdo_is_asked_again_then_the_boot_fails() {
         let mut c = puma_controller();
-        let traj = [Sinusoid {
-            amplitude: 0.1,
-            period: 1.0,
-            offset: 0.0,
-        }; 3];
+        let traj = TRAJ;
         let mut out = Vec::new();
         let mut t = 0.0;
         let mut sent_to_1 = 0;
