@@ -123,8 +123,8 @@ impl DriveNode {
         self.applied = 0.0;
     }
 
-    /// Handle a received frame; replies go to `out`. `motor_angle` and
-    /// `motor_torque_actual` are the plant's current values for TPDOs.
+    /// Handle a frame received at `now` (s); replies go to `out`.
+    /// `motor_angle` is the plant's current value for the TPDO.
     pub fn receive(&mut self, f: &CanFrame, now: f64, motor_angle: f64, out: &mut Vec<CanFrame>) {
         if self.silent {
             return;
