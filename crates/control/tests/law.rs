@@ -9,6 +9,23 @@ use mrr_control::{
 
 /// Largest |estimate - true velocity error| over the last 5 s of 10 s of
 /// e_p = sin(w t), sampled every `dt`.
+/// The bounds of the ESI configuration 1 arm, its four joints following
+/// 1.5 rad sin(2 pi t / 10 s) (eq. 5.3), from `samples` poses.
+fn esi_config1_bounds(samples: usize) -> Vec<mrr_control::JointBounds> {
+    let cat = mrr_catalog::embedded().unwrap();
+    let model =
+        mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "esi-config1").unwrap()).unwrap();
+    joint_bounds(
+        &model,
+        &cat,
+        &Config {
+            samples,
+            ..Config::for_sinusoid(4, 1.5, 10.0)
+        },
+    )
+    .unwrap()
+}
+
 fn observer_error(k: f64, dt: f64) -> f64 {
     let w = std::f64::consts::TAU / 10.0;
     let mut o = Observer::new(k, dt);
@@ -63,18 +80,7 @@ fn anti_windup_releases_as_soon_as_the_error_reverses() {
 
 #[test]
 fn the_robust_law_is_deterministic_and_never_exceeds_its_limit() {
-    let cat = mrr_catalog::embedded().unwrap();
-    let model =
-        mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "esi-config1").unwrap()).unwrap();
-    let b = joint_bounds(
-        &model,
-        &cat,
-        &Config {
-            samples: 64,
-            ..Config::for_sinusoid(4, 1.5, 10.0)
-        },
-    )
-    .unwrap();
+    let b = esi_config1_bounds(64);
     let tr = Sinusoid {
         amplitude: 90f64.to_radians(),
         period: 10.0,
@@ -102,18 +108,7 @@ fn the_robust_law_is_deterministic_and_never_exceeds_its_limit() {
 /// Table 5.7's K3 multiplies J_mw in eq. 4.43: in SI that is no stiffness.
 #[test]
 fn table_5_7_linear_gains_give_no_si_stiffness() {
-    let cat = mrr_catalog::embedded().unwrap();
-    let model =
-        mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "esi-config1").unwrap()).unwrap();
-    let b = joint_bounds(
-        &model,
-        &cat,
-        &Config {
-            samples: 16,
-            ..Config::for_sinusoid(4, 1.5, 10.0)
-        },
-    )
-    .unwrap();
+    let b = esi_config1_bounds(16);
     for (i, p) in RobustParams::table_5_7().into_iter().enumerate() {
         let stiffness = b[i].motor_inertia * p.k3; // N m per motor rad
         let gravity_per_motor_rad = b[i].gravity / b[i].ratio; // what holding the arm needs, N m
