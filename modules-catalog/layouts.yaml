@@ -30,6 +30,12 @@ layouts:
       - module: small
       - module: small
       - module: tool_flange
+  bench:
+    description: one smallest joint on a test stand with the tool flange (section 5.1; 4 port assemblies)
+    sequence:
+      - module: bench_flange
+      - module: small
+      - module: tool_flange
   esi:
     description: the ESI robot of chapter 5, four cubic joints (2^4 = 16 port assemblies)
     sequence:
@@ -63,6 +69,13 @@ assemblies:
     layout: thesis-wrist
     ports: [AA, RR, RR, AR, RR, AA]
     twists_deg: [0, 0, 0, 0, 0, 0, 90, 0, 0]
+  small-bench:
+    description: >-
+      section 5.1's single joint: the smallest module on its radial input,
+      so its axis is horizontal, with the tool flange on its radial output;
+      the load hangs 270 mm beyond the flange and swings in gravity.
+    layout: bench
+    ports: [RR]
   esi-config1:
     description: >-
       figure 5.9 as we read it (the figure is not in our copy of the text):

@@ -43,6 +43,16 @@ links:
       cylinder: {diameter_mm: 250, length_mm: 30}
     ports:
       - {name: out, side: output, kind: axial, interface: csf50, origin_mm: [0, 0, 30], normal: [0, 0, 1], key: [1, 0, 0], keyways_deg: [0, 90, 180, 270]}
+  bench_flange:
+    description: >-
+      test-stand flange carrying one smallest joint on its radial input, for
+      the single-joint simulation of thesis section 5.1
+    role: base
+    mass_kg: 4.3                  # assumed: steel disc phi 150 x 30 mm
+    shape:
+      cylinder: {diameter_mm: 150, length_mm: 30}
+    ports:
+      - {name: out, side: output, kind: axial, interface: csf32, origin_mm: [0, 0, 30], normal: [0, 0, 1], key: [1, 0, 0], keyways_deg: [0, 90, 180, 270]}
   tool_flange:
     description: tool flange on the smallest joint, carrying the end-point wrist and nutrunner of figure 1.1
     role: tool
