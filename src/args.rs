@@ -197,6 +197,11 @@ pub enum Command {
         #[arg(long, value_name = "SPEC")]
         fault: Vec<String>,
     },
+    /// Reproduce the thesis's experiments in simulation.
+    Experiment {
+        #[command(subcommand)]
+        action: ExperimentAction,
+    },
     /// A virtual CAN bus for several processes.
     Bus {
         #[command(subcommand)]
@@ -214,6 +219,28 @@ pub enum Command {
         /// Output file; standard output without it.
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ExperimentAction {
+    /// Chapter 5: tune PID and the robust law on configuration 1 without
+    /// load, run the four scenarios of section 5.2 (tables 5.3-5.6) with
+    /// seeded trials (appendix A), sweep the control rate, and simulate the
+    /// single joint of section 5.1.
+    Thesis {
+        /// Control rate of the tuning and the tables, Hz (divides 10 kHz).
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        /// Seeded trials per scenario and controller.
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100))]
+        trials: u32,
+        /// Seed of the first trial.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Write the tables and figures as HTML into this directory.
+        #[arg(long, value_name = "DIR")]
+        report: Option<std::path::PathBuf>,
     },
 }
 

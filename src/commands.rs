@@ -35,6 +35,15 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                     duration,
                 },
         } => bus_serve(listen, bitrate, allow_remote, duration),
+        Command::Experiment {
+            action:
+                crate::args::ExperimentAction::Thesis {
+                    rate,
+                    trials,
+                    seed,
+                    report,
+                },
+        } => crate::experiment::thesis(g, &catalog, rate, trials, seed, report.as_deref()),
         Command::Demo {
             assembly,
             rate,

@@ -8,6 +8,7 @@ mod args;
 mod commands;
 mod demo;
 mod dyncmd;
+mod experiment;
 mod output;
 mod screen;
 

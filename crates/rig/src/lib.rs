@@ -15,6 +15,7 @@
 
 mod controller;
 mod drive;
+pub mod experiment;
 
 pub use controller::{Reaction, ReactionKind};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
@@ -40,8 +41,11 @@ pub enum Error {
     /// The drives.
     #[error(transparent)]
     Dynamics(#[from] mrr_dynamics::Error),
+    /// The joint bounds.
+    #[error(transparent)]
+    Control(#[from] mrr_control::Error),
     /// A setting.
-    #[error("demo setting `{name}`: {why}")]
+    #[error("setting `{name}`: {why}")]
     Config {
         /// Setting.
         name: &'static str,
