@@ -238,6 +238,14 @@ pub enum ExperimentAction {
         /// Seed of the first trial.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Rates of the sweep, Hz (each divides 10 kHz).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "50,100,250,500,1000",
+            value_name = "HZ,..."
+        )]
+        sweep: Vec<f64>,
         /// Write the tables and figures as HTML into this directory.
         #[arg(long, value_name = "DIR")]
         report: Option<std::path::PathBuf>,

@@ -41,9 +41,12 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                     rate,
                     trials,
                     seed,
+                    sweep,
                     report,
                 },
-        } => crate::experiment::thesis(g, &catalog, rate, trials, seed, report.as_deref()),
+        } => {
+            crate::experiment::thesis(g, &catalog, (rate, &sweep), trials, seed, report.as_deref())
+        }
         Command::Demo {
             assembly,
             rate,

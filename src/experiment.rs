@@ -14,24 +14,27 @@ use std::path::Path;
 pub fn thesis(
     g: &Global,
     cat: &Catalog,
-    rate: f64,
+    (rate, sweep): (f64, &[f64]),
     trials: u32,
     seed: u64,
     report: Option<&Path>,
 ) -> Result<(), Failure> {
-    let per = mrr_rig::experiment::PLANT_HZ / rate;
-    if !(rate.is_finite() && per >= 1.0 && (per - per.round()).abs() < 1e-9) {
-        return Err(anyhow!(
-            "--rate {rate}: must divide the plant's {} Hz",
-            mrr_rig::experiment::PLANT_HZ
-        )
-        .into());
+    for (flag, f) in std::iter::once(("--rate", rate)).chain(sweep.iter().map(|&f| ("--sweep", f)))
+    {
+        let per = mrr_rig::experiment::PLANT_HZ / f;
+        if !(f.is_finite() && per >= 1.0 && (per - per.round()).abs() < 1e-9) {
+            return Err(anyhow!(
+                "{flag} {f}: a control rate must divide the plant's {} Hz",
+                mrr_rig::experiment::PLANT_HZ
+            )
+            .into());
+        }
     }
     let opts = ThesisOptions {
         rate_hz: rate,
         trials: trials as usize,
         seed,
-        ..ThesisOptions::default()
+        sweep_hz: sweep.to_vec(),
     };
     let r = mrr_rig::experiment::thesis(cat, &opts).map_err(|e| Failure::Internal(e.into()))?;
     if let Some(dir) = report {

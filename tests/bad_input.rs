@@ -179,6 +179,9 @@ fn bad_command_line_input_exits_2_without_panic() {
         &["fk", "--assembly", "puma", "--q", "0,2,0"],
         &["fk", "--assembly", "puma", "--q", "0,inf,0"],
         &["enumerate", "--layout", "nonesuch"],
+        &["experiment", "thesis", "--rate", "3"],
+        &["experiment", "thesis", "--sweep", "50,30000"],
+        &["experiment", "thesis", "--trials", "0"],
         &["--catalog", "/nonexistent/catalog", "catalog", "list"],
         &[
             "urdf",

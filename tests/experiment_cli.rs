@@ -1,0 +1,128 @@
+//! `mrr experiment thesis` end to end: the JSON shape of the issue, the
+//! closed loop stable with the tuned parameters on all four scenarios,
+//! torque within limits, appendix A's statistics, and the HTML report.
+
+mod common;
+use common::json;
+
+use serde_json::Value;
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
+    let dir = std::env::temp_dir().join(format!("mrr-exp-{}", std::process::id()));
+    let d = json(&[
+        "experiment",
+        "thesis",
+        "--trials",
+        "2",
+        "--sweep",
+        "1000",
+        "--report",
+        dir.to_str().unwrap(),
+    ]);
+    let scenarios = d["scenarios"].as_array().unwrap();
+    assert_eq!(scenarios.len(), 4);
+    // Tables 5.3-5.6 as printed, beside ours.
+    let thesis_first = [(0.2290, 0.1527, 33.32), (0.7023, 0.3668, 47.77)];
+    for (k, s) in scenarios.iter().enumerate() {
+        assert_eq!(f(&s["rate_hz"]), 1000.0);
+        let load = f(&s["load_kg"]);
+        assert_eq!(load == 0.0, k % 2 == 0);
+        assert_eq!(s["configuration"].as_u64().unwrap(), 1 + k as u64 / 2);
+        let joints = s["joints"].as_array().unwrap();
+        assert_eq!(joints.len(), 3);
+        for j in joints {
+            // Stable with the one parameter set in every scenario.
+            let (p, r) = (f(&j["pid_mse_deg2"]), f(&j["robust_mse_deg2"]));
+            assert!(p > 0.0 && r > 0.0 && p < 5.0 && r < 5.0, "{j}");
+            let imp = f(&j["improvement_pct"]);
+            assert!((imp - (p - r) / p * 100.0).abs() < 1e-9, "eq. 5.5: {j}");
+            let limit = f(&j["torque_limit"]);
+            assert!(f(&j["pid_max_torque"]) <= limit && f(&j["robust_max_torque"]) <= limit);
+            for key in [
+                "thesis_pid_mse",
+                "thesis_robust_mse",
+                "thesis_improvement_pct",
+            ] {
+                assert!(j[key].is_f64(), "{key}");
+            }
+        }
+        if k < 2 {
+            let j1 = &joints[0];
+            let (a, b, c) = thesis_first[k];
+            assert_eq!(
+                (
+                    f(&j1["thesis_pid_mse"]),
+                    f(&j1["thesis_robust_mse"]),
+                    f(&j1["thesis_improvement_pct"])
+                ),
+                (a, b, c)
+            );
+        }
+    }
+    // Appendix A: 4 scenarios x 2 controllers x 2 trials; each scenario's
+    // MSE is the mean of its trials'; std^2 = variance.
+    let trials = d["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 16);
+    for (k, s) in scenarios.iter().enumerate() {
+        for (ctrl, key) in [("pid", "pid_mse_deg2"), ("robust", "robust_mse_deg2")] {
+            let mine: Vec<&Value> = trials
+                .iter()
+                .filter(|t| {
+                    t["controller"] == ctrl
+                        && t["configuration"] == s["configuration"]
+                        && t["load_kg"] == s["load_kg"]
+                })
+                .collect();
+            assert_eq!(mine.len(), 2, "scenario {k} {ctrl}");
+            for j in 0..3 {
+                let mean = mine
+                    .iter()
+                    .map(|t| f(&t["joints"][j]["mse_deg2"]))
+                    .sum::<f64>()
+                    / 2.0;
+                let table = f(&s["joints"][j][key]);
+                assert!((mean - table).abs() <= 1e-12 * table.max(1.0));
+                for t in &mine {
+                    let tj = &t["joints"][j];
+                    assert!((f(&tj["std_deg"]).powi(2) - f(&tj["variance_deg2"])).abs() < 1e-12);
+                }
+            }
+        }
+    }
+    // The sweep's 1 kHz point is the first trial (same seed, same rate).
+    let sweep = d["sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 4);
+    let first = trials
+        .iter()
+        .find(|t| t["controller"] == "pid" && t["configuration"] == 1 && f(&t["load_kg"]) == 0.0)
+        .unwrap();
+    assert_eq!(
+        f(&sweep[0]["pid_mse_deg2"][0]),
+        f(&first["joints"][0]["mse_deg2"])
+    );
+    // Section 5.1: without and with 13.6 kg, the load costs tracking.
+    let sj = d["single_joint"].as_array().unwrap();
+    assert_eq!(sj.len(), 2);
+    let mse = |i: usize| f(&sj[i]["result"]["mse_deg2"][0]);
+    assert!(mse(0) < mse(1), "{} {}", mse(0), mse(1));
+    assert!(sj[1]["result"]["trace"].as_array().unwrap().len() > 100);
+    // The report: four tables, the sweep and section 5.1's four figures.
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for needle in [
+        "Table 5.3",
+        "Table 5.6",
+        "Appendix A",
+        "Figure 5.2",
+        "Figure 5.5",
+        "MSE against control rate",
+    ] {
+        assert!(html.contains(needle), "{needle}");
+    }
+    assert_eq!(html.matches("<svg").count(), 4 + 4);
+    std::fs::remove_dir_all(&dir).ok();
+}
