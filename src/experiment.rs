@@ -115,6 +115,10 @@ impl Table for ThesisResult {
         }
         for sj in &self.single_joint {
             let r = &sj.result;
+            if !r.stable {
+                let _ = writeln!(s, "section 5.1, {} kg: diverged", sj.load_kg);
+                continue;
+            }
             let _ = writeln!(
                 s,
                 "section 5.1, {} kg: MSE {:.4} deg^2, max |error| {:.3} deg, max |torque| {:.3} of {:.3} N m",
