@@ -451,6 +451,19 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
         rated_torque_mnm,
     );
     put(0x6077, 0, "Torque actual value", I16, Ro, true, 0);
+    // 0x608F: position counts per motor revolution, so a master can scale
+    // 0x6064 without knowing the encoder (the emulated drive's 20 bits).
+    put(
+        0x608F,
+        0,
+        "Highest sub-index supported",
+        U8,
+        Const,
+        false,
+        2,
+    );
+    put(0x608F, 1, "Encoder increments", U32, Ro, false, 1 << 20);
+    put(0x608F, 2, "Motor revolutions", U32, Ro, false, 1);
     put(0x607A, 0, "Target position", I32, Rw, true, 0);
     put(0x60FF, 0, "Target velocity", I32, Rw, true, 0);
     put(

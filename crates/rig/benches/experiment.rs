@@ -22,7 +22,12 @@ fn experiment(c: &mut Criterion) {
     });
     g.measurement_time(Duration::from_secs(200));
     g.bench_function("thesis_full", |bch| {
-        bch.iter(|| thesis(&cat, &ThesisOptions::default()).unwrap().scenarios.len())
+        bch.iter(|| {
+            thesis(&cat, &ThesisOptions::default())
+                .unwrap()
+                .scenarios
+                .len()
+        })
     });
     g.finish();
 }

@@ -1,13 +1,11 @@
 //! The CANopen controller node: boot, SYNC producer, PDO exchange, the
 //! decentralized controllers, and the watchdog.
 
-use crate::DemoConfig;
 use embedded_can::Frame;
 use mrr_canopen::cia402::{State, controlword as cw};
-use mrr_canopen::od::{SdoResponse, sdo_decode_response, sdo_download_request};
+use mrr_canopen::od::{SdoResponse, sdo_decode_response, sdo_download_request, sdo_upload_request};
 use mrr_canopen::{CanFrame, Message, NmtCommand, cob};
-use mrr_control::{Pid, Sinusoid, Trajectory};
-use mrr_dynamics::FlexJoint;
+use mrr_control::{Pid, PidGains, Sinusoid, Trajectory};
 use serde::Serialize;
 
 /// What made the watchdog act.
@@ -55,8 +53,45 @@ const SDO_TRIES: u8 = 5;
 /// How long the drives may take from NMT start to operation enabled, s.
 const ENABLE_TIMEOUT: f64 = 0.5;
 
-/// Boot steps: `BOOT`, then 0x1006.
-const BOOT_STEPS: usize = BOOT.len() + 1;
+/// What the controller knows of one joint: its gear ratio, torque limit
+/// and gains. The rest (rated torque, encoder resolution) it reads from the
+/// drive by SDO at boot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlledJoint {
+    /// Reduction ratio N.
+    pub ratio: f64,
+    /// Motor torque limit, N m.
+    pub torque_limit: f64,
+    /// PID gains (link side, N m per rad).
+    pub pid: PidGains,
+}
+
+/// Settings of the controller node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerConfig {
+    /// SYNC (control) rate, Hz.
+    pub rate_hz: f64,
+    /// Cycles without feedback before a quick stop.
+    pub watchdog_cycles: u32,
+    /// Heartbeat consumer timeout, s.
+    pub heartbeat_timeout: f64,
+    /// Seconds after a reaction to try a fault reset; `None`: stay stopped.
+    pub fault_reset: Option<f64>,
+    /// One per drive, node ids 1..=n in order.
+    pub joints: Vec<ControlledJoint>,
+}
+
+/// One step of the boot: read a drive's object, or write one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum BootStep {
+    Read(u16, u8),
+    Write(u16, u8, u32, usize),
+}
+
+/// What the boot reads before it configures: the rated torque that target
+/// torques are per mille of (0x6076, mN m) and the encoder counts per
+/// motor revolution (0x608F:1).
+const READS: [(u16, u8); 2] = [(0x6076, 0), (0x608F, 1)];
 
 /// The boot configuration of each drive: CST mode and the PDO mappings.
 const BOOT: [(u16, u8, u32, usize); 11] = [
@@ -73,8 +108,12 @@ const BOOT: [(u16, u8, u32, usize); 11] = [
     (0x1017, 0, 100, 2),
 ];
 
+/// Boot steps: `READS`, `BOOT`, then 0x1006.
+const BOOT_STEPS: usize = READS.len() + BOOT.len() + 1;
+
+/// The controller node.
 #[derive(Debug, Clone)]
-pub(crate) struct Controller {
+pub struct Controller {
     n: usize,
     period: f64,
     phase: Phase,
@@ -93,8 +132,8 @@ pub(crate) struct Controller {
     pids: Vec<Pid>,
     ratio: Vec<f64>,
     rated: Vec<f64>,
-    counts_per_rad: f64,
-    theta0: Vec<f64>,
+    counts_per_rad: Vec<f64>,
+    theta0: Option<Vec<f64>>,
     watchdog_cycles: u32,
     heartbeat_timeout: f64,
     cycles: u64,
@@ -111,18 +150,14 @@ pub(crate) struct Controller {
 }
 
 impl Controller {
-    pub(crate) fn new(
-        joints: &[FlexJoint],
-        rated: &[f64],
-        cfg: &DemoConfig,
-        counts_per_rev: u32,
-        theta0: &[f64],
-    ) -> Self {
-        let n = joints.len();
+    /// A controller node for drives 1..=n of `cfg.joints`.
+    pub fn new(cfg: &ControllerConfig) -> Self {
+        let n = cfg.joints.len();
         let period = 1.0 / cfg.rate_hz;
-        let pids: Vec<Pid> = joints
+        let pids: Vec<Pid> = cfg
+            .joints
             .iter()
-            .map(|j| Pid::new(cfg.pid, j.ratio, j.peak_torque, period))
+            .map(|j| Pid::new(j.pid, j.ratio, j.torque_limit, period))
             .collect();
         Controller {
             n,
@@ -141,10 +176,10 @@ impl Controller {
             missed: vec![0; n],
             last_heartbeat: vec![0.0; n],
             pids: pids.clone(),
-            ratio: joints.iter().map(|j| j.ratio).collect(),
-            rated: rated.to_vec(),
-            counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
-            theta0: theta0.to_vec(),
+            ratio: cfg.joints.iter().map(|j| j.ratio).collect(),
+            rated: vec![0.0; n],
+            counts_per_rad: vec![0.0; n],
+            theta0: None,
             watchdog_cycles: cfg.watchdog_cycles,
             heartbeat_timeout: cfg.heartbeat_timeout,
             cycles: 0,
@@ -161,30 +196,59 @@ impl Controller {
         }
     }
 
-    pub(crate) fn running(&self) -> bool {
+    /// The rated torque (N m) and encoder counts per motor revolution read
+    /// from each drive at boot (0 until read).
+    pub fn drive_data(&self) -> Vec<(f64, f64)> {
+        self.rated
+            .iter()
+            .zip(&self.counts_per_rad)
+            .map(|(r, c)| (*r, c * std::f64::consts::TAU))
+            .collect()
+    }
+
+    /// Each joint's link angle at its last fresh feedback relative to the
+    /// start of operation, rad (`None` before operation or without feedback).
+    pub fn link_angles(&self) -> Vec<Option<f64>> {
+        (0..self.n)
+            .map(|i| {
+                let t0 = self.theta0.as_ref()?;
+                let (_, counts) = self.fresh[i]?;
+                Some((f64::from(counts) / self.counts_per_rad[i] - t0[i]) / self.ratio[i])
+            })
+            .collect()
+    }
+
+    /// In operation: booted, enabled, no reaction.
+    pub fn running(&self) -> bool {
         self.phase == Phase::Running
     }
-    pub(crate) fn cycles(&self) -> u64 {
+    /// Control cycles run in operation.
+    pub fn cycles(&self) -> u64 {
         self.cycles
     }
-    pub(crate) fn deadline_misses(&self) -> u64 {
+    /// Cycles whose feedback was incomplete at the compute instant.
+    pub fn deadline_misses(&self) -> u64 {
         self.deadline_misses
     }
-    pub(crate) fn reaction(&self) -> Option<Reaction> {
+    /// The watchdog's first reaction.
+    pub fn reaction(&self) -> Option<Reaction> {
         self.reaction
     }
     /// Frames received and not used: undecodable, of an unknown COB-ID, a
     /// PDO of the wrong length, a malformed or unexpected SDO response.
-    pub(crate) fn bad_frames(&self) -> u64 {
+    pub fn bad_frames(&self) -> u64 {
         self.bad_frames
     }
-    pub(crate) fn reactions(&self) -> &[Reaction] {
+    /// Every reaction, in order.
+    pub fn reactions(&self) -> &[Reaction] {
         &self.reactions
     }
-    pub(crate) fn recovered_at(&self) -> &[f64] {
+    /// When each fault reset put the drives back into the enable sequence, s.
+    pub fn recovered_at(&self) -> &[f64] {
         &self.recovered_at
     }
-    pub(crate) fn boot_time(&self) -> Option<f64> {
+    /// When operation began (boot, start and enable done), s.
+    pub fn boot_time(&self) -> Option<f64> {
         self.boot_done_at
     }
 
@@ -208,14 +272,19 @@ impl Controller {
         .expect("valid PDO")
     }
 
-    pub(crate) fn tick(&mut self, now: f64, traj: &[Sinusoid], out: &mut Vec<CanFrame>) {
+    /// Advance to `now` (s): boot, SYNC, compute; frames to send go to `out`.
+    pub fn tick(&mut self, now: f64, traj: &[Sinusoid], out: &mut Vec<CanFrame>) {
         match self.phase {
             Phase::Boot => {
                 for i in 0..self.n {
                     if !self.boot_sent[i] && self.boot_step[i] < BOOT_STEPS {
-                        let (index, sub, v, size) = self.boot_entry(self.boot_step[i]);
-                        let req = sdo_download_request(index, sub, v, size)
-                            .expect("boot sizes are 1, 2 or 4");
+                        let req = match self.boot_entry(self.boot_step[i]) {
+                            BootStep::Read(index, sub) => sdo_upload_request(index, sub),
+                            BootStep::Write(index, sub, v, size) => {
+                                sdo_download_request(index, sub, v, size)
+                                    .expect("boot sizes are 1, 2 or 4")
+                            }
+                        };
                         out.push(
                             CanFrame::standard((cob::SDO_RX + i as u32 + 1) as u16, &req)
                                 .expect("valid SDO"),
@@ -317,12 +386,20 @@ impl Controller {
         );
     }
 
-    /// Boot step `k`: the fixed configuration, then the cycle period (0x1006,
-    /// us), so each drive can refuse a command that missed its SYNC.
-    fn boot_entry(&self, k: usize) -> (u16, u8, u32, usize) {
-        BOOT.get(k)
-            .copied()
-            .unwrap_or((0x1006, 0, (self.period * 1e6).round() as u32, 4))
+    /// Boot step `k`: the reads, the fixed configuration, then the cycle
+    /// period (0x1006, us), so each drive can refuse a command that missed
+    /// its SYNC.
+    fn boot_entry(&self, k: usize) -> BootStep {
+        if let Some(&(index, sub)) = READS.get(k) {
+            return BootStep::Read(index, sub);
+        }
+        let (index, sub, v, size) = BOOT.get(k - READS.len()).copied().unwrap_or((
+            0x1006,
+            0,
+            (self.period * 1e6).round() as u32,
+            4,
+        ));
+        BootStep::Write(index, sub, v, size)
     }
 
     fn quick_stop(&mut self, out: &mut Vec<CanFrame>) {
@@ -368,6 +445,17 @@ impl Controller {
                 self.enable_word
             } else if all(State::OperationEnabled) {
                 self.phase = Phase::Running;
+                // The start of operation is the trajectory's origin, once.
+                if self.theta0.is_none() {
+                    self.theta0 = Some(
+                        (0..self.n)
+                            .map(|i| {
+                                self.fresh[i]
+                                    .map_or(0.0, |(_, c)| f64::from(c) / self.counts_per_rad[i])
+                            })
+                            .collect(),
+                    );
+                }
                 self.boot_done_at.get_or_insert(now);
                 cw::ENABLE_OPERATION
             } else if states.contains(&Some(State::Fault)) {
@@ -406,8 +494,9 @@ impl Controller {
                         }
                     }
                     // Link angle from the motor encoder, relative to the start.
-                    let theta = f64::from(counts) / self.counts_per_rad;
-                    let q = traj[i].offset + (theta - self.theta0[i]) / self.ratio[i];
+                    let theta = f64::from(counts) / self.counts_per_rad[i];
+                    let theta0 = self.theta0.as_ref().map_or(theta, |t| t[i]);
+                    let q = traj[i].offset + (theta - theta0) / self.ratio[i];
                     let tau = self.pids[i].step(traj[i].sample(t)[0], q);
                     let pm = (tau / self.rated[i] * 1000.0)
                         .round()
@@ -429,7 +518,8 @@ impl Controller {
         }
     }
 
-    pub(crate) fn receive(&mut self, f: &CanFrame, now: f64) {
+    /// Handle a frame received at `now` (s).
+    pub fn receive(&mut self, f: &CanFrame, now: f64) {
         let id = f.raw_id();
         let ours = |node: u8| (1..=self.n).contains(&usize::from(node));
         match Message::decode(f) {
@@ -464,18 +554,29 @@ impl Controller {
                 // A late answer to a request already repeated: ignored.
                 return;
             }
-            let (index, sub, _, _) = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1));
-            match sdo_decode_response(id, f.data(), index, sub) {
-                Ok(SdoResponse::Downloaded) => {
-                    self.boot_step[i] += 1;
-                    self.boot_sent[i] = false;
-                    self.sdo_tries[i] = 0;
+            let step = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1));
+            let (BootStep::Read(index, sub) | BootStep::Write(index, sub, ..)) = step;
+            let next = |c: &mut Self| {
+                c.boot_step[i] += 1;
+                c.boot_sent[i] = false;
+                c.sdo_tries[i] = 0;
+            };
+            match (step, sdo_decode_response(id, f.data(), index, sub)) {
+                (BootStep::Write(..), Ok(SdoResponse::Downloaded)) => next(self),
+                (BootStep::Read(0x6076, _), Ok(SdoResponse::Uploaded(v, _))) if v > 0 => {
+                    self.rated[i] = f64::from(v) / 1000.0;
+                    next(self);
                 }
-                // The drive refused: configuration cannot go on.
-                Ok(_) => self.react(ReactionKind::BootFailed, node as u8, now),
+                (BootStep::Read(0x608F, _), Ok(SdoResponse::Uploaded(v, _))) if v > 0 => {
+                    self.counts_per_rad[i] = f64::from(v) / std::f64::consts::TAU;
+                    next(self);
+                }
+                // The drive refused, or gave a value we cannot use (a zero
+                // rated torque or resolution): configuration cannot go on.
+                (_, Ok(_)) => self.react(ReactionKind::BootFailed, node as u8, now),
                 // Not an answer to the outstanding request (a stale or
                 // garbled frame): ignored; the timeout asks again.
-                Err(_) => self.bad_frames += 1,
+                (_, Err(_)) => self.bad_frames += 1,
             }
         } else if id & 0x780 == cob::SDO_TX {
             // An SDO answer outside the boot: nothing was asked.
@@ -511,8 +612,10 @@ mod tests {
         let model =
             mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
         let joints = mrr_dynamics::flex_joints(&model, &cat).unwrap();
-        let cfg = DemoConfig::new("puma");
-        Controller::new(&joints, &[0.81, 1.96, 4.08], &cfg, 1 << 20, &[0.0; 3])
+        let mut c = Controller::new(&crate::DemoConfig::new("puma").controller(&joints));
+        c.rated = vec![0.81, 1.96, 4.08];
+        c.counts_per_rad = vec![f64::from(1u32 << 20) / std::f64::consts::TAU; 3];
+        c
     }
 
     /// The last control word sent to each of the three drives is quick stop.
@@ -565,6 +668,31 @@ mod tests {
             Some((ReactionKind::DriveStopped, 3))
         );
         assert_ends_with_quick_stops(&out);
+    }
+
+    #[test]
+    fn the_boot_reads_rated_torque_and_resolution_and_refuses_zero() {
+        let mut c = puma_controller();
+        c.rated = vec![0.0; 3];
+        let mut out = Vec::new();
+        c.tick(0.0, &TRAJ, &mut out);
+        // The first request to each drive is the upload of 0x6076.
+        assert_eq!(out.len(), 3);
+        assert_eq!(out[0].data()[..4], [0x40, 0x76, 0x60, 0]);
+        let answer = |v: u32| {
+            let b = v.to_le_bytes();
+            CanFrame::standard(0x581, &[0x43, 0x76, 0x60, 0, b[0], b[1], b[2], b[3]]).unwrap()
+        };
+        c.receive(&answer(810), 0.001);
+        assert_eq!(c.rated[0], 0.81);
+        assert_eq!(c.boot_step[0], 1);
+        // Drive 2 says its rated torque is 0: nothing could be scaled by it.
+        let zero = CanFrame::standard(0x582, &[0x43, 0x76, 0x60, 0, 0, 0, 0, 0]).unwrap();
+        c.receive(&zero, 0.001);
+        assert_eq!(
+            c.reaction.map(|r| (r.kind, r.node)),
+            Some((ReactionKind::BootFailed, 2))
+        );
     }
 
     #[test]

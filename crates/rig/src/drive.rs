@@ -57,9 +57,11 @@ pub struct DriveNode {
 impl DriveNode {
     /// A drive for a motor of `rated_torque` N m with a `counts_per_rev` encoder.
     pub fn new(node: u8, rated_torque: f64, counts_per_rev: u32) -> Self {
+        let mut od = drive_dictionary(node, (rated_torque * 1000.0).round() as u32);
+        od.set(0x608F, 1, counts_per_rev);
         DriveNode {
             node,
-            od: drive_dictionary(node, (rated_torque * 1000.0).round() as u32),
+            od,
             cia402: Drive::new(),
             nmt: Nmt::PreOperational,
             rated_torque,

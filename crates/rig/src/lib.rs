@@ -17,10 +17,9 @@ mod controller;
 mod drive;
 pub mod experiment;
 
-pub use controller::{Reaction, ReactionKind};
+pub use controller::{ControlledJoint, Controller, ControllerConfig, Reaction, ReactionKind};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
 
-use controller::Controller;
 use mrr_canopen::CanFrame;
 use mrr_canopen::bus::{Fault, SimBus};
 use mrr_control::{PidGains, Sinusoid, Trajectory};
@@ -112,6 +111,24 @@ pub struct DemoConfig {
 }
 
 impl DemoConfig {
+    /// The controller node's settings for drives of these joints.
+    pub fn controller(&self, joints: &[mrr_dynamics::FlexJoint]) -> ControllerConfig {
+        ControllerConfig {
+            rate_hz: self.rate_hz,
+            watchdog_cycles: self.watchdog_cycles,
+            heartbeat_timeout: self.heartbeat_timeout,
+            fault_reset: self.fault_reset,
+            joints: joints
+                .iter()
+                .map(|j| ControlledJoint {
+                    ratio: j.ratio,
+                    torque_limit: j.peak_torque,
+                    pid: self.pid,
+                })
+                .collect(),
+        }
+    }
+
     /// 1 kHz at 1 Mbit/s for 2 s, 0.2 rad over 2 s, watchdog 3 cycles, heartbeat timeout 0.35 s.
     pub fn new(assembly: &str) -> Self {
         DemoConfig {
@@ -277,7 +294,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             DriveNode::new((i + 1) as u8, rated[i], cpr).with_missed_limit(cfg.watchdog_cycles)
         })
         .collect();
-    let mut ctl = Controller::new(&joints, &rated, cfg, cpr, sim.theta());
+    let mut ctl = Controller::new(&cfg.controller(&joints));
     let mut bus = SimBus::new(cfg.bitrate, cfg.seed);
     for f in &cfg.faults {
         if let DemoFault::Bus(b) = f {
