@@ -212,6 +212,11 @@ pub enum Command {
         #[command(subcommand)]
         action: DriveAction,
     },
+    /// The CANopen controller node.
+    Control {
+        #[command(subcommand)]
+        action: ControlAction,
+    },
     /// Write an assembly's URDF.
     Urdf {
         #[command(flatten)]
@@ -272,8 +277,66 @@ pub enum BusAction {
     },
 }
 
+/// `--bus`: `HOST:PORT` of a socketcand server (`mrr bus serve`), or
+/// `socketcan:IFNAME` with the `socketcan` feature on Linux.
+const BUS_HELP: &str = "HOST:PORT of a socketcand server (mrr bus serve), or socketcan:IFNAME";
+
+#[derive(Debug, Subcommand)]
+pub enum ControlAction {
+    /// Boot the drives on a bus (SDO, NMT, CiA 402 enable), then SYNC at
+    /// the rate and run one PID per joint from a bounds file (`mrr bounds`),
+    /// with the watchdog. Prints what it measured when done.
+    Run {
+        #[arg(long, value_name = "ADDR", help = BUS_HELP)]
+        bus: String,
+        /// Bounds file (YAML or JSON) from `mrr bounds`.
+        #[arg(long, value_name = "FILE")]
+        bounds: PathBuf,
+        /// SYNC (control) rate, Hz.
+        #[arg(long, default_value_t = 500.0)]
+        rate: f64,
+        /// Seconds to run.
+        #[arg(long, default_value_t = 10.0)]
+        duration: f64,
+        /// Desired motion of every joint about its start: sine:AMPLITUDE_DEG,PERIOD_S
+        /// (default: the bounds file's; never faster than it).
+        #[arg(long)]
+        trajectory: Option<String>,
+        /// Cycles without feedback before a quick stop.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        watchdog: u32,
+        /// Heartbeat consumer timeout, s.
+        #[arg(long, default_value_t = 0.35)]
+        heartbeat_timeout: f64,
+        /// After a reaction, try a fault reset this many seconds later.
+        #[arg(long, value_name = "SECONDS")]
+        fault_reset: Option<f64>,
+    },
+}
+
 #[derive(Debug, Subcommand)]
 pub enum DriveAction {
+    /// Emulate one CiA 402 drive per joint of an assembly, around its
+    /// flexible-joint plant in real time, on a bus. Prints what it saw when done.
+    Emulate {
+        #[arg(long, value_name = "ADDR", help = BUS_HELP)]
+        bus: String,
+        /// Assembly.
+        #[arg(long, short = 'a', value_name = "ID")]
+        assembly: String,
+        /// Node ids of the joints' drives, in chain order (default 1..n).
+        #[arg(long, value_delimiter = ',', value_name = "ID,...")]
+        nodes: Option<Vec<u8>>,
+        /// Stop after this many seconds (default: run until killed).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Seed of the plant's sensor noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// SYNCs without a fresh command before a drive quick-stops itself.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        watchdog: u32,
+    },
     /// Write the drive's object dictionary as an EDS file (CiA 306).
     Eds {
         /// Node id, 1 to 127.

@@ -69,6 +69,53 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         ),
         Command::Drive {
             action:
+                crate::args::DriveAction::Emulate {
+                    bus,
+                    assembly,
+                    nodes,
+                    duration,
+                    seed,
+                    watchdog,
+                },
+        } => crate::realtime::emulate(
+            g,
+            &catalog,
+            &bus,
+            mrr_rig::realtime::EmulateConfig {
+                assembly,
+                nodes,
+                duration,
+                seed,
+                watchdog_cycles: watchdog,
+            },
+        ),
+        Command::Control {
+            action:
+                crate::args::ControlAction::Run {
+                    bus,
+                    bounds,
+                    rate,
+                    duration,
+                    trajectory,
+                    watchdog,
+                    heartbeat_timeout,
+                    fault_reset,
+                },
+        } => crate::realtime::control(
+            g,
+            &bus,
+            &bounds,
+            crate::realtime::ControlOpts {
+                rate,
+                duration,
+                trajectory,
+                watchdog,
+                heartbeat_timeout,
+                fault_reset,
+            },
+        ),
+        Command::Drive {
+            action:
                 crate::args::DriveAction::Eds {
                     node,
                     joint,

@@ -565,18 +565,7 @@ pub fn calibrate(g: &Global, cat: &Catalog, action: &CalibrateAction) -> Result<
     }
 }
 
-#[derive(Debug, Serialize)]
-pub struct BoundsDoc {
-    pub assembly: String,
-    pub payload_max_kg: f64,
-    pub trajectory: String,
-    pub motion: mrr_control::MotionBounds,
-    pub link_kp: f64,
-    pub samples: usize,
-    pub joints: Vec<mrr_control::JointBounds>,
-}
-
-impl Table for BoundsDoc {
+impl Table for mrr_control::BoundsFile {
     fn table(&self) -> String {
         let m = &self.motion;
         let mut s = format!(
@@ -651,7 +640,7 @@ pub fn bounds(
     let joints = mrr_control::joint_bounds(&model, cat, &cfg)?;
     emit(
         g.format,
-        &BoundsDoc {
+        &mrr_control::BoundsFile {
             assembly: asm.id,
             payload_max_kg: payload_kg,
             trajectory: trajectory.into(),

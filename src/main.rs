@@ -10,6 +10,7 @@ mod demo;
 mod dyncmd;
 mod experiment;
 mod output;
+mod realtime;
 mod screen;
 
 use clap::Parser;

@@ -200,3 +200,129 @@ fn bad_command_line_input_exits_2_without_panic() {
         );
     }
 }
+
+/// Each kind of mistake in a bounds file for `mrr control run`: exit 2,
+/// the file named, the line and column for syntax and type errors, every
+/// out-of-range value at once; and bad bus and node settings, refused
+/// before any bus is opened.
+#[test]
+fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
+    let dir = "tests/fixtures/bounds";
+    let cases: &[(&str, &[&str])] = &[
+        ("syntax.yaml", &["syntax.yaml:12:12", "mapping values"]),
+        (
+            "unknown_field.yaml",
+            &["unknown_field.yaml:13:3", "gain_schedule"],
+        ),
+        ("wrong_type.yaml", &["wrong_type.yaml:9:10", "samples"]),
+        (
+            "out_of_range.yaml",
+            &["joints[0] (j1).ratio", "joints[1] (j2).torque_limit"],
+        ),
+        ("no_such_file.yaml", &["no_such_file.yaml", "cannot read"]),
+    ];
+    for (file, needles) in cases {
+        let path = format!("{dir}/{file}");
+        // Port 1 on loopback: nothing listens, but nothing may get that far.
+        let (code, _, err) = mrr(&["control", "run", "--bus", "127.0.0.1:1", "--bounds", &path]);
+        assert_eq!(code, 2, "{file}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{file}: `{n}` not in {err}");
+        }
+    }
+    let good = format!("{dir}/good.yaml");
+    let more: &[(&[&str], &str)] = &[
+        (
+            &[
+                "control",
+                "run",
+                "--bus",
+                "127.0.0.1:1",
+                "--bounds",
+                &good,
+                "--trajectory",
+                "sine:20,2",
+            ],
+            "faster than the bounds",
+        ),
+        (
+            &[
+                "control",
+                "run",
+                "--bus",
+                "127.0.0.1:1",
+                "--bounds",
+                &good,
+                "--trajectory",
+                "sine:-1,2",
+            ],
+            "sine:AMPLITUDE_DEG,PERIOD_S",
+        ),
+        (
+            &[
+                "control",
+                "run",
+                "--bus",
+                "127.0.0.1:1",
+                "--bounds",
+                &good,
+                "--rate",
+                "0",
+            ],
+            "--rate",
+        ),
+        (
+            &["control", "run", "--bus", "nowhere", "--bounds", &good],
+            "--bus `nowhere`",
+        ),
+        (
+            &[
+                "drive",
+                "emulate",
+                "--bus",
+                "127.0.0.1:1",
+                "--assembly",
+                "puma",
+                "--nodes",
+                "1,1,2",
+            ],
+            "given twice",
+        ),
+        (
+            &[
+                "drive",
+                "emulate",
+                "--bus",
+                "127.0.0.1:1",
+                "--assembly",
+                "puma",
+                "--nodes",
+                "1,2",
+            ],
+            "2 node ids for 3 joints",
+        ),
+        (
+            &[
+                "drive",
+                "emulate",
+                "--bus",
+                "127.0.0.1:1",
+                "--assembly",
+                "nonesuch",
+            ],
+            "nonesuch",
+        ),
+    ];
+    for (args, needle) in more {
+        let (code, _, err) = mrr(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+    // The good file is good: it gets as far as the bus, which is not there.
+    let (code, _, err) = mrr(&["control", "run", "--bus", "127.0.0.1:1", "--bounds", &good]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot connect"), "{err}");
+}

@@ -19,6 +19,7 @@ mod nmt;
 pub mod od;
 pub mod pdo;
 pub mod socketcand;
+pub mod transport;
 
 pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
 pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};

@@ -7,7 +7,7 @@
 
 use crate::frame::CanFrame;
 use embedded_can::Frame;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
@@ -228,42 +228,107 @@ impl Msg {
     }
 }
 
-/// Read one `< ... >` message from a stream (messages may share lines).
-fn read_msg(r: &mut impl BufRead) -> Result<Option<String>, Error> {
-    let mut buf = Vec::new();
-    // Skip to '<', then read to '>'.
-    let mut byte = [0u8; 1];
-    loop {
-        if r.read(&mut byte)? == 0 {
+/// What [`MsgReader::next`] found.
+enum Next {
+    Msg(String),
+    Timeout,
+    Closed,
+}
+
+/// Reads `< ... >` messages from a stream, which may share lines or be
+/// split across reads. Bytes of a message cut by a read timeout stay in the
+/// buffer for the next call, so a timeout never loses or garbles a message.
+///
+/// Socket read timeouts count in kernel ticks (4 ms at 250 Hz), far too
+/// coarse for a 2 ms control cycle. A `precise` reader polls a
+/// non-blocking socket and sleeps in steps of at most [`POLL_STEP`]
+/// (nanosleep is exact to tens of microseconds) instead; the server, which
+/// only waits for input, blocks.
+#[derive(Debug)]
+struct MsgReader {
+    stream: TcpStream,
+    buf: Vec<u8>,
+    precise: bool,
+}
+
+/// The longest sleep of a precise reader between polls.
+const POLL_STEP: Duration = Duration::from_micros(50);
+
+impl MsgReader {
+    fn new(stream: TcpStream, precise: bool) -> Result<Self, Error> {
+        stream.set_nonblocking(precise)?;
+        Ok(MsgReader {
+            stream,
+            buf: Vec::with_capacity(512),
+            precise,
+        })
+    }
+
+    /// The next complete message in the buffer; bytes before a `<` are
+    /// skipped; a message longer than 256 bytes is an error (and dropped).
+    fn take(&mut self) -> Result<Option<String>, Error> {
+        let Some(start) = self.buf.iter().position(|&b| b == b'<') else {
+            self.buf.clear();
             return Ok(None);
-        }
-        if byte[0] == b'<' {
-            buf.push(b'<');
-            break;
+        };
+        self.buf.drain(..start);
+        match self.buf.iter().position(|&b| b == b'>') {
+            Some(end) => {
+                let m: Vec<u8> = self.buf.drain(..=end).collect();
+                Ok(Some(String::from_utf8_lossy(&m).into_owned()))
+            }
+            None if self.buf.len() > 256 => {
+                let m = String::from_utf8_lossy(&self.buf).into_owned();
+                self.buf.clear();
+                Err(parse_err(&m, 256, "message longer than 256 bytes"))
+            }
+            None => Ok(None),
         }
     }
-    loop {
-        if r.read(&mut byte)? == 0 {
-            return Ok(None);
-        }
-        buf.push(byte[0]);
-        if byte[0] == b'>' {
-            return Ok(Some(String::from_utf8_lossy(&buf).into_owned()));
-        }
-        if buf.len() > 256 {
-            return Err(parse_err(
-                &String::from_utf8_lossy(&buf),
-                256,
-                "message longer than 256 bytes",
-            ));
+
+    /// Wait at most `timeout` for the next message.
+    fn next(&mut self, timeout: Duration) -> Result<Next, Error> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(m) = self.take()? {
+                return Ok(Next::Msg(m));
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if !self.precise {
+                if left.is_zero() {
+                    return Ok(Next::Timeout);
+                }
+                self.stream.set_read_timeout(Some(left))?;
+            }
+            let mut chunk = [0u8; 2048];
+            match self.stream.read(&mut chunk) {
+                Ok(0) => return Ok(Next::Closed),
+                Ok(k) => self.buf.extend_from_slice(&chunk[..k]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    if !self.precise || left.is_zero() {
+                        return Ok(Next::Timeout);
+                    }
+                    std::thread::sleep(left.min(POLL_STEP));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e.into()),
+            }
         }
     }
 }
 
+/// How long the client waits for each handshake answer.
+const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
+
 /// A client of a socketcand server (or of `mrr bus serve`).
 #[derive(Debug)]
 pub struct Client {
-    reader: BufReader<TcpStream>,
+    reader: MsgReader,
     writer: TcpStream,
 }
 
@@ -273,7 +338,7 @@ impl Client {
         let s = TcpStream::connect(addr)?;
         s.set_nodelay(true)?;
         let mut c = Client {
-            reader: BufReader::new(s.try_clone()?),
+            reader: MsgReader::new(s.try_clone()?, true)?,
             writer: s,
         };
         c.expect(Msg::Hi, "< hi >")?;
@@ -284,13 +349,31 @@ impl Client {
         Ok(c)
     }
 
+    /// The writer shares the reader's non-blocking socket: a full send
+    /// buffer is waited out, not an error.
     fn write(&mut self, m: &Msg) -> Result<(), Error> {
-        self.writer.write_all(m.render().as_bytes())?;
+        let text = m.render();
+        let mut rest = text.as_bytes();
+        while !rest.is_empty() {
+            match self.writer.write(rest) {
+                Ok(0) => return Err(Error::Io(std::io::ErrorKind::WriteZero.into())),
+                Ok(k) => rest = &rest[k..],
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                    std::thread::sleep(POLL_STEP);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
         Ok(())
     }
 
     fn expect(&mut self, want: Msg, text: &'static str) -> Result<(), Error> {
-        let got = read_msg(&mut self.reader)?.unwrap_or_default();
+        let got = match self.reader.next(HANDSHAKE_TIMEOUT)? {
+            Next::Msg(m) => m,
+            Next::Timeout => "(nothing within 5 s)".into(),
+            Next::Closed => "(connection closed)".into(),
+        };
         if Msg::parse(&got).ok() == Some(want) {
             Ok(())
         } else {
@@ -307,24 +390,20 @@ impl Client {
     }
 
     /// The next frame with its bus timestamp, waiting at most `timeout`.
+    /// A closed connection is an error; a message that is not a frame
+    /// (an `< ok >`, say) gives `None`.
     pub fn recv(&mut self, timeout: Duration) -> Result<Option<(CanFrame, f64)>, Error> {
-        self.reader.get_ref().set_read_timeout(Some(timeout))?;
-        match read_msg(&mut self.reader) {
-            Ok(Some(m)) => match Msg::parse(&m)? {
+        match self.reader.next(timeout)? {
+            Next::Msg(m) => match Msg::parse(&m)? {
                 Msg::Frame(f, ts) => Ok(Some((f, ts))),
                 Msg::Error(e) => Err(parse_err(&m, 0, format!("server error: {e}"))),
                 _ => Ok(None),
             },
-            Ok(None) => Ok(None),
-            Err(Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                Ok(None)
-            }
-            Err(e) => Err(e),
+            Next::Timeout => Ok(None),
+            Next::Closed => Err(Error::Io(std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                "the server closed the connection",
+            ))),
         }
     }
 }
@@ -357,7 +436,7 @@ pub fn serve(
 ) -> Result<(), Error> {
     listener.set_nonblocking(true)?;
     let clients: Arc<Mutex<Vec<(usize, TcpStream)>>> = Arc::new(Mutex::new(Vec::new()));
-    let (tx, rx) = mpsc::channel::<(usize, CanFrame)>();
+    let (tx, rx) = mpsc::channel::<(usize, CanFrame, f64)>();
     let start = Instant::now();
     // The bus: one frame at a time, each for its bit time.
     let relay_clients = Arc::clone(&clients);
@@ -365,11 +444,12 @@ pub fn serve(
     let relay = std::thread::spawn(move || {
         let mut free_at = 0.0f64;
         while !relay_stop.load(Ordering::Relaxed) {
-            let Ok((from, f)) = rx.recv_timeout(Duration::from_millis(20)) else {
+            let Ok((from, f, arrived)) = rx.recv_timeout(Duration::from_millis(20)) else {
                 continue;
             };
-            let now = start.elapsed().as_secs_f64();
-            let end = now.max(free_at) + f.duration(opts.bitrate);
+            // From the frame's arrival and the bus's ideal free time, so a
+            // late wake-up of this thread does not add up frame after frame.
+            let end = arrived.max(free_at) + f.duration(opts.bitrate);
             free_at = end;
             let wait = end - start.elapsed().as_secs_f64();
             if wait > 0.0 {
@@ -394,7 +474,7 @@ pub fn serve(
                 let id = next_id;
                 let (tx, clients, stop) = (tx.clone(), Arc::clone(&clients), Arc::clone(&stop));
                 std::thread::spawn(move || {
-                    let _ = client_loop(id, s, &tx, &clients, &stop);
+                    let _ = client_loop(id, s, &tx, &clients, &stop, start);
                 });
             }
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
@@ -410,27 +490,21 @@ pub fn serve(
 fn client_loop(
     id: usize,
     s: TcpStream,
-    tx: &mpsc::Sender<(usize, CanFrame)>,
+    tx: &mpsc::Sender<(usize, CanFrame, f64)>,
     clients: &Mutex<Vec<(usize, TcpStream)>>,
     stop: &AtomicBool,
+    start: Instant,
 ) -> Result<(), Error> {
     let mut w = s.try_clone()?;
-    s.set_read_timeout(Some(Duration::from_millis(50)))?;
-    let mut r = BufReader::new(s);
+    let mut r = MsgReader::new(s, false)?;
     w.write_all(Msg::Hi.render().as_bytes())?;
     let mut registered = false;
     while !stop.load(Ordering::Relaxed) {
-        let m = match read_msg(&mut r) {
-            Ok(Some(m)) => m,
-            Ok(None) => break,
-            Err(Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                continue;
-            }
+        let m = match r.next(Duration::from_millis(50)) {
+            Ok(Next::Msg(m)) => m,
+            Ok(Next::Closed) => break,
+            Ok(Next::Timeout) => continue,
+            Err(Error::Io(e)) => return Err(Error::Io(e)),
             Err(e) => {
                 w.write_all(
                     Msg::Error(e.to_string().replace(['<', '>'], ""))
@@ -453,7 +527,7 @@ fn client_loop(
                 }
             }
             Ok(Msg::Send(f)) => {
-                let _ = tx.send((id, f));
+                let _ = tx.send((id, f, start.elapsed().as_secs_f64()));
             }
             Ok(other) => w.write_all(
                 Msg::Error(format!("unexpected {}", other.render()))

@@ -133,6 +133,25 @@ pub struct PidGains {
     pub tf: f64,
 }
 
+impl PidGains {
+    /// Gains that place a joint's poles at `hz` with damping 0.7 on its
+    /// largest link inertia `J_max` (eq. 4.8): `kp = J w^2`,
+    /// `kd = 1.4 J w`, `ki = kp w / 10`, with a derivative filter of `tf`
+    /// s. The starting point of the experiment's tuning (link encoder,
+    /// `tf` 50 ms), and the gains `mrr control run` derives from a bounds
+    /// file (motor encoder, `tf` 5 ms).
+    pub fn from_bounds(b: &crate::JointBounds, hz: f64, tf: f64) -> PidGains {
+        let w = std::f64::consts::TAU * hz;
+        let j = b.inertia[1];
+        PidGains {
+            kp: j * w * w,
+            ki: j * w * w * w / 10.0,
+            kd: 1.4 * j * w,
+            tf,
+        }
+    }
+}
+
 /// A discrete PID on the link angle with a filtered derivative and
 /// conditional-integration anti-windup; its link torque reaches the motor
 /// divided by the ratio, and saturates at the motor's torque limit.

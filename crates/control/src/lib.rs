@@ -56,6 +56,7 @@ pub enum Error {
 
 /// Bounds on one joint's desired motion: sup |qd'|, |qd''|, |qd'''|.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MotionBounds {
     /// rad/s.
     pub velocity: f64,
@@ -110,6 +111,7 @@ impl Config {
 
 /// Viscous plus Coulomb friction bound `F1 + F2 |v|` (eq. 4.9).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FrictionBound {
     /// F1: the Coulomb level, N m.
     pub coulomb: f64,
@@ -121,6 +123,7 @@ pub struct FrictionBound {
 /// 4.35-4.39), in our units: link side in rad and N m, motor side in motor
 /// rad (`theta_m`), so `N` multiplies where the thesis divides.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Constants {
     /// K10 = F_ls + max |g| + disturbance bound, N m.
     pub k10: f64,
@@ -153,6 +156,7 @@ pub struct Constants {
 
 /// Everything one joint's controller may know about the robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct JointBounds {
     /// Joint instance.
     pub joint: String,
@@ -184,6 +188,56 @@ pub struct JointBounds {
     pub torque_limit: f64,
     /// The control-law constants.
     pub constants: Constants,
+}
+
+/// The document `mrr bounds` writes and `mrr control run --bounds` reads:
+/// an assembly's joint bounds with what they were computed for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsFile {
+    /// Assembly id.
+    pub assembly: String,
+    /// Largest payload the bounds cover, kg.
+    pub payload_max_kg: f64,
+    /// The trajectory they were computed for, as given (`sine:A_DEG,T_S`).
+    pub trajectory: String,
+    /// Its motion bounds.
+    pub motion: MotionBounds,
+    /// Link gain used for K31, 1/s^2.
+    pub link_kp: f64,
+    /// Workspace samples.
+    pub samples: usize,
+    /// One per joint, in chain order.
+    pub joints: Vec<JointBounds>,
+}
+
+impl BoundsFile {
+    /// Every value a controller relies on that is out of range, as
+    /// `joints[i].field: why`; empty when the file can be used.
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.joints.is_empty() {
+            out.push("joints: no joint".into());
+        }
+        for (i, b) in self.joints.iter().enumerate() {
+            let mut need = |field: &str, v: f64, ok: bool| {
+                if !(v.is_finite() && ok) {
+                    out.push(format!(
+                        "joints[{i}] ({}).{field}: {v} is out of range",
+                        b.joint
+                    ));
+                }
+            };
+            need("ratio", b.ratio, b.ratio >= 1.0);
+            need("torque_limit", b.torque_limit, b.torque_limit > 0.0);
+            need("motor_inertia", b.motor_inertia, b.motor_inertia > 0.0);
+            need("inertia[0]", b.inertia[0], b.inertia[0] > 0.0);
+            need("inertia[1]", b.inertia[1], b.inertia[1] >= b.inertia[0]);
+            need("gravity", b.gravity, b.gravity >= 0.0);
+            need("stiffness[0]", b.stiffness[0], b.stiffness[0] > 0.0);
+        }
+        out
+    }
 }
 
 /// Bounds of every joint of `model` (catalog data for the drives).

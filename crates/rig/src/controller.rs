@@ -81,6 +81,31 @@ pub struct ControllerConfig {
     pub joints: Vec<ControlledJoint>,
 }
 
+impl ControllerConfig {
+    /// The controller for joints with these bounds: ratio and torque limit
+    /// from each, PID gains by [`PidGains::from_bounds`] at 2 Hz with a 5 ms
+    /// derivative filter (the feedback is the motor encoder: a 50 ms filter,
+    /// right for a link encoder, lets puma's shoulder drift unstable over
+    /// 20 s at 500 Hz); watchdog 3 cycles, heartbeat timeout 0.35 s, no
+    /// fault reset.
+    pub fn from_bounds(bounds: &[mrr_control::JointBounds], rate_hz: f64) -> Self {
+        ControllerConfig {
+            rate_hz,
+            watchdog_cycles: 3,
+            heartbeat_timeout: 0.35,
+            fault_reset: None,
+            joints: bounds
+                .iter()
+                .map(|b| ControlledJoint {
+                    ratio: b.ratio,
+                    torque_limit: b.torque_limit,
+                    pid: PidGains::from_bounds(b, 2.0, 0.005),
+                })
+                .collect(),
+        }
+    }
+}
+
 /// One step of the boot: read a drive's object, or write one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum BootStep {
@@ -147,6 +172,9 @@ pub struct Controller {
     pids0: Vec<Pid>,
     enable_word: u16,
     enable_cycles: u32,
+    /// Per joint: sum of squared measured tracking errors (deg^2), largest
+    /// |error| (deg), samples.
+    tracking: Vec<(f64, f64, u64)>,
 }
 
 impl Controller {
@@ -193,6 +221,31 @@ impl Controller {
             pids0: pids,
             enable_word: cw::SHUTDOWN,
             enable_cycles: 0,
+            tracking: vec![(0.0, 0.0, 0); n],
+        }
+    }
+
+    /// Per joint, the mean squared and the largest tracking error the
+    /// controller measured (motor encoder over the ratio), deg^2 and deg.
+    pub fn tracking(&self) -> Vec<(f64, f64)> {
+        self.tracking
+            .iter()
+            .map(|(s, m, k)| (s / (*k).max(1) as f64, *m))
+            .collect()
+    }
+
+    /// The next instant (s) at which [`Controller::tick`] has something to do,
+    /// so a wall-clock loop can wait for frames until then.
+    pub fn next_event(&self) -> f64 {
+        match self.phase {
+            Phase::Boot => self
+                .sdo_deadline
+                .iter()
+                .zip(&self.boot_sent)
+                .filter(|(_, sent)| **sent)
+                .map(|(d, _)| *d)
+                .fold(f64::INFINITY, f64::min),
+            _ => self.compute_at.unwrap_or(f64::INFINITY).min(self.next_sync),
         }
     }
 
@@ -497,7 +550,12 @@ impl Controller {
                     let theta = f64::from(counts) / self.counts_per_rad[i];
                     let theta0 = self.theta0.as_ref().map_or(theta, |t| t[i]);
                     let q = traj[i].offset + (theta - theta0) / self.ratio[i];
-                    let tau = self.pids[i].step(traj[i].sample(t)[0], q);
+                    let want = traj[i].sample(t)[0];
+                    let e = (want - q).to_degrees();
+                    self.tracking[i].0 += e * e;
+                    self.tracking[i].1 = self.tracking[i].1.max(e.abs());
+                    self.tracking[i].2 += 1;
+                    let tau = self.pids[i].step(want, q);
                     let pm = (tau / self.rated[i] * 1000.0)
                         .round()
                         .clamp(-32768.0, 32767.0) as i16;
@@ -516,6 +574,11 @@ impl Controller {
         if self.phase == Phase::Stopped {
             self.quick_stop(out);
         }
+    }
+
+    /// Count something the transport received that was no usable frame.
+    pub fn receive_bad(&mut self) {
+        self.bad_frames += 1;
     }
 
     /// Handle a frame received at `now` (s).

@@ -224,6 +224,16 @@ impl DriveNode {
         if self.applied != 0.0 && period > 0 && now - self.last_sync > 1.5e-6 * f64::from(period) {
             self.applied = 0.0;
         }
+        // The master is gone (no SYNC for the watchdog's cycles): quick stop,
+        // as for missed commands, rather than stay enabled with no torque.
+        if period > 0
+            && self.cia402.torque_enabled()
+            && now - self.last_sync > f64::from(self.missed_limit) * 1e-6 * f64::from(period)
+        {
+            self.cia402
+                .apply(mrr_canopen::cia402::controlword::QUICK_STOP);
+            self.cia402.quick_stop_done();
+        }
         if self.silent || now < self.next_heartbeat {
             return;
         }

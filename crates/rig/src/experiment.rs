@@ -432,23 +432,12 @@ fn set_param(law: &mut Law, i: usize, k: usize, v: f64) {
 /// configuration 1), and table 5.7's nonlinear parameters.
 pub fn initial(kind: Kind, bounds: &[JointBounds]) -> Law {
     match kind {
-        Kind::Pid => {
-            let w = std::f64::consts::TAU * 2.0;
-            Law::Pid(
-                bounds
-                    .iter()
-                    .map(|b| {
-                        let j = b.inertia[1];
-                        PidGains {
-                            kp: j * w * w,
-                            ki: j * w * w * w / 10.0,
-                            kd: 1.4 * j * w,
-                            tf: 0.05,
-                        }
-                    })
-                    .collect(),
-            )
-        }
+        Kind::Pid => Law::Pid(
+            bounds
+                .iter()
+                .map(|b| PidGains::from_bounds(b, 2.0, 0.05))
+                .collect(),
+        ),
         Kind::Robust => {
             let table = RobustParams::table_5_7();
             Law::Robust(

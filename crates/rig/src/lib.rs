@@ -16,6 +16,7 @@
 mod controller;
 mod drive;
 pub mod experiment;
+pub mod realtime;
 
 pub use controller::{ControlledJoint, Controller, ControllerConfig, Reaction, ReactionKind};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
@@ -43,6 +44,9 @@ pub enum Error {
     /// The joint bounds.
     #[error(transparent)]
     Control(#[from] mrr_control::Error),
+    /// The CAN transport failed (the connection is gone).
+    #[error("CAN transport")]
+    Transport(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// A setting.
     #[error("setting `{name}`: {why}")]
     Config {
@@ -103,8 +107,11 @@ pub struct DemoConfig {
     pub heartbeat_timeout: f64,
     /// Amplitude and period of the sinusoid every joint follows about its start.
     pub trajectory: (f64, f64),
-    /// PID gains (link side, N m per rad).
+    /// PID gains (link side, N m per rad) of every joint.
     pub pid: PidGains,
+    /// Per-joint gains instead of `pid` (e.g. from
+    /// [`ControllerConfig::from_bounds`]).
+    pub pid_per_joint: Option<Vec<PidGains>>,
     /// Seconds after a reaction to try a fault reset and enable again, once
     /// every drive answers and heartbeats are fresh; `None`: stay stopped.
     pub fault_reset: Option<f64>,
@@ -120,10 +127,15 @@ impl DemoConfig {
             fault_reset: self.fault_reset,
             joints: joints
                 .iter()
-                .map(|j| ControlledJoint {
+                .enumerate()
+                .map(|(i, j)| ControlledJoint {
                     ratio: j.ratio,
                     torque_limit: j.peak_torque,
-                    pid: self.pid,
+                    pid: self
+                        .pid_per_joint
+                        .as_ref()
+                        .and_then(|g| g.get(i).copied())
+                        .unwrap_or(self.pid),
                 })
                 .collect(),
         }
@@ -148,6 +160,7 @@ impl DemoConfig {
                 tf: 0.005,
             },
             fault_reset: None,
+            pid_per_joint: None,
         }
     }
 }
@@ -227,6 +240,72 @@ fn describe(f: &DemoFault) -> String {
     }
 }
 
+/// The plant of an assembly with one emulated drive's data per joint.
+pub(crate) struct Plant {
+    pub(crate) model: Model,
+    pub(crate) joints: Vec<mrr_dynamics::FlexJoint>,
+    pub(crate) sim: Simulator,
+    /// 0x6076: the motor rated torque (table 2.1) target torques are per mille of.
+    pub(crate) rated: Vec<f64>,
+    /// Start angles: 0, or the middle of a range that excludes 0.
+    pub(crate) q0: Vec<f64>,
+    /// Motor encoder counts per revolution.
+    pub(crate) cpr: u32,
+}
+
+impl Plant {
+    /// At rest at `q0` with the springs carrying gravity.
+    pub(crate) fn build(
+        catalog: &mrr_catalog::Catalog,
+        assembly: &str,
+        seed: u64,
+    ) -> Result<Plant, Error> {
+        let model = Model::new(&mrr_assembly::resolve(catalog, assembly)?)?;
+        if model.dof() > 127 {
+            return Err(Error::Config {
+                name: "assembly",
+                why: "more than 127 drives".into(),
+            });
+        }
+        let joints = flex_joints(&model, catalog)?;
+        let plant_cfg = SimConfig {
+            seed,
+            ..SimConfig::default()
+        };
+        let cpr = plant_cfg.sensors.motor_counts_per_rev;
+        let mut sim = Simulator::new(&model, None, joints.clone(), plant_cfg);
+        let q0: Vec<f64> = model
+            .limits()
+            .map(|(lo, hi)| {
+                if lo > 0.0 || hi < 0.0 {
+                    0.5 * (lo + hi)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        sim.set_rest(&q0);
+        let rated: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                catalog
+                    .module(&j.module)
+                    .and_then(|m| m.joint.as_ref())
+                    .map_or(1.0, |s| s.motor.rated_torque)
+            })
+            .collect();
+        Ok(Plant {
+            model,
+            joints,
+            sim,
+            rated,
+            q0,
+            cpr,
+        })
+    }
+}
+
 /// The bus node that sends injected frames.
 const INJECTOR: usize = 127;
 
@@ -250,45 +329,15 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             why: "at most 5 kHz: the plant runs at 10 kHz".into(),
         });
     }
-    let model = Model::new(&mrr_assembly::resolve(catalog, &cfg.assembly)?)?;
+    let Plant {
+        model,
+        joints,
+        mut sim,
+        rated,
+        q0,
+        cpr,
+    } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
     let n = model.dof();
-    if n > 127 {
-        return Err(Error::Config {
-            name: "assembly",
-            why: "more than 127 drives".into(),
-        });
-    }
-    let joints = flex_joints(&model, catalog)?;
-    let plant_cfg = SimConfig {
-        seed: cfg.seed,
-        ..SimConfig::default()
-    };
-    let cpr = plant_cfg.sensors.motor_counts_per_rev;
-    let mut sim = Simulator::new(&model, None, joints.clone(), plant_cfg);
-    let q0 = vec![0.0; n];
-    let q0: Vec<f64> = q0
-        .iter()
-        .zip(model.limits())
-        .map(|(_, (lo, hi))| {
-            if lo > 0.0 || hi < 0.0 {
-                0.5 * (lo + hi)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    sim.set_rest(&q0);
-    // 0x6076, the rated torque target torques are per mille of: the motor's (table 2.1).
-    let rated: Vec<f64> = model
-        .joints
-        .iter()
-        .map(|j| {
-            catalog
-                .module(&j.module)
-                .and_then(|m| m.joint.as_ref())
-                .map_or(1.0, |s| s.motor.rated_torque)
-        })
-        .collect();
     let mut drives: Vec<DriveNode> = (0..n)
         .map(|i| {
             DriveNode::new((i + 1) as u8, rated[i], cpr).with_missed_limit(cfg.watchdog_cycles)

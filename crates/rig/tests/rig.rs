@@ -495,3 +495,33 @@ fn no_fault_makes_a_drive_apply_a_stale_torque() {
         }
     }
 }
+
+/// The gains `mrr control run` derives from a bounds file hold puma at
+/// 500 Hz for 20 s, and track better than a tenth of the motion.
+#[test]
+fn gains_from_a_bounds_file_hold_the_arm_at_500_hz_for_20_s() {
+    let cat = cat();
+    let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+    let b = mrr_control::joint_bounds(
+        &model,
+        &cat,
+        &mrr_control::Config::for_sinusoid(3, 0.2, 2.0),
+    )
+    .unwrap();
+    let ctl = mrr_rig::ControllerConfig::from_bounds(&b, 500.0);
+    let r = demo(
+        &cat,
+        &DemoConfig {
+            rate_hz: 500.0,
+            duration: 20.0,
+            pid_per_joint: Some(ctl.joints.iter().map(|j| j.pid).collect()),
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    for j in &r.joints {
+        // 0.2 rad is 11.5 deg: a tenth of it squared is 1.3 deg^2.
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 1.3, "{j:?}");
+    }
+}

@@ -1,0 +1,347 @@
+//! The loop in wall-clock time, over a real transport ([`CanBus`]): the
+//! emulated drives with their plant in one process (`mrr drive emulate`),
+//! the controller node in another (`mrr control run`), and between them
+//! `mrr bus serve`, a socketcand daemon, or SocketCAN.
+//!
+//! The same state machines as the simulated demo run here; only the clock
+//! and the transport differ. The plant integrates at 10 kHz and catches up
+//! with the wall clock before every wait, so a drive answers a SYNC with
+//! the plant's state at the time it arrived.
+
+use crate::drive::DriveNode;
+use crate::{Controller, ControllerConfig, Error, Plant, Reaction};
+use mrr_canopen::CanFrame;
+use mrr_canopen::cob;
+use mrr_canopen::transport::{CanBus, Received};
+use mrr_control::Sinusoid;
+use mrr_dynamics::Reading;
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+fn transport<E: std::error::Error + Send + Sync + 'static>(e: E) -> Error {
+    Error::Transport(Box::new(e))
+}
+
+/// Settings of [`emulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmulateConfig {
+    /// Assembly id: one drive per joint.
+    pub assembly: String,
+    /// Node id of each joint's drive, in chain order (default 1..=n).
+    pub nodes: Option<Vec<u8>>,
+    /// Stop after this many seconds; `None`: until `stop`.
+    pub duration: Option<f64>,
+    /// Seed of the plant's sensor noise.
+    pub seed: u64,
+    /// SYNCs without a fresh command after which a drive quick-stops itself.
+    pub watchdog_cycles: u32,
+}
+
+impl EmulateConfig {
+    /// The node ids for `n` joints: given, or 1..=n; each 1 to 127, once.
+    pub fn node_ids(&self, n: usize) -> Result<Vec<u8>, Error> {
+        let nodes: Vec<u8> = self
+            .nodes
+            .clone()
+            .unwrap_or_else(|| (1..=n.min(127) as u8).collect());
+        if nodes.len() != n || nodes.iter().any(|&id| !(1..=127).contains(&id)) {
+            return Err(Error::Config {
+                name: "nodes",
+                why: format!("{} node ids for {n} joints, each 1 to 127", nodes.len()),
+            });
+        }
+        let mut seen = [false; 128];
+        for &id in &nodes {
+            if std::mem::replace(&mut seen[usize::from(id)], true) {
+                return Err(Error::Config {
+                    name: "nodes",
+                    why: format!("node id {id} given twice"),
+                });
+            }
+        }
+        Ok(nodes)
+    }
+
+    /// Check the settings against the catalog before any bus is opened.
+    pub fn check(&self, catalog: &mrr_catalog::Catalog) -> Result<(), Error> {
+        let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(catalog, &self.assembly)?)?;
+        mrr_dynamics::flex_joints(&model, catalog)?;
+        self.node_ids(model.dof()).map(|_| ())
+    }
+}
+
+/// What an emulation saw.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EmulateReport {
+    /// Assembly id.
+    pub assembly: String,
+    /// Node ids, in chain order.
+    pub nodes: Vec<u8>,
+    /// Wall-clock seconds run.
+    pub seconds: f64,
+    /// Plant steps integrated.
+    pub plant_steps: u64,
+    /// Largest lag of the plant behind the wall clock before it caught up, ms.
+    pub max_lag_ms: f64,
+    /// Frames received, sent.
+    pub frames: (u64, u64),
+    /// Frames the drives could not use.
+    pub bad_frames: u64,
+    /// Commands the drives refused as older than one cycle.
+    pub stale_refused: u64,
+    /// Each drive's CiA 402 state at the end.
+    pub final_states: Vec<String>,
+    /// Link angles at the end, rad.
+    pub final_q: Vec<f64>,
+}
+
+/// Run one emulated drive per joint of `cfg.assembly`, around its plant,
+/// on `bus`, until the duration has passed or `stop` is set.
+pub fn emulate<B: CanBus>(
+    catalog: &mrr_catalog::Catalog,
+    bus: &mut B,
+    cfg: &EmulateConfig,
+    stop: &AtomicBool,
+) -> Result<EmulateReport, Error> {
+    let Plant {
+        model,
+        mut sim,
+        rated,
+        cpr,
+        ..
+    } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
+    let n = model.dof();
+    let nodes = cfg.node_ids(n)?;
+    let mut drives: Vec<DriveNode> = (0..n)
+        .map(|i| DriveNode::new(nodes[i], rated[i], cpr).with_missed_limit(cfg.watchdog_cycles))
+        .collect();
+    let dt = sim.dt();
+    let mut reading = Reading::new(n);
+    let mut theta = vec![0.0; n];
+    let mut tau = vec![0.0; n];
+    let mut out: Vec<CanFrame> = Vec::with_capacity(16);
+    let (mut frames_in, mut frames_out, mut bus_bad) = (0u64, 0u64, 0u64);
+    let (mut plant_t, mut steps, mut max_lag) = (0.0f64, 0u64, 0.0f64);
+    let start = Instant::now();
+    loop {
+        let now = start.elapsed().as_secs_f64();
+        if stop.load(Ordering::Relaxed) || cfg.duration.is_some_and(|d| now >= d) {
+            break;
+        }
+        max_lag = max_lag.max(now - plant_t);
+        while plant_t + dt <= now {
+            for d in &mut drives {
+                d.tick(plant_t, &mut out);
+            }
+            for (t, d) in tau.iter_mut().zip(&drives) {
+                *t = d.applied_torque();
+            }
+            sim.set_motor_torque(&tau);
+            sim.step();
+            plant_t += dt;
+            steps += 1;
+        }
+        for f in out.drain(..) {
+            bus.send(&f).map_err(transport)?;
+            frames_out += 1;
+        }
+        let wait = (plant_t + dt - start.elapsed().as_secs_f64()).clamp(20e-6, 1e-3);
+        match bus.recv(Duration::from_secs_f64(wait)).map_err(transport)? {
+            Received::Frame(f) => {
+                frames_in += 1;
+                let now = start.elapsed().as_secs_f64();
+                sim.read(&mut reading);
+                for (th, c) in theta.iter_mut().zip(&reading.motor_counts) {
+                    *th = sim.motor_angle_of(*c);
+                }
+                for (i, d) in drives.iter_mut().enumerate() {
+                    d.receive(&f, now, theta[i], &mut out);
+                }
+            }
+            Received::Bad(_) => bus_bad += 1,
+            Received::Timeout => {}
+        }
+    }
+    Ok(EmulateReport {
+        assembly: cfg.assembly.clone(),
+        nodes,
+        seconds: start.elapsed().as_secs_f64(),
+        plant_steps: steps,
+        max_lag_ms: max_lag * 1e3,
+        frames: (frames_in, frames_out),
+        bad_frames: bus_bad + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
+        stale_refused: drives.iter().map(DriveNode::stale_commands).sum(),
+        final_states: drives
+            .iter()
+            .map(|d| format!("{:?}", d.cia402.state()))
+            .collect(),
+        final_q: sim.q().to_vec(),
+    })
+}
+
+/// Cycle-time statistics of the SYNCs the controller sent, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Jitter {
+    /// The nominal period.
+    pub period: f64,
+    /// Intervals measured.
+    pub intervals: u64,
+    /// Mean interval.
+    pub mean: f64,
+    /// Standard deviation of the interval.
+    pub std: f64,
+    /// Shortest.
+    pub min: f64,
+    /// Longest.
+    pub max: f64,
+    /// 99th percentile of |interval - period|.
+    pub p99_abs_dev: f64,
+}
+
+impl Jitter {
+    /// Statistics of the intervals between `instants` (s), against `period` (s).
+    pub fn of(instants: &[f64], period: f64) -> Jitter {
+        let d: Vec<f64> = instants.windows(2).map(|w| (w[1] - w[0]) * 1e6).collect();
+        let k = d.len().max(1) as f64;
+        let mean = d.iter().sum::<f64>() / k;
+        let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k;
+        let mut dev: Vec<f64> = d.iter().map(|x| (x - period * 1e6).abs()).collect();
+        dev.sort_by(f64::total_cmp);
+        let p99 = dev
+            .get(((dev.len() as f64 * 0.99).ceil() as usize).saturating_sub(1))
+            .copied()
+            .unwrap_or(0.0);
+        Jitter {
+            period: period * 1e6,
+            intervals: d.len() as u64,
+            mean,
+            std: var.sqrt(),
+            min: if d.is_empty() {
+                0.0
+            } else {
+                d.iter().copied().fold(f64::INFINITY, f64::min)
+            },
+            max: d.iter().copied().fold(0.0, f64::max),
+            p99_abs_dev: p99,
+        }
+    }
+}
+
+/// One joint as the controller measured it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlJoint {
+    /// Node id.
+    pub node: u8,
+    /// Rated torque read from the drive (0x6076), N m.
+    pub rated_torque_nm: f64,
+    /// Encoder counts per motor revolution read from the drive (0x608F:1).
+    pub counts_per_rev: f64,
+    /// Mean squared tracking error, measured, deg^2.
+    pub mse_deg2: f64,
+    /// Largest |tracking error|, measured, deg.
+    pub max_error_deg: f64,
+}
+
+/// What a controller run saw.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlReport {
+    /// SYNC rate, Hz.
+    pub rate_hz: f64,
+    /// Wall-clock seconds run.
+    pub seconds: f64,
+    /// When operation began, s (`None`: it never did).
+    pub boot_s: Option<f64>,
+    /// Control cycles run in operation.
+    pub cycles: u64,
+    /// Cycles whose feedback was incomplete at the compute instant.
+    pub deadline_misses: u64,
+    /// SYNC interval statistics over the whole run, us.
+    pub cycle_time_us: Jitter,
+    /// The first reaction, if any.
+    pub reaction: Option<Reaction>,
+    /// Every reaction.
+    pub reactions: Vec<Reaction>,
+    /// Frames received and ignored.
+    pub bad_frames: u64,
+    /// Per joint.
+    pub joints: Vec<ControlJoint>,
+}
+
+/// Run the controller node on `bus` for `duration` s (or until `stop`):
+/// boot the drives, then SYNC at the rate and follow `trajectory` (one per
+/// joint, about where each joint stands when operation begins).
+pub fn control<B: CanBus>(
+    bus: &mut B,
+    cfg: &ControllerConfig,
+    trajectory: &[Sinusoid],
+    duration: f64,
+    stop: &AtomicBool,
+) -> Result<ControlReport, Error> {
+    let n = cfg.joints.len();
+    if trajectory.len() != n || n == 0 || n > 127 {
+        return Err(Error::Config {
+            name: "trajectory",
+            why: format!(
+                "{} trajectories for {n} joints (1 to 127)",
+                trajectory.len()
+            ),
+        });
+    }
+    if !(cfg.rate_hz.is_finite() && cfg.rate_hz > 0.0 && cfg.rate_hz <= 5000.0) {
+        return Err(Error::Config {
+            name: "rate_hz",
+            why: format!("{} must be in (0, 5000] Hz", cfg.rate_hz),
+        });
+    }
+    let mut ctl = Controller::new(cfg);
+    let mut out: Vec<CanFrame> = Vec::with_capacity(2 * n + 2);
+    let mut syncs: Vec<f64> = Vec::with_capacity((duration * cfg.rate_hz) as usize + 16);
+    let start = Instant::now();
+    loop {
+        let now = start.elapsed().as_secs_f64();
+        if now >= duration || stop.load(Ordering::Relaxed) {
+            break;
+        }
+        ctl.tick(now, trajectory, &mut out);
+        for f in out.drain(..) {
+            if f.raw_id() == cob::SYNC {
+                syncs.push(start.elapsed().as_secs_f64());
+            }
+            bus.send(&f).map_err(transport)?;
+        }
+        let until = ctl.next_event().min(duration);
+        let wait = (until - start.elapsed().as_secs_f64()).clamp(10e-6, 1e-3);
+        match bus.recv(Duration::from_secs_f64(wait)).map_err(transport)? {
+            Received::Frame(f) => ctl.receive(&f, start.elapsed().as_secs_f64()),
+            // Counted with the controller's own bad frames below.
+            Received::Bad(_) => ctl.receive_bad(),
+            Received::Timeout => {}
+        }
+    }
+    let tracking = ctl.tracking();
+    Ok(ControlReport {
+        rate_hz: cfg.rate_hz,
+        seconds: start.elapsed().as_secs_f64(),
+        boot_s: ctl.boot_time(),
+        cycles: ctl.cycles(),
+        deadline_misses: ctl.deadline_misses(),
+        cycle_time_us: Jitter::of(&syncs, 1.0 / cfg.rate_hz),
+        reaction: ctl.reaction(),
+        reactions: ctl.reactions().to_vec(),
+        bad_frames: ctl.bad_frames(),
+        joints: ctl
+            .drive_data()
+            .into_iter()
+            .zip(tracking)
+            .enumerate()
+            .map(|(i, ((rated, cpr), (mse, max)))| ControlJoint {
+                node: i as u8 + 1,
+                rated_torque_nm: rated,
+                counts_per_rev: cpr,
+                mse_deg2: mse,
+                max_error_deg: max,
+            })
+            .collect(),
+    })
+}

@@ -1,0 +1,159 @@
+//! The loop across processes, in wall-clock time: `mrr bus serve`,
+//! `mrr drive emulate` and `mrr control run` on 127.0.0.1, at 500 Hz for
+//! 20 s. A test binary of its own, so no other test competes for the two
+//! cores while it runs.
+
+mod common;
+
+use serde_json::Value;
+use std::io::BufRead as _;
+use std::process::{Child, Command, Stdio};
+
+fn mrr_cmd(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_mrr"));
+    c.args(args);
+    c
+}
+
+/// Start `mrr bus serve` on a free loopback port; its address.
+pub fn serve(seconds: &str) -> (Child, String) {
+    let mut server = mrr_cmd(&[
+        "bus",
+        "serve",
+        "--listen",
+        "127.0.0.1:0",
+        "--duration",
+        seconds,
+    ])
+    .stdout(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(server.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap()
+        .to_string();
+    (server, addr)
+}
+
+fn finish(child: Child) -> Value {
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}: {text}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"))
+}
+
+#[test]
+fn the_loop_runs_across_processes_at_500_hz_for_20_s() {
+    let dir = std::env::temp_dir().join(format!("mrr-mp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bounds = dir.join("puma.yaml");
+    let (code, yaml, err) = common::mrr(&[
+        "bounds",
+        "--assembly",
+        "puma",
+        "--trajectory",
+        "sine:10,2",
+        "--format",
+        "yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&bounds, yaml).unwrap();
+    let (server, addr) = serve("30");
+    // The watchdogs allow 50 ms of silence (25 cycles) and 1 s without a
+    // heartbeat: a shared 2-core CI machine can stall a process for a few
+    // milliseconds; a lost drive is still caught within a tenth of a second.
+    let drives = mrr_cmd(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        "24",
+        "--watchdog",
+        "25",
+        "--format",
+        "json",
+    ])
+    .stdout(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let control = mrr_cmd(&[
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--rate",
+        "500",
+        "--duration",
+        "20",
+        "--watchdog",
+        "25",
+        "--heartbeat-timeout",
+        "1",
+        "--format",
+        "json",
+    ])
+    .stdout(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let c = finish(control);
+    let d = finish(drives);
+    drop(server);
+    let f = |v: &Value| v.as_f64().unwrap();
+    eprintln!("control: {c}\ndrives: {d}");
+    assert!(c["reaction"].is_null(), "{}", c["reaction"]);
+    let boot = f(&c["boot_s"]);
+    assert!(boot > 0.0 && boot < 1.0, "boot {boot}");
+    let cycles = f(&c["cycles"]);
+    let expected = (20.0 - boot) * 500.0;
+    assert!(
+        (cycles - expected).abs() < 0.02 * expected,
+        "{cycles} cycles, {expected} expected"
+    );
+    assert!(
+        f(&c["deadline_misses"]) < 0.05 * cycles,
+        "{}",
+        c["deadline_misses"]
+    );
+    // The SYNC period holds on average; its spread is the figure reported.
+    let j = &c["cycle_time_us"];
+    assert_eq!(f(&j["period"]), 2000.0);
+    assert!((f(&j["mean"]) - 2000.0).abs() < 20.0, "{j}");
+    assert!(f(&j["std"]) > 0.0 && f(&j["p99_abs_dev"]) < 2000.0, "{j}");
+    // The controller read each drive's rated torque and resolution.
+    let joints = c["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 3);
+    let rated: Vec<f64> = joints.iter().map(|j| f(&j["rated_torque_nm"])).collect();
+    assert_eq!(rated, [4.08, 1.96, 0.81]);
+    for j in joints {
+        assert_eq!(f(&j["counts_per_rev"]), f64::from(1u32 << 20));
+        assert!(f(&j["mse_deg2"]) < 5.0, "{j}");
+    }
+    // The drives outlive the controller by 4 s: with its SYNC gone they
+    // quick-stopped themselves (to switch on disabled) instead of staying
+    // enabled with no torque.
+    assert!(
+        d["final_states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s == "SwitchOnDisabled"),
+        "{}",
+        d["final_states"]
+    );
+    assert_eq!(f(&d["bad_frames"]), 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
