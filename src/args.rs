@@ -311,6 +311,9 @@ pub enum ControlAction {
         /// After a reaction, try a fault reset this many seconds later.
         #[arg(long, value_name = "SECONDS")]
         fault_reset: Option<f64>,
+        /// How long to wait for each SDO answer at boot before asking again, s.
+        #[arg(long, default_value_t = 0.05)]
+        sdo_timeout: f64,
     },
 }
 

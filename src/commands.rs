@@ -100,6 +100,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                     watchdog,
                     heartbeat_timeout,
                     fault_reset,
+                    sdo_timeout,
                 },
         } => crate::realtime::control(
             g,
@@ -112,6 +113,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 watchdog,
                 heartbeat_timeout,
                 fault_reset,
+                sdo_timeout,
             },
         ),
         Command::Drive {

@@ -98,6 +98,7 @@ pub struct ControlOpts {
     pub watchdog: u32,
     pub heartbeat_timeout: f64,
     pub fault_reset: Option<f64>,
+    pub sdo_timeout: f64,
 }
 
 /// `sine:A_DEG,T_S` as (amplitude rad, period s).
@@ -140,6 +141,7 @@ pub fn control(g: &Global, bus: &str, bounds: &Path, o: ControlOpts) -> Result<(
         ("--rate", o.rate),
         ("--duration", o.duration),
         ("--heartbeat-timeout", o.heartbeat_timeout),
+        ("--sdo-timeout", o.sdo_timeout),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return Err(anyhow!("{flag} must be a positive number").into());
@@ -174,6 +176,7 @@ pub fn control(g: &Global, bus: &str, bounds: &Path, o: ControlOpts) -> Result<(
         watchdog_cycles: o.watchdog,
         heartbeat_timeout: o.heartbeat_timeout,
         fault_reset: o.fault_reset,
+        sdo_timeout: o.sdo_timeout,
         ..ControllerConfig::from_bounds(&file.joints, o.rate)
     };
     let traj = vec![

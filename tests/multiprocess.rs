@@ -111,7 +111,9 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s() {
     .unwrap();
     let c = finish(control);
     let d = finish(drives);
-    drop(server);
+    let mut server = server;
+    server.kill().ok();
+    server.wait().ok();
     let f = |v: &Value| v.as_f64().unwrap();
     eprintln!("control: {c}\ndrives: {d}");
     assert!(c["reaction"].is_null(), "{}", c["reaction"]);

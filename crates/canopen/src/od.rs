@@ -91,18 +91,28 @@ pub mod abort {
     pub const LENGTH_MISMATCH: u32 = 0x0607_0010;
     /// Client/server command specifier not valid or unknown.
     pub const BAD_COMMAND: u32 = 0x0504_0001;
+    /// Invalid value for parameter (download only).
+    pub const VALUE_RANGE: u32 = 0x0609_0030;
 }
 
 /// An object dictionary.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ObjectDictionary {
     entries: BTreeMap<(u16, u8), Entry>,
+    /// Objects a write may set only to one of these values.
+    allowed: BTreeMap<(u16, u8), Vec<u32>>,
 }
 
 impl ObjectDictionary {
     /// An empty dictionary.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Let SDO writes set `index:sub` only to one of `values`; any other
+    /// value is aborted with [`abort::VALUE_RANGE`].
+    pub fn restrict(&mut self, index: u16, sub: u8, values: &[u32]) {
+        self.allowed.insert((index, sub), values.to_vec());
     }
 
     /// Add or replace an entry.
@@ -172,7 +182,16 @@ impl ObjectDictionary {
                 }
                 let mut v = [0u8; 4];
                 v[..size].copy_from_slice(&req[4..4 + size]);
-                e.value = u32::from_le_bytes(v);
+                let v = u32::from_le_bytes(v);
+                if self
+                    .allowed
+                    .get(&(index, sub))
+                    .is_some_and(|ok| !ok.contains(&v))
+                {
+                    return abort_frame(index, sub, abort::VALUE_RANGE);
+                }
+                let e = self.entries.get_mut(&(index, sub)).expect("checked above");
+                e.value = v;
                 resp[0] = 0x60;
                 resp
             }
@@ -475,5 +494,8 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
         false,
         (1 << 7) | (1 << 8) | (1 << 9),
     );
+    // Modes of operation: none (0), CSP (8), CSV (9), CST (10); anything
+    // else is refused, not stored.
+    od.restrict(0x6060, 0, &[0, 8, 9, 10]);
     od
 }

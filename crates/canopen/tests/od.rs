@@ -63,6 +63,17 @@ fn device_type_says_cia_402_and_writes_follow_the_access_rights() {
         SdoResponse::Aborted(abort::BAD_COMMAND)
     );
     assert!(sdo_download_request(0x6040, 0, 1, 3).is_none());
+    // A mode the drive does not have (1, profile position) is refused and
+    // not stored: the drive stays in mode 10.
+    assert_eq!(
+        aborted(
+            od.serve_sdo(&sdo_download_request(0x6060, 0, 1, 1).unwrap()),
+            0x6060,
+            0
+        ),
+        SdoResponse::Aborted(abort::VALUE_RANGE)
+    );
+    assert_eq!(od.get(0x6060, 0).unwrap().value, 10);
 }
 
 #[test]

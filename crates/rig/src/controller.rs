@@ -46,8 +46,9 @@ enum Phase {
     Stopped,
 }
 
-/// How long the controller waits for an SDO response before asking again, s.
-const SDO_TIMEOUT: f64 = 0.01;
+/// How long the controller waits for an SDO response before asking again,
+/// s, unless configured: the emulated drives answer within a frame time.
+pub const SDO_TIMEOUT: f64 = 0.01;
 /// Requests per SDO before the boot fails.
 const SDO_TRIES: u8 = 5;
 /// How long the drives may take from NMT start to operation enabled, s.
@@ -77,6 +78,9 @@ pub struct ControllerConfig {
     pub heartbeat_timeout: f64,
     /// Seconds after a reaction to try a fault reset; `None`: stay stopped.
     pub fault_reset: Option<f64>,
+    /// How long to wait for an SDO answer before asking again, s (each
+    /// request is sent up to five times).
+    pub sdo_timeout: f64,
     /// One per drive, node ids 1..=n in order.
     pub joints: Vec<ControlledJoint>,
 }
@@ -94,6 +98,7 @@ impl ControllerConfig {
             watchdog_cycles: 3,
             heartbeat_timeout: 0.35,
             fault_reset: None,
+            sdo_timeout: SDO_TIMEOUT,
             joints: bounds
                 .iter()
                 .map(|b| ControlledJoint {
@@ -172,6 +177,7 @@ pub struct Controller {
     pids0: Vec<Pid>,
     enable_word: u16,
     enable_cycles: u32,
+    sdo_timeout: f64,
     /// Per joint: sum of squared measured tracking errors (deg^2), largest
     /// |error| (deg), samples.
     tracking: Vec<(f64, f64, u64)>,
@@ -221,6 +227,7 @@ impl Controller {
             pids0: pids,
             enable_word: cw::SHUTDOWN,
             enable_cycles: 0,
+            sdo_timeout: cfg.sdo_timeout,
             tracking: vec![(0.0, 0.0, 0); n],
         }
     }
@@ -344,7 +351,7 @@ impl Controller {
                         );
                         self.boot_sent[i] = true;
                         self.sdo_tries[i] += 1;
-                        self.sdo_deadline[i] = now + SDO_TIMEOUT;
+                        self.sdo_deadline[i] = now + self.sdo_timeout;
                     }
                 }
                 // An unanswered request is sent again (an expedited download

@@ -150,6 +150,10 @@ impl DriveNode {
         }
         if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped {
             let r = self.od.serve_sdo(f.data());
+            // The mode written to 0x6060 (checked: 0, 8, 9 or 10) is the
+            // mode in effect, which 0x6061 displays.
+            let mode = self.od.get(0x6060, 0).map_or(0, |e| e.value);
+            self.od.set(0x6061, 0, mode);
             out.push(CanFrame::standard((cob::SDO_TX + n) as u16, &r).expect("valid SDO frame"));
         } else if id == cob::RPDO[0] + n && self.nmt == Nmt::Operational {
             match PdoMap::from_dictionary(&self.od, 0x1600) {

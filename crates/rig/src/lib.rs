@@ -125,6 +125,7 @@ impl DemoConfig {
             watchdog_cycles: self.watchdog_cycles,
             heartbeat_timeout: self.heartbeat_timeout,
             fault_reset: self.fault_reset,
+            sdo_timeout: controller::SDO_TIMEOUT,
             joints: joints
                 .iter()
                 .enumerate()

@@ -1,0 +1,262 @@
+//! CANopen conformance against independent code, over `mrr bus serve` on
+//! 127.0.0.1 with python-can's socketcand interface:
+//! - python-canopen, loading only our EDS, brings the emulated drive from
+//!   boot to operation enabled in mode 10, reads its objects by SDO and
+//!   exchanges PDOs (`tests/conformance/canopen_master.py`);
+//! - our controller node configures and runs an independent CiA 402 node
+//!   (python-canopen's LocalNode with the profile's state machine written
+//!   in `tests/conformance/cia402_node.py`).
+//!
+//! The Python packages are pinned; `.ci/run` installs them, and this test
+//! installs them into `target/pydeps` when they are missing.
+
+mod common;
+
+use serde_json::Value;
+use std::io::BufRead as _;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+
+const PY_PACKAGES: [&str; 2] = ["python-can==4.6.1", "canopen==2.4.1"];
+
+/// PYTHONPATH under which `import can, canopen` works (installing the
+/// pinned packages into target/pydeps if the interpreter lacks them).
+fn python_path() -> String {
+    let ok = |path: &str| {
+        Command::new("python3")
+            .args(["-c", "import can, canopen"])
+            .env("PYTHONPATH", path)
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if ok("") {
+        return String::new();
+    }
+    let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/pydeps");
+    let dir = target.to_str().unwrap().to_string();
+    if !ok(&dir) {
+        let status = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target", &dir])
+            .args(PY_PACKAGES)
+            .status()
+            .expect("python3 with pip");
+        assert!(status.success(), "pip install {PY_PACKAGES:?}");
+    }
+    assert!(ok(&dir), "python-can and canopen import from {dir}");
+    dir
+}
+
+fn serve(seconds: &str) -> (Child, String) {
+    let mut server = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args([
+            "bus",
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--duration",
+            seconds,
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(server.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap()
+        .to_string();
+    (server, addr)
+}
+
+fn json_of(child: Child, what: &str) -> Value {
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{what}: {text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = text.lines().last().unwrap_or_default();
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what}: {e}: {text}"))
+}
+
+/// End a helper process now rather than at its --duration.
+fn stop(mut child: Child) {
+    child.kill().ok();
+    child.wait().ok();
+}
+
+fn eds(dir: &std::path::Path) -> String {
+    let path = dir.join("drive1.eds");
+    let (code, _, err) = common::mrr(&[
+        "drive",
+        "eds",
+        "--node",
+        "1",
+        "--joint",
+        "small",
+        "-o",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    path.to_str().unwrap().to_string()
+}
+
+fn script(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/conformance")
+        .join(name)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mrr-conf-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos() {
+    let py = python_path();
+    let dir = tmpdir("master");
+    let eds = eds(&dir);
+    let (server, addr) = serve("40");
+    let (host, port) = addr.rsplit_once(':').unwrap();
+    // The master's RPDO timer runs beside its SYNC timer, not after it: the
+    // drive tolerates 50 cycles without a fresh command.
+    let drive = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args([
+            "drive",
+            "emulate",
+            "--bus",
+            &addr,
+            "--assembly",
+            "small-bench",
+            "--duration",
+            "25",
+            "--watchdog",
+            "50",
+            "--format",
+            "json",
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let master = Command::new("python3")
+        .arg(script("canopen_master.py"))
+        .args([host, port, &eds, "1"])
+        .env("PYTHONPATH", &py)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let m = json_of(master, "python-canopen master");
+    stop(drive);
+    stop(server);
+    assert_eq!(m["ok"], true, "{m}");
+    let seen = &m["seen"];
+    assert_eq!(seen["device_type"], 0x0002_0192);
+    assert_eq!(seen["rated_torque_mnm"], 810, "the small joint's 0.81 N m");
+    assert_eq!(
+        seen["enable_path"],
+        serde_json::json!(["ready_to_switch_on", "switched_on", "operation_enabled"])
+    );
+    assert_eq!(seen["mode_display"], 10);
+    assert_eq!(seen["torque_actual_per_mille"], 250);
+    assert_eq!(seen["torque_after_stop"], 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn our_controller_configures_and_runs_an_independent_cia_402_node() {
+    let py = python_path();
+    let dir = tmpdir("node");
+    let eds = eds(&dir);
+    let bounds = dir.join("bench.yaml");
+    let (code, yaml, err) = common::mrr(&[
+        "bounds",
+        "--assembly",
+        "small-bench",
+        "--trajectory",
+        "sine:10,4",
+        "--format",
+        "yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&bounds, yaml).unwrap();
+    let (server, addr) = serve("40");
+    let (host, port) = addr.rsplit_once(':').unwrap();
+    let node = Command::new("python3")
+        .arg(script("cia402_node.py"))
+        .args([host, port, &eds, "1", "9"])
+        .env("PYTHONPATH", &py)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Give the Python node a second to connect before the boot starts.
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let (code, out, err) = common::mrr(&[
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--rate",
+        "100",
+        "--duration",
+        "5",
+        "--watchdog",
+        "10",
+        "--heartbeat-timeout",
+        "1",
+        "--sdo-timeout",
+        "0.2",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let c: Value = serde_json::from_str(&out).unwrap();
+    let n = json_of(node, "CiA 402 node");
+    stop(server);
+    eprintln!("controller: {c}\nnode: {n}");
+    assert!(c["reaction"].is_null(), "{}", c["reaction"]);
+    let cycles = c["cycles"].as_f64().unwrap();
+    assert!(cycles > 400.0, "{cycles} cycles of 100 Hz in 5 s");
+    assert!(c["deadline_misses"].as_f64().unwrap() < 0.05 * cycles);
+    // What it read from the node by SDO, and what it wrote there.
+    assert_eq!(c["joints"][0]["rated_torque_nm"], 0.81);
+    assert_eq!(c["joints"][0]["counts_per_rev"], f64::from(1u32 << 20));
+    assert!(
+        c["joints"][0]["mse_deg2"].as_f64().unwrap() < 2.0,
+        "{}",
+        c["joints"]
+    );
+    assert_eq!(n["mode"], 10);
+    assert_eq!(n["heartbeat_ms"], 100);
+    assert_eq!(n["rpdo1_mapping"], serde_json::json!(["0x6040", "0x6071"]));
+    assert_eq!(
+        n["tpdo1_mapping"],
+        serde_json::json!(["0x6041", "0x6064", "0x6077"])
+    );
+    assert_eq!(
+        n["states"],
+        serde_json::json!([
+            "switch_on_disabled",
+            "ready_to_switch_on",
+            "switched_on",
+            "operation_enabled"
+        ])
+    );
+    assert!(n["syncs"].as_f64().unwrap() >= cycles);
+    // Torque commands stayed within the motor's limit (per mille of rated).
+    let limit_pm = 1000.0 * 2.43 / 0.81;
+    assert!(n["max_torque_per_mille"].as_f64().unwrap() <= limit_pm);
+    std::fs::remove_dir_all(&dir).ok();
+}
