@@ -525,3 +525,43 @@ fn gains_from_a_bounds_file_hold_the_arm_at_500_hz_for_20_s() {
         assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 1.3, "{j:?}");
     }
 }
+
+/// can.md's timing table: a 1 kHz cycle of SYNC (0 bytes), three 4-byte
+/// commands and three 8-byte feedback PDOs takes 47 + 3 x 79 + 3 x 111 =
+/// 617 bits without stuffing and 55 + 3 x 95 + 3 x 135 = 745 bits at worst:
+/// 61.7 % to 74.5 % of 1 Mbit/s, plus heartbeats (three nodes at 10 Hz,
+/// under 0.2 %). The simulated bus, timing each frame by its real stuffed
+/// length, must land between; and tracking at 1 kHz beats 50 Hz, the rate
+/// the thesis's protocol allowed, on every joint.
+#[test]
+fn bus_load_lies_within_the_timing_table_and_1_khz_tracks_better_than_50_hz() {
+    let run = |rate_hz| {
+        demo(
+            &cat(),
+            &DemoConfig {
+                rate_hz,
+                duration: 4.0,
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap()
+    };
+    let (fast, slow) = (run(1000.0), run(50.0));
+    assert!(fast.reaction.is_none() && slow.reaction.is_none());
+    assert_eq!(fast.deadline_misses, 0);
+    // The boot's SDOs (15 ms of 4 s) load the bus less than the cycle does.
+    let running = (4.0 - fast.boot_s) / 4.0;
+    assert!(
+        fast.bus_load > 0.617 * running && fast.bus_load < 0.745 + 0.002,
+        "bus load {}",
+        fast.bus_load
+    );
+    for (f, s) in fast.joints.iter().zip(&slow.joints) {
+        assert!(
+            f.mse_deg2 < s.mse_deg2,
+            "{} at 1 kHz, {} at 50 Hz",
+            f.mse_deg2,
+            s.mse_deg2
+        );
+    }
+}
