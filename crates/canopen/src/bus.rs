@@ -185,6 +185,11 @@ impl SimBus {
         })
     }
 
+    /// The bit rate, bit/s.
+    pub fn bitrate(&self) -> f64 {
+        self.bitrate
+    }
+
     /// Queue a frame from `from` at the current time.
     pub fn send(&mut self, from: NodeId, frame: CanFrame) {
         let delay: f64 = self

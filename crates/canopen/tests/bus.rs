@@ -152,3 +152,47 @@ fn a_frame_on_the_bus_at_the_horizon_finishes_later() {
     }
     assert_eq!(a, collect(&mut plain, 1e-3));
 }
+
+/// Code written against the `CanBus` trait runs on the simulated bus: a
+/// generic echo node answers every frame; the answers arrive when the
+/// frames' exact bit times say, and a dropped COB-ID never arrives.
+#[test]
+fn the_simulated_bus_runs_code_written_for_the_transport_trait() {
+    use mrr_canopen::transport::sim::SimNetwork;
+    use mrr_canopen::transport::{CanBus, Received};
+    use std::time::Duration;
+
+    fn echo_once<B: CanBus>(bus: &mut B) -> Result<bool, B::Error> {
+        match bus.recv(Duration::from_millis(1))? {
+            Received::Frame(f) => {
+                let id = f.raw_id() as u16 + 1;
+                bus.send(&CanFrame::standard(id, f.data()).unwrap())?;
+                Ok(true)
+            }
+            _ => Ok(false),
+        }
+    }
+
+    let mut bus = mrr_canopen::bus::SimBus::new(1e6, 7);
+    bus.inject(mrr_canopen::bus::Fault::Drop {
+        cob_id: Some(0x300),
+        p: 1.0,
+    });
+    let net = SimNetwork::new(bus);
+    let (mut a, mut b) = (net.port(1), net.port(2));
+    let ping = CanFrame::standard(0x200, &[1, 2, 3, 4, 5, 6, 7, 8]).unwrap();
+    a.send(&ping).unwrap();
+    a.send(&CanFrame::standard(0x300, &[9]).unwrap()).unwrap();
+    assert!(echo_once(&mut b).unwrap(), "b hears the ping");
+    let (pong, at) = a
+        .recv_timed(Duration::from_millis(1))
+        .expect("a hears the pong");
+    assert_eq!(pong.raw_id(), 0x201);
+    assert_eq!(pong.data(), ping.data());
+    // Ping, the dropped frame (it still takes the bus) and pong, back to back.
+    let dropped = CanFrame::standard(0x300, &[9]).unwrap();
+    let expected = ping.duration(1e6) + dropped.duration(1e6) + pong.duration(1e6);
+    assert!((at - expected).abs() < 1e-12, "{at} vs {expected}");
+    assert!(!echo_once(&mut b).unwrap(), "0x300 was dropped");
+    assert_eq!(net.bus().stats().lost, 1);
+}
