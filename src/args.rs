@@ -196,6 +196,16 @@ pub enum Command {
         /// inject:COB:HEX@T (a foreign frame, e.g. a wrong-length PDO).
         #[arg(long, value_name = "SPEC")]
         fault: Vec<String>,
+        /// Joint law: the PID baseline, or the robust law of eqs. 4.21 and
+        /// 4.43 on bounds of the assembly (the drives then also report
+        /// their link encoder).
+        #[arg(long, value_enum, default_value_t = LawArg::Pid)]
+        law: LawArg,
+        /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
+        /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
+        /// sign of the link velocity error, the reading that makes 4.20 hold).
+        #[arg(long, value_parser = parse_delta_f, default_value = "printed")]
+        delta_f: mrr_control::DeltaF,
     },
     /// Reproduce the thesis's experiments in simulation.
     Experiment {
@@ -227,6 +237,30 @@ pub enum Command {
     },
 }
 
+/// `--delta-f`: `printed`, or `saturated[:EPS]` (boundary layer in rad/s, 0.05 by default).
+pub fn parse_delta_f(v: &str) -> Result<mrr_control::DeltaF, String> {
+    match v.split_once(':') {
+        None if v == "printed" => Ok(mrr_control::DeltaF::AsPrinted),
+        None if v == "saturated" => Ok(mrr_control::DeltaF::Saturated { eps: 0.05 }),
+        Some(("saturated", e)) => match e.parse::<f64>() {
+            Ok(eps) if eps.is_finite() && eps > 0.0 => Ok(mrr_control::DeltaF::Saturated { eps }),
+            _ => Err(format!(
+                "`{e}`: the boundary layer must be a positive number of rad/s"
+            )),
+        },
+        _ => Err(format!("`{v}`: printed, saturated or saturated:EPS")),
+    }
+}
+
+/// `--law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LawArg {
+    /// PID on the link angle.
+    Pid,
+    /// The robust backstepping saturation-type law.
+    Robust,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum ExperimentAction {
     /// Chapter 5: tune PID and the robust law on configuration 1 without
@@ -254,6 +288,11 @@ pub enum ExperimentAction {
         /// Write the tables and figures as HTML into this directory.
         #[arg(long, value_name = "DIR")]
         report: Option<std::path::PathBuf>,
+        /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
+        /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
+        /// sign of the link velocity error, the reading that makes 4.20 hold).
+        #[arg(long, value_parser = parse_delta_f, default_value = "printed")]
+        delta_f: mrr_control::DeltaF,
     },
 }
 
@@ -314,6 +353,15 @@ pub enum ControlAction {
         /// How long to wait for each SDO answer at boot before asking again, s.
         #[arg(long, default_value_t = 0.05)]
         sdo_timeout: f64,
+        /// Joint law: PID, or the robust law on the file's bounds (the drives
+        /// must offer a link encoder in 0x60E4:1).
+        #[arg(long, value_enum, default_value_t = LawArg::Pid)]
+        law: LawArg,
+        /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
+        /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
+        /// sign of the link velocity error, the reading that makes 4.20 hold).
+        #[arg(long, value_parser = parse_delta_f, default_value = "printed")]
+        delta_f: mrr_control::DeltaF,
     },
 }
 

@@ -43,10 +43,16 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                     seed,
                     sweep,
                     report,
+                    delta_f,
                 },
-        } => {
-            crate::experiment::thesis(g, &catalog, (rate, &sweep), trials, seed, report.as_deref())
-        }
+        } => crate::experiment::thesis(
+            g,
+            &catalog,
+            (rate, &sweep, delta_f),
+            trials,
+            seed,
+            report.as_deref(),
+        ),
         Command::Demo {
             assembly,
             rate,
@@ -56,6 +62,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             watchdog,
             fault_reset,
             fault,
+            law,
+            delta_f,
         } => crate::demo::run(
             g,
             &catalog,
@@ -66,6 +74,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             seed,
             (watchdog, fault_reset),
             &fault,
+            (law, delta_f),
         ),
         Command::Drive {
             action:
@@ -101,6 +110,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                     heartbeat_timeout,
                     fault_reset,
                     sdo_timeout,
+                    law,
+                    delta_f,
                 },
         } => crate::realtime::control(
             g,
@@ -114,6 +125,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 heartbeat_timeout,
                 fault_reset,
                 sdo_timeout,
+                law,
+                delta_f,
             },
         ),
         Command::Drive {

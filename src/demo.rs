@@ -176,6 +176,7 @@ pub fn run(
     seed: u64,
     (watchdog, fault_reset): (u32, Option<f64>),
     faults: &[String],
+    (law, delta_f): (crate::args::LawArg, mrr_control::DeltaF),
 ) -> Result<(), Failure> {
     if fault_reset.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
         return Err(anyhow!("--fault-reset must be a time >= 0 in seconds").into());
@@ -200,7 +201,15 @@ pub fn run(
         faults,
         watchdog_cycles: watchdog,
         fault_reset,
+        delta_f,
         ..DemoConfig::new(assembly)
+    };
+    let cfg = match law {
+        crate::args::LawArg::Pid => cfg,
+        crate::args::LawArg::Robust => DemoConfig {
+            robust: Some(mrr_rig::robust_for(cat, &cfg)?),
+            ..cfg
+        },
     };
     let r = mrr_rig::demo(cat, &cfg)?;
     emit(g.format, &r)

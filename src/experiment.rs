@@ -14,7 +14,7 @@ use std::path::Path;
 pub fn thesis(
     g: &Global,
     cat: &Catalog,
-    (rate, sweep): (f64, &[f64]),
+    (rate, sweep, delta_f): (f64, &[f64], mrr_control::DeltaF),
     trials: u32,
     seed: u64,
     report: Option<&Path>,
@@ -35,6 +35,7 @@ pub fn thesis(
         trials: trials as usize,
         seed,
         sweep_hz: sweep.to_vec(),
+        delta_f,
     };
     let r = mrr_rig::experiment::thesis(cat, &opts).map_err(|e| Failure::Internal(e.into()))?;
     if let Some(dir) = report {

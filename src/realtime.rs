@@ -99,6 +99,8 @@ pub struct ControlOpts {
     pub heartbeat_timeout: f64,
     pub fault_reset: Option<f64>,
     pub sdo_timeout: f64,
+    pub law: crate::args::LawArg,
+    pub delta_f: mrr_control::DeltaF,
 }
 
 /// `sine:A_DEG,T_S` as (amplitude rad, period s).
@@ -172,13 +174,23 @@ pub fn control(g: &Global, bus: &str, bounds: &Path, o: ControlOpts) -> Result<(
         )
         .into());
     }
-    let cfg = ControllerConfig {
+    let mut cfg = ControllerConfig {
         watchdog_cycles: o.watchdog,
         heartbeat_timeout: o.heartbeat_timeout,
         fault_reset: o.fault_reset,
         sdo_timeout: o.sdo_timeout,
         ..ControllerConfig::from_bounds(&file.joints, o.rate)
     };
+    if o.law == crate::args::LawArg::Robust {
+        let params = mrr_rig::experiment::initial_robust(file.joints.len());
+        for ((j, b), p) in cfg.joints.iter_mut().zip(&file.joints).zip(params) {
+            let p = mrr_control::RobustParams {
+                delta_f: o.delta_f,
+                ..p
+            };
+            j.robust = Some(Box::new((b.clone(), p)));
+        }
+    }
     let traj = vec![
         Sinusoid {
             amplitude,

@@ -182,6 +182,9 @@ fn bad_command_line_input_exits_2_without_panic() {
         &["experiment", "thesis", "--rate", "3"],
         &["experiment", "thesis", "--sweep", "50,30000"],
         &["experiment", "thesis", "--trials", "0"],
+        &["experiment", "thesis", "--delta-f", "saturated:-1"],
+        &["experiment", "thesis", "--delta-f", "sideways"],
+        &["demo", "--law", "lqr"],
         &["--catalog", "/nonexistent/catalog", "catalog", "list"],
         &[
             "urdf",

@@ -470,6 +470,26 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
         rated_torque_mnm,
     );
     put(0x6077, 0, "Torque actual value", I16, Ro, true, 0);
+    // 0x60E4: additional position actual value; sub 1 is the link-side
+    // (secondary) encoder, in 0x608F:1 increments per link revolution.
+    put(
+        0x60E4,
+        0,
+        "Highest sub-index supported",
+        U8,
+        Const,
+        false,
+        1,
+    );
+    put(
+        0x60E4,
+        1,
+        "Additional position actual value",
+        I32,
+        Ro,
+        true,
+        0,
+    );
     // 0x608F: position counts per motor revolution, so a master can scale
     // 0x6064 without knowing the encoder (the emulated drive's 20 bits).
     put(

@@ -40,6 +40,30 @@ pub struct RobustParams {
     pub k32: f64,
     /// K33 of eq. 4.43 (the gain of the saturation term).
     pub k33: f64,
+    /// How the fictitious control compensates the link uncertainty.
+    #[serde(default)]
+    pub delta_f: DeltaF,
+}
+
+/// The compensation term `mu_r` of the fictitious control (4.17, 4.21).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeltaF {
+    /// As printed: `mu_r = Delta f = K10 + K11 q + K12 q' - K13 delta^3`
+    /// (4.15, 4.21). K10, the bound on Coulomb friction, gravity and the
+    /// disturbance, enters with a fixed sign.
+    #[default]
+    AsPrinted,
+    /// The saturation-type reading: the known parts as printed, the bounded
+    /// part with the sign that makes 4.20 hold,
+    /// `mu_r = K10 sat(e1' / eps) + K11 q + K12 q' - K13 delta^3`.
+    /// Step 4.20 bounds `e1' (f - mu_r)` by `e1' (Delta f - mu_r)`, which
+    /// holds for `e1' >= 0` only; with the sign of `e1'` on K10 it holds for
+    /// both (up to the boundary layer `eps`, rad/s).
+    Saturated {
+        /// Boundary layer, rad/s.
+        eps: f64,
+    },
 }
 
 impl RobustParams {
@@ -56,6 +80,7 @@ impl RobustParams {
             k31: Some(k31),
             k32,
             k33,
+            delta_f: DeltaF::AsPrinted,
         };
         [
             row(0.25, 0.025, 0.1, 0.2, 1.0, 0.12),
@@ -107,7 +132,11 @@ impl Robust {
         let e1d = d[1] - s.qd;
         let delta = s.theta / n - s.q;
         let kd = p.link_kd.unwrap_or(c.link_kd);
-        let df = c.k10 + c.k11 * s.q + c.k12 * s.qd - c.k13 * delta * delta * delta;
+        let bounded = match p.delta_f {
+            DeltaF::AsPrinted => c.k10,
+            DeltaF::Saturated { eps } => c.k10 * (e1d / eps.max(1e-12)).clamp(-1.0, 1.0),
+        };
+        let df = bounded + c.k11 * s.q + c.k12 * s.qd - c.k13 * delta * delta * delta;
         let phi = (self.link_inertia * (d[2] + p.link_kp * e1 + kd * e1d) + df) / c.k11;
         let e2 = n * phi - s.theta;
         let e2d = n * d[1] - s.theta_d;

@@ -29,7 +29,7 @@
 mod law;
 mod trajectory;
 
-pub use law::{JointState, Observer, Pid, PidGains, Robust, RobustParams};
+pub use law::{DeltaF, JointState, Observer, Pid, PidGains, Robust, RobustParams};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;

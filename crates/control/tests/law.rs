@@ -124,3 +124,50 @@ fn table_5_7_linear_gains_give_no_si_stiffness() {
         }
     }
 }
+
+/// The two readings of 4.21's compensation term differ by K10's sign only:
+/// as printed K10 enters with a fixed sign; the saturation-type reading
+/// gives it the sign of the link velocity error (saturated beyond eps).
+/// With everything else equal, the desired motor angles N phi of e1' = +v
+/// and e1' = -v differ by 2 N K10 / K11 more under the saturated reading,
+/// and the torque difference is J_m K3 times that (the u1 term is off).
+#[test]
+fn the_saturated_reading_gives_k10_the_sign_of_the_velocity_error() {
+    let b = esi_config1_bounds(16);
+    let c = b[1].constants;
+    let base = RobustParams {
+        k33: 0.0,
+        ..RobustParams::table_5_7()[1]
+    };
+    let torque = |delta_f, qd: f64| {
+        // Desired at rest at 0.1 rad; the link at 0.1 rad moving at qd; the
+        // motor where the spring is relaxed and still.
+        let s = JointState {
+            q: 0.1,
+            qd,
+            theta: 0.1 * b[1].ratio,
+            theta_d: 0.0,
+        };
+        // No torque limit, so the comparison sees the law unclamped.
+        let law = Robust::new(
+            &mrr_control::JointBounds {
+                torque_limit: f64::INFINITY,
+                ..b[1].clone()
+            },
+            RobustParams { delta_f, ..base },
+        );
+        law.step(&[0.1, 0.0, 0.0, 0.0], &s)
+    };
+    let v = 0.5; // rad/s, beyond the boundary layer
+    let sat = mrr_control::DeltaF::Saturated { eps: 0.05 };
+    let printed = mrr_control::DeltaF::AsPrinted;
+    // e1' = -qd: moving forward (qd = +v) is e1' = -v.
+    let gap = |d| torque(d, -v) - torque(d, v);
+    let expected = b[1].motor_inertia * base.k3 * b[1].ratio * 2.0 * c.k10 / c.k11;
+    assert!((gap(sat) - gap(printed) - expected).abs() < 1e-9 * expected.abs().max(1.0));
+    assert!(expected > 0.0);
+    // Inside the boundary layer the term is linear in e1'.
+    let small = |d, e: f64| torque(d, -e) - torque(d, e);
+    let half = small(sat, 0.01) - small(printed, 0.01);
+    assert!((half - expected * 0.01 / 0.05).abs() < 1e-9 * expected);
+}

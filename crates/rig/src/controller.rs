@@ -5,7 +5,7 @@ use embedded_can::Frame;
 use mrr_canopen::cia402::{State, controlword as cw};
 use mrr_canopen::od::{SdoResponse, sdo_decode_response, sdo_download_request, sdo_upload_request};
 use mrr_canopen::{CanFrame, Message, NmtCommand, cob};
-use mrr_control::{Pid, PidGains, Sinusoid, Trajectory};
+use mrr_control::{JointState, Pid, PidGains, Robust, RobustParams, Sinusoid, Trajectory};
 use serde::Serialize;
 
 /// What made the watchdog act.
@@ -57,7 +57,7 @@ const ENABLE_TIMEOUT: f64 = 0.5;
 /// What the controller knows of one joint: its gear ratio, torque limit
 /// and gains. The rest (rated torque, encoder resolution) it reads from the
 /// drive by SDO at boot.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ControlledJoint {
     /// Reduction ratio N.
     pub ratio: f64,
@@ -65,6 +65,17 @@ pub struct ControlledJoint {
     pub torque_limit: f64,
     /// PID gains (link side, N m per rad).
     pub pid: PidGains,
+    /// Run the robust law (eqs. 4.21, 4.43) with these bounds and
+    /// parameters instead of the PID. It needs the link angle: the boot
+    /// maps the drive's link encoder (0x60E4:1) into TPDO2.
+    pub robust: Option<Box<(mrr_control::JointBounds, RobustParams)>>,
+}
+
+/// One joint's law, with its state.
+#[derive(Debug, Clone)]
+enum JointLaw {
+    Pid(Pid),
+    Robust(Robust),
 }
 
 /// Settings of the controller node.
@@ -105,6 +116,7 @@ impl ControllerConfig {
                     ratio: b.ratio,
                     torque_limit: b.torque_limit,
                     pid: PidGains::from_bounds(b, 2.0, 0.005),
+                    robust: None,
                 })
                 .collect(),
         }
@@ -138,8 +150,16 @@ const BOOT: [(u16, u8, u32, usize); 11] = [
     (0x1017, 0, 100, 2),
 ];
 
-/// Boot steps: `READS`, `BOOT`, then 0x1006.
-const BOOT_STEPS: usize = READS.len() + BOOT.len() + 1;
+/// The link encoder into TPDO2, for joints under the robust law.
+const LINK_MAP: [(u16, u8, u32, usize); 3] = [
+    (0x1A01, 0, 0, 1),
+    (0x1A01, 1, 0x60E4_0120, 4),
+    (0x1A01, 0, 1, 1),
+];
+
+/// Boot steps: `READS`, `BOOT`, `LINK_MAP` (or three 0x1A01:0 = 0 writes
+/// without the link encoder), then 0x1006.
+const BOOT_STEPS: usize = READS.len() + BOOT.len() + LINK_MAP.len() + 1;
 
 /// The controller node.
 #[derive(Debug, Clone)]
@@ -159,7 +179,15 @@ pub struct Controller {
     fresh: Vec<Option<(u16, i32)>>,
     missed: Vec<u32>,
     last_heartbeat: Vec<f64>,
-    pids: Vec<Pid>,
+    laws: Vec<JointLaw>,
+    /// Per joint: under the robust law, so fed by the link encoder too.
+    link: Vec<bool>,
+    /// This cycle's link encoder counts (TPDO2).
+    fresh_link: Vec<Option<i32>>,
+    /// The link angle at the start of operation.
+    link0: Option<Vec<f64>>,
+    /// Last cycle's (link angle, motor angle), for velocities.
+    last: Vec<Option<(f64, f64)>>,
     ratio: Vec<f64>,
     rated: Vec<f64>,
     counts_per_rad: Vec<f64>,
@@ -174,7 +202,7 @@ pub struct Controller {
     stopped_at: f64,
     fault_reset: Option<f64>,
     recovered_at: Vec<f64>,
-    pids0: Vec<Pid>,
+    laws0: Vec<JointLaw>,
     enable_word: u16,
     enable_cycles: u32,
     sdo_timeout: f64,
@@ -188,10 +216,13 @@ impl Controller {
     pub fn new(cfg: &ControllerConfig) -> Self {
         let n = cfg.joints.len();
         let period = 1.0 / cfg.rate_hz;
-        let pids: Vec<Pid> = cfg
+        let laws: Vec<JointLaw> = cfg
             .joints
             .iter()
-            .map(|j| Pid::new(j.pid, j.ratio, j.torque_limit, period))
+            .map(|j| match &j.robust {
+                Some(r) => JointLaw::Robust(Robust::new(&r.0, r.1)),
+                None => JointLaw::Pid(Pid::new(j.pid, j.ratio, j.torque_limit, period)),
+            })
             .collect();
         Controller {
             n,
@@ -209,7 +240,11 @@ impl Controller {
             fresh: vec![None; n],
             missed: vec![0; n],
             last_heartbeat: vec![0.0; n],
-            pids: pids.clone(),
+            laws: laws.clone(),
+            link: cfg.joints.iter().map(|j| j.robust.is_some()).collect(),
+            fresh_link: vec![None; n],
+            link0: None,
+            last: vec![None; n],
             ratio: cfg.joints.iter().map(|j| j.ratio).collect(),
             rated: vec![0.0; n],
             counts_per_rad: vec![0.0; n],
@@ -224,7 +259,7 @@ impl Controller {
             stopped_at: 0.0,
             fault_reset: cfg.fault_reset,
             recovered_at: Vec::new(),
-            pids0: pids,
+            laws0: laws,
             enable_word: cw::SHUTDOWN,
             enable_cycles: 0,
             sdo_timeout: cfg.sdo_timeout,
@@ -338,7 +373,7 @@ impl Controller {
             Phase::Boot => {
                 for i in 0..self.n {
                     if !self.boot_sent[i] && self.boot_step[i] < BOOT_STEPS {
-                        let req = match self.boot_entry(self.boot_step[i]) {
+                        let req = match self.boot_entry(self.boot_step[i], self.link[i]) {
                             BootStep::Read(index, sub) => sdo_upload_request(index, sub),
                             BootStep::Write(index, sub, v, size) => {
                                 sdo_download_request(index, sub, v, size)
@@ -394,6 +429,7 @@ impl Controller {
                     self.next_sync += self.period;
                     self.compute_at = Some(self.cycle_start + 0.7 * self.period);
                     self.fresh.iter_mut().for_each(|f| *f = None);
+                    self.fresh_link.iter_mut().for_each(|f| *f = None);
                     out.push(Message::Sync.encode());
                 }
                 if let Some(at) = self.compute_at
@@ -436,7 +472,8 @@ impl Controller {
         self.enable_since = now;
         self.enable_word = cw::SHUTDOWN;
         self.missed.iter_mut().for_each(|m| *m = 0);
-        self.pids.clone_from(&self.pids0);
+        self.laws.clone_from(&self.laws0);
+        self.last.iter_mut().for_each(|l| *l = None);
         out.push(
             Message::Nmt {
                 command: NmtCommand::Start,
@@ -449,16 +486,19 @@ impl Controller {
     /// Boot step `k`: the reads, the fixed configuration, then the cycle
     /// period (0x1006, us), so each drive can refuse a command that missed
     /// its SYNC.
-    fn boot_entry(&self, k: usize) -> BootStep {
+    fn boot_entry(&self, k: usize, link: bool) -> BootStep {
         if let Some(&(index, sub)) = READS.get(k) {
             return BootStep::Read(index, sub);
         }
-        let (index, sub, v, size) = BOOT.get(k - READS.len()).copied().unwrap_or((
-            0x1006,
-            0,
-            (self.period * 1e6).round() as u32,
-            4,
-        ));
+        let k = k - READS.len();
+        let (index, sub, v, size) = match BOOT.get(k) {
+            Some(e) => *e,
+            None => match LINK_MAP.get(k - BOOT.len()) {
+                Some(e) if link => *e,
+                Some(_) => (0x1A01, 0, 0, 1),
+                None => (0x1006, 0, (self.period * 1e6).round() as u32, 4),
+            },
+        };
         BootStep::Write(index, sub, v, size)
     }
 
@@ -468,8 +508,18 @@ impl Controller {
         }
     }
 
+    /// Joint i's feedback of this cycle: TPDO1, and TPDO2 if it needs the link.
+    fn feedback(&self, i: usize) -> Option<(u16, i32, Option<i32>)> {
+        let (sw, counts) = self.fresh[i]?;
+        if self.link[i] {
+            Some((sw, counts, Some(self.fresh_link[i]?)))
+        } else {
+            Some((sw, counts, None))
+        }
+    }
+
     fn compute(&mut self, now: f64, traj: &[Sinusoid], out: &mut Vec<CanFrame>) {
-        let complete = self.fresh.iter().all(Option::is_some);
+        let complete = (0..self.n).all(|i| self.feedback(i).is_some());
         if !complete {
             self.deadline_misses += 1;
         }
@@ -506,6 +556,16 @@ impl Controller {
             } else if all(State::OperationEnabled) {
                 self.phase = Phase::Running;
                 // The start of operation is the trajectory's origin, once.
+                if self.link0.is_none() {
+                    self.link0 = Some(
+                        (0..self.n)
+                            .map(|i| {
+                                self.fresh_link[i]
+                                    .map_or(0.0, |c| f64::from(c) / self.counts_per_rad[i])
+                            })
+                            .collect(),
+                    );
+                }
                 if self.theta0.is_none() {
                     self.theta0 = Some(
                         (0..self.n)
@@ -538,8 +598,8 @@ impl Controller {
         self.cycles += 1;
         let t = self.cycle_start;
         for i in 0..self.n {
-            match self.fresh[i] {
-                Some((sw, counts)) => {
+            match self.feedback(i) {
+                Some((sw, counts, link_counts)) => {
                     self.missed[i] = 0;
                     match State::from_statusword(sw) {
                         Some(State::OperationEnabled) => {}
@@ -553,16 +613,50 @@ impl Controller {
                             break;
                         }
                     }
-                    // Link angle from the motor encoder, relative to the start.
+                    // Link angle from the link encoder if there is one, else
+                    // the motor encoder over the ratio; relative to the start.
                     let theta = f64::from(counts) / self.counts_per_rad[i];
                     let theta0 = self.theta0.as_ref().map_or(theta, |t| t[i]);
-                    let q = traj[i].offset + (theta - theta0) / self.ratio[i];
-                    let want = traj[i].sample(t)[0];
-                    let e = (want - q).to_degrees();
+                    let q = match link_counts {
+                        Some(c) => {
+                            let l = f64::from(c) / self.counts_per_rad[i];
+                            traj[i].offset + l - self.link0.as_ref().map_or(l, |z| z[i])
+                        }
+                        None => traj[i].offset + (theta - theta0) / self.ratio[i],
+                    };
+                    // The motor angle on the law's scale. With a link encoder
+                    // both are absolute (theta = N (q + delta) on the drive),
+                    // so shifting them by the same link-side origin keeps the
+                    // flexspline deflection theta / N - q true; without one,
+                    // N q at the start.
+                    let theta = match (link_counts, &self.link0) {
+                        (Some(_), Some(z)) => theta - self.ratio[i] * (z[i] - traj[i].offset),
+                        _ => theta - theta0 + self.ratio[i] * traj[i].offset,
+                    };
+                    let d = traj[i].sample(t);
+                    let e = (d[0] - q).to_degrees();
                     self.tracking[i].0 += e * e;
                     self.tracking[i].1 = self.tracking[i].1.max(e.abs());
                     self.tracking[i].2 += 1;
-                    let tau = self.pids[i].step(want, q);
+                    // Velocities by difference over the period; the first
+                    // cycle (no previous sample) takes the desired ones.
+                    let (qd, theta_d) = self.last[i]
+                        .map_or((d[1], self.ratio[i] * d[1]), |(q1, t1)| {
+                            ((q - q1) / self.period, (theta - t1) / self.period)
+                        });
+                    self.last[i] = Some((q, theta));
+                    let tau = match &mut self.laws[i] {
+                        JointLaw::Pid(p) => p.step(d[0], q),
+                        JointLaw::Robust(r) => r.step(
+                            &d,
+                            &JointState {
+                                q,
+                                qd,
+                                theta,
+                                theta_d,
+                            },
+                        ),
+                    };
                     let pm = (tau / self.rated[i] * 1000.0)
                         .round()
                         .clamp(-32768.0, 32767.0) as i16;
@@ -570,7 +664,9 @@ impl Controller {
                 }
                 None => {
                     // No fresh feedback: send nothing computed from old data;
-                    // the drive applies zero torque this cycle.
+                    // the drive applies zero torque this cycle, and the next
+                    // velocity is not taken across the gap.
+                    self.last[i] = None;
                     self.missed[i] += 1;
                     if self.missed[i] >= self.watchdog_cycles {
                         self.react(ReactionKind::MissingFeedback, i as u8 + 1, now);
@@ -624,7 +720,7 @@ impl Controller {
                 // A late answer to a request already repeated: ignored.
                 return;
             }
-            let step = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1));
+            let step = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1), self.link[i]);
             let (BootStep::Read(index, sub) | BootStep::Write(index, sub, ..)) = step;
             let next = |c: &mut Self| {
                 c.boot_step[i] += 1;
@@ -651,6 +747,13 @@ impl Controller {
         } else if id & 0x780 == cob::SDO_TX {
             // An SDO answer outside the boot: nothing was asked.
             self.bad_frames += 1;
+        } else if id & 0x780 == cob::TPDO[1] && self.link[i] {
+            if f.data().len() != 4 {
+                self.bad_frames += 1;
+            } else if now - self.cycle_start < self.period {
+                let d = f.data();
+                self.fresh_link[i] = Some(i32::from_le_bytes([d[0], d[1], d[2], d[3]]));
+            }
         } else if id & 0x780 == cob::TPDO[0] {
             if f.data().len() != 8 {
                 self.bad_frames += 1;

@@ -126,8 +126,8 @@ impl DriveNode {
     }
 
     /// Handle a frame received at `now` (s); replies go to `out`.
-    /// `motor_angle` is the plant's current value for the TPDO.
-    pub fn receive(&mut self, f: &CanFrame, now: f64, motor_angle: f64, out: &mut Vec<CanFrame>) {
+    /// `angles` are the plant's current motor and link angles (rad) for the TPDOs.
+    pub fn receive(&mut self, f: &CanFrame, now: f64, angles: (f64, f64), out: &mut Vec<CanFrame>) {
         if self.silent {
             return;
         }
@@ -144,7 +144,7 @@ impl DriveNode {
                 };
             }
             Ok(Some(Message::Sync)) if self.nmt == Nmt::Operational => {
-                self.on_sync(now, motor_angle, out)
+                self.on_sync(now, angles, out)
             }
             _ => {}
         }
@@ -170,7 +170,12 @@ impl DriveNode {
         }
     }
 
-    fn on_sync(&mut self, now: f64, motor_angle: f64, out: &mut Vec<CanFrame>) {
+    fn on_sync(
+        &mut self,
+        now: f64,
+        (motor_angle, link_angle): (f64, f64),
+        out: &mut Vec<CanFrame>,
+    ) {
         // The command of the last cycle takes effect now, once. With a cycle
         // period configured (0x1006), a command older than one period was
         // meant for a SYNC this drive never heard: it is stale, and refused.
@@ -210,13 +215,27 @@ impl DriveNode {
             0,
             u32::from((self.applied / self.rated_torque * 1000.0).round() as i16 as u16),
         );
-        if let Ok(map) = PdoMap::from_dictionary(&self.od, 0x1A00) {
-            let mut data = [0u8; 8];
-            let len = map.pack(&self.od, &mut data);
-            out.push(
-                CanFrame::standard((cob::TPDO[0] + u32::from(self.node)) as u16, &data[..len])
-                    .expect("valid PDO"),
-            );
+        self.od.set(
+            0x60E4,
+            1,
+            ((link_angle * self.counts_per_rad).round() as i64 as i32) as u32,
+        );
+        // TPDO1 always; TPDO2 once a mapping is configured (the link encoder).
+        for (k, map_index) in [0x1A00u16, 0x1A01].into_iter().enumerate() {
+            match PdoMap::from_dictionary(&self.od, map_index) {
+                Ok(map) if k == 0 || self.od.get(map_index, 0).is_some_and(|e| e.value > 0) => {
+                    let mut data = [0u8; 8];
+                    let len = map.pack(&self.od, &mut data);
+                    out.push(
+                        CanFrame::standard(
+                            (cob::TPDO[k] + u32::from(self.node)) as u16,
+                            &data[..len],
+                        )
+                        .expect("valid PDO"),
+                    );
+                }
+                _ => {}
+            }
         }
     }
 

@@ -438,19 +438,34 @@ pub fn initial(kind: Kind, bounds: &[JointBounds]) -> Law {
                 .map(|b| PidGains::from_bounds(b, 2.0, 0.05))
                 .collect(),
         ),
-        Kind::Robust => {
-            let table = RobustParams::table_5_7();
-            Law::Robust(
-                (0..bounds.len())
-                    .map(|i| RobustParams {
-                        link_kp: 900.0,
-                        k3: 2.0e4,
-                        k4: 200.0,
-                        ..table[i.min(2)]
-                    })
-                    .collect(),
-            )
-        }
+        Kind::Robust => Law::Robust(initial_robust(bounds.len())),
+    }
+}
+
+/// The robust law's starting parameters for `n` joints: link gain 900
+/// /s^2, K3 = 2e4 /s^2, K4 = 200 /s, and table 5.7's nonlinear parameters
+/// (its third row for joints past the third).
+pub fn initial_robust(n: usize) -> Vec<RobustParams> {
+    let table = RobustParams::table_5_7();
+    (0..n)
+        .map(|i| RobustParams {
+            link_kp: 900.0,
+            k3: 2.0e4,
+            k4: 200.0,
+            ..table[i.min(2)]
+        })
+        .collect()
+}
+
+/// `law` with the robust law's compensation term set to `d` (a PID is unchanged).
+pub fn with_delta_f(law: Law, d: mrr_control::DeltaF) -> Law {
+    match law {
+        Law::Robust(p) => Law::Robust(
+            p.into_iter()
+                .map(|p| RobustParams { delta_f: d, ..p })
+                .collect(),
+        ),
+        pid => pid,
     }
 }
 
@@ -600,6 +615,9 @@ pub struct ThesisOptions {
     pub seed: u64,
     /// Rates of the sweep, Hz.
     pub sweep_hz: Vec<f64>,
+    /// The robust law's compensation term: as printed, or the
+    /// saturation-type reading (see [`mrr_control::DeltaF`]).
+    pub delta_f: mrr_control::DeltaF,
 }
 
 impl Default for ThesisOptions {
@@ -609,6 +627,7 @@ impl Default for ThesisOptions {
             trials: 10,
             seed: 1,
             sweep_hz: vec![50.0, 100.0, 250.0, 500.0, 1000.0],
+            delta_f: mrr_control::DeltaF::AsPrinted,
         }
     }
 }
@@ -716,6 +735,8 @@ pub struct SingleJoint {
 pub struct ThesisResult {
     /// Control rate of the tables, Hz.
     pub rate_hz: f64,
+    /// The robust law's compensation term.
+    pub delta_f: mrr_control::DeltaF,
     /// The tuned PID (configuration 1 without load).
     pub pid_tuning: Tuning,
     /// The tuned robust law (configuration 1 without load).
@@ -771,7 +792,7 @@ pub fn thesis(catalog: &Catalog, opts: &ThesisOptions) -> Result<ThesisResult, E
         )?);
     }
     let tune_run = Run::esi("esi-config1", 0.0, rate, opts.seed.wrapping_sub(1));
-    let start = |k| initial(k, &bounds[0][..3]);
+    let start = |k| with_delta_f(initial(k, &bounds[0][..3]), opts.delta_f);
     let (pid_tuning, robust_tuning) = rayon::join(
         || tune(catalog, &tune_run, start(Kind::Pid), &bounds[0]),
         || tune(catalog, &tune_run, start(Kind::Robust), &bounds[0]),
@@ -907,7 +928,7 @@ pub fn thesis(catalog: &Catalog, opts: &ThesisOptions) -> Result<ThesisResult, E
             trace_every: 0,
             ..single_joint_run(0.0, rate, opts.seed)
         },
-        initial(Kind::Robust, &sj_bounds),
+        with_delta_f(initial(Kind::Robust, &sj_bounds), opts.delta_f),
         &sj_bounds,
     )?;
     let single_joint = [0.0, THESIS_LOAD_KG]
@@ -927,6 +948,7 @@ pub fn thesis(catalog: &Catalog, opts: &ThesisOptions) -> Result<ThesisResult, E
         .collect::<Result<_, _>>()?;
     Ok(ThesisResult {
         rate_hz: rate,
+        delta_f: opts.delta_f,
         pid_tuning,
         robust_tuning,
         scenarios,

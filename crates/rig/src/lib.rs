@@ -112,6 +112,12 @@ pub struct DemoConfig {
     /// Per-joint gains instead of `pid` (e.g. from
     /// [`ControllerConfig::from_bounds`]).
     pub pid_per_joint: Option<Vec<PidGains>>,
+    /// Run the robust law on every joint with these bounds and parameters
+    /// (one per joint) instead of the PID; the drives then also report
+    /// their link encoder.
+    pub robust: Option<Vec<(mrr_control::JointBounds, mrr_control::RobustParams)>>,
+    /// The compensation term [`robust_for`] gives the robust law.
+    pub delta_f: mrr_control::DeltaF,
     /// Seconds after a reaction to try a fault reset and enable again, once
     /// every drive answers and heartbeats are fresh; `None`: stay stopped.
     pub fault_reset: Option<f64>,
@@ -137,6 +143,11 @@ impl DemoConfig {
                         .as_ref()
                         .and_then(|g| g.get(i).copied())
                         .unwrap_or(self.pid),
+                    robust: self
+                        .robust
+                        .as_ref()
+                        .and_then(|r| r.get(i).cloned())
+                        .map(Box::new),
                 })
                 .collect(),
         }
@@ -162,6 +173,8 @@ impl DemoConfig {
             },
             fault_reset: None,
             pid_per_joint: None,
+            robust: None,
+            delta_f: mrr_control::DeltaF::AsPrinted,
         }
     }
 }
@@ -307,6 +320,36 @@ impl Plant {
     }
 }
 
+/// The robust law's bounds and parameters for every joint of a demo: the
+/// bounds of its assembly for its trajectory (payloads up to 13.6 kg), the
+/// experiment's starting parameters ([`experiment::initial`]).
+pub fn robust_for(
+    catalog: &mrr_catalog::Catalog,
+    cfg: &DemoConfig,
+) -> Result<Vec<(mrr_control::JointBounds, mrr_control::RobustParams)>, Error> {
+    let model = Model::new(&mrr_assembly::resolve(catalog, &cfg.assembly)?)?;
+    let (a, t) = cfg.trajectory;
+    let bounds = mrr_control::joint_bounds(
+        &model,
+        catalog,
+        &mrr_control::Config::for_sinusoid(model.dof(), a, t),
+    )?;
+    let params = experiment::initial_robust(bounds.len());
+    Ok(bounds
+        .into_iter()
+        .zip(params)
+        .map(|(b, p)| {
+            (
+                b,
+                mrr_control::RobustParams {
+                    delta_f: cfg.delta_f,
+                    ..p
+                },
+            )
+        })
+        .collect())
+}
+
 /// The bus node that sends injected frames.
 const INJECTOR: usize = 127;
 
@@ -402,6 +445,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             .iter()
             .map(|c| sim.motor_angle_of(*c))
             .collect();
+        let link: Vec<f64> = sim.q().to_vec();
         let mut out = Vec::new();
         ctl.tick(t, &traj, &mut out);
         outbox.extend(out.into_iter().map(|f| (0, f)));
@@ -426,7 +470,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
                 for (i, node) in drives.iter_mut().enumerate() {
                     if d.from != usize::from(node.node) {
                         let mut out = Vec::new();
-                        node.receive(&d.frame, d.delivered, theta[i], &mut out);
+                        node.receive(&d.frame, d.delivered, (theta[i], link[i]), &mut out);
                         outbox.extend(out.into_iter().map(|f| (usize::from(node.node), f)));
                     }
                     // The independent stale-torque monitor: a torque applied at

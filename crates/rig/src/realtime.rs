@@ -156,7 +156,7 @@ pub fn emulate<B: CanBus>(
                     *th = sim.motor_angle_of(*c);
                 }
                 for (i, d) in drives.iter_mut().enumerate() {
-                    d.receive(&f, now, theta[i], &mut out);
+                    d.receive(&f, now, (theta[i], sim.q()[i]), &mut out);
                 }
             }
             Received::Bad(_) => bus_bad += 1,

@@ -371,13 +371,13 @@ fn enabled_drive(period_us: u32) -> (mrr_rig::DriveNode, f64) {
 fn command(d: &mut mrr_rig::DriveNode, t: f64, word: u16, per_mille: i16) {
     let (c, q) = (word.to_le_bytes(), per_mille.to_le_bytes());
     let f = mrr_canopen::CanFrame::standard(0x201, &[c[0], c[1], q[0], q[1]]).unwrap();
-    d.receive(&f, t, 0.0, &mut Vec::new());
+    d.receive(&f, t, (0.0, 0.0), &mut Vec::new());
 }
 
 fn sync(d: &mut mrr_rig::DriveNode, t: f64, out: &mut Vec<mrr_canopen::CanFrame>) {
     let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
     d.tick(t, out);
-    d.receive(&f, t, 0.0, out);
+    d.receive(&f, t, (0.0, 0.0), out);
 }
 
 #[test]
@@ -562,6 +562,49 @@ fn bus_load_lies_within_the_timing_table_and_1_khz_tracks_better_than_50_hz() {
             "{} at 1 kHz, {} at 50 Hz",
             f.mse_deg2,
             s.mse_deg2
+        );
+    }
+}
+
+/// The robust law in the CAN loop: the boot maps each drive's link encoder
+/// into TPDO2 (without it every cycle would miss feedback and the watchdog
+/// would stop the run), and at 1 kHz the law holds puma within its torque
+/// limits with no stale torque, in both readings of eq. 4.21. The
+/// saturation-type reading tracks joints 2 and 3 far better than the
+/// printed one, whose fixed-sign K10 biases the elbow by about 2 deg.
+#[test]
+fn the_robust_law_runs_over_can_with_the_link_encoder() {
+    use mrr_control::DeltaF;
+    let cat = cat();
+    let run = |delta_f| {
+        let cfg = DemoConfig {
+            duration: 3.0,
+            delta_f,
+            ..DemoConfig::new("puma")
+        };
+        let robust = Some(mrr_rig::robust_for(&cat, &cfg).unwrap());
+        demo(&cat, &DemoConfig { robust, ..cfg }).unwrap()
+    };
+    let (printed, sat) = (run(DeltaF::AsPrinted), run(DeltaF::Saturated { eps: 0.05 }));
+    for r in [&printed, &sat] {
+        assert!(r.reaction.is_none(), "{:?}", r.reaction);
+        assert_eq!(r.stale_applied, 0);
+        assert!(
+            r.deadline_misses < r.cycles / 20,
+            "{} misses",
+            r.deadline_misses
+        );
+        for j in &r.joints {
+            assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+        }
+    }
+    for i in 1..3 {
+        assert!(
+            sat.joints[i].mse_deg2 < 0.5 * printed.joints[i].mse_deg2,
+            "joint {}: {} saturated, {} printed",
+            i + 1,
+            sat.joints[i].mse_deg2,
+            printed.joints[i].mse_deg2
         );
     }
 }
