@@ -313,7 +313,15 @@ pub fn simulate(
                     &JointState {
                         q,
                         qd,
-                        theta: th - theta0[i] + ratios[i] * q0[i],
+                        // With a link encoder both angles are absolute on
+                        // the plant (theta = N (q + delta)), so the law sees
+                        // the true deflection, gravity's included; without
+                        // one, delta is unobserved and reads 0.
+                        theta: if run.link_encoder {
+                            th
+                        } else {
+                            th - theta0[i] + ratios[i] * q0[i]
+                        },
                         theta_d: thd,
                     },
                 ),
