@@ -375,22 +375,8 @@ fn demo_json_has_the_documented_shape_and_reports_the_reaction() {
 #[test]
 fn bus_serve_relays_frames_between_processes_on_loopback() {
     use embedded_can::Frame;
-    use std::io::BufRead as _;
-    let mut server = std::process::Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args(["bus", "serve", "--listen", "127.0.0.1:0", "--duration", "2"])
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(server.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr: std::net::SocketAddr = line
-        .trim()
-        .strip_prefix("listening on ")
-        .unwrap()
-        .parse()
-        .unwrap();
+    let (mut server, addr) = common::serve("2");
+    let addr: std::net::SocketAddr = addr.parse().unwrap();
     assert!(addr.ip().is_loopback());
     let mut a = mrr_canopen::socketcand::Client::connect(addr, "can0").unwrap();
     let mut b = mrr_canopen::socketcand::Client::connect(addr, "can0").unwrap();

@@ -11,11 +11,11 @@
 //! installs them into `target/pydeps` when they are missing.
 
 mod common;
+use common::{json_of, serve, stop};
 
 use serde_json::Value;
-use std::io::BufRead as _;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 
 const PY_PACKAGES: [&str; 2] = ["python-can==4.6.1", "canopen==2.4.1"];
 
@@ -44,49 +44,6 @@ fn python_path() -> String {
     }
     assert!(ok(&dir), "python-can and canopen import from {dir}");
     dir
-}
-
-fn serve(seconds: &str) -> (Child, String) {
-    let mut server = Command::new(env!("CARGO_BIN_EXE_mrr"))
-        .args([
-            "bus",
-            "serve",
-            "--listen",
-            "127.0.0.1:0",
-            "--duration",
-            seconds,
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(server.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .trim()
-        .strip_prefix("listening on ")
-        .unwrap()
-        .to_string();
-    (server, addr)
-}
-
-fn json_of(child: Child, what: &str) -> Value {
-    let out = child.wait_with_output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).to_string();
-    assert!(
-        out.status.success(),
-        "{what}: {text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let last = text.lines().last().unwrap_or_default();
-    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what}: {e}: {text}"))
-}
-
-/// End a helper process now rather than at its --duration.
-fn stop(mut child: Child) {
-    child.kill().ok();
-    child.wait().ok();
 }
 
 fn eds(dir: &std::path::Path) -> String {

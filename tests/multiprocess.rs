@@ -4,51 +4,15 @@
 //! cores while it runs.
 
 mod common;
+use common::{json_of, serve, stop};
 
 use serde_json::Value;
-use std::io::BufRead as _;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 
 fn mrr_cmd(args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_mrr"));
     c.args(args);
     c
-}
-
-/// Start `mrr bus serve` on a free loopback port; its address.
-pub fn serve(seconds: &str) -> (Child, String) {
-    let mut server = mrr_cmd(&[
-        "bus",
-        "serve",
-        "--listen",
-        "127.0.0.1:0",
-        "--duration",
-        seconds,
-    ])
-    .stdout(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(server.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .trim()
-        .strip_prefix("listening on ")
-        .unwrap()
-        .to_string();
-    (server, addr)
-}
-
-fn finish(child: Child) -> Value {
-    let out = child.wait_with_output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}: {text}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"))
 }
 
 #[test]
@@ -109,11 +73,9 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s() {
     .stdout(Stdio::piped())
     .spawn()
     .unwrap();
-    let c = finish(control);
-    let d = finish(drives);
-    let mut server = server;
-    server.kill().ok();
-    server.wait().ok();
+    let c = json_of(control, "control run");
+    let d = json_of(drives, "drive emulate");
+    stop(server);
     let f = |v: &Value| v.as_f64().unwrap();
     eprintln!("control: {c}\ndrives: {d}");
     assert!(c["reaction"].is_null(), "{}", c["reaction"]);

@@ -29,3 +29,54 @@ pub fn json(args: &[&str]) -> Value {
     assert_eq!(code, 0, "{args:?}: {err}");
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
 }
+
+/// Start `mrr bus serve` on a free loopback port for `seconds`; the child
+/// and the address it printed.
+pub fn serve(seconds: &str) -> (std::process::Child, String) {
+    use std::io::BufRead as _;
+    let mut server = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args([
+            "bus",
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--duration",
+            seconds,
+        ])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("run mrr bus serve");
+    let mut line = String::new();
+    std::io::BufReader::new(server.stdout.take().expect("piped"))
+        .read_line(&mut line)
+        .expect("its first line");
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("not `listening on ADDR`: {line}"))
+        .to_string();
+    (server, addr)
+}
+
+/// Wait for `child`, which must succeed, and parse the last line of its
+/// standard output as JSON; `what` names it in failures.
+pub fn json_of(child: std::process::Child, what: &str) -> Value {
+    let out = child.wait_with_output().expect("wait");
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{what}: {text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = text.lines().last().unwrap_or_default();
+    // A pretty-printed document spans lines: then take it whole.
+    serde_json::from_str(last)
+        .or_else(|_| serde_json::from_str(&text))
+        .unwrap_or_else(|e| panic!("{what}: {e}: {text}"))
+}
+
+/// End a helper process now rather than at its `--duration`.
+pub fn stop(mut child: std::process::Child) {
+    child.kill().ok();
+    child.wait().ok();
+}
