@@ -200,29 +200,49 @@ impl Msg {
 
     /// The message's text.
     pub fn render(&self) -> String {
-        let id = |f: &CanFrame| {
-            if f.is_extended() {
-                format!("{:08X}", f.raw_id())
+        let mut s = String::with_capacity(64);
+        self.render_into(&mut s);
+        s
+    }
+
+    /// Append the message's text to `out` (no allocation once `out` has
+    /// room: the client reuses one buffer for every frame it sends).
+    pub fn render_into(&self, out: &mut String) {
+        use std::fmt::Write as _;
+        let id = |out: &mut String, f: &CanFrame| {
+            let _ = if f.is_extended() {
+                write!(out, "{:08X}", f.raw_id())
             } else {
-                format!("{:03X}", f.raw_id())
-            }
+                write!(out, "{:03X}", f.raw_id())
+            };
         };
         match self {
-            Msg::Hi => "< hi >".into(),
-            Msg::Ok => "< ok >".into(),
-            Msg::RawMode => "< rawmode >".into(),
-            Msg::Open(c) => format!("< open {c} >"),
-            Msg::Error(e) => format!("< error {e} >"),
+            Msg::Hi => out.push_str("< hi >"),
+            Msg::Ok => out.push_str("< ok >"),
+            Msg::RawMode => out.push_str("< rawmode >"),
+            Msg::Open(c) => {
+                let _ = write!(out, "< open {c} >");
+            }
+            Msg::Error(e) => {
+                let _ = write!(out, "< error {e} >");
+            }
             Msg::Send(f) => {
-                let mut s = format!("< send {} {:X}", id(f), f.data().len());
+                out.push_str("< send ");
+                id(out, f);
+                let _ = write!(out, " {:X}", f.data().len());
                 for b in f.data() {
-                    s.push_str(&format!(" {b:02X}"));
+                    let _ = write!(out, " {b:02X}");
                 }
-                s + " >"
+                out.push_str(" >");
             }
             Msg::Frame(f, ts) => {
-                let hex: String = f.data().iter().map(|b| format!("{b:02X}")).collect();
-                format!("< frame {} {:.6} {hex} >", id(f), ts)
+                out.push_str("< frame ");
+                id(out, f);
+                let _ = write!(out, " {ts:.6} ");
+                for b in f.data() {
+                    let _ = write!(out, "{b:02X}");
+                }
+                out.push_str(" >");
             }
         }
     }
@@ -230,7 +250,7 @@ impl Msg {
 
 /// What [`MsgReader::next`] found.
 enum Next {
-    Msg(String),
+    Msg(Result<Msg, Error>),
     Timeout,
     Closed,
 }
@@ -264,9 +284,10 @@ impl MsgReader {
         })
     }
 
-    /// The next complete message in the buffer; bytes before a `<` are
-    /// skipped; a message longer than 256 bytes is an error (and dropped).
-    fn take(&mut self) -> Result<Option<String>, Error> {
+    /// The next complete message in the buffer, parsed in place (no
+    /// allocation for a well-formed frame); bytes before a `<` are skipped;
+    /// a message longer than 256 bytes is an error (and dropped).
+    fn take(&mut self) -> Result<Option<Result<Msg, Error>>, Error> {
         let Some(start) = self.buf.iter().position(|&b| b == b'<') else {
             self.buf.clear();
             return Ok(None);
@@ -274,8 +295,13 @@ impl MsgReader {
         self.buf.drain(..start);
         match self.buf.iter().position(|&b| b == b'>') {
             Some(end) => {
-                let m: Vec<u8> = self.buf.drain(..=end).collect();
-                Ok(Some(String::from_utf8_lossy(&m).into_owned()))
+                let m = &self.buf[..=end];
+                let parsed = match std::str::from_utf8(m) {
+                    Ok(text) => Msg::parse(text),
+                    Err(_) => Msg::parse(&String::from_utf8_lossy(m)),
+                };
+                self.buf.drain(..=end);
+                Ok(Some(parsed))
             }
             None if self.buf.len() > 256 => {
                 let m = String::from_utf8_lossy(&self.buf).into_owned();
@@ -330,6 +356,7 @@ const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
 pub struct Client {
     reader: MsgReader,
     writer: TcpStream,
+    text: String,
 }
 
 impl Client {
@@ -340,6 +367,7 @@ impl Client {
         let mut c = Client {
             reader: MsgReader::new(s.try_clone()?, true)?,
             writer: s,
+            text: String::with_capacity(64),
         };
         c.expect(Msg::Hi, "< hi >")?;
         c.write(&Msg::Open(channel.into()))?;
@@ -352,8 +380,9 @@ impl Client {
     /// The writer shares the reader's non-blocking socket: a full send
     /// buffer is waited out, not an error.
     fn write(&mut self, m: &Msg) -> Result<(), Error> {
-        let text = m.render();
-        let mut rest = text.as_bytes();
+        self.text.clear();
+        m.render_into(&mut self.text);
+        let mut rest = self.text.as_bytes();
         while !rest.is_empty() {
             match self.writer.write(rest) {
                 Ok(0) => return Err(Error::Io(std::io::ErrorKind::WriteZero.into())),
@@ -370,18 +399,16 @@ impl Client {
 
     fn expect(&mut self, want: Msg, text: &'static str) -> Result<(), Error> {
         let got = match self.reader.next(HANDSHAKE_TIMEOUT)? {
-            Next::Msg(m) => m,
+            Next::Msg(Ok(m)) if m == want => return Ok(()),
+            Next::Msg(Ok(m)) => m.render(),
+            Next::Msg(Err(e)) => e.to_string(),
             Next::Timeout => "(nothing within 5 s)".into(),
             Next::Closed => "(connection closed)".into(),
         };
-        if Msg::parse(&got).ok() == Some(want) {
-            Ok(())
-        } else {
-            Err(Error::Handshake {
-                expected: text,
-                got,
-            })
-        }
+        Err(Error::Handshake {
+            expected: text,
+            got,
+        })
     }
 
     /// Send a frame.
@@ -394,9 +421,12 @@ impl Client {
     /// (an `< ok >`, say) gives `None`.
     pub fn recv(&mut self, timeout: Duration) -> Result<Option<(CanFrame, f64)>, Error> {
         match self.reader.next(timeout)? {
-            Next::Msg(m) => match Msg::parse(&m)? {
+            Next::Msg(m) => match m? {
                 Msg::Frame(f, ts) => Ok(Some((f, ts))),
-                Msg::Error(e) => Err(parse_err(&m, 0, format!("server error: {e}"))),
+                m @ Msg::Error(_) => {
+                    let text = m.render();
+                    Err(parse_err(&text, 0, format!("server error: {text}")))
+                }
                 _ => Ok(None),
             },
             Next::Timeout => Ok(None),
@@ -514,7 +544,7 @@ fn client_loop(
                 continue;
             }
         };
-        match Msg::parse(&m) {
+        match m {
             Ok(Msg::Open(_)) => w.write_all(Msg::Ok.render().as_bytes())?,
             Ok(Msg::RawMode) => {
                 w.write_all(Msg::Ok.render().as_bytes())?;

@@ -184,3 +184,45 @@ mod garbage {
         }
     }
 }
+
+/// A message cut in two by the network, its halves further apart than the
+/// client's read timeout, still arrives whole: the client keeps the bytes
+/// of a partial message across timeouts. (It once dropped them, and lost
+/// most feedback frames at sub-millisecond timeouts.)
+#[test]
+fn a_message_split_across_reads_and_timeouts_arrives_whole() {
+    use std::io::{BufRead, BufReader, Write};
+    use std::time::Duration;
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let server = std::thread::spawn(move || {
+        let (s, _) = listener.accept().unwrap();
+        let mut w = s.try_clone().unwrap();
+        let mut r = BufReader::new(s);
+        w.write_all(b"< hi >").unwrap();
+        let mut line = Vec::new();
+        for _ in 0..2 {
+            line.clear();
+            r.read_until(b'>', &mut line).unwrap();
+            w.write_all(b"< ok >").unwrap();
+        }
+        w.write_all(b"< frame 181 0.000100 01").unwrap();
+        w.flush().unwrap();
+        std::thread::sleep(Duration::from_millis(40));
+        w.write_all(b"0203 >< frame 080 0.000200  >").unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+    });
+    let mut c = Client::connect(addr, "can0").unwrap();
+    let mut got = Vec::new();
+    let start = std::time::Instant::now();
+    while got.len() < 2 && start.elapsed() < Duration::from_secs(2) {
+        if let Some((f, ts)) = c.recv(Duration::from_millis(5)).unwrap() {
+            got.push((f.raw_id(), f.data().to_vec(), ts));
+        }
+    }
+    server.join().unwrap();
+    assert_eq!(
+        got,
+        vec![(0x181, vec![1, 2, 3], 0.0001), (0x080, vec![], 0.0002)]
+    );
+}
