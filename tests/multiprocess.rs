@@ -16,7 +16,7 @@ fn mrr_cmd(args: &[&str]) -> Command {
 }
 
 #[test]
-fn the_loop_runs_across_processes_at_500_hz_for_20_s() {
+fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() {
     let dir = std::env::temp_dir().join(format!("mrr-mp-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bounds = dir.join("puma.yaml");
@@ -119,5 +119,62 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s() {
         d["final_states"]
     );
     assert_eq!(f(&d["bad_frames"]), 0.0);
+    // Then the robust law (saturated reading) over the same bus for 6 s:
+    // the boot maps each drive's link encoder into TPDO2, and every cycle
+    // needs both feedback frames.
+    let (server, addr) = serve("12");
+    let drives = mrr_cmd(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        "9",
+        "--watchdog",
+        "25",
+        "--format",
+        "json",
+    ])
+    .stdout(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let control = mrr_cmd(&[
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--rate",
+        "500",
+        "--duration",
+        "6",
+        "--watchdog",
+        "25",
+        "--heartbeat-timeout",
+        "1",
+        "--law",
+        "robust",
+        "--delta-f",
+        "saturated",
+        "--format",
+        "json",
+    ])
+    .stdout(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let r = json_of(control, "control run --law robust");
+    let d = json_of(drives, "drive emulate");
+    stop(server);
+    eprintln!("robust: {r}\ndrives: {d}");
+    assert!(r["reaction"].is_null(), "{}", r["reaction"]);
+    let cycles = f(&r["cycles"]);
+    assert!(cycles > 0.95 * 500.0 * (6.0 - f(&r["boot_s"])), "{cycles}");
+    assert!(f(&r["deadline_misses"]) < 0.05 * cycles);
+    for j in r["joints"].as_array().unwrap() {
+        assert!(f(&j["mse_deg2"]) < 2.0, "{j}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
