@@ -6,7 +6,7 @@ use crate::DecodeError;
 use crate::od::ObjectDictionary;
 
 /// One mapped object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Mapped {
     /// Object index.
     pub index: u16,
@@ -65,11 +65,12 @@ pub enum MapError {
     },
 }
 
-/// A validated PDO mapping.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A validated PDO mapping: at most 8 objects (64 bits of bytes), held in
+/// place, so reading one at every SYNC allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PdoMap {
-    /// The objects, in frame order.
-    pub objects: Vec<Mapped>,
+    objects: [Mapped; 8],
+    count: usize,
 }
 
 impl PdoMap {
@@ -79,7 +80,13 @@ impl PdoMap {
             .get(param, 0)
             .ok_or(MapError::NoParameter { index: param })?
             .value as u8;
-        let mut objects = Vec::with_capacity(usize::from(count));
+        if count > 8 {
+            return Err(MapError::Length {
+                index: param,
+                why: format!("{count} entries: at most 8 objects fit 8 bytes"),
+            });
+        }
+        let mut objects = [Mapped::default(); 8];
         let mut total = 0u32;
         for e in 1..=count {
             let raw = od
@@ -107,7 +114,7 @@ impl PdoMap {
                 });
             }
             total += u32::from(m.bits);
-            objects.push(m);
+            objects[usize::from(e) - 1] = m;
         }
         if total > 64 {
             return Err(MapError::Length {
@@ -115,24 +122,32 @@ impl PdoMap {
                 why: format!("{total} bits do not fit 8 bytes"),
             });
         }
-        Ok(PdoMap { objects })
+        Ok(PdoMap {
+            objects,
+            count: usize::from(count),
+        })
+    }
+
+    /// The objects, in frame order.
+    pub fn objects(&self) -> &[Mapped] {
+        &self.objects[..self.count]
     }
 
     /// Bytes of the PDO.
     pub fn len(&self) -> usize {
-        self.objects.iter().map(|m| usize::from(m.bits / 8)).sum()
+        self.objects().iter().map(|m| usize::from(m.bits / 8)).sum()
     }
 
     /// Whether it maps nothing.
     pub fn is_empty(&self) -> bool {
-        self.objects.is_empty()
+        self.count == 0
     }
 
     /// Pack the objects' current values from the dictionary into `out`;
     /// returns the length.
     pub fn pack(&self, od: &ObjectDictionary, out: &mut [u8; 8]) -> usize {
         let mut at = 0;
-        for m in &self.objects {
+        for m in self.objects() {
             let n = usize::from(m.bits / 8);
             let v = od.get(m.index, m.sub).map_or(0, |e| e.value);
             out[at..at + n].copy_from_slice(&v.to_le_bytes()[..n]);
@@ -156,7 +171,7 @@ impl PdoMap {
             });
         }
         let mut at = 0;
-        for m in &self.objects {
+        for m in self.objects() {
             let n = usize::from(m.bits / 8);
             let mut v = [0u8; 4];
             v[..n].copy_from_slice(&data[at..at + n]);
