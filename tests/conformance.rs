@@ -134,18 +134,7 @@ fn our_controller_configures_and_runs_an_independent_cia_402_node() {
     let py = python_path();
     let dir = tmpdir("node");
     let eds = eds(&dir);
-    let bounds = dir.join("bench.yaml");
-    let (code, yaml, err) = common::mrr(&[
-        "bounds",
-        "--assembly",
-        "small-bench",
-        "--trajectory",
-        "sine:10,4",
-        "--format",
-        "yaml",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    std::fs::write(&bounds, yaml).unwrap();
+    let bounds = common::bounds_file(&dir, "small-bench", "sine:10,4");
     let (server, addr) = serve("40");
     let (host, port) = addr.rsplit_once(':').unwrap();
     let node = Command::new("python3")

@@ -9,33 +9,24 @@ use common::{json_of, serve, stop};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 
-fn mrr_cmd(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_mrr"));
-    c.args(args);
-    c
-}
-
-#[test]
-fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() {
-    let dir = std::env::temp_dir().join(format!("mrr-mp-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let bounds = dir.join("puma.yaml");
-    let (code, yaml, err) = common::mrr(&[
-        "bounds",
-        "--assembly",
-        "puma",
-        "--trajectory",
-        "sine:10,2",
-        "--format",
-        "yaml",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    std::fs::write(&bounds, yaml).unwrap();
-    let (server, addr) = serve("30");
-    // The watchdogs allow 50 ms of silence (25 cycles) and 1 s without a
-    // heartbeat: a shared 2-core CI machine can stall a process for a few
-    // milliseconds; a lost drive is still caught within a tenth of a second.
-    let drives = mrr_cmd(&[
+/// One run over a fresh `mrr bus serve`: drives for `seconds + 4` s (they
+/// outlive the controller), `control run` at 500 Hz for `seconds` with
+/// `extra` options; the controller's and the drives' reports.
+///
+/// The watchdogs allow 50 ms of silence (25 cycles) and 1 s without a
+/// heartbeat: a shared 2-core CI machine can stall a process for a few
+/// milliseconds; a lost drive is still caught within a tenth of a second.
+fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, Value) {
+    let spawn = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_mrr"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (server, addr) = serve(&(seconds + 8).to_string());
+    let (drive_s, control_s) = ((seconds + 4).to_string(), seconds.to_string());
+    let drives = spawn(&[
         "drive",
         "emulate",
         "--bus",
@@ -43,16 +34,13 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
         "--assembly",
         "puma",
         "--duration",
-        "24",
+        &drive_s,
         "--watchdog",
         "25",
         "--format",
         "json",
-    ])
-    .stdout(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let control = mrr_cmd(&[
+    ]);
+    let mut args = vec![
         "control",
         "run",
         "--bus",
@@ -62,22 +50,30 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
         "--rate",
         "500",
         "--duration",
-        "20",
+        &control_s,
         "--watchdog",
         "25",
         "--heartbeat-timeout",
         "1",
         "--format",
         "json",
-    ])
-    .stdout(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let c = json_of(control, "control run");
+    ];
+    args.extend_from_slice(extra);
+    let control = spawn(&args);
+    let c = json_of(control, &format!("control run {extra:?}"));
     let d = json_of(drives, "drive emulate");
     stop(server);
+    eprintln!("control {extra:?}: {c}\ndrives: {d}");
+    (c, d)
+}
+
+#[test]
+fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() {
+    let dir = std::env::temp_dir().join(format!("mrr-mp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bounds = common::bounds_file(&dir, "puma", "sine:10,2");
+    let (c, d) = run_loop(&bounds, 20, &[]);
     let f = |v: &Value| v.as_f64().unwrap();
-    eprintln!("control: {c}\ndrives: {d}");
     assert!(c["reaction"].is_null(), "{}", c["reaction"]);
     let boot = f(&c["boot_s"]);
     assert!(boot > 0.0 && boot < 1.0, "boot {boot}");
@@ -122,53 +118,7 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
     // Then the robust law (saturated reading) over the same bus for 6 s:
     // the boot maps each drive's link encoder into TPDO2, and every cycle
     // needs both feedback frames.
-    let (server, addr) = serve("12");
-    let drives = mrr_cmd(&[
-        "drive",
-        "emulate",
-        "--bus",
-        &addr,
-        "--assembly",
-        "puma",
-        "--duration",
-        "9",
-        "--watchdog",
-        "25",
-        "--format",
-        "json",
-    ])
-    .stdout(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let control = mrr_cmd(&[
-        "control",
-        "run",
-        "--bus",
-        &addr,
-        "--bounds",
-        bounds.to_str().unwrap(),
-        "--rate",
-        "500",
-        "--duration",
-        "6",
-        "--watchdog",
-        "25",
-        "--heartbeat-timeout",
-        "1",
-        "--law",
-        "robust",
-        "--delta-f",
-        "saturated",
-        "--format",
-        "json",
-    ])
-    .stdout(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let r = json_of(control, "control run --law robust");
-    let d = json_of(drives, "drive emulate");
-    stop(server);
-    eprintln!("robust: {r}\ndrives: {d}");
+    let (r, _) = run_loop(&bounds, 6, &["--law", "robust", "--delta-f", "saturated"]);
     assert!(r["reaction"].is_null(), "{}", r["reaction"]);
     let cycles = f(&r["cycles"]);
     assert!(cycles > 0.95 * 500.0 * (6.0 - f(&r["boot_s"])), "{cycles}");

@@ -80,3 +80,21 @@ pub fn stop(mut child: std::process::Child) {
     child.kill().ok();
     child.wait().ok();
 }
+
+/// Write `mrr bounds --assembly ID --trajectory TRAJ` as YAML into `dir`;
+/// the file's path.
+pub fn bounds_file(dir: &std::path::Path, assembly: &str, trajectory: &str) -> std::path::PathBuf {
+    let (code, yaml, err) = mrr(&[
+        "bounds",
+        "--assembly",
+        assembly,
+        "--trajectory",
+        trajectory,
+        "--format",
+        "yaml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let path = dir.join(format!("{assembly}.yaml"));
+    std::fs::write(&path, yaml).expect("write the bounds file");
+    path
+}
