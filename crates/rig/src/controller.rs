@@ -301,18 +301,6 @@ impl Controller {
             .collect()
     }
 
-    /// Each joint's link angle at its last fresh feedback relative to the
-    /// start of operation, rad (`None` before operation or without feedback).
-    pub fn link_angles(&self) -> Vec<Option<f64>> {
-        (0..self.n)
-            .map(|i| {
-                let t0 = self.theta0.as_ref()?;
-                let (_, counts) = self.fresh[i]?;
-                Some((f64::from(counts) / self.counts_per_rad[i] - t0[i]) / self.ratio[i])
-            })
-            .collect()
-    }
-
     /// In operation: booted, enabled, no reaction.
     pub fn running(&self) -> bool {
         self.phase == Phase::Running

@@ -348,9 +348,11 @@ pub fn simulate(
             sim.set_motor_torque(&tau);
             sim.step();
         }
-        let q = sim.q();
+        let (q, want) = (sim.q(), run.trajectory.sample(t + dt)[0]);
         if q.iter().any(|v| !v.is_finite())
-            || (0..m).any(|i| (run.trajectory.sample(t + dt)[0] - q[i]).abs() > 90f64.to_radians())
+            || q[..m]
+                .iter()
+                .any(|qi| (want - qi).abs() > 90f64.to_radians())
         {
             out.stable = false;
             break;
