@@ -1,17 +1,16 @@
 //! `mrr`: the command line of the modular and reconfigurable robot toolkit.
 //!
 //! The binary owns arguments, files, output formats and exit codes; every
-//! computation lives in the library crates. Exit codes: 0 success, 2 bad
-//! input (the message names file, line and field), 1 internal failure.
+//! computation and every rule lives in the library crates. `cli.rs` is the
+//! top-level command enum, `cmd/` holds one file per subcommand (its own
+//! arguments and `run`), `output/` the shared rendering, `input.rs` the
+//! shared input helpers. Exit codes: 0 success, 2 bad input (the message
+//! names file, line and field), 1 internal failure.
 
-mod args;
-mod commands;
-mod demo;
-mod dyncmd;
-mod experiment;
+mod cli;
+mod cmd;
+mod input;
 mod output;
-mod realtime;
-mod screen;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -31,9 +30,16 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
+impl Failure {
+    /// An internal failure from any error.
+    pub fn internal(e: impl Into<anyhow::Error>) -> Failure {
+        Failure::Internal(e.into())
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = args::Cli::parse();
-    match commands::run(cli) {
+    let cli = cli::Cli::parse();
+    match cli.run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             let (code, err) = match f {

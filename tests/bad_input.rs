@@ -1,7 +1,7 @@
 //! Every kind of bad catalog input, run through the real binary: exit 2, a
 //! message naming file, line and field, and no panic.
 
-mod common;
+use crate::common;
 use common::mrr;
 
 /// (fixture, line, field, words of the message).

@@ -3,7 +3,7 @@
 //!
 //! Golden files are refreshed with `MRR_BLESS=1 cargo test --test cli`.
 
-mod common;
+use crate::common;
 use common::{json, mrr};
 
 use serde_json::Value;
@@ -25,7 +25,8 @@ fn enumerate_lists_64_thesis_assemblies_with_ids_that_resolve() {
     assert_eq!(v["count"], 64);
     let list = v["assemblies"].as_array().unwrap();
     assert_eq!(list.len(), 64);
-    let mut ids: Vec<&str> = list.iter().map(|a| a["id"].as_str().unwrap()).collect();
+    let ids: std::collections::BTreeSet<&str> =
+        list.iter().map(|a| a["id"].as_str().unwrap()).collect();
     for (i, a) in list.iter().enumerate() {
         assert_eq!(a["index"], i as u64);
         assert_eq!(a["ports"].as_array().unwrap().len(), 3);
@@ -42,7 +43,6 @@ fn enumerate_lists_64_thesis_assemblies_with_ids_that_resolve() {
             assert_eq!(p["output"] == "out_radial", k == "pivotal");
         }
     }
-    ids.dedup();
     assert_eq!(ids.len(), 64, "ids are unique");
     // Ids and LAYOUT#INDEX name the same assembly.
     let by_id = json(&["dh", "--assembly", list[27]["id"].as_str().unwrap()]);
@@ -378,8 +378,8 @@ fn bus_serve_relays_frames_between_processes_on_loopback() {
     let (mut server, addr) = common::serve("2");
     let addr: std::net::SocketAddr = addr.parse().unwrap();
     assert!(addr.ip().is_loopback());
-    let mut a = mrr_canopen::socketcand::Client::connect(addr, "can0").unwrap();
-    let mut b = mrr_canopen::socketcand::Client::connect(addr, "can0").unwrap();
+    let mut a = mrr_transport::socketcand::Client::connect(addr, "can0").unwrap();
+    let mut b = mrr_transport::socketcand::Client::connect(addr, "can0").unwrap();
     let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
     a.send(&f).unwrap();
     let (got, _) = b

@@ -7,43 +7,35 @@
 //!   (python-canopen's LocalNode with the profile's state machine written
 //!   in `tests/conformance/cia402_node.py`).
 //!
-//! The Python packages are pinned; `.ci/run` installs them, and this test
-//! installs them into `target/pydeps` when they are missing.
+//! The Python packages are pinned; `.ci/run` installs them. The test
+//! installs nothing: without them it says so and skips (and fails under
+//! CI, which must have them).
 
-mod common;
+use crate::common;
 use common::{json_of, serve, stop};
 
 use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
+/// The pinned packages `.ci/run` installs.
 const PY_PACKAGES: [&str; 2] = ["python-can==4.6.1", "canopen==2.4.1"];
 
-/// PYTHONPATH under which `import can, canopen` works (installing the
-/// pinned packages into target/pydeps if the interpreter lacks them).
-fn python_path() -> String {
-    let ok = |path: &str| {
-        Command::new("python3")
-            .args(["-c", "import can, canopen"])
-            .env("PYTHONPATH", path)
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if ok("") {
-        return String::new();
+/// Whether `import can, canopen` works; outside CI a missing package skips
+/// the test with a message, under CI it fails.
+fn have_python_canopen() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import can, canopen"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install {PY_PACKAGES:?} for the conformance tests"
+        );
+        eprintln!("python-can or canopen missing ({PY_PACKAGES:?}): skipping the conformance test");
     }
-    let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/pydeps");
-    let dir = target.to_str().unwrap().to_string();
-    if !ok(&dir) {
-        let status = Command::new("python3")
-            .args(["-m", "pip", "install", "--quiet", "--target", &dir])
-            .args(PY_PACKAGES)
-            .status()
-            .expect("python3 with pip");
-        assert!(status.success(), "pip install {PY_PACKAGES:?}");
-    }
-    assert!(ok(&dir), "python-can and canopen import from {dir}");
-    dir
+    ok
 }
 
 fn eds(dir: &std::path::Path) -> String {
@@ -79,7 +71,9 @@ fn tmpdir(tag: &str) -> PathBuf {
 
 #[test]
 fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos() {
-    let py = python_path();
+    if !have_python_canopen() {
+        return;
+    }
     let dir = tmpdir("master");
     let eds = eds(&dir);
     let (server, addr) = serve("40");
@@ -107,7 +101,6 @@ fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos(
     let master = Command::new("python3")
         .arg(script("canopen_master.py"))
         .args([host, port, &eds, "1"])
-        .env("PYTHONPATH", &py)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -131,7 +124,9 @@ fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos(
 
 #[test]
 fn our_controller_configures_and_runs_an_independent_cia_402_node() {
-    let py = python_path();
+    if !have_python_canopen() {
+        return;
+    }
     let dir = tmpdir("node");
     let eds = eds(&dir);
     let bounds = common::bounds_file(&dir, "small-bench", "sine:10,4");
@@ -140,7 +135,6 @@ fn our_controller_configures_and_runs_an_independent_cia_402_node() {
     let node = Command::new("python3")
         .arg(script("cia402_node.py"))
         .args([host, port, &eds, "1", "9"])
-        .env("PYTHONPATH", &py)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

@@ -1,6 +1,6 @@
 //! `mrr dynamics`, `mrr calibrate` and `mrr simulate` end to end.
 
-mod common;
+use crate::common;
 use common::{json, mrr};
 
 use serde_json::Value;

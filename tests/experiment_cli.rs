@@ -2,7 +2,7 @@
 //! closed loop stable with the tuned parameters on all four scenarios,
 //! torque within limits, appendix A's statistics, and the HTML report.
 
-mod common;
+use crate::common;
 use common::json;
 
 use serde_json::Value;

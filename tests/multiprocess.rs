@@ -3,7 +3,7 @@
 //! 20 s. A test binary of its own, so no other test competes for the two
 //! cores while it runs.
 
-mod common;
+use crate::common;
 use common::{json_of, serve, stop};
 
 use serde_json::Value;

@@ -1,7 +1,7 @@
 //! `mrr screen` end to end: JSON shape, shards merged byte for byte, and the
 //! HTML report rendered by headless Chromium with no missing resources.
 
-mod common;
+use crate::common;
 use common::mrr;
 
 use serde_json::Value;

@@ -31,12 +31,19 @@ pub struct Mate<'c> {
 
 /// How a joint is used, from its geometry: the direction in which its driven
 /// link leaves it, relative to its axis (thesis section 1.3.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum JointKind {
     /// The output link runs along the joint axis.
     Rotational,
     /// The output link leaves perpendicular to the joint axis.
     Pivotal,
+}
+
+impl std::fmt::Display for JointKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 impl JointKind {

@@ -3,8 +3,10 @@
 //! sequence), the CiA 301 predefined connection set and NMT/heartbeat
 //! messages with decoders that name the frame and byte of any problem, and
 //! the CiA 402 drive state machine, and a CAN bus simulated in virtual time
-//! (arbitration, exact frame times, load and latency, injected faults). The
-//! socket transports and the SDO/PDO layers build on these. This crate knows nothing about robots.
+//! (arbitration, exact frame times, load and latency, injected faults), the
+//! SDO and PDO layers, and the [`transport::CanBus`] trait that every
+//! transport implements. The transports that open sockets live in
+//! `mrr-transport`. This crate knows nothing about robots or sockets.
 //!
 //! ```
 //! use mrr_canopen::{CanFrame, worst_case_bits};
@@ -18,7 +20,6 @@ mod frame;
 mod nmt;
 pub mod od;
 pub mod pdo;
-pub mod socketcand;
 pub mod transport;
 
 pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};

@@ -1,8 +1,8 @@
-//! CAN transports behind one trait, [`CanBus`]: socketcand over TCP
-//! ([`crate::socketcand::Client`], for `mrr bus serve` or a real socketcand
-//! daemon), SocketCAN for real hardware (feature `socketcan`, Linux), and
-//! the simulated bus ([`sim::SimPort`] on a [`crate::bus::SimBus`]), whose
-//! time is virtual: waiting runs the bus forward instead of the clock.
+//! The one bus trait, [`CanBus`], and its I/O-free implementation: the
+//! simulated bus ([`sim::SimPort`] on a [`crate::bus::SimBus`]), whose time
+//! is virtual: waiting runs the bus forward instead of the clock. The
+//! transports that do I/O (the socketcand client and server, SocketCAN)
+//! live in `mrr-transport` and implement the same trait.
 
 use crate::frame::CanFrame;
 use std::time::Duration;
@@ -27,76 +27,6 @@ pub trait CanBus {
     fn send(&mut self, frame: &CanFrame) -> Result<(), Self::Error>;
     /// Wait at most `timeout` for the next frame.
     fn recv(&mut self, timeout: Duration) -> Result<Received, Self::Error>;
-}
-
-impl CanBus for crate::socketcand::Client {
-    type Error = crate::socketcand::Error;
-    fn send(&mut self, frame: &CanFrame) -> Result<(), Self::Error> {
-        crate::socketcand::Client::send(self, frame)
-    }
-    fn recv(&mut self, timeout: Duration) -> Result<Received, Self::Error> {
-        match crate::socketcand::Client::recv(self, timeout.max(Duration::from_micros(1))) {
-            Ok(Some((f, _))) => Ok(Received::Frame(f)),
-            Ok(None) => Ok(Received::Timeout),
-            Err(e @ crate::socketcand::Error::Parse { .. }) => Ok(Received::Bad(e.to_string())),
-            Err(e) => Err(e),
-        }
-    }
-}
-
-/// SocketCAN on Linux (feature `socketcan`): a raw CAN socket on an
-/// interface such as `can0` or `vcan0`.
-#[cfg(all(feature = "socketcan", target_os = "linux"))]
-pub mod socketcan_bus {
-    use super::{CanBus, Received};
-    use crate::frame::CanFrame;
-    use embedded_can::Frame as _;
-    use socketcan::Socket as _;
-    use std::time::Duration;
-
-    /// A SocketCAN interface.
-    #[derive(Debug)]
-    pub struct SocketCan {
-        socket: socketcan::CanSocket,
-    }
-
-    impl SocketCan {
-        /// Open interface `ifname`.
-        pub fn open(ifname: &str) -> std::io::Result<SocketCan> {
-            Ok(SocketCan {
-                socket: socketcan::CanSocket::open(ifname)?,
-            })
-        }
-    }
-
-    impl CanBus for SocketCan {
-        type Error = std::io::Error;
-        fn send(&mut self, frame: &CanFrame) -> Result<(), Self::Error> {
-            let f = socketcan::CanFrame::new(frame.id(), frame.data())
-                .ok_or_else(|| std::io::Error::other("frame does not fit SocketCAN"))?;
-            self.socket.write_frame(&f)
-        }
-        fn recv(&mut self, timeout: Duration) -> Result<Received, Self::Error> {
-            match self
-                .socket
-                .read_frame_timeout(timeout.max(Duration::from_micros(1)))
-            {
-                Ok(f) => Ok(match CanFrame::new(f.id(), f.data()) {
-                    Some(ours) if !f.is_remote_frame() => Received::Frame(ours),
-                    _ => Received::Bad(format!("{f:?}")),
-                }),
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                    ) =>
-                {
-                    Ok(Received::Timeout)
-                }
-                Err(e) => Err(e),
-            }
-        }
-    }
 }
 
 /// The simulated bus behind the same trait: one [`SimPort`] per node on a

@@ -67,6 +67,23 @@ pub enum DeltaF {
 }
 
 impl RobustParams {
+    /// The robust law's default parameters for `n` joints, the one source
+    /// every caller (experiment, demo, controller node) starts from: link
+    /// gain 900 /s^2, K3 = 2e4 /s^2, K4 = 200 /s (stable at 1 kHz on the
+    /// ESI configuration 1), and table 5.7's nonlinear parameters (its third
+    /// row for joints past the third).
+    pub fn initial(n: usize) -> Vec<RobustParams> {
+        let table = RobustParams::table_5_7();
+        (0..n)
+            .map(|i| RobustParams {
+                link_kp: 900.0,
+                k3: 2.0e4,
+                k4: 200.0,
+                ..table[i.min(2)]
+            })
+            .collect()
+    }
+
     /// Table 5.7, joints 1 to 3 of the ESI robot. The table prints no link
     /// gains: `link_kp` 100 /s^2 is assumed and `link_kd` comes from the
     /// bounds; its k30 and k31 are read as the K'30 and K'31 of eq. 4.43.
@@ -148,6 +165,32 @@ impl Robust {
         tau.clamp(-self.limit, self.limit)
     }
 }
+
+/// One joint's control law with its state: the one type every loop
+/// (experiment, simulated bus, wall clock) steps.
+#[derive(Debug, Clone)]
+pub enum JointLaw {
+    /// The PID baseline.
+    Pid(Pid),
+    /// The robust law of eqs. 4.21 and 4.43.
+    Robust(Robust),
+}
+
+impl JointLaw {
+    /// The motor torque for desired `[q, q', q'', q''']` and state `s`
+    /// (the PID reads only `d[0]` and `s.q`). Allocates nothing.
+    #[inline]
+    pub fn step(&mut self, d: &[f64; 4], s: &JointState) -> f64 {
+        match self {
+            JointLaw::Pid(p) => p.step(d[0], s.q),
+            JointLaw::Robust(r) => r.step(d, s),
+        }
+    }
+}
+
+/// Where the PID's starting poles sit, Hz: [`PidGains::from_bounds`] at
+/// this frequency is every loop's default.
+pub const PID_POLE_HZ: f64 = 2.0;
 
 /// PID gains on the link angle error, producing link-side torque.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

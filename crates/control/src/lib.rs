@@ -27,9 +27,13 @@
 //! ```
 
 mod law;
+mod spec;
 mod trajectory;
 
-pub use law::{DeltaF, JointState, Observer, Pid, PidGains, Robust, RobustParams};
+pub use law::{
+    DeltaF, JointLaw, JointState, Observer, PID_POLE_HZ, Pid, PidGains, Robust, RobustParams,
+};
+pub use spec::{DEFAULT_EPS, SineSpec, SpecError};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
@@ -75,6 +79,16 @@ impl MotionBounds {
             acceleration: amplitude * w * w,
             jerk: amplitude * w * w * w,
         }
+    }
+
+    /// Every bound of `self` is at least `other`'s (to 1e-9 relative): a
+    /// motion within `other` stays within `self`, so bounds computed for
+    /// `self` hold for it.
+    pub fn covers(&self, other: &MotionBounds) -> bool {
+        let tol = 1.0 + 1e-9;
+        other.velocity <= self.velocity * tol
+            && other.acceleration <= self.acceleration * tol
+            && other.jerk <= self.jerk * tol
     }
 }
 
@@ -219,6 +233,31 @@ impl BoundsFile {
         if self.joints.is_empty() {
             out.push("joints: no joint".into());
         }
+        let mut top = |field: &str, v: f64, ok: bool| {
+            if !(v.is_finite() && ok) {
+                out.push(format!("{field}: {v} is out of range"));
+            }
+        };
+        top("link_kp", self.link_kp, self.link_kp > 0.0);
+        top(
+            "payload_max_kg",
+            self.payload_max_kg,
+            self.payload_max_kg >= 0.0,
+        );
+        top(
+            "motion.velocity",
+            self.motion.velocity,
+            self.motion.velocity >= 0.0,
+        );
+        top(
+            "motion.acceleration",
+            self.motion.acceleration,
+            self.motion.acceleration >= 0.0,
+        );
+        top("motion.jerk", self.motion.jerk, self.motion.jerk >= 0.0);
+        if let Err(e) = self.trajectory.parse::<SineSpec>() {
+            out.push(format!("trajectory: {e}"));
+        }
         for (i, b) in self.joints.iter().enumerate() {
             let mut need = |field: &str, v: f64, ok: bool| {
                 if !(v.is_finite() && ok) {
@@ -285,7 +324,7 @@ pub fn joint_bounds(
             (payload > 0.0).then(|| Payload::point(payload)).as_ref(),
         );
         for s in 0..cfg.samples {
-            mrr_screening::joint_sample(s, &limits, &mut q);
+            mrr_kinematics::sample::joint_sample(s, &limits, &mut q);
             d.gravity_torques(&q, &mut g);
             let m = d.mass_matrix(&q).clone();
             for i in 0..n {

@@ -110,6 +110,13 @@ impl Energy {
     pub fn stored(&self) -> f64 {
         self.link_kinetic + self.motor_kinetic + self.potential + self.spring
     }
+
+    /// How far the run from `start` to `self` misses the energy balance
+    /// `E(t) - E(0) = W_motor - W_friction - W_disturbance`, J: zero up to
+    /// the integrator's error.
+    pub fn balance_error(&self, start: &Energy) -> f64 {
+        self.stored() - start.stored() - (self.motor_work - self.dissipated - self.disturbance_work)
+    }
 }
 
 /// Right-hand side of the plant: dynamics plus held inputs and scratch.
@@ -407,4 +414,59 @@ pub fn invert_spring(j: &FlexJoint, tau: f64) -> f64 {
         }
     }
     d
+}
+
+/// Motor torques that do not depend on the state: constant, or modulated
+/// by `sin(2 pi f t)`, on top of an optional hold of the start's spring
+/// torques (which balances gravity at rest).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpenLoop {
+    /// Motor torques, motor side, N m.
+    pub torque: Vec<f64>,
+    /// Modulation frequency, Hz; `None`: constant.
+    pub sine_hz: Option<f64>,
+    /// Add the spring torque at the start over the ratio (motor side).
+    pub hold: bool,
+}
+
+impl OpenLoop {
+    /// Run `steps` steps of `sim` under these torques. `sample` sees the
+    /// simulator, with this step's command applied, at every `every`-th
+    /// step and at the last one (`steps` itself, after the last step).
+    pub fn run(
+        &self,
+        sim: &mut Simulator,
+        steps: u64,
+        every: u64,
+        mut sample: impl FnMut(&Simulator),
+    ) {
+        let n = self.torque.len();
+        let hold: Vec<f64> = (0..n)
+            .map(|i| {
+                if self.hold {
+                    sim.spring_torque(i) / sim.joints()[i].ratio
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let every = every.max(1);
+        let mut cmd = vec![0.0; n];
+        for k in 0..=steps {
+            let t = sim.time();
+            let m = self
+                .sine_hz
+                .map_or(1.0, |f| (std::f64::consts::TAU * f * t).sin());
+            for i in 0..n {
+                cmd[i] = hold[i] + self.torque[i] * m;
+            }
+            sim.set_motor_torque(&cmd);
+            if k % every == 0 || k == steps {
+                sample(sim);
+            }
+            if k < steps {
+                sim.step();
+            }
+        }
+    }
 }

@@ -318,7 +318,7 @@ fn energy_balance_holds_with_friction_torque_and_disturbance() {
     s.set_disturbance(&[2.0, -3.0, 1.0]);
     s.run(0.3);
     let e = s.energy();
-    let balance = e.stored() - e0.stored() - (e.motor_work - e.dissipated - e.disturbance_work);
+    let balance = e.balance_error(&e0);
     assert!(e.dissipated > 0.0 && e.motor_work.abs() > 0.0);
     assert!(
         balance.abs() < 1e-6 * (1.0 + e.motor_work.abs()),

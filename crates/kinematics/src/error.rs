@@ -50,4 +50,28 @@ pub enum Error {
         /// Port name.
         port: String,
     },
+    /// A joint value outside its range (a request, not a model fault).
+    #[error(
+        "joint {joint} = {value:.6} rad is outside its range [{lower:.6}, {upper:.6}] rad ({kind} joint)"
+    )]
+    OutsideRange {
+        /// Joint instance.
+        joint: String,
+        /// The value, rad.
+        value: f64,
+        /// Lower limit, rad.
+        lower: f64,
+        /// Upper limit, rad.
+        upper: f64,
+        /// `rotational` or `pivotal`.
+        kind: &'static str,
+    },
+    /// A joint vector of the wrong length.
+    #[error("{given} joint values given, the assembly has {dof} joints")]
+    WrongLength {
+        /// Values given.
+        given: usize,
+        /// The model's joints.
+        dof: usize,
+    },
 }

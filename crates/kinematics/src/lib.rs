@@ -23,6 +23,7 @@ mod fk;
 mod ik;
 mod model;
 mod pose;
+pub mod sample;
 
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;

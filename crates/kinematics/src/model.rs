@@ -409,6 +409,51 @@ impl Model {
         self.joints.iter().map(|j| (j.lower, j.upper))
     }
 
+    /// Refuse `q` unless it has one value per joint and each lies within
+    /// its joint's range (1e-12 rad of round-off allowed): the first joint
+    /// outside is named with its range and kind.
+    pub fn check_limits(&self, q: &[f64]) -> Result<(), Error> {
+        if q.len() != self.dof() {
+            return Err(Error::WrongLength {
+                given: q.len(),
+                dof: self.dof(),
+            });
+        }
+        for (v, joint) in q.iter().zip(&self.joints) {
+            if !(*v >= joint.lower - 1e-12 && *v <= joint.upper + 1e-12) {
+                return Err(Error::OutsideRange {
+                    joint: joint.name.clone(),
+                    value: *v,
+                    lower: joint.lower,
+                    upper: joint.upper,
+                    kind: joint.kind.as_str(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The centre of every part's geometry (its frame origin when it has
+    /// none) in the root frame at `q`, parts in order: the skeleton the
+    /// reports draw.
+    pub fn part_centres(&self, q: &[f64]) -> Vec<[f64; 3]> {
+        let mut frames = vec![Pose::IDENTITY; self.dof()];
+        let mut poses = vec![Pose::IDENTITY; self.parts.len()];
+        self.part_poses(q, &mut frames, &mut poses);
+        self.parts
+            .iter()
+            .zip(&poses)
+            .map(|(p, t)| {
+                let c = t.transform_point(
+                    &p.geometry
+                        .as_ref()
+                        .map_or(nalgebra::Vector3::zeros(), |g| g.center),
+                );
+                [c.x, c.y, c.z]
+            })
+            .collect()
+    }
+
     /// Total mass of the moving bodies and the base.
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()

@@ -1,6 +1,8 @@
 //! Rendering of results: SVG charts through plotters' SVG backend (text as
-//! SVG `<text>`, so no font files are needed at build or view time). This
-//! crate draws what it is given; it computes no results.
+//! SVG `<text>`, so no font files are needed at build or view time), the
+//! screening report ([`screening`]) and the experiment report
+//! ([`experiment`]), returned as strings for the CLI to write. This crate
+//! draws what it is given; it computes no results.
 //!
 //! ```
 //! use mrr_report::{Chart, Series};
@@ -14,7 +16,16 @@
 //! assert!(svg.starts_with("<svg") && svg.contains("flexspline stiffness"));
 //! ```
 
+pub mod experiment;
 pub mod screening;
+
+/// HTML text escaping.
+pub(crate) fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
 
 use plotters::prelude::*;
 

@@ -2,8 +2,8 @@
 //! HTML with inline SVG, so the folder opens from disk with no network.
 //! Returns the files; the caller writes them.
 
-use crate::{Chart, Error, Series, svg};
-use mrr_screening::{AssemblyResult, Class};
+use crate::{Chart, Error, Series, esc, svg};
+use mrr_screening::{AssemblyResult, Class, Verdict};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 
@@ -21,13 +21,6 @@ pub struct PageInput<'a> {
 
 /// A file of the report: path relative to the report folder, and contents.
 pub type File = (String, String);
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}svg{max-width:100%;height:auto}";
 
@@ -56,13 +49,13 @@ pub fn summary(
         results.len(),
         classes.len()
     );
-    let count = |v: &str| results.iter().filter(|r| r.verdict == v).count();
+    let count = |v: Verdict| results.iter().filter(|r| r.verdict == v).count();
     let _ = writeln!(
         b,
         "{} accepted, {} duplicates, {} rejected.</p>",
-        count("accept"),
-        count("duplicate"),
-        count("reject")
+        count(Verdict::Accept),
+        count(Verdict::Duplicate),
+        count(Verdict::Reject)
     );
     b.push_str("<table id=\"summary\">\n<tr><th>index</th><th class=\"l\">id</th><th class=\"l\">verdict</th><th>task rank</th><th>manipulability (median)</th><th>inverse condition (median)</th><th>reach (m)</th><th>workspace (m^3)</th><th>collision-free</th><th>task reached</th><th class=\"l\">reasons</th></tr>\n");
     for r in results {
@@ -272,7 +265,11 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         } else {
             format!(" ({})", esc(&r.reasons.join("; ")))
         },
-        r.joint_kinds.join(", "),
+        r.joint_kinds
+            .iter()
+            .map(|k| k.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
         esc(&r.equivalence_class),
         esc(&p.urdf)
     );
@@ -282,8 +279,7 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         "<p>Task ({}) rank {} of {}; {} independent tool motions. Manipulability min/median/max {:.4} / {:.4} / {:.4}; inverse condition {:.4} / {:.4} / {:.4}; near-singular (below {}) {:.1} % of samples. Reach {:.3} m; workspace {:.3} m^3 at {} m voxels; collision-free {:.1} %.</p>",
         r.task_rows,
         r.task_rank,
-        r.dh.len()
-            .min(if r.task_rows == "position" { 3 } else { 6 }),
+        r.dh.len().min(r.task_rows.rows()),
         r.generic_rank,
         m.manipulability.min,
         m.manipulability.median,

@@ -20,14 +20,15 @@
 //! ```
 
 mod collide;
-mod sample;
+pub mod shard;
 mod singular;
 
 pub use collide::{Collider, DEFAULT_MARGIN, Hit};
-pub use sample::{halton, joint_sample, radical_inverse};
+pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 
-use mrr_assembly::{Assembly, Enumeration};
+use mrr_assembly::{Assembly, Enumeration, JointKind};
+use mrr_kinematics::sample::{self, joint_sample};
 use mrr_kinematics::{DhTable, IkOptions, Model};
 use nalgebra::{Matrix6xX, Vector3};
 use rayon::prelude::*;
@@ -191,6 +192,39 @@ pub struct SamplePoint {
     pub free: bool,
 }
 
+/// The verdict on one assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Not classified yet (a shard's record before the merge): `""`.
+    #[serde(rename = "")]
+    Pending,
+    /// Non-singular, free at home, every task point reached, first of its class.
+    Accept,
+    /// Acceptable, but with the same kinematics as an earlier assembly.
+    Duplicate,
+    /// Structurally singular, colliding at home, or missing a task point.
+    Reject,
+}
+
+impl Verdict {
+    /// `accept`, `duplicate`, `reject`, or empty while pending.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Pending => "",
+            Verdict::Accept => "accept",
+            Verdict::Duplicate => "duplicate",
+            Verdict::Reject => "reject",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
 /// The screening result of one assembly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AssemblyResult {
@@ -199,9 +233,9 @@ pub struct AssemblyResult {
     /// Enumeration index.
     pub index: u64,
     /// Joint kinds.
-    pub joint_kinds: Vec<String>,
+    pub joint_kinds: Vec<JointKind>,
     /// `position` or `pose`.
-    pub task_rows: String,
+    pub task_rows: Task,
     /// Generic rank of the full 6 x n Jacobian: the number of independent
     /// tool motions the chain has (1 when all axes are collinear).
     pub generic_rank: usize,
@@ -234,8 +268,8 @@ pub struct AssemblyResult {
     pub dh_base: [f64; 12],
     /// See `dh_base`.
     pub dh_tool: [f64; 12],
-    /// `accept`, `duplicate` or `reject`.
-    pub verdict: String,
+    /// `accept`, `duplicate` or `reject` (empty until [`classify`]).
+    pub verdict: Verdict,
     /// Why.
     pub reasons: Vec<String>,
     /// Per-sample data, for plots (empty unless `keep_samples`).
@@ -385,12 +419,8 @@ pub fn screen_assembly(
     Ok(AssemblyResult {
         id: asm.id.clone(),
         index,
-        joint_kinds: asm
-            .joint_kinds()
-            .iter()
-            .map(|k| k.as_str().to_owned())
-            .collect(),
-        task_rows: task.as_str().into(),
+        joint_kinds: asm.joint_kinds(),
+        task_rows: task,
         generic_rank,
         task_rank,
         structurally_singular: task_rank < k,
@@ -415,7 +445,7 @@ pub fn screen_assembly(
             .collect(),
         dh_base: rows34(&dh.base),
         dh_tool: rows34(&dh.tool),
-        verdict: String::new(),
+        verdict: Verdict::Pending,
         reasons: Vec::new(),
         samples: kept,
     })
@@ -564,7 +594,7 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
         r.equivalence_class = classes[c].name.clone();
         let mut reasons = Vec::new();
         let mut reject = false;
-        let k = if r.task_rows == "position" { 3 } else { 6 }.min(r.dh.len());
+        let k = r.task_rows.rows().min(r.dh.len());
         if r.structurally_singular {
             reject = true;
             reasons.push(format!(
@@ -598,13 +628,12 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
             reasons.push(format!("same kinematics as {}", r.equivalence_class));
         }
         r.verdict = if reject {
-            "reject"
+            Verdict::Reject
         } else if duplicate {
-            "duplicate"
+            Verdict::Duplicate
         } else {
-            "accept"
-        }
-        .into();
+            Verdict::Accept
+        };
         r.reasons = reasons;
     }
     classes
@@ -629,17 +658,4 @@ pub fn screen_range(
             r
         })
         .collect()
-}
-
-/// The `k`-th (1-based) of `n` contiguous index ranges of `0..count`.
-pub fn shard(count: u64, k: u64, n: u64) -> Result<std::ops::Range<u64>, Error> {
-    if n == 0 || k == 0 || k > n {
-        return Err(Error::Config {
-            name: "shard",
-            why: format!("{k}/{n}: K must be in 1..=N"),
-        });
-    }
-    let lo = count * (k - 1) / n;
-    let hi = count * k / n;
-    Ok(lo..hi)
 }

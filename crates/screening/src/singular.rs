@@ -5,7 +5,8 @@
 use nalgebra::{Matrix3, Matrix6, Matrix6xX};
 
 /// The task: which rows of the geometric Jacobian count.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Task {
     /// Tool position: the 3 linear rows.
     Position,
@@ -31,6 +32,12 @@ impl Task {
             Task::Position => "position",
             Task::Pose => "pose",
         }
+    }
+}
+
+impl std::fmt::Display for Task {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 

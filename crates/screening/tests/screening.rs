@@ -5,9 +5,10 @@
 use mrr_assembly::{Enumeration, resolve};
 use mrr_catalog::Catalog;
 use mrr_kinematics::Model;
+use mrr_kinematics::sample::joint_sample;
 use mrr_screening::{
-    Collider, Config, DEFAULT_MARGIN, Task, classify, joint_sample, rank, screen_assembly,
-    screen_range, singular_values,
+    Collider, Config, DEFAULT_MARGIN, Task, classify, rank, screen_assembly, screen_range,
+    singular_values,
 };
 use nalgebra::{Matrix6xX, Vector3};
 use std::sync::OnceLock;
@@ -184,7 +185,7 @@ fn equivalence_classes_group_equal_dh_tables_and_are_stable() {
     let classes = classify(&mut c);
     assert_eq!(classes.len(), 64);
     assert_eq!(c[64].equivalence_class, "thesis:AA-RR-RR");
-    assert_eq!(c[64].verdict, "duplicate");
+    assert_eq!(c[64].verdict, mrr_screening::Verdict::Duplicate);
     assert!(
         c[64]
             .reasons

@@ -1,0 +1,431 @@
+//! One simulated run: the plant at [`PLANT_HZ`], the sampled controller,
+//! zero-order hold, braked load joints, and what the run measured.
+
+use crate::{Error, Law, PLANT_HZ, check_rate};
+use mrr_catalog::Catalog;
+use mrr_control::{
+    Config, JointBounds, JointLaw, JointState, MotionBounds, Observer, Pid, Robust, Sinusoid,
+    Trajectory, joint_bounds,
+};
+use mrr_dynamics::{FlexJoint, Payload, Reading, SensorConfig, SimConfig, Simulator, flex_joints};
+use mrr_kinematics::Model;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Where a controller's velocities come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocitySource {
+    /// Encoder difference over the last control period.
+    Difference,
+    /// The observer of eqs. 5.1-5.2 with this gain, 1/s, on the link
+    /// position error (the motor velocity stays the encoder difference).
+    Observer(f64),
+}
+
+/// One simulated run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Assembly id.
+    pub assembly: String,
+    /// Load at the tool centre point, kg.
+    pub load_kg: f64,
+    /// Control rate, Hz (must divide [`PLANT_HZ`]).
+    pub rate_hz: f64,
+    /// Joints under control (the first `controlled`); the rest are braked.
+    pub controlled: usize,
+    /// The desired motion of every controlled joint about its start angle.
+    pub trajectory: Sinusoid,
+    /// Seconds simulated.
+    pub duration: f64,
+    /// Velocity source.
+    pub velocity: VelocitySource,
+    /// Seed of this trial: sensor noise and the trial's friction.
+    pub seed: u64,
+    /// Encoder noise standard deviation, rad.
+    pub noise_std: f64,
+    /// Relative spread of each joint's friction between trials (uniform
+    /// in `1 +- spread`): the run-to-run variation of a real joint.
+    pub friction_spread: f64,
+    /// The controller reads a link encoder; without one (as on the ESI
+    /// drives, which report motor position) the link angle is `theta / N`
+    /// and the flexspline deflection is not observed.
+    pub link_encoder: bool,
+    /// Keep a trace every this many control cycles (0: none).
+    pub trace_every: usize,
+}
+
+impl Run {
+    /// Section 5.2's scenario: the first three joints of `assembly`, eq. 5.3
+    /// with A = 90 deg and T = 10 s, one period, at `rate_hz`.
+    pub fn esi(assembly: &str, load_kg: f64, rate_hz: f64, seed: u64) -> Self {
+        Run {
+            assembly: assembly.into(),
+            load_kg,
+            rate_hz,
+            controlled: 3,
+            trajectory: Sinusoid {
+                amplitude: 90f64.to_radians(),
+                period: 10.0,
+                offset: 0.0,
+            },
+            duration: 10.0,
+            velocity: VelocitySource::Difference,
+            seed,
+            noise_std: 2e-5,
+            friction_spread: 0.1,
+            trace_every: 0,
+            link_encoder: true,
+        }
+    }
+}
+
+/// One sample of a trace (controlled joints only).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TracePoint {
+    /// s.
+    pub t: f64,
+    /// Position error qd - q, rad.
+    pub position_error: Vec<f64>,
+    /// Velocity error qd' - q', rad/s.
+    pub velocity_error: Vec<f64>,
+    /// Motor torque commanded, N m.
+    pub torque: Vec<f64>,
+    /// Flexspline deflection, rad.
+    pub deflection: Vec<f64>,
+}
+
+/// What a run measured, per controlled joint.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Mean squared position error over the control instants (eq. 5.4), deg^2.
+    pub mse_deg2: Vec<f64>,
+    /// Mean position error, deg (appendix A).
+    pub mean_deg: Vec<f64>,
+    /// Variance of the position error, deg^2 (appendix A).
+    pub variance_deg2: Vec<f64>,
+    /// Largest |position error|, deg.
+    pub max_error_deg: Vec<f64>,
+    /// Largest |commanded motor torque|, N m.
+    pub max_torque: Vec<f64>,
+    /// The joints' torque limits, N m.
+    pub torque_limit: Vec<f64>,
+    /// Fraction of control cycles whose command sat at the limit.
+    pub saturated_fraction: Vec<f64>,
+    /// Every state stayed finite and every error below 90 deg.
+    pub stable: bool,
+    /// The trace, if asked for.
+    pub trace: Vec<TracePoint>,
+}
+
+/// The bounds for `run`'s scenario: its assembly, its trajectory on the
+/// controlled joints (the braked joints are still), payloads 0 to `payload_max`.
+pub fn bounds_for(
+    catalog: &Catalog,
+    model: &Model,
+    trajectory: &Sinusoid,
+    controlled: usize,
+    payload_max: f64,
+) -> Result<Vec<JointBounds>, Error> {
+    let n = model.dof();
+    let still = MotionBounds {
+        velocity: 0.0,
+        acceleration: 0.0,
+        jerk: 0.0,
+    };
+    let moving = MotionBounds::sinusoid(trajectory.amplitude, trajectory.period);
+    let cfg = Config {
+        samples: 256,
+        payload_max,
+        motion: (0..n)
+            .map(|i| if i < controlled { moving } else { still })
+            .collect(),
+        ..Config::for_sinusoid(n, trajectory.amplitude, trajectory.period)
+    };
+    Ok(joint_bounds(model, catalog, &cfg)?)
+}
+
+/// Brake of a load joint: motor-side hold, N m per motor rad and per motor rad/s.
+const BRAKE: (f64, f64) = (2.0, 0.02);
+
+/// Counts of the 18-bit link encoder.
+const LINK_COUNTS: u32 = 1 << 18;
+
+/// Refuse a run that does not fit its assembly, its bounds or its law.
+fn check(run: &Run, law: &Law, n: usize, bounds: &[JointBounds]) -> Result<(), Error> {
+    let m = run.controlled;
+    if m == 0 || m > n || bounds.len() != n {
+        return Err(Error::Config {
+            name: "controlled, bounds",
+            why: format!("{m} controlled joints of {n}, {} bounds", bounds.len()),
+        });
+    }
+    check_rate("rate_hz", run.rate_hz)?;
+    let gains_len = match law {
+        Law::Pid(g) => g.len(),
+        Law::Robust(p) => p.len(),
+    };
+    if gains_len < m {
+        return Err(Error::Config {
+            name: "law",
+            why: format!("{gains_len} parameter sets for {m} controlled joints"),
+        });
+    }
+    Ok(())
+}
+
+/// The trial's joints: each joint's link and motor friction scaled by a
+/// seeded factor in `1 +- friction_spread`.
+fn trial_joints(model: &Model, catalog: &Catalog, run: &Run) -> Result<Vec<FlexJoint>, Error> {
+    let mut joints = flex_joints(model, catalog)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(run.seed);
+    for j in &mut joints {
+        let s = run.friction_spread;
+        let (a, b) = (
+            rng.random_range(1.0 - s..=1.0 + s),
+            rng.random_range(1.0 - s..=1.0 + s),
+        );
+        j.link_friction.coulomb *= a;
+        j.link_friction.viscous *= a;
+        j.motor_friction.coulomb *= b;
+        j.motor_friction.viscous *= b;
+    }
+    Ok(joints)
+}
+
+/// The plant of a run, at rest at q = 0, with 18-bit link encoders.
+fn plant(model: &Model, joints: Vec<FlexJoint>, run: &Run) -> Simulator {
+    let payload = (run.load_kg > 0.0).then(|| Payload::point(run.load_kg));
+    let mut sim = Simulator::new(
+        model,
+        payload.as_ref(),
+        joints,
+        SimConfig {
+            rate_hz: PLANT_HZ,
+            seed: run.seed,
+            sensors: SensorConfig {
+                link_counts_per_rev: Some(LINK_COUNTS),
+                noise_std: run.noise_std,
+                ..SensorConfig::default()
+            },
+        },
+    );
+    sim.set_rest(&vec![0.0; model.dof()]);
+    sim
+}
+
+/// The controllers of the first `m` joints.
+fn laws(law: &Law, bounds: &[JointBounds], ratios: &[f64], m: usize, dt: f64) -> Vec<JointLaw> {
+    (0..m)
+        .map(|i| match law {
+            Law::Pid(g) => JointLaw::Pid(Pid::new(g[i], ratios[i], bounds[i].torque_limit, dt)),
+            Law::Robust(p) => JointLaw::Robust(Robust::new(&bounds[i], p[i])),
+        })
+        .collect()
+}
+
+/// What the controller reads of one joint at a control instant, and the
+/// encoder differences it takes its velocities from.
+struct Sensing {
+    reading: Reading,
+    theta0: Vec<f64>,
+    ratios: Vec<f64>,
+    last_q: Vec<f64>,
+    last_th: Vec<f64>,
+    link_encoder: bool,
+    dt: f64,
+}
+
+impl Sensing {
+    /// Joint `i`'s (link angle, link velocity, motor angle, motor velocity)
+    /// from this instant's reading; velocities are differences over the
+    /// period (zero at the first instant, `first`).
+    fn joint(&mut self, sim: &Simulator, i: usize, first: bool) -> (f64, f64, f64, f64) {
+        let th = sim.motor_angle_of(self.reading.motor_counts[i]);
+        let q = if self.link_encoder {
+            (self.reading.link_counts[i] as f64 + 0.5) * std::f64::consts::TAU
+                / f64::from(LINK_COUNTS)
+        } else {
+            // The start is at q0 = 0.
+            (th - self.theta0[i]) / self.ratios[i]
+        };
+        let (qd, thd) = if first {
+            (0.0, 0.0)
+        } else {
+            (
+                (q - self.last_q[i]) / self.dt,
+                (th - self.last_th[i]) / self.dt,
+            )
+        };
+        self.last_q[i] = q;
+        self.last_th[i] = th;
+        // With a link encoder both angles are absolute on the plant
+        // (theta = N (q + delta)), so the law sees the true deflection,
+        // gravity's included; without one, delta is unobserved and reads 0.
+        let th = if self.link_encoder {
+            th
+        } else {
+            th - self.theta0[i]
+        };
+        (q, qd, th, thd)
+    }
+}
+
+/// Running sums of the position error, per controlled joint.
+struct Tally {
+    out: RunResult,
+    sum: Vec<f64>,
+    sum2: Vec<f64>,
+}
+
+impl Tally {
+    fn new(bounds: &[JointBounds], m: usize) -> Self {
+        Tally {
+            out: RunResult {
+                mse_deg2: vec![0.0; m],
+                mean_deg: vec![0.0; m],
+                variance_deg2: vec![0.0; m],
+                max_error_deg: vec![0.0; m],
+                max_torque: vec![0.0; m],
+                torque_limit: bounds[..m].iter().map(|b| b.torque_limit).collect(),
+                saturated_fraction: vec![0.0; m],
+                stable: true,
+                trace: Vec::new(),
+            },
+            sum: vec![0.0; m],
+            sum2: vec![0.0; m],
+        }
+    }
+
+    /// Eq. 5.4 on the true link angle, which the simulation knows.
+    fn error(&mut self, i: usize, e_deg: f64) {
+        self.sum[i] += e_deg;
+        self.sum2[i] += e_deg * e_deg;
+        self.out.max_error_deg[i] = self.out.max_error_deg[i].max(e_deg.abs());
+    }
+
+    fn torque(&mut self, i: usize, tau: f64, limit: f64) {
+        self.out.max_torque[i] = self.out.max_torque[i].max(tau.abs());
+        if tau.abs() >= limit {
+            self.out.saturated_fraction[i] += 1.0;
+        }
+    }
+
+    fn finish(mut self, cycles: usize) -> RunResult {
+        let k = cycles.max(1) as f64;
+        let o = &mut self.out;
+        for i in 0..o.mse_deg2.len() {
+            o.mse_deg2[i] = self.sum2[i] / k;
+            o.mean_deg[i] = self.sum[i] / k;
+            o.variance_deg2[i] = (self.sum2[i] / k - (self.sum[i] / k).powi(2)).max(0.0);
+            o.saturated_fraction[i] /= k;
+        }
+        self.out
+    }
+}
+
+/// Simulate `run` with `law` and `bounds` (one per joint of the assembly).
+pub fn simulate(
+    catalog: &Catalog,
+    run: &Run,
+    law: &Law,
+    bounds: &[JointBounds],
+) -> Result<RunResult, Error> {
+    let asm = mrr_assembly::resolve(catalog, &run.assembly)?;
+    let model = Model::new(&asm)?;
+    let n = model.dof();
+    check(run, law, n, bounds)?;
+    let m = run.controlled;
+    let per = (PLANT_HZ / run.rate_hz).round() as usize;
+    let dt = 1.0 / run.rate_hz;
+    let joints = trial_joints(&model, catalog, run)?;
+    let ratios: Vec<f64> = joints.iter().map(|j| j.ratio).collect();
+    let mut sim = plant(&model, joints, run);
+    let mut laws = laws(law, bounds, &ratios, m, dt);
+    let mut observers: Vec<Observer> = (0..m)
+        .map(|_| match run.velocity {
+            VelocitySource::Observer(k) => Observer::new(k, dt),
+            VelocitySource::Difference => Observer::new(0.0, dt),
+        })
+        .collect();
+    let mut sensing = Sensing {
+        reading: Reading::new(n),
+        theta0: sim.theta().to_vec(),
+        ratios,
+        last_q: vec![0.0; n],
+        last_th: vec![0.0; n],
+        link_encoder: run.link_encoder,
+        dt,
+    };
+    let mut tau = vec![0.0; n];
+    let cycles = (run.duration * run.rate_hz).round() as usize;
+    let mut tally = Tally::new(bounds, m);
+    for j in 0..cycles {
+        let t = j as f64 * dt;
+        sim.read(&mut sensing.reading);
+        let d = run.trajectory.sample(t);
+        for i in 0..n {
+            let (q, qd, theta, theta_d) = sensing.joint(&sim, i, j == 0);
+            if i >= m {
+                continue;
+            }
+            tally.error(i, (d[0] - sim.q()[i]).to_degrees());
+            let qd = match run.velocity {
+                VelocitySource::Difference => qd,
+                VelocitySource::Observer(_) => d[1] - observers[i].update(d[0] - q),
+            };
+            let s = JointState {
+                q,
+                qd,
+                theta,
+                theta_d,
+            };
+            tau[i] = laws[i].step(&d, &s);
+            tally.torque(i, tau[i], bounds[i].torque_limit);
+        }
+        if run.trace_every > 0 && j % run.trace_every == 0 {
+            tally.out.trace.push(trace_point(&sim, t, &d, &tau[..m]));
+        }
+        hold(&mut sim, &mut tau, &sensing.theta0, m, per);
+        if !on_track(&sim, run, m, t + dt) {
+            tally.out.stable = false;
+            break;
+        }
+    }
+    Ok(tally.finish(cycles))
+}
+
+fn trace_point(sim: &Simulator, t: f64, d: &[f64; 4], tau: &[f64]) -> TracePoint {
+    let m = tau.len();
+    TracePoint {
+        t,
+        position_error: (0..m).map(|i| d[0] - sim.q()[i]).collect(),
+        velocity_error: (0..m).map(|i| d[1] - sim.qd()[i]).collect(),
+        torque: tau.to_vec(),
+        deflection: (0..m).map(|i| sim.deflection(i)).collect(),
+    }
+}
+
+/// One control period of the plant: the commands held (zero-order hold),
+/// the load joints `m..` braked at their start, `per` plant steps.
+fn hold(sim: &mut Simulator, tau: &mut [f64], theta0: &[f64], m: usize, per: usize) {
+    for _ in 0..per {
+        for i in m..tau.len() {
+            let e = theta0[i] - sim.theta()[i];
+            tau[i] = BRAKE.0 * e - BRAKE.1 * sim.theta_d()[i];
+        }
+        sim.set_motor_torque(tau);
+        sim.step();
+    }
+}
+
+/// Every state finite and every controlled joint within 90 deg of the
+/// desired angle at `t`; otherwise the run diverged.
+fn on_track(sim: &Simulator, run: &Run, m: usize, t: f64) -> bool {
+    let (q, want) = (sim.q(), run.trajectory.sample(t)[0]);
+    q.iter().all(|v| v.is_finite())
+        && q[..m]
+            .iter()
+            .all(|qi| (want - qi).abs() <= 90f64.to_radians())
+}

@@ -1,0 +1,236 @@
+//! The automatic tuning procedure and the parameters it starts from.
+
+use crate::{Error, Kind, Law, Run, RunResult, simulate};
+use mrr_catalog::Catalog;
+use mrr_control::{JointBounds, PID_POLE_HZ, PidGains, RobustParams};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The tunable parameters of joint `i` of `law`: PID `[kp, ki, kd, tf]`,
+/// robust `[link_kp, k3, k4, k33]`.
+fn params_of(law: &Law, i: usize) -> Vec<f64> {
+    match law {
+        Law::Pid(g) => vec![g[i].kp, g[i].ki, g[i].kd, g[i].tf],
+        Law::Robust(p) => vec![p[i].link_kp, p[i].k3, p[i].k4, p[i].k33],
+    }
+}
+
+fn set_param(law: &mut Law, i: usize, k: usize, v: f64) {
+    match law {
+        Law::Pid(g) => {
+            let g = &mut g[i];
+            *[&mut g.kp, &mut g.ki, &mut g.kd, &mut g.tf][k] = v;
+        }
+        Law::Robust(p) => {
+            let p = &mut p[i];
+            *[&mut p.link_kp, &mut p.k3, &mut p.k4, &mut p.k33][k] = v;
+        }
+    }
+}
+
+/// The PID's derivative filter in the experiment, s: the link encoder is
+/// the feedback, so a slow filter is right.
+const PID_FILTER_S: f64 = 0.05;
+
+/// The starting point of the tuning, from each joint's bounds.
+///
+/// PID: [`PidGains::from_bounds`] at [`PID_POLE_HZ`] (poles of the largest
+/// link inertia `J_max` at 2 Hz with damping 0.7), derivative filter 50 ms.
+/// Robust: [`RobustParams::initial`].
+pub fn initial(kind: Kind, bounds: &[JointBounds]) -> Law {
+    match kind {
+        Kind::Pid => Law::Pid(
+            bounds
+                .iter()
+                .map(|b| PidGains::from_bounds(b, PID_POLE_HZ, PID_FILTER_S))
+                .collect(),
+        ),
+        Kind::Robust => Law::Robust(RobustParams::initial(bounds.len())),
+    }
+}
+
+/// `law` with the robust law's compensation term set to `d` (a PID is unchanged).
+pub fn with_delta_f(law: Law, d: mrr_control::DeltaF) -> Law {
+    match law {
+        Law::Robust(p) => Law::Robust(
+            p.into_iter()
+                .map(|p| RobustParams { delta_f: d, ..p })
+                .collect(),
+        ),
+        pid => pid,
+    }
+}
+
+/// The outcome of [`tune`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Tuning {
+    /// The tuned parameters.
+    pub law: Law,
+    /// Per-joint MSE of the tuning scenario with them, deg^2 (`None`: unstable).
+    pub mse_deg2: Option<Vec<f64>>,
+    /// Simulated runs the search took.
+    pub runs: usize,
+}
+
+pub(crate) fn cost(r: &RunResult) -> Option<Vec<f64>> {
+    r.stable.then(|| r.mse_deg2.clone())
+}
+
+/// `a` is stable and its mean per-joint MSE ratio to `b` is below 1.
+fn better(a: &Option<Vec<f64>>, b: &Option<Vec<f64>>) -> bool {
+    match (a, b) {
+        (None, _) => false,
+        (Some(_), None) => true,
+        (Some(a), Some(b)) => {
+            let r: f64 =
+                a.iter().zip(b).map(|(x, y)| x / y.max(1e-12)).sum::<f64>() / a.len() as f64;
+            r < 1.0
+        }
+    }
+}
+
+/// The search's state: the scenario, the law so far and its cost.
+struct Search<'a> {
+    catalog: &'a Catalog,
+    run: &'a Run,
+    bounds: &'a [JointBounds],
+    law: Law,
+    current: Option<Vec<f64>>,
+    /// Table 5.7's K33 per joint: where a K33 at 0 is tried from.
+    k33: Vec<f64>,
+    runs: usize,
+}
+
+impl Search<'_> {
+    fn cost_of(&mut self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
+        self.runs += 1;
+        Ok(cost(&simulate(self.catalog, self.run, law, self.bounds)?))
+    }
+
+    /// Keep `law` if it is [`better`] than the current one.
+    fn offer(&mut self, law: Law) -> Result<(), Error> {
+        let c = self.cost_of(&law)?;
+        if better(&c, &self.current) {
+            self.law = law;
+            self.current = c;
+        }
+        Ok(())
+    }
+
+    /// The candidates for parameter `p`: every joint's value scaled by each
+    /// factor (a value at 0, K33 off, is scaled from its table value), and
+    /// for K33 also 0.
+    fn candidates(&self, p: usize, factors: [f64; 2]) -> Vec<Law> {
+        let m = self.run.controlled;
+        let scaled = factors.iter().map(|f| {
+            let mut l = self.law.clone();
+            for i in 0..m {
+                let v = params_of(&self.law, i)[p];
+                let v = if v == 0.0 { self.k33[i] } else { v };
+                set_param(&mut l, i, p, v * f);
+            }
+            l
+        });
+        let off = (p == 3).then(|| {
+            let mut l = self.law.clone();
+            for i in 0..m {
+                set_param(&mut l, i, p, 0.0);
+            }
+            l
+        });
+        scaled.chain(off).collect()
+    }
+
+    /// One coordinate step on parameter `p`: the candidates run in
+    /// parallel, each joint keeps its best value, and the mix is offered.
+    fn step(&mut self, p: usize, factors: [f64; 2]) -> Result<(), Error> {
+        let candidates = self.candidates(p, factors);
+        let costs: Vec<Option<Vec<f64>>> = candidates
+            .par_iter()
+            .map(|l| simulate(self.catalog, self.run, l, self.bounds).map(|r| cost(&r)))
+            .collect::<Result<_, _>>()?;
+        self.runs += candidates.len();
+        let mut mixed = self.law.clone();
+        let mut changed = false;
+        for i in 0..self.run.controlled {
+            let mut best = self.current.as_ref().map_or(f64::INFINITY, |c| c[i]);
+            for (l, c) in candidates.iter().zip(&costs) {
+                if let Some(c) = c
+                    && c[i] < best
+                {
+                    best = c[i];
+                    set_param(&mut mixed, i, p, params_of(l, i)[p]);
+                    changed = true;
+                }
+            }
+        }
+        if changed {
+            self.offer(mixed)?;
+        }
+        Ok(())
+    }
+}
+
+/// The automatic tuning procedure, on one scenario (the thesis tuned on
+/// configuration 1 without load): a decentralized coordinate search.
+///
+/// For each parameter in turn, every joint's value is scaled by each
+/// factor of the round (x1/4 and x4, then x1/2 and x2, then x0.7 and
+/// x1.4) in one run per factor; each joint keeps the value that gave its
+/// own lowest MSE; the combination is run and kept only if it is stable and
+/// the joints' mean MSE ratio to the current one is below 1. The robust
+/// law is tuned as section 5.3 says: first its linear gains with the
+/// nonlinear term off (K33 = 0), then K33 from table 5.7's value, with 0
+/// among its candidates.
+pub fn tune(
+    catalog: &Catalog,
+    run: &Run,
+    start: Law,
+    bounds: &[JointBounds],
+) -> Result<Tuning, Error> {
+    let m = run.controlled;
+    let stages: Vec<Vec<usize>> = match start {
+        Law::Pid(_) => vec![vec![0, 1, 2, 3]],
+        Law::Robust(_) => vec![vec![0, 1, 2], vec![3]],
+    };
+    let k33: Vec<f64> = (0..m)
+        .map(|i| params_of(&start, i).get(3).copied().unwrap_or(0.0))
+        .collect();
+    let mut law = start;
+    if matches!(law, Law::Robust(_)) {
+        for i in 0..m {
+            set_param(&mut law, i, 3, 0.0);
+        }
+    }
+    let mut s = Search {
+        catalog,
+        run,
+        bounds,
+        law,
+        current: None,
+        k33,
+        runs: 0,
+    };
+    let start = s.law.clone();
+    s.current = s.cost_of(&start)?;
+    for (stage, params) in stages.iter().enumerate() {
+        if stage == 1 {
+            // K33 back at its table value, before its own search.
+            let mut with = s.law.clone();
+            for i in 0..m {
+                set_param(&mut with, i, 3, s.k33[i]);
+            }
+            s.offer(with)?;
+        }
+        for factors in [[0.25, 4.0], [0.5, 2.0], [0.7, 1.4]] {
+            for &p in params {
+                s.step(p, factors)?;
+            }
+        }
+    }
+    Ok(Tuning {
+        law: s.law,
+        mse_deg2: s.current,
+        runs: s.runs,
+    })
+}

@@ -1,0 +1,168 @@
+//! The chapter 5 experiment harness: stability of the default gains on
+//! every non-singular thesis assembly, determinism, the tuning procedure,
+//! refused settings, and the rate the faithful robust law needs.
+
+use mrr_control::{JointBounds, Sinusoid};
+use mrr_experiment::{
+    Kind, Law, Run, RunResult, THESIS_LOAD_KG, bounds_for, initial, simulate, tune,
+};
+
+fn bounds(cat: &mrr_catalog::Catalog, run: &Run) -> Vec<JointBounds> {
+    let model =
+        mrr_kinematics::Model::new(&mrr_assembly::resolve(cat, &run.assembly).unwrap()).unwrap();
+    bounds_for(cat, &model, &run.trajectory, run.controlled, THESIS_LOAD_KG).unwrap()
+}
+
+fn within_limits(r: &RunResult) {
+    for (t, l) in r.max_torque.iter().zip(&r.torque_limit) {
+        assert!(t <= l, "torque {t} over its limit {l}");
+    }
+}
+
+#[test]
+fn default_gains_are_stable_on_every_non_singular_thesis_assembly() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let e = mrr_assembly::Enumeration::new(&cat, "thesis").unwrap();
+    let cfg = mrr_screening::Config {
+        samples: 64,
+        collision: false,
+        ..Default::default()
+    };
+    let screened = mrr_screening::screen_range(&e, 0..e.len(), &cfg, &|| {}).unwrap();
+    let ids: Vec<&str> = screened
+        .iter()
+        .filter(|r| !r.structurally_singular)
+        .map(|r| r.id.as_str())
+        .collect();
+    assert!(ids.len() >= 10, "{ids:?}");
+    for id in ids {
+        let run = Run {
+            trajectory: Sinusoid {
+                amplitude: 0.3,
+                period: 4.0,
+                offset: 0.0,
+            },
+            duration: 4.0,
+            ..Run::esi(id, 0.0, 1000.0, 3)
+        };
+        let b = bounds(&cat, &run);
+        for kind in [Kind::Pid, Kind::Robust] {
+            let r = simulate(&cat, &run, &initial(kind, &b), &b).unwrap();
+            assert!(r.stable, "{id} {kind:?}");
+            within_limits(&r);
+            for (j, e) in r.max_error_deg.iter().enumerate() {
+                assert!(*e < 5.0, "{id} {kind:?} joint {}: {e} deg", j + 1);
+            }
+        }
+    }
+}
+
+fn short_esi_run(rate: f64, seed: u64) -> Run {
+    Run {
+        duration: 2.0,
+        ..Run::esi("esi-config1", 0.0, rate, seed)
+    }
+}
+
+#[test]
+fn a_run_is_deterministic_per_seed_and_trials_differ() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let run = short_esi_run(1000.0, 7);
+    let b = bounds(&cat, &run);
+    let law = initial(Kind::Robust, &b);
+    let (a, again) = (
+        simulate(&cat, &run, &law, &b).unwrap(),
+        simulate(&cat, &run, &law, &b).unwrap(),
+    );
+    assert_eq!(a, again);
+    let other = simulate(&cat, &Run { seed: 8, ..run }, &law, &b).unwrap();
+    assert_ne!(a.mse_deg2, other.mse_deg2);
+    // Appendix A's statistics: variance = MSE - mean^2, per joint.
+    for i in 0..3 {
+        let v = a.mse_deg2[i] - a.mean_deg[i].powi(2);
+        assert!((a.variance_deg2[i] - v).abs() < 1e-9 * a.mse_deg2[i].max(1.0));
+    }
+}
+
+#[test]
+fn the_tuning_procedure_lowers_the_error_of_its_scenario() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let run = short_esi_run(1000.0, 0);
+    let b = bounds(&cat, &run);
+    let start = initial(Kind::Pid, &b[..3]);
+    let before = simulate(&cat, &run, &start, &b).unwrap();
+    let t = tune(&cat, &run, start.clone(), &b).unwrap();
+    let after = t.mse_deg2.expect("the tuned loop is stable");
+    assert!(t.runs > 10 && t.law != start);
+    let ratio: f64 = (0..3).map(|i| after[i] / before.mse_deg2[i]).sum::<f64>() / 3.0;
+    assert!(
+        ratio < 0.8,
+        "mean MSE ratio {ratio}: {after:?} vs {:?}",
+        before.mse_deg2
+    );
+    // What the tuning reports is what a run with its parameters gives.
+    assert_eq!(simulate(&cat, &run, &t.law, &b).unwrap().mse_deg2, after);
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let run = short_esi_run(1000.0, 0);
+    let b = bounds(&cat, &run);
+    let law = initial(Kind::Pid, &b);
+    for bad in [
+        Run {
+            rate_hz: 3.0,
+            ..run.clone()
+        },
+        Run {
+            rate_hz: 20_000.0,
+            ..run.clone()
+        },
+        Run {
+            controlled: 0,
+            ..run.clone()
+        },
+        Run {
+            controlled: 5,
+            ..run.clone()
+        },
+    ] {
+        let e = simulate(&cat, &bad, &law, &b).unwrap_err().to_string();
+        assert!(e.contains("setting"), "{e}");
+    }
+    assert!(simulate(&cat, &run, &law, &b[..2]).is_err());
+    assert!(simulate(&cat, &run, &Law::Pid(vec![]), &b).is_err());
+    let unknown = Run {
+        assembly: "no-such-arm".into(),
+        ..run.clone()
+    };
+    assert!(simulate(&cat, &unknown, &law, &b).is_err());
+}
+
+/// The finding behind the tables' control rate: the law's fictitious
+/// control contains the measured link angle, so its motor loop feeds back
+/// the flexspline deflection, whose mode (about 16 Hz here) lies above a
+/// 50 Hz loop's reach. The same parameters hold at 1 kHz.
+#[test]
+fn the_faithful_robust_law_needs_the_drive_rate_in_this_plant() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let fast = short_esi_run(1000.0, 0);
+    let b = bounds(&cat, &fast);
+    let law = initial(Kind::Robust, &b);
+    let ok = simulate(&cat, &fast, &law, &b).unwrap();
+    assert!(ok.stable);
+    within_limits(&ok);
+    let slow = simulate(
+        &cat,
+        &Run {
+            duration: 10.0,
+            ..short_esi_run(50.0, 0)
+        },
+        &law,
+        &b,
+    )
+    .unwrap();
+    assert!(!slow.stable, "{:?}", slow.mse_deg2);
+    within_limits(&slow);
+}

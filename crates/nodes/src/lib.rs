@@ -1,0 +1,125 @@
+//! The closed loop over CAN, in virtual time: one emulated CiA 402 drive per
+//! joint around the coupled flexible-joint plant, a CANopen controller node
+//! that boots them (SDO configuration, NMT start, CiA 402 enable), produces
+//! SYNC, reads TPDOs, runs one decentralized controller per joint and sends
+//! RPDOs, and a watchdog that quick-stops every drive on missing feedback, a
+//! lost heartbeat, an EMCY or a drive fault. Everything is deterministic
+//! for a seed.
+//!
+//! ```
+//! let catalog = mrr_catalog::embedded().unwrap();
+//! let cfg = mrr_nodes::DemoConfig { duration: 0.3, ..mrr_nodes::DemoConfig::new("puma") };
+//! let r = mrr_nodes::demo(&catalog, &cfg).unwrap();
+//! assert!(r.cycles > 0 && r.reaction.is_none());
+//! ```
+
+mod controller;
+mod demo;
+mod drive;
+mod fault;
+pub mod realtime;
+
+pub use controller::{
+    ControlledJoint, Controller, ControllerConfig, LawChoice, MAX_RATE_HZ, Reaction, ReactionKind,
+};
+pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
+pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
+pub use fault::{DemoFault, FaultSpecError};
+
+use mrr_dynamics::{SimConfig, Simulator, flex_joints};
+use mrr_kinematics::Model;
+
+/// Why a demo could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The assembly.
+    #[error(transparent)]
+    Assembly(#[from] mrr_assembly::Error),
+    /// The model.
+    #[error(transparent)]
+    Model(#[from] mrr_kinematics::Error),
+    /// The drives.
+    #[error(transparent)]
+    Dynamics(#[from] mrr_dynamics::Error),
+    /// The joint bounds.
+    #[error(transparent)]
+    Control(#[from] mrr_control::Error),
+    /// The CAN transport failed (the connection is gone).
+    #[error("CAN transport")]
+    Transport(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// A setting.
+    #[error("setting `{name}`: {why}")]
+    Config {
+        /// Setting.
+        name: &'static str,
+        /// Why.
+        why: String,
+    },
+}
+
+/// The plant of an assembly with one emulated drive's data per joint.
+pub(crate) struct Plant {
+    pub(crate) model: Model,
+    pub(crate) joints: Vec<mrr_dynamics::FlexJoint>,
+    pub(crate) sim: Simulator,
+    /// 0x6076: the motor rated torque (table 2.1) target torques are per mille of.
+    pub(crate) rated: Vec<f64>,
+    /// Start angles: 0, or the middle of a range that excludes 0.
+    pub(crate) q0: Vec<f64>,
+    /// Motor encoder counts per revolution.
+    pub(crate) cpr: u32,
+}
+
+impl Plant {
+    /// At rest at `q0` with the springs carrying gravity.
+    pub(crate) fn build(
+        catalog: &mrr_catalog::Catalog,
+        assembly: &str,
+        seed: u64,
+    ) -> Result<Plant, Error> {
+        let model = Model::new(&mrr_assembly::resolve(catalog, assembly)?)?;
+        if model.dof() > 127 {
+            return Err(Error::Config {
+                name: "assembly",
+                why: "more than 127 drives".into(),
+            });
+        }
+        let joints = flex_joints(&model, catalog)?;
+        let plant_cfg = SimConfig {
+            seed,
+            ..SimConfig::default()
+        };
+        let cpr = plant_cfg.sensors.motor_counts_per_rev;
+        let mut sim = Simulator::new(&model, None, joints.clone(), plant_cfg);
+        let q0: Vec<f64> = model
+            .limits()
+            .map(|(lo, hi)| {
+                if lo > 0.0 || hi < 0.0 {
+                    0.5 * (lo + hi)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        sim.set_rest(&q0);
+        let rated: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                catalog
+                    .module(&j.module)
+                    .and_then(|m| m.joint.as_ref())
+                    .map_or(1.0, |s| s.motor.rated_torque)
+            })
+            .collect();
+        Ok(Plant {
+            model,
+            joints,
+            sim,
+            rated,
+            q0,
+            cpr,
+        })
+    }
+}

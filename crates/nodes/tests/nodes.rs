@@ -1,0 +1,610 @@
+//! The closed loop over CAN: nominal operation, and the watchdog's reaction
+//! to each injected fault.
+
+use mrr_canopen::bus::Fault;
+use mrr_nodes::{DemoConfig, DemoFault, ReactionKind, demo};
+
+fn cat() -> mrr_catalog::Catalog {
+    mrr_catalog::embedded().unwrap()
+}
+
+#[test]
+fn nominal_operation_boots_tracks_and_stays_within_limits() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    assert!(r.boot_s > 0.0 && r.boot_s < 0.05, "boot {}", r.boot_s);
+    let expected = ((1.0 - r.boot_s) * 1000.0) as u64;
+    assert!(
+        r.cycles + 2 >= expected && r.cycles <= expected + 2,
+        "{} cycles",
+        r.cycles
+    );
+    assert_eq!(r.deadline_misses, 0);
+    assert!(r.bus_load > 0.3 && r.bus_load < 1.0);
+    assert_eq!(r.frames.1 + r.frames.2, 0);
+    for j in &r.joints {
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+    }
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let cfg = DemoConfig {
+        duration: 0.4,
+        faults: vec![DemoFault::Bus(Fault::Drop {
+            cob_id: Some(0x182),
+            p: 0.2,
+        })],
+        seed: 5,
+        ..DemoConfig::new("puma")
+    };
+    let a = serde_json::to_string(&demo(&cat(), &cfg).unwrap()).unwrap();
+    let b = serde_json::to_string(&demo(&cat(), &cfg).unwrap()).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn lost_feedback_frames_cost_deadlines_and_three_in_a_row_stop_the_robot() {
+    let cfg = DemoConfig {
+        duration: 1.5,
+        faults: vec![DemoFault::Bus(Fault::Drop {
+            cob_id: Some(0x182),
+            p: 0.3,
+        })],
+        seed: 2,
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    assert!(r.deadline_misses > 0 && r.frames.1 > 0);
+    // 0.3^3 per cycle: within 1.5 s three losses in a row are all but certain.
+    let reaction = r.reaction.expect("the watchdog acts");
+    assert_eq!(
+        (reaction.kind, reaction.node),
+        (ReactionKind::MissingFeedback, 2)
+    );
+}
+
+#[test]
+fn a_lost_node_a_drive_fault_and_a_flaky_bus_each_get_their_reaction() {
+    let lost = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            faults: vec![DemoFault::NodeLost { node: 3, at: 0.5 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    let r = lost.reaction.unwrap();
+    assert_eq!((r.kind, r.node), (ReactionKind::MissingFeedback, 3));
+    assert!(r.at > 0.5 && r.at < 0.505, "three 1 ms cycles: {}", r.at);
+    // The drives still on the bus were quick-stopped; none applies torque.
+    assert!(
+        lost.final_states[..2]
+            .iter()
+            .all(|s| s == "SwitchOnDisabled" || s == "QuickStopActive"),
+        "{:?}",
+        lost.final_states
+    );
+    let fault = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.0,
+            faults: vec![DemoFault::DriveFault { node: 1, at: 0.5 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    let r = fault.reaction.unwrap();
+    assert_eq!((r.kind, r.node), (ReactionKind::Emergency, 1));
+    assert!(r.at >= 0.5 && r.at < 0.502);
+    assert_eq!(fault.final_states[0], "Fault");
+    assert!(
+        fault.final_states[1..]
+            .iter()
+            .all(|s| s != "OperationEnabled"),
+        "{:?}",
+        fault.final_states
+    );
+    // Corrupted frames are retransmitted: deadlines may slip, nothing is lost.
+    let flaky = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 0.5,
+            faults: vec![DemoFault::Bus(Fault::Corrupt {
+                cob_id: None,
+                p: 0.02,
+            })],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(flaky.frames.2 > 0 && flaky.frames.1 == 0);
+}
+
+#[test]
+fn a_silent_node_from_the_start_fails_the_boot() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 0.2,
+            faults: vec![DemoFault::NodeLost { node: 2, at: 0.0 }],
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        r.reaction.map(|x| (x.kind, x.node)),
+        Some((ReactionKind::BootFailed, 2))
+    );
+    assert_eq!(r.cycles, 0);
+}
+
+#[test]
+fn five_percent_frame_loss_keeps_tracking_within_bound() {
+    // Every frame on the bus (SYNC, PDOs, SDOs, NMT, heartbeats) is lost with
+    // probability 0.05. A cycle misses a joint's feedback if its SYNC or its
+    // TPDO is lost (p ~ 0.0975); ten in a row (p ~ 1e-10) trip the watchdog.
+    // The boot repeats unanswered SDOs and the NMT start, so it gets through.
+    let nominal = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 2.0,
+            watchdog_cycles: 10,
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    for seed in 1..=3 {
+        let r = demo(
+            &cat(),
+            &DemoConfig {
+                duration: 2.0,
+                watchdog_cycles: 10,
+                seed,
+                faults: vec![DemoFault::Bus(Fault::Drop {
+                    cob_id: None,
+                    p: 0.05,
+                })],
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap();
+        assert!(r.reaction.is_none(), "seed {seed}: {:?}", r.reaction);
+        assert!(r.boot_s < 0.1, "seed {seed}: boot {}", r.boot_s);
+        // A cycle is complete when its SYNC and all three TPDOs arrive:
+        // 1 - 0.95^4 ~ 0.185 of the cycles miss some feedback.
+        let miss = r.deadline_misses as f64 / r.cycles as f64;
+        assert!(miss > 0.14 && miss < 0.23, "seed {seed}: {miss}");
+        for (j, n) in r.joints.iter().zip(&nominal.joints) {
+            eprintln!("seed {seed} {} {} vs {}", j.joint, j.mse_deg2, n.mse_deg2);
+            assert!(j.peak_torque_ratio <= 1.0, "{j:?}");
+            // The stated bound: a missed cycle applies no torque, so the
+            // error grows, but stays within 4x nominal plus 0.5 deg^2.
+            assert!(
+                j.mse_deg2 < 4.0 * n.mse_deg2 + 0.5,
+                "seed {seed}: {} vs nominal {}",
+                j.mse_deg2,
+                n.mse_deg2
+            );
+        }
+        assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    }
+}
+
+#[test]
+fn bus_off_quick_stops_and_a_fault_reset_recovers() {
+    let cfg = DemoConfig {
+        duration: 2.0,
+        faults: vec![DemoFault::Bus(Fault::BusOff {
+            node: 2,
+            at: 0.5,
+            until: 0.6,
+        })],
+        fault_reset: Some(0.2),
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    // Node 2's feedback stops: three missed cycles, then quick stop.
+    assert_eq!(r.reactions.len(), 1, "{:?}", r.reactions);
+    let stop = r.reactions[0];
+    assert_eq!((stop.kind, stop.node), (ReactionKind::MissingFeedback, 2));
+    assert!(stop.at > 0.5 && stop.at < 0.505, "{}", stop.at);
+    // The node is back at 0.6; the reset waits the configured 0.2 s after
+    // the stop, then the enable sequence runs again and the loop tracks.
+    assert_eq!(r.recovered_at.len(), 1);
+    let back = r.recovered_at[0];
+    assert!(back >= stop.at + 0.2 && back < stop.at + 0.21, "{back}");
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    for j in &r.joints {
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 20.0, "{j:?}");
+    }
+    // Control cycles stop between the stop and the reset (~0.2 s of 2 s).
+    let expected = ((2.0 - r.boot_s - (back - stop.at)) * 1000.0) as u64;
+    assert!(
+        r.cycles.abs_diff(expected) < 10,
+        "{} vs {expected}",
+        r.cycles
+    );
+
+    // A node that stays off the bus is never reset: the drives stay stopped.
+    let never = demo(
+        &cat(),
+        &DemoConfig {
+            faults: vec![DemoFault::Bus(Fault::BusOff {
+                node: 2,
+                at: 0.5,
+                until: f64::INFINITY,
+            })],
+            ..cfg.clone()
+        },
+    )
+    .unwrap();
+    assert!(never.recovered_at.is_empty());
+    assert!(
+        never.final_states.iter().all(|s| s != "OperationEnabled"),
+        "{:?}",
+        never.final_states
+    );
+    // Without a configured reset the stop is final, even after the node is back.
+    let no_reset = demo(
+        &cat(),
+        &DemoConfig {
+            fault_reset: None,
+            ..cfg
+        },
+    )
+    .unwrap();
+    assert!(no_reset.recovered_at.is_empty());
+    assert!(
+        no_reset
+            .final_states
+            .iter()
+            .all(|s| s != "OperationEnabled")
+    );
+}
+
+#[test]
+fn a_drive_fault_is_cleared_by_the_fault_reset() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 1.5,
+            faults: vec![DemoFault::DriveFault { node: 1, at: 0.5 }],
+            fault_reset: Some(0.1),
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert_eq!(r.reactions[0].kind, ReactionKind::Emergency);
+    assert_eq!(r.recovered_at.len(), 1);
+    assert!(
+        r.final_states.iter().all(|s| s == "OperationEnabled"),
+        "{:?}",
+        r.final_states
+    );
+}
+
+#[test]
+fn bad_frames_are_counted_and_ignored() {
+    let frame = |id: u16, data: &[u8]| mrr_canopen::CanFrame::standard(id, data).unwrap();
+    let inject = [
+        // During the boot: a malformed SDO answer (3 bytes) to node 1's request.
+        (frame(0x581, &[0x60, 0x60, 0x60]), 0.002),
+        // Running: a TPDO of the wrong length, an unknown node's heartbeat,
+        // a 2-byte RPDO from another master (the drive counts it too), an
+        // SDO answer nobody asked for, an undecodable EMCY, TPDO2.
+        (frame(0x182, &[1, 2]), 0.3),
+        (frame(0x77F, &[5]), 0.31),
+        (frame(0x201, &[0x0F, 0x00]), 0.32),
+        (frame(0x583, &[0x43, 0, 0, 0, 0, 0, 0, 0]), 0.33),
+        (frame(0x081, &[1]), 0.34),
+        (frame(0x281, &[0; 8]), 0.35),
+    ];
+    let cfg = DemoConfig {
+        duration: 0.6,
+        faults: inject
+            .iter()
+            .map(|&(frame, at)| DemoFault::Inject { frame, at })
+            .collect(),
+        ..DemoConfig::new("puma")
+    };
+    let r = demo(&cat(), &cfg).unwrap();
+    assert_eq!(r.bad_frames, 8, "7 frames, the RPDO counted twice");
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
+    let clean = demo(
+        &cat(),
+        &DemoConfig {
+            faults: Vec::new(),
+            ..cfg
+        },
+    )
+    .unwrap();
+    assert_eq!(clean.bad_frames, 0);
+    for (j, c) in r.joints.iter().zip(&clean.joints) {
+        assert!(
+            (j.mse_deg2 - c.mse_deg2).abs() < 0.1 * c.mse_deg2 + 0.01,
+            "{j:?} vs {c:?}"
+        );
+    }
+}
+
+/// A drive in operation enabled, RPDO1 = controlword + target torque, with
+/// `period_us` in 0x1006.
+fn enabled_drive(period_us: u32) -> (mrr_nodes::DriveNode, f64) {
+    use mrr_canopen::cia402::controlword as cw;
+    let mut d = mrr_nodes::DriveNode::new(1, 2.0, 1 << 16);
+    for (i, s, v) in [
+        (0x1600, 0, 0),
+        (0x1600, 1, 0x6040_0010),
+        (0x1600, 2, 0x6071_0010),
+        (0x1600, 0, 2),
+        (0x6060, 0, 10),
+        (0x1006, 0, period_us),
+    ] {
+        assert!(d.od.set(i, s, v), "{i:04X}:{s}");
+    }
+    d.nmt = mrr_nodes::Nmt::Operational;
+    let mut t = 0.0;
+    let mut out = Vec::new();
+    for word in [cw::SHUTDOWN, cw::SWITCH_ON, cw::ENABLE_OPERATION] {
+        command(&mut d, t + 0.0005, word, 0);
+        sync(&mut d, t + 0.001, &mut out);
+        t += 0.001;
+    }
+    assert_eq!(
+        d.cia402.state(),
+        mrr_canopen::cia402::State::OperationEnabled
+    );
+    (d, t)
+}
+
+fn command(d: &mut mrr_nodes::DriveNode, t: f64, word: u16, per_mille: i16) {
+    let (c, q) = (word.to_le_bytes(), per_mille.to_le_bytes());
+    let f = mrr_canopen::CanFrame::standard(0x201, &[c[0], c[1], q[0], q[1]]).unwrap();
+    d.receive(&f, t, (0.0, 0.0), &mut Vec::new());
+}
+
+fn sync(d: &mut mrr_nodes::DriveNode, t: f64, out: &mut Vec<mrr_canopen::CanFrame>) {
+    let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
+    d.tick(t, out);
+    d.receive(&f, t, (0.0, 0.0), out);
+}
+
+#[test]
+fn a_drive_refuses_a_command_that_missed_its_sync() {
+    use mrr_canopen::cia402::controlword as cw;
+    let mut out = Vec::new();
+    let (mut d, t) = enabled_drive(1000);
+    // Command at t + 0.7 ms, its SYNC at t + 1 ms: applied, 50 % of 2 N m.
+    command(&mut d, t + 0.0007, cw::ENABLE_OPERATION, 500);
+    sync(&mut d, t + 0.001, &mut out);
+    assert!((d.applied_torque() - 1.0).abs() < 1e-12);
+    // The next command arrives, its SYNC (t + 2 ms) is lost. 1.5 periods
+    // after the last SYNC the held torque is dropped...
+    command(&mut d, t + 0.0017, cw::ENABLE_OPERATION, 800);
+    d.tick(t + 0.0024, &mut out);
+    assert!(
+        (d.applied_torque() - 1.0).abs() < 1e-12,
+        "held within 1.5 T"
+    );
+    d.tick(t + 0.0026, &mut out);
+    assert_eq!(d.applied_torque(), 0.0, "SYNC lost: torque off");
+    // ... and at the SYNC after (t + 3 ms) the 1.3 ms old command is refused.
+    sync(&mut d, t + 0.003, &mut out);
+    assert_eq!(d.applied_torque(), 0.0);
+    assert_eq!(d.stale_commands(), 1);
+
+    // Without a cycle period the drive cannot tell: it applies the old one.
+    let (mut d, t) = enabled_drive(0);
+    command(&mut d, t + 0.0017, cw::ENABLE_OPERATION, 800);
+    d.tick(t + 0.0026, &mut out);
+    sync(&mut d, t + 0.003, &mut out);
+    assert!((d.applied_torque() - 1.6).abs() < 1e-12);
+    assert_eq!(d.stale_commands(), 0);
+}
+
+#[test]
+fn no_fault_makes_a_drive_apply_a_stale_torque() {
+    for (fault, watchdog, reset) in [
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x080),
+                p: 0.2,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: None,
+                p: 0.05,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x202),
+                p: 0.3,
+            }),
+            10,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Delay {
+                cob_id: Some(0x201),
+                by: 0.0006,
+            }),
+            3,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::Corrupt {
+                cob_id: None,
+                p: 0.02,
+            }),
+            3,
+            None,
+        ),
+        (
+            DemoFault::Bus(Fault::BusOff {
+                node: 2,
+                at: 0.5,
+                until: 0.6,
+            }),
+            3,
+            Some(0.1),
+        ),
+        (DemoFault::NodeLost { node: 1, at: 0.5 }, 3, None),
+        (DemoFault::DriveFault { node: 3, at: 0.5 }, 3, Some(0.1)),
+    ] {
+        let r = demo(
+            &cat(),
+            &DemoConfig {
+                duration: 1.5,
+                faults: vec![fault],
+                watchdog_cycles: watchdog,
+                fault_reset: reset,
+                seed: 4,
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap();
+        assert_eq!(r.stale_applied, 0, "{fault:?}");
+        for j in &r.joints {
+            assert!(j.peak_torque_ratio <= 1.0, "{fault:?}: {j:?}");
+        }
+        if matches!(
+            fault,
+            DemoFault::Bus(Fault::Drop {
+                cob_id: Some(0x080),
+                ..
+            })
+        ) {
+            assert!(r.stale_refused > 100, "lost SYNCs leave commands to refuse");
+        }
+    }
+}
+
+/// The gains `mrr control run` derives from a bounds file hold puma at
+/// 500 Hz for 20 s, and track better than a tenth of the motion.
+#[test]
+fn gains_from_a_bounds_file_hold_the_arm_at_500_hz_for_20_s() {
+    let cat = cat();
+    let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+    let b = mrr_control::joint_bounds(
+        &model,
+        &cat,
+        &mrr_control::Config::for_sinusoid(3, 0.2, 2.0),
+    )
+    .unwrap();
+    let ctl = mrr_nodes::ControllerConfig::from_bounds(&b, 500.0);
+    let r = demo(
+        &cat,
+        &DemoConfig {
+            rate_hz: 500.0,
+            duration: 20.0,
+            pid_per_joint: Some(ctl.joints.iter().map(|j| j.pid).collect()),
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    assert!(r.reaction.is_none(), "{:?}", r.reaction);
+    for j in &r.joints {
+        // 0.2 rad is 11.5 deg: a tenth of it squared is 1.3 deg^2.
+        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 1.3, "{j:?}");
+    }
+}
+
+/// can.md's timing table: a 1 kHz cycle of SYNC (0 bytes), three 4-byte
+/// commands and three 8-byte feedback PDOs takes 47 + 3 x 79 + 3 x 111 =
+/// 617 bits without stuffing and 55 + 3 x 95 + 3 x 135 = 745 bits at worst:
+/// 61.7 % to 74.5 % of 1 Mbit/s, plus heartbeats (three nodes at 10 Hz,
+/// under 0.2 %). The simulated bus, timing each frame by its real stuffed
+/// length, must land between; and tracking at 1 kHz beats 50 Hz, the rate
+/// the thesis's protocol allowed, on every joint.
+#[test]
+fn bus_load_lies_within_the_timing_table_and_1_khz_tracks_better_than_50_hz() {
+    let run = |rate_hz| {
+        demo(
+            &cat(),
+            &DemoConfig {
+                rate_hz,
+                duration: 4.0,
+                ..DemoConfig::new("puma")
+            },
+        )
+        .unwrap()
+    };
+    let (fast, slow) = (run(1000.0), run(50.0));
+    assert!(fast.reaction.is_none() && slow.reaction.is_none());
+    assert_eq!(fast.deadline_misses, 0);
+    // The boot's SDOs (15 ms of 4 s) load the bus less than the cycle does.
+    let running = (4.0 - fast.boot_s) / 4.0;
+    assert!(
+        fast.bus_load > 0.617 * running && fast.bus_load < 0.745 + 0.002,
+        "bus load {}",
+        fast.bus_load
+    );
+    for (f, s) in fast.joints.iter().zip(&slow.joints) {
+        assert!(
+            f.mse_deg2 < s.mse_deg2,
+            "{} at 1 kHz, {} at 50 Hz",
+            f.mse_deg2,
+            s.mse_deg2
+        );
+    }
+}
+
+/// The robust law in the CAN loop: the boot maps each drive's link encoder
+/// into TPDO2 (without it every cycle would miss feedback and the watchdog
+/// would stop the run), and at 1 kHz the law holds puma within its torque
+/// limits with no stale torque, in both readings of eq. 4.21. The
+/// saturation-type reading tracks joints 2 and 3 far better than the
+/// printed one, whose fixed-sign K10 biases the elbow by about 2 deg.
+#[test]
+fn the_robust_law_runs_over_can_with_the_link_encoder() {
+    use mrr_control::DeltaF;
+    let cat = cat();
+    let run = |delta_f| {
+        let cfg = DemoConfig {
+            duration: 3.0,
+            delta_f,
+            ..DemoConfig::new("puma")
+        };
+        let robust = Some(mrr_nodes::robust_for(&cat, &cfg).unwrap());
+        demo(&cat, &DemoConfig { robust, ..cfg }).unwrap()
+    };
+    let (printed, sat) = (run(DeltaF::AsPrinted), run(DeltaF::Saturated { eps: 0.05 }));
+    for r in [&printed, &sat] {
+        assert!(r.reaction.is_none(), "{:?}", r.reaction);
+        assert_eq!(r.stale_applied, 0);
+        assert!(
+            r.deadline_misses < r.cycles / 20,
+            "{} misses",
+            r.deadline_misses
+        );
+        for j in &r.joints {
+            assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+        }
+    }
+    for i in 1..3 {
+        assert!(
+            sat.joints[i].mse_deg2 < 0.5 * printed.joints[i].mse_deg2,
+            "joint {}: {} saturated, {} printed",
+            i + 1,
+            sat.joints[i].mse_deg2,
+            printed.joints[i].mse_deg2
+        );
+    }
+}

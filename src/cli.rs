@@ -1,0 +1,106 @@
+//! The top-level command line: global options and one enum arm per
+//! subcommand. A new subcommand is one file in `cmd/` and one arm here.
+
+use crate::Failure;
+use crate::cmd;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Modular and reconfigurable robots: module catalog, port assemblies,
+/// kinematic models, DH tables and URDF.
+#[derive(Debug, Parser)]
+#[command(name = "mrr", version, about, long_about = None)]
+pub struct Cli {
+    #[command(flatten)]
+    pub global: Global,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command takes.
+#[derive(Debug, Args)]
+pub struct Global {
+    /// Output format.
+    #[arg(long, global = true, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// A catalog folder (or file) to use instead of the embedded one.
+    #[arg(long, global = true, value_name = "DIR")]
+    pub catalog: Option<PathBuf>,
+}
+
+/// Output formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Aligned text for people.
+    Table,
+    /// JSON, field names as documented in docs/json.md.
+    Json,
+    /// The same structure as JSON, in YAML.
+    Yaml,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check or list the module catalog.
+    Catalog(cmd::catalog::Args),
+    /// Screen every port assembly of a layout: singularity, manipulability,
+    /// reach, workspace, self-collision, task reachability, equivalence.
+    #[command(args_conflicts_with_subcommands = true)]
+    Screen(cmd::screen::Args),
+    /// List every port assembly of a layout.
+    Enumerate(cmd::enumerate::Args),
+    /// The DH table of an assembly.
+    Dh(cmd::dh::Args),
+    /// Forward kinematics: the pose of every link and of the tool.
+    Fk(cmd::fk::Args),
+    /// The 6 x n geometric Jacobian at the tool (root frame, linear rows first).
+    Jacobian(cmd::jacobian::Args),
+    /// Rigid-body dynamics at one state: mass matrix, inverse-dynamics torques, gravity.
+    Dynamics(cmd::dynamics::Args),
+    /// Joint bounds and control-law constants of the decentralized robust
+    /// controller (thesis eqs. 4.8-4.11, 4.15-4.39), for the controller to load.
+    Bounds(cmd::bounds::Args),
+    /// Simulate the robot with flexible joints under constant or sinusoidal motor torques.
+    Simulate(cmd::simulate::Args),
+    /// Fit stiffness or friction from measurements, or make synthetic ones.
+    Calibrate(cmd::calibrate::Args),
+    /// The closed loop over a simulated CAN bus: a CANopen controller node,
+    /// one emulated CiA 402 drive per joint, the flexible-joint plant.
+    Demo(cmd::demo::Args),
+    /// Reproduce the thesis's experiments in simulation.
+    Experiment(cmd::experiment::Args),
+    /// A virtual CAN bus for several processes.
+    Bus(cmd::bus::Args),
+    /// The emulated CiA 402 drive.
+    Drive(cmd::drive::Args),
+    /// The CANopen controller node.
+    Control(cmd::control::Args),
+    /// Write an assembly's URDF.
+    Urdf(cmd::urdf::Args),
+}
+
+impl Cli {
+    /// Load the catalog and run the command.
+    pub fn run(self) -> Result<(), Failure> {
+        let catalog = crate::input::load_catalog(&self.global)?;
+        let (g, cat) = (&self.global, &catalog);
+        match &self.command {
+            Command::Catalog(a) => cmd::catalog::run(g, cat, a),
+            Command::Screen(a) => cmd::screen::run(g, cat, a),
+            Command::Enumerate(a) => cmd::enumerate::run(g, cat, a),
+            Command::Dh(a) => cmd::dh::run(g, cat, a),
+            Command::Fk(a) => cmd::fk::run(g, cat, a),
+            Command::Jacobian(a) => cmd::jacobian::run(g, cat, a),
+            Command::Dynamics(a) => cmd::dynamics::run(g, cat, a),
+            Command::Bounds(a) => cmd::bounds::run(g, cat, a),
+            Command::Simulate(a) => cmd::simulate::run(g, cat, a),
+            Command::Calibrate(a) => cmd::calibrate::run(g, cat, a),
+            Command::Demo(a) => cmd::demo::run(g, cat, a),
+            Command::Experiment(a) => cmd::experiment::run(g, cat, a),
+            Command::Bus(a) => cmd::bus::run(g, a),
+            Command::Drive(a) => cmd::drive::run(g, cat, a),
+            Command::Control(a) => cmd::control::run(g, a),
+            Command::Urdf(a) => cmd::urdf::run(cat, a),
+        }
+    }
+}

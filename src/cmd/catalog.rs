@@ -1,0 +1,203 @@
+//! `mrr catalog validate|list`.
+
+use crate::Failure;
+use crate::cli::Global;
+use crate::output::{Table, emit};
+use anyhow::anyhow;
+use clap::Subcommand;
+use mrr_assembly::Enumeration;
+use mrr_catalog::{Catalog, Role};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Action {
+    /// Validate every file, layout and named assembly; report every problem.
+    Validate,
+    /// List modules, layouts, named assemblies and tasks.
+    List,
+}
+
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    match a.action {
+        Action::Validate => validate(g, cat),
+        Action::List => list(g, cat),
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct ValidateDoc {
+    pub valid: bool,
+    pub modules: usize,
+    pub layouts: usize,
+    pub assemblies: usize,
+    pub tasks: usize,
+}
+
+impl Table for ValidateDoc {
+    fn table(&self) -> String {
+        format!(
+            "catalog valid: {} modules, {} layouts, {} named assemblies, {} tasks\n",
+            self.modules, self.layouts, self.assemblies, self.tasks
+        )
+    }
+}
+
+fn validate(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    let errors = mrr_assembly::validate_catalog(cat);
+    if !errors.is_empty() {
+        let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+        return Err(Failure::Input(anyhow!("{}", text.join("\n"))));
+    }
+    emit(
+        g.format,
+        &ValidateDoc {
+            valid: true,
+            modules: cat.modules.len(),
+            layouts: cat.layouts.len(),
+            assemblies: cat.assemblies.len(),
+            tasks: cat.tasks.len(),
+        },
+    )
+}
+
+#[derive(Debug, Serialize)]
+pub struct ModuleEntry {
+    pub name: String,
+    pub family: String,
+    pub role: &'static str,
+    pub mass_kg: f64,
+    pub ports: Vec<String>,
+    pub description: String,
+}
+
+#[derive(Debug, Serialize)]
+pub struct LayoutEntry {
+    pub name: String,
+    pub modules: Vec<String>,
+    pub port_assemblies: u64,
+    pub description: String,
+}
+
+#[derive(Debug, Serialize)]
+pub struct AssemblyEntry {
+    pub name: String,
+    pub id: String,
+    pub description: String,
+}
+
+#[derive(Debug, Serialize)]
+pub struct TaskEntry {
+    pub name: String,
+    pub points: usize,
+    pub description: String,
+}
+
+#[derive(Debug, Serialize)]
+pub struct CatalogDoc {
+    pub modules: Vec<ModuleEntry>,
+    pub layouts: Vec<LayoutEntry>,
+    pub assemblies: Vec<AssemblyEntry>,
+    pub tasks: Vec<TaskEntry>,
+}
+
+impl Table for CatalogDoc {
+    fn table(&self) -> String {
+        let mut s = String::from("modules:\n");
+        for m in &self.modules {
+            let _ = writeln!(
+                s,
+                "  {:<12} {:<4} {:<6} {:>7.2} kg  {}",
+                m.name,
+                m.family,
+                m.role,
+                m.mass_kg,
+                m.ports.join(" ")
+            );
+        }
+        s.push_str("layouts:\n");
+        for l in &self.layouts {
+            let _ = writeln!(
+                s,
+                "  {:<14} {:>6} port assemblies  {}",
+                l.name,
+                l.port_assemblies,
+                l.modules.join(" > ")
+            );
+        }
+        s.push_str("assemblies:\n");
+        for a in &self.assemblies {
+            let _ = writeln!(s, "  {:<14} {}", a.name, a.id);
+        }
+        s.push_str("tasks:\n");
+        for t in &self.tasks {
+            let _ = writeln!(s, "  {:<14} {} points", t.name, t.points);
+        }
+        s
+    }
+}
+
+fn role(r: Role) -> &'static str {
+    match r {
+        Role::Joint => "joint",
+        Role::Tube => "tube",
+        Role::Base => "base",
+        Role::Tool => "tool",
+    }
+}
+
+fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    let modules = cat
+        .modules
+        .values()
+        .map(|m| ModuleEntry {
+            name: m.name.clone(),
+            family: m.family.clone(),
+            role: role(m.role),
+            mass_kg: m.mass,
+            ports: m.ports.iter().map(|p| p.name.clone()).collect(),
+            description: m.description.clone(),
+        })
+        .collect();
+    let mut layouts = Vec::new();
+    for l in cat.layouts.values() {
+        layouts.push(LayoutEntry {
+            name: l.name.clone(),
+            modules: l.elements.iter().map(|e| e.module.clone()).collect(),
+            port_assemblies: Enumeration::new(cat, &l.name)?.len(),
+            description: l.description.clone(),
+        });
+    }
+    let mut assemblies = Vec::new();
+    for a in cat.assemblies.values() {
+        assemblies.push(AssemblyEntry {
+            name: a.name.clone(),
+            id: mrr_assembly::from_def(cat, a)?.id,
+            description: a.description.clone(),
+        });
+    }
+    let tasks = cat
+        .tasks
+        .values()
+        .map(|t| TaskEntry {
+            name: t.name.clone(),
+            points: t.points.len(),
+            description: t.description.clone(),
+        })
+        .collect();
+    emit(
+        g.format,
+        &CatalogDoc {
+            modules,
+            layouts,
+            assemblies,
+            tasks,
+        },
+    )
+}

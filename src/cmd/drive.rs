@@ -1,0 +1,136 @@
+//! `mrr drive emulate|eds`: the emulated CiA 402 drives.
+
+use crate::Failure;
+use crate::cli::Global;
+use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus};
+use crate::output::{Table, emit, to_file_or_stdout};
+use anyhow::anyhow;
+use clap::Subcommand;
+use mrr_catalog::Catalog;
+use mrr_nodes::realtime::{EmulateConfig, EmulateReport};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Action {
+    /// Emulate one CiA 402 drive per joint of an assembly, around its
+    /// flexible-joint plant in real time, on a bus. Prints what it saw when done.
+    Emulate(EmulateArgs),
+    /// Write the drive's object dictionary as an EDS file (CiA 306).
+    Eds {
+        /// Node id, 1 to 127.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=127))]
+        node: u8,
+        /// Catalog joint module whose motor rated torque fills 0x6076.
+        #[arg(long, default_value = "small")]
+        joint: String,
+        /// Output file; standard output without it.
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EmulateArgs {
+    #[arg(long, value_name = "ADDR", help = BUS_HELP)]
+    pub bus: BusSpec,
+    /// Assembly.
+    #[arg(long, short = 'a', value_name = "ID")]
+    pub assembly: String,
+    /// Node ids of the joints' drives, in chain order (default 1..n).
+    #[arg(long, value_delimiter = ',', value_name = "ID,...")]
+    pub nodes: Option<Vec<u8>>,
+    /// Stop after this many seconds (default: run until killed).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed of the plant's sensor noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// SYNCs without a fresh command before a drive quick-stops itself.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub watchdog: u32,
+}
+
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    match &a.action {
+        Action::Emulate(e) => emulate(g, cat, e),
+        Action::Eds {
+            node,
+            joint,
+            output,
+        } => eds(cat, *node, joint, output.as_deref()),
+    }
+}
+
+struct Emulate<'a> {
+    cat: &'a Catalog,
+    cfg: &'a EmulateConfig,
+}
+
+impl OnBus for Emulate<'_> {
+    type Out = EmulateReport;
+    fn run<B: mrr_canopen::transport::CanBus>(
+        self,
+        bus: &mut B,
+    ) -> Result<EmulateReport, mrr_nodes::Error> {
+        mrr_nodes::realtime::emulate(self.cat, bus, self.cfg, &AtomicBool::new(false))
+    }
+}
+
+fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
+    if a.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+        return Err(anyhow!("--duration must be a positive number of seconds").into());
+    }
+    let cfg = EmulateConfig {
+        assembly: a.assembly.clone(),
+        nodes: a.nodes.clone(),
+        duration: a.duration,
+        seed: a.seed,
+        watchdog_cycles: a.watchdog,
+    };
+    cfg.check(cat)?;
+    let r = on_bus(&a.bus, Emulate { cat, cfg: &cfg })?;
+    emit(g.format, &r)
+}
+
+fn eds(
+    cat: &Catalog,
+    node: u8,
+    joint: &str,
+    output: Option<&std::path::Path>,
+) -> Result<(), Failure> {
+    let m = cat
+        .module(joint)
+        .ok_or_else(|| anyhow!("--joint: no module `{joint}` in the catalog"))?;
+    let spec = m
+        .joint
+        .as_ref()
+        .ok_or_else(|| anyhow!("--joint: `{joint}` is not a joint module"))?;
+    let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
+    let od = mrr_canopen::od::drive_dictionary(node, rated_mnm);
+    let eds = od.eds(&format!("mrr emulated CiA 402 drive for `{joint}`"), "mrr");
+    to_file_or_stdout(output, &eds)
+}
+
+impl Table for EmulateReport {
+    fn table(&self) -> String {
+        let mut s = format!(
+            "{}: drives {:?} for {:.3} s, {} plant steps (largest lag {:.3} ms)\n",
+            self.assembly, self.nodes, self.seconds, self.plant_steps, self.max_lag_ms
+        );
+        let _ = writeln!(
+            s,
+            "frames in/out {}/{}, bad {}, stale commands refused {}",
+            self.frames.0, self.frames.1, self.bad_frames, self.stale_refused
+        );
+        let _ = writeln!(s, "final states: {}", self.final_states.join(", "));
+        s
+    }
+}

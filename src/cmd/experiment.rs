@@ -1,0 +1,152 @@
+//! `mrr experiment thesis`: chapter 5 in simulation, as tables, JSON and an
+//! HTML report.
+
+use crate::Failure;
+use crate::cli::Global;
+use crate::output::{Table, emit, write_file};
+use anyhow::Context;
+use clap::Subcommand;
+use mrr_catalog::Catalog;
+use mrr_control::DeltaF;
+use mrr_experiment::{ThesisOptions, ThesisResult};
+use mrr_report::experiment::cell;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub action: Action,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Action {
+    /// Chapter 5: tune PID and the robust law on configuration 1 without
+    /// load, run the four scenarios of section 5.2 (tables 5.3-5.6) with
+    /// seeded trials (appendix A), sweep the control rate, and simulate the
+    /// single joint of section 5.1.
+    Thesis(ThesisArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ThesisArgs {
+    /// Control rate of the tuning and the tables, Hz (divides 10 kHz).
+    #[arg(long, default_value_t = 1000.0)]
+    pub rate: f64,
+    /// Seeded trials per scenario and controller.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub trials: u32,
+    /// Seed of the first trial.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Rates of the sweep, Hz (each divides 10 kHz).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "50,100,250,500,1000",
+        value_name = "HZ,..."
+    )]
+    pub sweep: Vec<f64>,
+    /// Write the tables and figures as HTML into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
+    /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
+    /// sign of the link velocity error, the reading that makes 4.20 hold).
+    #[arg(long, default_value = "printed")]
+    pub delta_f: DeltaF,
+}
+
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    let Action::Thesis(a) = &a.action;
+    let opts = ThesisOptions {
+        rate_hz: a.rate,
+        trials: a.trials as usize,
+        seed: a.seed,
+        sweep_hz: a.sweep.clone(),
+        delta_f: a.delta_f,
+    };
+    opts.check()?;
+    let r = mrr_experiment::thesis(cat, &opts).map_err(Failure::internal)?;
+    if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
+        let page = mrr_report::experiment::page(&r).map_err(Failure::internal)?;
+        write_file(&dir.join("index.html"), &page)?;
+    }
+    emit(g.format, &r)
+}
+
+impl Table for ThesisResult {
+    fn table(&self) -> String {
+        let mut s = String::new();
+        for (i, sc) in self.scenarios.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "table 5.{}: {} at {} Hz (MSE deg^2; thesis in brackets)",
+                i + 3,
+                sc.title(),
+                sc.rate_hz
+            );
+            let _ = writeln!(
+                s,
+                "  {:<8} {:>20} {:>20} {:>22}",
+                "joint", "PID", "robust", "improvement %"
+            );
+            for j in &sc.joints {
+                let _ = writeln!(
+                    s,
+                    "  {:<8} {:>10} [{:>7.4}] {:>10} [{:>7.4}] {:>11} [{:>7.2}]",
+                    j.joint,
+                    cell(j.pid_mse_deg2, 4),
+                    j.thesis_pid_mse,
+                    cell(j.robust_mse_deg2, 4),
+                    j.thesis_robust_mse,
+                    cell(j.improvement_pct, 2),
+                    j.thesis_improvement_pct
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "rate sweep, configuration 1 without load (MSE deg^2, joints 1-3)"
+        );
+        for p in self
+            .sweep
+            .iter()
+            .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
+        {
+            let f = |m: &Option<Vec<f64>>| {
+                m.as_ref().map_or_else(
+                    || "diverged".to_string(),
+                    |v| {
+                        v.iter()
+                            .map(|x| format!("{x:.4}"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    },
+                )
+            };
+            let _ = writeln!(
+                s,
+                "  {:>6} Hz  PID {:<24}  robust {}",
+                p.rate_hz,
+                f(&p.pid_mse_deg2),
+                f(&p.robust_mse_deg2)
+            );
+        }
+        for sj in &self.single_joint {
+            let r = &sj.result;
+            if !r.stable {
+                let _ = writeln!(s, "section 5.1, {} kg: diverged", sj.load_kg);
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                "section 5.1, {} kg: MSE {:.4} deg^2, max |error| {:.3} deg, max |torque| {:.3} of {:.3} N m",
+                sj.load_kg, r.mse_deg2[0], r.max_error_deg[0], r.max_torque[0], r.torque_limit[0]
+            );
+        }
+        s
+    }
+}

@@ -1,0 +1,347 @@
+//! `mrr screen` and `mrr screen merge`.
+
+use crate::Failure;
+use crate::cli::Global;
+use crate::input::read_text;
+use crate::output::{Table, emit, stdout, write_file};
+use anyhow::{Context, anyhow};
+use clap::{Subcommand, ValueEnum};
+use mrr_assembly::Enumeration;
+use mrr_catalog::Catalog;
+use mrr_kinematics::Model;
+use mrr_screening::shard::{Header, ShardFile};
+use mrr_screening::{AssemblyResult, Class, Config, Settings, Shard, Task, Verdict};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub opts: ScreenOpts,
+    #[command(subcommand)]
+    pub sub: Option<ScreenSub>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ScreenOpts {
+    /// Layout to screen.
+    #[arg(long, default_value = "thesis")]
+    pub layout: String,
+    /// Joint-space samples per assembly (Halton sequence within limits).
+    #[arg(long, default_value_t = 2048)]
+    pub samples: usize,
+    /// Task rows of the Jacobian: position, or pose (default: position for
+    /// n <= 3 joints, pose otherwise).
+    #[arg(long, value_enum)]
+    pub task: Option<TaskRows>,
+    /// Task points of the catalog to reach, or `none`.
+    #[arg(long, default_value = "back-seat")]
+    pub task_points: String,
+    /// Skip self-collision checks.
+    #[arg(long)]
+    pub no_collision: bool,
+    /// Voxel edge of the workspace volume, m.
+    #[arg(long, default_value_t = 0.05)]
+    pub voxel: f64,
+    /// Inverse condition number below which a sample is near-singular.
+    #[arg(long, default_value_t = 0.01)]
+    pub near_singular: f64,
+    /// Process only the K-th of N index ranges and write JSON lines.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Write a static HTML report to this folder.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TaskRows {
+    /// The 3 linear rows.
+    Position,
+    /// All 6 rows.
+    Pose,
+}
+
+impl TaskRows {
+    fn task(self) -> Task {
+        match self {
+            TaskRows::Position => Task::Position,
+            TaskRows::Pose => Task::Pose,
+        }
+    }
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ScreenSub {
+    /// Join the JSON-lines outputs of `--shard` runs into one result.
+    Merge {
+        /// Shard files, in any order.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+#[derive(Debug, Serialize)]
+pub struct ScreenDoc {
+    pub layout: String,
+    pub samples: usize,
+    pub settings: Settings,
+    pub assemblies: Vec<AssemblyResult>,
+    pub classes: Vec<Class>,
+}
+
+impl Table for ScreenDoc {
+    fn table(&self) -> String {
+        let mut s = format!(
+            "layout {}: {} port assemblies, {} samples each, {} kinematic classes\n",
+            self.layout,
+            self.assemblies.len(),
+            self.samples,
+            self.classes.len()
+        );
+        let _ = writeln!(
+            s,
+            "{:>5}  {:<30} {:<9} {:>4} {:>10} {:>8} {:>7} {:>6} {:>5}  reasons",
+            "index", "id", "verdict", "rank", "manip med", "reach m", "vol m3", "free", "task"
+        );
+        for r in &self.assemblies {
+            let _ = writeln!(
+                s,
+                "{:>5}  {:<30} {:<9} {:>4} {:>10.4} {:>8.3} {:>7.3} {:>5.0}% {:>4.0}%  {}",
+                r.index,
+                r.id,
+                r.verdict,
+                r.task_rank,
+                r.manipulability.manipulability.median,
+                r.reach,
+                r.workspace_volume,
+                100.0 * r.collision_free_fraction,
+                100.0 * r.task.reachable_fraction,
+                r.reasons.join("; ")
+            );
+        }
+        let accepted: Vec<&str> = self
+            .assemblies
+            .iter()
+            .filter(|r| r.verdict == Verdict::Accept)
+            .map(|r| r.id.as_str())
+            .collect();
+        let _ = writeln!(
+            s,
+            "accepted: {}",
+            if accepted.is_empty() {
+                "none".into()
+            } else {
+                accepted.join(", ")
+            }
+        );
+        s
+    }
+}
+
+fn config(cat: &Catalog, o: &ScreenOpts, keep_samples: bool) -> Result<Config, Failure> {
+    if o.samples == 0 {
+        return Err(anyhow!("--samples: at least 1").into());
+    }
+    if !(o.voxel.is_finite() && o.voxel > 0.0) {
+        return Err(anyhow!("--voxel: {} must be a positive length", o.voxel).into());
+    }
+    let task_points = match o.task_points.as_str() {
+        "none" => Vec::new(),
+        name => cat
+            .tasks
+            .get(name)
+            .ok_or_else(|| {
+                anyhow!(
+                    "--task-points: the catalog has no task `{name}` (tasks: {})",
+                    cat.tasks.keys().cloned().collect::<Vec<_>>().join(", ")
+                )
+            })?
+            .points
+            .iter()
+            .map(|p| (p.name.clone(), p.position))
+            .collect(),
+    };
+    Ok(Config {
+        samples: o.samples,
+        task: o.task.map(TaskRows::task),
+        near_singular: o.near_singular,
+        voxel: o.voxel,
+        collision: !o.no_collision,
+        task_points,
+        keep_samples,
+        ..Config::default()
+    })
+}
+
+fn settings(o: &ScreenOpts, count: u64) -> Settings {
+    Settings {
+        layout: o.layout.clone(),
+        samples: o.samples,
+        task: o.task.map(|t| t.task().as_str().to_owned()),
+        task_points: o.task_points.clone(),
+        collision: !o.no_collision,
+        voxel: o.voxel,
+        near_singular: o.near_singular,
+        count,
+    }
+}
+
+/// A progress bar on a terminal's stderr, nothing otherwise.
+fn progress(len: u64) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let pb = indicatif::ProgressBar::new(len);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template(
+                "screening {bar:40} {pos}/{len} assemblies, {eta} left",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        pb
+    })
+}
+
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    if let Some(ScreenSub::Merge { files }) = &a.sub {
+        return merge(g, files);
+    }
+    let o = &a.opts;
+    let e = Enumeration::new(cat, &o.layout)?;
+    let cfg = config(cat, o, o.report.is_some())?;
+    let range = o.shard.map_or(0..e.len(), |s| s.range(e.len()));
+    let bar = progress(range.end - range.start);
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let results = mrr_screening::screen_range(&e, range, &cfg, &tick)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let st = settings(o, e.len());
+    if let Some(s) = &o.shard {
+        return write_shard(s, st, &results);
+    }
+    finish(g, st, results, |results, classes| match &o.report {
+        Some(dir) => write_report(&e, dir, &o.layout, o.samples, results, classes),
+        None => Ok(()),
+    })
+}
+
+/// A shard's JSON lines on standard output: its header, then its results.
+fn write_shard(s: &Shard, settings: Settings, results: &[AssemblyResult]) -> Result<(), Failure> {
+    let header = Header {
+        shard: s.to_string(),
+        settings,
+    };
+    let mut out = serde_json::to_string(&header).map_err(Failure::internal)?;
+    out.push('\n');
+    for r in results {
+        out.push_str(&serde_json::to_string(r).map_err(Failure::internal)?);
+        out.push('\n');
+    }
+    stdout(&out)
+}
+
+/// Classify, let `before` use the complete results (the report), drop the
+/// kept samples, and emit: the one path for whole runs and merged shards.
+fn finish(
+    g: &Global,
+    st: Settings,
+    mut results: Vec<AssemblyResult>,
+    before: impl FnOnce(&[AssemblyResult], &[Class]) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    let classes = mrr_screening::classify(&mut results);
+    before(&results, &classes)?;
+    for r in &mut results {
+        r.samples.clear();
+    }
+    emit(
+        g.format,
+        &ScreenDoc {
+            layout: st.layout.clone(),
+            samples: st.samples,
+            settings: st,
+            assemblies: results,
+            classes,
+        },
+    )
+}
+
+/// Read one shard file: its header line and one result per line.
+fn read_shard(f: &Path) -> Result<ShardFile, Failure> {
+    let text = read_text(f)?;
+    let name = f.display().to_string();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, head) = lines
+        .next()
+        .ok_or_else(|| anyhow!("{name}:1: empty shard file"))?;
+    let header: Header =
+        serde_json::from_str(head).with_context(|| format!("{name}:1: not a shard header"))?;
+    let mut results = Vec::new();
+    for (i, l) in lines {
+        results.push(
+            serde_json::from_str(l)
+                .with_context(|| format!("{name}:{}: not an assembly result", i + 1))?,
+        );
+    }
+    Ok(ShardFile {
+        name,
+        header,
+        results,
+    })
+}
+
+fn merge(g: &Global, files: &[PathBuf]) -> Result<(), Failure> {
+    let shards = files
+        .iter()
+        .map(|f| read_shard(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (st, results) = mrr_screening::shard::merge(shards)?;
+    finish(g, st, results, |_, _| Ok(()))
+}
+
+fn write_report(
+    e: &Enumeration<'_>,
+    dir: &Path,
+    layout: &str,
+    samples: usize,
+    results: &[AssemblyResult],
+    classes: &[Class],
+) -> Result<(), Failure> {
+    let write = |rel: &str, text: &str| -> Result<(), Failure> {
+        let path = dir.join(rel);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("cannot create `{}`", parent.display()))?;
+        }
+        write_file(&path, text)
+    };
+    write(
+        "index.html",
+        &mrr_report::screening::summary(layout, samples, results, classes),
+    )?;
+    for r in results {
+        let model = Model::new(&e.get(r.index)?)?;
+        let skeleton = model.part_centres(&vec![0.0; model.dof()]);
+        let urdf = format!("urdf/{}.urdf", r.index);
+        write(
+            &urdf,
+            &mrr_urdf::to_string(&model, &r.id).map_err(Failure::internal)?,
+        )?;
+        let page = mrr_report::screening::assembly_page(&mrr_report::screening::PageInput {
+            result: r,
+            skeleton,
+            urdf,
+        })
+        .map_err(Failure::internal)?;
+        write(&mrr_report::screening::page_path(r), &page)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,23 @@
+//! `mrr urdf`: an assembly's URDF.
+
+use crate::Failure;
+use crate::input::AssemblyArg;
+use crate::output::to_file_or_stdout;
+use mrr_catalog::Catalog;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub assembly: AssemblyArg,
+    /// Output file; standard output without it.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+pub fn run(cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    let (asm, model) = a.assembly.model(cat)?;
+    let name = asm.name.clone().unwrap_or_else(|| asm.id.clone());
+    let xml = mrr_urdf::to_string(&model, &name).map_err(Failure::internal)?;
+    to_file_or_stdout(a.output.as_deref(), &xml)
+}

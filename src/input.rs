@@ -1,0 +1,235 @@
+//! Shared input helpers: the catalog, assemblies and their models, joint
+//! lists, files. The leaf module every command reads its input through.
+
+use crate::Failure;
+use crate::cli::Global;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use mrr_assembly::Assembly;
+use mrr_catalog::Catalog;
+use mrr_kinematics::Model;
+use std::path::Path;
+use std::str::FromStr;
+
+/// The catalog `--catalog` names, or the embedded one.
+pub fn load_catalog(g: &Global) -> Result<Catalog, Failure> {
+    match &g.catalog {
+        Some(path) => Ok(mrr_catalog::load_path(path)?),
+        None => mrr_catalog::embedded()
+            .map_err(|e| Failure::Internal(anyhow!(e).context("the embedded catalog is invalid"))),
+    }
+}
+
+/// `--assembly ID`.
+#[derive(Debug, Args)]
+pub struct AssemblyArg {
+    /// A named assembly (puma), an id (thesis:AA-RR-RR) or LAYOUT#INDEX.
+    #[arg(long, short = 'a', value_name = "ID")]
+    pub assembly: String,
+}
+
+impl AssemblyArg {
+    /// The assembly and its kinematic model.
+    pub fn model<'c>(&self, cat: &'c Catalog) -> Result<(Assembly<'c>, Model), Failure> {
+        let asm = mrr_assembly::resolve(cat, &self.assembly)?;
+        let model = Model::new(&asm)?;
+        Ok((asm, model))
+    }
+}
+
+/// A comma-separated list of finite numbers: `--q 0.1,-0.2,0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumberList(pub Vec<f64>);
+
+impl FromStr for NumberList {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        let mut v = Vec::new();
+        for (i, s) in text.split(',').enumerate() {
+            let x: f64 = s
+                .trim()
+                .parse()
+                .map_err(|_| format!("value {} (`{s}`) is not a number", i + 1))?;
+            if !x.is_finite() {
+                return Err(format!("value {} is not finite", i + 1));
+            }
+            v.push(x);
+        }
+        Ok(NumberList(v))
+    }
+}
+
+impl NumberList {
+    /// One value per joint of a model with `n` joints, in radians (`deg`:
+    /// the list is in degrees).
+    pub fn per_joint(&self, name: &str, n: usize, deg: bool) -> Result<Vec<f64>, Failure> {
+        if self.0.len() != n {
+            return Err(anyhow!(
+                "{name}: {} values given, the assembly has {n} joints",
+                self.0.len()
+            )
+            .into());
+        }
+        Ok(self
+            .0
+            .iter()
+            .map(|x| if deg { x.to_radians() } else { *x })
+            .collect())
+    }
+}
+
+/// An optional per-joint list, zeros when absent.
+pub fn per_joint_or_zero(
+    list: Option<&NumberList>,
+    name: &str,
+    n: usize,
+    deg: bool,
+) -> Result<Vec<f64>, Failure> {
+    list.map_or(Ok(vec![0.0; n]), |l| l.per_joint(name, n, deg))
+}
+
+/// `--q`, `--deg`, `--ignore-limits`: joint values checked against the ranges.
+#[derive(Debug, Args)]
+pub struct JointArgs {
+    /// Joint values, comma separated, in radians (degrees with --deg).
+    /// A negative first value needs `=`: --q=-0.5,1,0
+    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
+    pub q: NumberList,
+    /// Read --q in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Accept joint values outside the joint ranges.
+    #[arg(long)]
+    pub ignore_limits: bool,
+}
+
+impl JointArgs {
+    /// One finite value per joint, within its range unless `--ignore-limits`.
+    pub fn values(&self, model: &Model) -> Result<Vec<f64>, Failure> {
+        let q = self.q.per_joint("--q", model.dof(), self.deg)?;
+        if !self.ignore_limits {
+            model
+                .check_limits(&q)
+                .context("pass --ignore-limits to accept")?;
+        }
+        Ok(q)
+    }
+}
+
+/// A payload in kg: finite and not negative; `None` for 0.
+pub fn payload(kg: f64) -> Result<Option<mrr_dynamics::Payload>, Failure> {
+    if !kg.is_finite() || kg < 0.0 {
+        return Err(anyhow!("--payload: {kg} kg is not a mass").into());
+    }
+    Ok((kg > 0.0).then(|| mrr_dynamics::Payload::point(kg)))
+}
+
+/// Refuse any of `values` (flag, value) that is not a positive number.
+pub fn positive(values: &[(&str, f64)]) -> Result<(), Failure> {
+    for (name, v) in values {
+        if !(v.is_finite() && *v > 0.0) {
+            return Err(anyhow!("{name}: {v} must be a positive number").into());
+        }
+    }
+    Ok(())
+}
+
+/// A file's text, or an error naming it.
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    Ok(std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read `{}`", path.display()))?)
+}
+
+/// `--bus`: `HOST:PORT` of a socketcand server (`mrr bus serve`), or
+/// `socketcan:IFNAME` with the `socketcan` feature on Linux.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum BusSpec {
+    /// A socketcand server.
+    Socketcand(std::net::SocketAddr),
+    /// A SocketCAN interface.
+    #[cfg(all(feature = "socketcan", target_os = "linux"))]
+    SocketCan(String),
+}
+
+/// The help text of every `--bus`.
+pub const BUS_HELP: &str = "HOST:PORT of a socketcand server (mrr bus serve), or socketcan:IFNAME";
+
+impl FromStr for BusSpec {
+    type Err = String;
+    fn from_str(spec: &str) -> Result<Self, String> {
+        if let Some(ifname) = spec.strip_prefix("socketcan:") {
+            #[cfg(all(feature = "socketcan", target_os = "linux"))]
+            return Ok(BusSpec::SocketCan(ifname.to_string()));
+            #[cfg(not(all(feature = "socketcan", target_os = "linux")))]
+            return Err(format!(
+                "--bus `{spec}`: SocketCAN (interface `{ifname}`) needs mrr built with --features socketcan, on Linux"
+            ));
+        }
+        spec.parse::<std::net::SocketAddr>()
+            .map(BusSpec::Socketcand)
+            .map_err(|e| format!("--bus `{spec}`: not HOST:PORT or socketcan:IFNAME ({e})"))
+    }
+}
+
+/// What runs on a bus, whichever transport it is.
+pub trait OnBus {
+    /// What the run returns.
+    type Out;
+    /// Run on `bus`.
+    fn run<B: mrr_canopen::transport::CanBus>(
+        self,
+        bus: &mut B,
+    ) -> Result<Self::Out, mrr_nodes::Error>;
+}
+
+/// Connect to a socketcand server, retrying for up to 5 s while it starts.
+fn connect(addr: std::net::SocketAddr) -> Result<mrr_transport::socketcand::Client, Failure> {
+    use std::time::{Duration, Instant};
+    let until = Instant::now() + Duration::from_secs(5);
+    loop {
+        match mrr_transport::socketcand::Client::connect(addr, "can0") {
+            Ok(c) => return Ok(c),
+            Err(e) if Instant::now() >= until => {
+                return Err(anyhow::Error::new(e)
+                    .context(format!("--bus {addr}: cannot connect"))
+                    .into());
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(50)),
+        }
+    }
+}
+
+/// A transport that failed mid-run is internal (exit 1); anything else the
+/// nodes refuse is the user's input (exit 2).
+fn classify(e: mrr_nodes::Error) -> Failure {
+    match e {
+        e @ mrr_nodes::Error::Transport(_) => Failure::Internal(anyhow::Error::new(e)),
+        e => Failure::Input(anyhow::Error::new(e)),
+    }
+}
+
+/// Open the bus `spec` names and run `v` on it.
+pub fn on_bus<V: OnBus>(spec: &BusSpec, v: V) -> Result<V::Out, Failure> {
+    match spec {
+        BusSpec::Socketcand(addr) => v.run(&mut connect(*addr)?).map_err(classify),
+        #[cfg(all(feature = "socketcan", target_os = "linux"))]
+        BusSpec::SocketCan(ifname) => {
+            let mut bus = mrr_transport::socketcan::SocketCan::open(ifname)
+                .with_context(|| format!("--bus socketcan:{ifname}: cannot open"))?;
+            v.run(&mut bus).map_err(classify)
+        }
+    }
+}
+
+/// Read a bounds file: YAML or JSON (JSON is YAML); a syntax or type
+/// error names the line and column.
+pub fn read_bounds(path: &Path) -> Result<mrr_control::BoundsFile, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow!("cannot read `{}`: {e}", path.display()))?;
+    serde_yaml::from_str(&text).map_err(|e| {
+        let at = e
+            .location()
+            .map_or_else(String::new, |l| format!(":{}:{}", l.line(), l.column()));
+        anyhow!("{}{at}: {e}", path.display()).into()
+    })
+}

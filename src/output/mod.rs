@@ -1,0 +1,89 @@
+//! Shared rendering: the output formats, standard output, files, and the
+//! number formatting every document uses. Each command's document type and
+//! its text table live with the command.
+
+use crate::Failure;
+use crate::cli::Format;
+use anyhow::Context;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A row-major 4x4 homogeneous transform, metres.
+pub type Matrix4 = [[f64; 4]; 4];
+
+/// Round-off below 1e-12 (of metres or radians) prints as 0, so that
+/// outputs do not carry float noise such as `-0.000000` or `4e-17`.
+pub fn snap(x: f64) -> f64 {
+    if x.abs() < 1e-12 { 0.0 } else { x }
+}
+
+/// A pose as a snapped row-major matrix.
+pub fn rows(p: &mrr_kinematics::Pose) -> Matrix4 {
+    p.to_rows().map(|r| r.map(snap))
+}
+
+/// A matrix as indented text rows under `name`.
+pub fn matrix(out: &mut String, name: &str, m: &Matrix4) {
+    let _ = writeln!(out, "{name}:");
+    for row in m {
+        let _ = writeln!(
+            out,
+            "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
+            row[0], row[1], row[2], row[3]
+        );
+    }
+}
+
+/// Text tables of each document.
+pub trait Table {
+    fn table(&self) -> String;
+}
+
+/// Print `doc` in the chosen format.
+pub fn emit<T: Serialize + Table>(format: Format, doc: &T) -> Result<(), Failure> {
+    let text = match format {
+        Format::Table => doc.table(),
+        Format::Json => {
+            let mut s = serde_json::to_string_pretty(doc).map_err(Failure::internal)?;
+            s.push('\n');
+            s
+        }
+        Format::Yaml => serde_yaml::to_string(doc).map_err(Failure::internal)?,
+    };
+    stdout(&text)
+}
+
+/// Write to standard output. A closed pipe (`mrr ... | head`) ends the
+/// output quietly, as for any Unix filter; other write errors are failures.
+pub fn stdout(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Failure::Internal(
+            anyhow::Error::new(e).context("cannot write to standard output"),
+        )),
+    }
+}
+
+/// Write `text` to `path`, or an error naming it.
+pub fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
+    std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))?;
+    Ok(())
+}
+
+/// Write `text` to `path`, or to standard output without one.
+pub fn to_file_or_stdout(path: Option<&Path>, text: &str) -> Result<(), Failure> {
+    match path {
+        Some(p) => write_file(p, text),
+        None => stdout(text),
+    }
+}
+
+/// An SVG chart into `path`.
+pub fn write_svg(path: &Path, chart: &mrr_report::Chart) -> Result<(), Failure> {
+    let svg = mrr_report::svg(chart, 800, 480).map_err(Failure::internal)?;
+    write_file(path, &svg)
+}
