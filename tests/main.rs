@@ -3,14 +3,16 @@
 //! Tools a test needs beyond Rust (check_urdf, Chromium, python-can and
 //! python-canopen) are installed by `.ci/run`; a test whose tool is missing
 //! says so and skips that part, except under CI.
+//!
+//! The tests that run nodes in wall-clock time across processes are a
+//! second binary, `tests/wallclock.rs`: cargo runs test binaries one after
+//! the other, so nothing else competes for the cores while they run.
 
 mod bad_input;
 mod cli;
 mod common;
-mod conformance;
 mod dynamics_cli;
 mod examples;
 mod experiment_cli;
-mod multiprocess;
 mod pipeline_fuzz;
 mod screen_cli;

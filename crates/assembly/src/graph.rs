@@ -118,6 +118,190 @@ pub fn twist_allowed(parent: &Port, child: &Port, twist: f64) -> bool {
     })
 }
 
+/// A graph under construction, with every problem found so far.
+struct Builder<'c> {
+    graph: DiGraph<Node<'c>, Mate<'c>>,
+    by_name: BTreeMap<String, (NodeIndex, Option<&'c Source>)>,
+    /// (node, port) pairs already mated, by the port's address in the catalog.
+    used: Vec<(NodeIndex, *const Port)>,
+    /// Source of each edge, by edge index, to locate cycles.
+    edge_sources: Vec<Option<&'c Source>>,
+    diags: Vec<Diagnostic>,
+}
+
+impl<'c> Builder<'c> {
+    fn push(&mut self, source: Option<&Source>, problem: Problem) {
+        self.diags.push(Diagnostic {
+            source: source.cloned(),
+            problem,
+        });
+    }
+
+    fn source_of(&self, i: NodeIndex) -> Option<&'c Source> {
+        self.by_name
+            .get(self.graph[i].name.as_str())
+            .and_then(|(_, s)| *s)
+    }
+
+    /// One end of a mate: the instance's port, on the side it must be.
+    fn end(
+        &mut self,
+        drafts: &[Draft<'c>],
+        m: &DraftMate<'c>,
+        (inst, port): &(String, String),
+        expected: Side,
+    ) -> Option<(NodeIndex, &'c Port)> {
+        let Some(&(ix, _)) = self.by_name.get(inst.as_str()) else {
+            if !drafts.iter().any(|d| &d.name == inst) {
+                let instance = inst.clone();
+                self.push(m.source, Problem::UnknownInstance { instance });
+            }
+            return None;
+        };
+        let module = self.graph[ix].module;
+        let Some(p) = module.port(port) else {
+            let (instance, port) = (inst.clone(), port.clone());
+            self.push(m.source, Problem::UnknownPort { instance, port });
+            return None;
+        };
+        if p.side != expected {
+            let expected = if expected == Side::Input {
+                "input"
+            } else {
+                "output"
+            };
+            let port = format!("{inst}.{port}");
+            self.push(m.source, Problem::WrongSide { port, expected });
+        }
+        let key = (ix, std::ptr::from_ref(p));
+        if self.used.contains(&key) {
+            let (instance, port) = (inst.clone(), port.clone());
+            self.push(m.source, Problem::PortUsedTwice { instance, port });
+        }
+        self.used.push(key);
+        Some((ix, p))
+    }
+
+    /// A mate: both ends, matching interfaces, a twist the keyways allow.
+    fn mate(&mut self, drafts: &[Draft<'c>], m: &DraftMate<'c>) {
+        let parent = self.end(drafts, m, &m.parent, Side::Output);
+        let child = self.end(drafts, m, &m.child, Side::Input);
+        let (Some((pi, pp)), Some((ci, cp))) = (parent, child) else {
+            return;
+        };
+        let (pname, cname) = (
+            format!("{}.{}", m.parent.0, m.parent.1),
+            format!("{}.{}", m.child.0, m.child.1),
+        );
+        if pp.interface != cp.interface {
+            let problem = Problem::InterfaceMismatch {
+                parent: pname.clone(),
+                parent_interface: pp.interface.clone(),
+                child: cname.clone(),
+                child_interface: cp.interface.clone(),
+            };
+            self.push(m.source, problem);
+        }
+        if !twist_allowed(pp, cp, m.twist) {
+            let problem = Problem::BadTwist {
+                parent: pname,
+                child: cname,
+                twist_deg: m.twist.to_degrees(),
+            };
+            self.push(m.source, problem);
+        }
+        let mate = Mate {
+            parent_port: pp,
+            child_port: cp,
+            twist: m.twist,
+        };
+        self.graph.add_edge(pi, ci, mate);
+        self.edge_sources.push(m.source);
+    }
+
+    /// A tree rooted at the one base flange: the base has no parent, every
+    /// other instance at most one. Returns the bases.
+    fn check_tree(&mut self) -> Vec<NodeIndex> {
+        let g = &self.graph;
+        let bases: Vec<NodeIndex> = g
+            .node_indices()
+            .filter(|&i| g[i].module.role == Role::Base)
+            .collect();
+        if bases.len() != 1 && g.node_count() > 0 {
+            self.push(None, Problem::BaseCount { count: bases.len() });
+        }
+        for i in self.graph.node_indices() {
+            let parents = self
+                .graph
+                .neighbors_directed(i, Direction::Incoming)
+                .count();
+            let (src, instance) = (self.source_of(i), self.graph[i].name.clone());
+            if self.graph[i].module.role == Role::Base && parents > 0 {
+                self.push(src, Problem::BaseHasParent { instance });
+            } else if parents > 1 {
+                self.push(src, Problem::SeveralParents { instance });
+            }
+        }
+        bases
+    }
+
+    /// Every cycle (Tarjan SCC), located at the last mate in file order
+    /// that closes it.
+    fn check_cycles(&mut self) {
+        let g = &self.graph;
+        let mut found = Vec::new();
+        for scc in petgraph::algo::tarjan_scc(g) {
+            let is_cycle = scc.len() > 1 || scc.iter().any(|&i| g.contains_edge(i, i));
+            if !is_cycle {
+                continue;
+            }
+            let mut names: Vec<String> = scc.iter().map(|&i| g[i].name.clone()).collect();
+            names.sort();
+            names.push(names[0].clone());
+            let source = g
+                .edge_indices()
+                .filter(|&e| {
+                    g.edge_endpoints(e)
+                        .is_some_and(|(a, b)| scc.contains(&a) && scc.contains(&b))
+                })
+                .filter_map(|e| self.edge_sources.get(e.index()).copied().flatten())
+                .max_by_key(|s| (s.line, s.column));
+            found.push((source, names));
+        }
+        for (source, instances) in found {
+            self.push(source, Problem::Cycle { instances });
+        }
+    }
+
+    /// Depth-first order from `root`, children in mate order (a visited set
+    /// guards cycles); every instance it does not reach is reported.
+    fn order(&mut self, root: NodeIndex) -> Vec<NodeIndex> {
+        let g = &self.graph;
+        let mut order = Vec::with_capacity(g.node_count());
+        let mut seen = vec![false; g.node_count()];
+        let mut stack = vec![root];
+        while let Some(n) = stack.pop() {
+            if std::mem::replace(&mut seen[n.index()], true) {
+                continue;
+            }
+            order.push(n);
+            let mut kids: Vec<(EdgeIndex, NodeIndex)> = g
+                .edges_directed(n, Direction::Outgoing)
+                .map(|e| (e.id(), e.target()))
+                .collect();
+            kids.sort_by_key(|(e, _)| std::cmp::Reverse(e.index()));
+            stack.extend(kids.into_iter().map(|(_, t)| t));
+        }
+        for i in self.graph.node_indices() {
+            if !seen[i.index()] && self.graph[i].module.role != Role::Base {
+                let instance = self.graph[i].name.clone();
+                self.push(self.source_of(i), Problem::Unreachable { instance });
+            }
+        }
+        order
+    }
+}
+
 impl<'c> Assembly<'c> {
     /// Build and validate a graph. Reports every problem at once.
     pub(crate) fn build(
@@ -126,211 +310,42 @@ impl<'c> Assembly<'c> {
         drafts: Vec<Draft<'c>>,
         mates: Vec<DraftMate<'c>>,
     ) -> Result<Self, Error> {
-        let mut diags = Vec::new();
-        let mut push = |source: Option<&Source>, problem| {
-            diags.push(Diagnostic {
-                source: source.cloned(),
-                problem,
-            });
+        let mut b = Builder {
+            graph: DiGraph::with_capacity(drafts.len(), mates.len()),
+            by_name: BTreeMap::new(),
+            used: Vec::with_capacity(2 * mates.len()),
+            edge_sources: Vec::with_capacity(mates.len()),
+            diags: Vec::new(),
         };
         if drafts.is_empty() {
-            push(None, Problem::Empty);
+            b.push(None, Problem::Empty);
         }
-        let mut graph: DiGraph<Node<'c>, Mate<'c>> =
-            DiGraph::with_capacity(drafts.len(), mates.len());
-        let mut by_name: BTreeMap<&str, (NodeIndex, Option<&'c Source>)> = BTreeMap::new();
         for d in &drafts {
             let Some(module) = d.module else { continue };
-            let ix = graph.add_node(Node {
+            let ix = b.graph.add_node(Node {
                 name: d.name.clone(),
                 module,
             });
-            by_name.insert(d.name.as_str(), (ix, d.source));
+            b.by_name.insert(d.name.clone(), (ix, d.source));
         }
-        // (node, port) pairs already mated, by the port's address in the catalog.
-        let mut used: Vec<(NodeIndex, *const Port)> = Vec::with_capacity(2 * mates.len());
-        // Source of each edge, by edge index, to locate cycles.
-        let mut edge_sources: Vec<Option<&'c Source>> = Vec::with_capacity(mates.len());
         for m in &mates {
-            let mut ends = [None, None];
-            for (k, ((inst, port), expected)) in
-                [(&m.parent, Side::Output), (&m.child, Side::Input)]
-                    .into_iter()
-                    .enumerate()
-            {
-                let Some((ix, _)) = by_name.get(inst.as_str()) else {
-                    if !drafts.iter().any(|d| &d.name == inst) {
-                        push(
-                            m.source,
-                            Problem::UnknownInstance {
-                                instance: inst.clone(),
-                            },
-                        );
-                    }
-                    continue;
-                };
-                let module = graph[*ix].module;
-                let Some(p) = module.port(port) else {
-                    push(
-                        m.source,
-                        Problem::UnknownPort {
-                            instance: inst.clone(),
-                            port: port.clone(),
-                        },
-                    );
-                    continue;
-                };
-                if p.side != expected {
-                    let expected = if expected == Side::Input {
-                        "input"
-                    } else {
-                        "output"
-                    };
-                    push(
-                        m.source,
-                        Problem::WrongSide {
-                            port: format!("{inst}.{port}"),
-                            expected,
-                        },
-                    );
-                }
-                let key = (*ix, std::ptr::from_ref(p));
-                if used.contains(&key) {
-                    push(
-                        m.source,
-                        Problem::PortUsedTwice {
-                            instance: inst.clone(),
-                            port: port.clone(),
-                        },
-                    );
-                }
-                used.push(key);
-                ends[k] = Some((*ix, p));
-            }
-            let [Some((pi, pp)), Some((ci, cp))] = ends else {
-                continue;
-            };
-            let (pname, cname) = (
-                format!("{}.{}", m.parent.0, m.parent.1),
-                format!("{}.{}", m.child.0, m.child.1),
-            );
-            if pp.interface != cp.interface {
-                push(
-                    m.source,
-                    Problem::InterfaceMismatch {
-                        parent: pname.clone(),
-                        parent_interface: pp.interface.clone(),
-                        child: cname.clone(),
-                        child_interface: cp.interface.clone(),
-                    },
-                );
-            }
-            if !twist_allowed(pp, cp, m.twist) {
-                push(
-                    m.source,
-                    Problem::BadTwist {
-                        parent: pname,
-                        child: cname,
-                        twist_deg: m.twist.to_degrees(),
-                    },
-                );
-            }
-            graph.add_edge(
-                pi,
-                ci,
-                Mate {
-                    parent_port: pp,
-                    child_port: cp,
-                    twist: m.twist,
-                },
-            );
-            edge_sources.push(m.source);
+            b.mate(&drafts, m);
         }
-        // Tree rooted at the one base flange.
-        let bases: Vec<NodeIndex> = graph
-            .node_indices()
-            .filter(|&i| graph[i].module.role == Role::Base)
-            .collect();
-        if bases.len() != 1 && graph.node_count() > 0 {
-            push(None, Problem::BaseCount { count: bases.len() });
-        }
-        for i in graph.node_indices() {
-            let parents = graph.neighbors_directed(i, Direction::Incoming).count();
-            let src = by_name.get(graph[i].name.as_str()).and_then(|(_, s)| *s);
-            if graph[i].module.role == Role::Base && parents > 0 {
-                push(
-                    src,
-                    Problem::BaseHasParent {
-                        instance: graph[i].name.clone(),
-                    },
-                );
-            } else if parents > 1 {
-                push(
-                    src,
-                    Problem::SeveralParents {
-                        instance: graph[i].name.clone(),
-                    },
-                );
-            }
-        }
-        for scc in petgraph::algo::tarjan_scc(&graph) {
-            let is_cycle = scc.len() > 1 || scc.iter().any(|&i| graph.contains_edge(i, i));
-            if is_cycle {
-                let mut names: Vec<String> = scc.iter().map(|&i| graph[i].name.clone()).collect();
-                names.sort();
-                names.push(names[0].clone());
-                // Locate the cycle at the first mate (in file order) that closes it.
-                let source = graph
-                    .edge_indices()
-                    .filter(|&e| {
-                        graph
-                            .edge_endpoints(e)
-                            .is_some_and(|(a, b)| scc.contains(&a) && scc.contains(&b))
-                    })
-                    .filter_map(|e| edge_sources.get(e.index()).copied().flatten())
-                    .max_by_key(|s| (s.line, s.column));
-                push(source, Problem::Cycle { instances: names });
-            }
-        }
+        let bases = b.check_tree();
+        b.check_cycles();
         let root = bases.first().copied();
-        let mut order = Vec::with_capacity(graph.node_count());
-        if let Some(root) = root {
-            // Depth-first, children in mate order; a visited set guards cycles.
-            let mut seen = vec![false; graph.node_count()];
-            let mut stack = vec![root];
-            while let Some(n) = stack.pop() {
-                if std::mem::replace(&mut seen[n.index()], true) {
-                    continue;
-                }
-                order.push(n);
-                let mut kids: Vec<(EdgeIndex, NodeIndex)> = graph
-                    .edges_directed(n, Direction::Outgoing)
-                    .map(|e| (e.id(), e.target()))
-                    .collect();
-                kids.sort_by_key(|(e, _)| std::cmp::Reverse(e.index()));
-                stack.extend(kids.into_iter().map(|(_, t)| t));
-            }
-            for i in graph.node_indices() {
-                if !seen[i.index()] && graph[i].module.role != Role::Base {
-                    let src = by_name.get(graph[i].name.as_str()).and_then(|(_, s)| *s);
-                    push(
-                        src,
-                        Problem::Unreachable {
-                            instance: graph[i].name.clone(),
-                        },
-                    );
-                }
-            }
-        }
+        let order = root.map(|r| b.order(r)).unwrap_or_default();
         match root {
-            Some(root) if diags.is_empty() => Ok(Assembly {
+            Some(root) if b.diags.is_empty() => Ok(Assembly {
                 id,
                 name,
-                graph,
+                graph: b.graph,
                 root,
                 order,
             }),
-            _ => Err(Error::Invalid { diagnostics: diags }),
+            _ => Err(Error::Invalid {
+                diagnostics: b.diags,
+            }),
         }
     }
 

@@ -753,16 +753,38 @@ pub fn frame_from(o: Vector3<f64>, z: Vector3<f64>, x: Vector3<f64>) -> Isometry
     )
 }
 
-/// Cross-reference checks over the merged catalog.
+/// A diagnostic at `source`, its field replaced by `field` when given.
+fn push(diags: &mut Vec<Diagnostic>, source: &Source, field: Option<&str>, problem: Problem) {
+    let mut source = source.clone();
+    if let Some(f) = field {
+        source.field = f.to_owned();
+    }
+    diags.push(Diagnostic { source, problem });
+}
+
+/// Cross-reference checks over the merged catalog: interfaces, layouts,
+/// named assemblies.
 pub(crate) fn cross_check(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
-    let push = |diags: &mut Vec<Diagnostic>, source: &Source, field: Option<&str>, problem| {
-        let mut source = source.clone();
-        if let Some(f) = field {
-            source.field = f.to_owned();
+    check_interfaces(cat, diags);
+    for l in cat.layouts.values() {
+        check_layout(cat, l, diags);
+    }
+    for a in cat.assemblies.values() {
+        match &a.form {
+            AssemblyForm::Layout {
+                layout,
+                ports,
+                twists,
+            } => check_layout_assembly(cat, a, (layout, ports, twists.as_deref()), diags),
+            AssemblyForm::Graph { instances, mates } => {
+                check_graph_assembly(cat, instances, mates, diags);
+            }
         }
-        diags.push(Diagnostic { source, problem });
-    };
-    // Interfaces: declared, and each fits a port of the other side somewhere.
+    }
+}
+
+/// Interfaces: declared, and each fits a port of the other side somewhere.
+fn check_interfaces(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
     let mut by_side: BTreeMap<(Side, &str), usize> = BTreeMap::new();
     for m in cat.modules.values() {
         for p in &m.ports {
@@ -804,176 +826,185 @@ pub(crate) fn cross_check(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
             }
         }
     }
-    for l in cat.layouts.values() {
-        let n = l.elements.len();
-        let mut joints = 0;
-        for (i, e) in l.elements.iter().enumerate() {
-            let Some(m) = cat.modules.get(&e.module) else {
-                push(
-                    diags,
-                    &e.source,
-                    None,
-                    Problem::UnknownModule {
-                        name: e.module.clone(),
-                    },
-                );
-                continue;
-            };
-            let (first, last) = (i == 0, i + 1 == n);
-            let bad = match m.role {
-                Role::Base if !first => Some("a base flange can only be the first element"),
-                Role::Tool if !last => Some("a tool flange can only be the last element"),
-                Role::Base | Role::Tool => None,
-                _ if first => Some("the first element must be a base flange"),
-                _ if last => Some("the last element must be a tool flange"),
-                Role::Joint => {
-                    joints += 1;
-                    None
-                }
-                Role::Tube => None,
-            };
-            if let Some(message) = bad {
-                push(
-                    diags,
-                    &e.source,
-                    None,
-                    Problem::Structure {
-                        message: message.into(),
-                    },
-                );
-            }
-        }
-        if n > 0 && joints == 0 {
+}
+
+/// A layout: known modules, a base flange first and a tool flange last, a joint.
+fn check_layout(cat: &Catalog, l: &Layout, diags: &mut Vec<Diagnostic>) {
+    let n = l.elements.len();
+    let mut joints = 0;
+    for (i, e) in l.elements.iter().enumerate() {
+        let Some(m) = cat.modules.get(&e.module) else {
             push(
                 diags,
-                &l.source,
+                &e.source,
+                None,
+                Problem::UnknownModule {
+                    name: e.module.clone(),
+                },
+            );
+            continue;
+        };
+        let (first, last) = (i == 0, i + 1 == n);
+        let bad = match m.role {
+            Role::Base if !first => Some("a base flange can only be the first element"),
+            Role::Tool if !last => Some("a tool flange can only be the last element"),
+            Role::Base | Role::Tool => None,
+            _ if first => Some("the first element must be a base flange"),
+            _ if last => Some("the last element must be a tool flange"),
+            Role::Joint => {
+                joints += 1;
+                None
+            }
+            Role::Tube => None,
+        };
+        if let Some(message) = bad {
+            push(
+                diags,
+                &e.source,
                 None,
                 Problem::Structure {
-                    message: "a layout needs at least one joint".into(),
+                    message: message.into(),
                 },
             );
         }
     }
-    for a in cat.assemblies.values() {
-        match &a.form {
-            AssemblyForm::Layout {
-                layout,
-                ports,
-                twists,
-            } => {
-                let Some(l) = cat.layouts.get(layout) else {
-                    push(
-                        diags,
-                        &a.source,
-                        Some(&format!("{}.layout", a.source.field)),
-                        Problem::UnknownLayout {
-                            name: layout.clone(),
-                        },
-                    );
-                    continue;
-                };
-                let joints: Vec<&Module> = l
-                    .elements
-                    .iter()
-                    .filter_map(|e| cat.modules.get(&e.module))
-                    .filter(|m| m.role == Role::Joint)
-                    .collect();
-                if joints.len() != ports.len() {
-                    push(
-                        diags,
-                        &a.source,
-                        Some(&format!("{}.ports", a.source.field)),
-                        Problem::WrongLength {
-                            expected: joints.len(),
-                            found: ports.len(),
-                        },
-                    );
-                }
-                for (m, c) in joints.iter().zip(ports) {
-                    for (side, kind, word) in [
-                        (Side::Input, c.input, "in"),
-                        (Side::Output, c.output, "out"),
-                    ] {
-                        if m.port_of(side, kind).is_none() {
-                            let port = format!(
-                                "{word}_{}",
-                                if kind == PortKind::Axial {
-                                    "axial"
-                                } else {
-                                    "radial"
-                                }
-                            );
-                            push(
-                                diags,
-                                &c.source,
-                                None,
-                                Problem::UnknownPort {
-                                    module: m.name.clone(),
-                                    port,
-                                },
-                            );
-                        }
+    if n > 0 && joints == 0 {
+        push(
+            diags,
+            &l.source,
+            None,
+            Problem::Structure {
+                message: "a layout needs at least one joint".into(),
+            },
+        );
+    }
+}
+
+/// A named assembly on a layout: the layout exists, one port pair per
+/// joint and each port exists, one twist per mate.
+fn check_layout_assembly(
+    cat: &Catalog,
+    a: &AssemblyDef,
+    (layout, ports, twists): (&String, &[PortChoice], Option<&[f64]>),
+    diags: &mut Vec<Diagnostic>,
+) {
+    let Some(l) = cat.layouts.get(layout) else {
+        push(
+            diags,
+            &a.source,
+            Some(&format!("{}.layout", a.source.field)),
+            Problem::UnknownLayout {
+                name: layout.clone(),
+            },
+        );
+        return;
+    };
+    let joints: Vec<&Module> = l
+        .elements
+        .iter()
+        .filter_map(|e| cat.modules.get(&e.module))
+        .filter(|m| m.role == Role::Joint)
+        .collect();
+    if joints.len() != ports.len() {
+        push(
+            diags,
+            &a.source,
+            Some(&format!("{}.ports", a.source.field)),
+            Problem::WrongLength {
+                expected: joints.len(),
+                found: ports.len(),
+            },
+        );
+    }
+    for (m, c) in joints.iter().zip(ports) {
+        for (side, kind, word) in [
+            (Side::Input, c.input, "in"),
+            (Side::Output, c.output, "out"),
+        ] {
+            if m.port_of(side, kind).is_none() {
+                let port = format!(
+                    "{word}_{}",
+                    if kind == PortKind::Axial {
+                        "axial"
+                    } else {
+                        "radial"
                     }
-                }
-                if let Some(t) = twists {
-                    let mates = l.elements.len().saturating_sub(1);
-                    if t.len() != mates {
-                        push(
-                            diags,
-                            &a.source,
-                            Some(&format!("{}.twists_deg", a.source.field)),
-                            Problem::WrongLength {
-                                expected: mates,
-                                found: t.len(),
-                            },
-                        );
-                    }
-                }
+                );
+                push(
+                    diags,
+                    &c.source,
+                    None,
+                    Problem::UnknownPort {
+                        module: m.name.clone(),
+                        port,
+                    },
+                );
             }
-            AssemblyForm::Graph { instances, mates } => {
-                let mut names = BTreeSet::new();
-                for i in instances {
-                    names.insert(i.name.as_str());
-                    if !cat.modules.contains_key(&i.module) {
-                        push(
-                            diags,
-                            &i.source,
-                            None,
-                            Problem::UnknownModule {
-                                name: i.module.clone(),
-                            },
-                        );
-                    }
-                }
-                for m in mates {
-                    for (end, (inst, port)) in [("parent", &m.parent), ("child", &m.child)] {
-                        let field = format!("{}.{end}", m.source.field);
-                        let Some(i) = instances.iter().find(|i| &i.name == inst) else {
-                            push(
-                                diags,
-                                &m.source,
-                                Some(&field),
-                                Problem::Structure {
-                                    message: format!("unknown instance `{inst}`"),
-                                },
-                            );
-                            continue;
-                        };
-                        if let Some(module) = cat.modules.get(&i.module)
-                            && module.port(port).is_none()
-                        {
-                            push(
-                                diags,
-                                &m.source,
-                                Some(&field),
-                                Problem::UnknownPort {
-                                    module: module.name.clone(),
-                                    port: port.clone(),
-                                },
-                            );
-                        }
-                    }
-                }
+        }
+    }
+    if let Some(t) = twists {
+        let mates = l.elements.len().saturating_sub(1);
+        if t.len() != mates {
+            push(
+                diags,
+                &a.source,
+                Some(&format!("{}.twists_deg", a.source.field)),
+                Problem::WrongLength {
+                    expected: mates,
+                    found: t.len(),
+                },
+            );
+        }
+    }
+}
+
+/// A named assembly as an explicit graph: known modules, instances and ports.
+fn check_graph_assembly(
+    cat: &Catalog,
+    instances: &[Instance],
+    mates: &[MateDef],
+    diags: &mut Vec<Diagnostic>,
+) {
+    let mut names = BTreeSet::new();
+    for i in instances {
+        names.insert(i.name.as_str());
+        if !cat.modules.contains_key(&i.module) {
+            push(
+                diags,
+                &i.source,
+                None,
+                Problem::UnknownModule {
+                    name: i.module.clone(),
+                },
+            );
+        }
+    }
+    for m in mates {
+        for (end, (inst, port)) in [("parent", &m.parent), ("child", &m.child)] {
+            let field = format!("{}.{end}", m.source.field);
+            let Some(i) = instances.iter().find(|i| &i.name == inst) else {
+                push(
+                    diags,
+                    &m.source,
+                    Some(&field),
+                    Problem::Structure {
+                        message: format!("unknown instance `{inst}`"),
+                    },
+                );
+                continue;
+            };
+            if let Some(module) = cat.modules.get(&i.module)
+                && module.port(port).is_none()
+            {
+                push(
+                    diags,
+                    &m.source,
+                    Some(&field),
+                    Problem::UnknownPort {
+                        module: module.name.clone(),
+                        port: port.clone(),
+                    },
+                );
             }
         }
     }

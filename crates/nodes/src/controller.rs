@@ -575,140 +575,17 @@ impl Controller {
             self.deadline_misses += 1;
         }
         if self.phase == Phase::Enable {
-            // The enable sequence, one step a cycle once the drives confirm.
-            let states: Vec<Option<State>> = self
-                .fresh
-                .iter()
-                .map(|f| f.and_then(|(sw, _)| State::from_statusword(sw)))
-                .collect();
-            let all = |s: State| states.iter().all(|x| *x == Some(s));
-            if now - self.enable_since > ENABLE_TIMEOUT {
-                let node = states
-                    .iter()
-                    .position(|s| *s != Some(State::OperationEnabled))
-                    .unwrap_or(0);
-                self.react(ReactionKind::BootFailed, node as u8 + 1, now);
-                return;
-            }
-            if !complete {
-                // A drive did not answer this SYNC: perhaps it missed the
-                // NMT start. Say it again (a no-op for a started node) and
-                // hold the last control word rather than step back.
-                out.push(
-                    Message::Nmt {
-                        command: NmtCommand::Start,
-                        node: 0,
-                    }
-                    .encode(),
-                );
-            }
-            self.enable_word = if !complete {
-                self.enable_word
-            } else if all(State::OperationEnabled) {
-                self.phase = Phase::Running;
-                // The start of operation is the trajectory's origin, once.
-                if self.link0.is_none() {
-                    self.link0 = Some(
-                        (0..self.n)
-                            .map(|i| {
-                                self.fresh_link[i]
-                                    .map_or(0.0, |c| f64::from(c) / self.counts_per_rad[i])
-                            })
-                            .collect(),
-                    );
-                }
-                if self.theta0.is_none() {
-                    self.theta0 = Some(
-                        (0..self.n)
-                            .map(|i| {
-                                self.fresh[i]
-                                    .map_or(0.0, |(_, c)| f64::from(c) / self.counts_per_rad[i])
-                            })
-                            .collect(),
-                    );
-                }
-                self.boot_done_at.get_or_insert(now);
-                cw::ENABLE_OPERATION
-            } else if states.contains(&Some(State::Fault)) {
-                // The rising edge of bit 7 clears the fault (the drive goes to
-                // switch on disabled); the others ignore it.
-                cw::FAULT_RESET
-            } else if all(State::SwitchedOn) {
-                cw::ENABLE_OPERATION
-            } else if all(State::ReadyToSwitchOn) {
-                cw::SWITCH_ON
-            } else {
-                cw::SHUTDOWN
-            };
-            self.enable_cycles += 1;
-            for i in 0..self.n {
-                out.push(self.rpdo(i, self.enable_word, 0));
-            }
+            self.enable_step(now, complete, out);
             return;
         }
         self.cycles += 1;
         let t = self.cycle_start;
         for i in 0..self.n {
             match self.feedback(i) {
-                Some((sw, counts, link_counts)) => {
-                    self.missed[i] = 0;
-                    match State::from_statusword(sw) {
-                        Some(State::OperationEnabled) => {}
-                        Some(State::Fault) => {
-                            self.react(ReactionKind::DriveFault, i as u8 + 1, now);
-                            break;
-                        }
-                        _ => {
-                            // Torque off on one joint: stop the others too.
-                            self.react(ReactionKind::DriveStopped, i as u8 + 1, now);
-                            break;
-                        }
+                Some(fb) => {
+                    if !self.command(i, fb, now, (t, &traj[i]), out) {
+                        break;
                     }
-                    // Link angle from the link encoder if there is one, else
-                    // the motor encoder over the ratio; relative to the start.
-                    let theta = f64::from(counts) / self.counts_per_rad[i];
-                    let theta0 = self.theta0.as_ref().map_or(theta, |t| t[i]);
-                    let q = match link_counts {
-                        Some(c) => {
-                            let l = f64::from(c) / self.counts_per_rad[i];
-                            traj[i].offset + l - self.link0.as_ref().map_or(l, |z| z[i])
-                        }
-                        None => traj[i].offset + (theta - theta0) / self.ratio[i],
-                    };
-                    // The motor angle on the law's scale. With a link encoder
-                    // both are absolute (theta = N (q + delta) on the drive),
-                    // so shifting them by the same link-side origin keeps the
-                    // flexspline deflection theta / N - q true; without one,
-                    // N q at the start.
-                    let theta = match (link_counts, &self.link0) {
-                        (Some(_), Some(z)) => theta - self.ratio[i] * (z[i] - traj[i].offset),
-                        _ => theta - theta0 + self.ratio[i] * traj[i].offset,
-                    };
-                    let d = traj[i].sample(t);
-                    let e = (d[0] - q).to_degrees();
-                    self.tracking[i].0 += e * e;
-                    self.tracking[i].1 = self.tracking[i].1.max(e.abs());
-                    self.tracking[i].2 += 1;
-                    // Velocities by difference over the period; the first
-                    // cycle (no previous sample) takes the desired ones.
-                    let (qd, theta_d) = self.last[i]
-                        .map_or((d[1], self.ratio[i] * d[1]), |(q1, t1)| {
-                            ((q - q1) / self.period, (theta - t1) / self.period)
-                        });
-                    self.last[i] = Some((q, theta));
-                    let tau = self.laws[i].step(
-                        &d,
-                        &JointState {
-                            q,
-                            qd,
-                            theta,
-                            theta_d,
-                        },
-                    );
-                    let pm = (tau / self.rated[i] * 1000.0)
-                        .round()
-                        .clamp(-32768.0, 32767.0) as i16;
-                    out.push(self.rpdo(i, cw::ENABLE_OPERATION, pm));
                 }
                 None => {
                     // No fresh feedback: send nothing computed from old data;
@@ -725,6 +602,153 @@ impl Controller {
         if self.phase == Phase::Stopped {
             self.quick_stop(out);
         }
+    }
+
+    /// The enable sequence, one step a cycle once the drives confirm.
+    fn enable_step(&mut self, now: f64, complete: bool, out: &mut Vec<CanFrame>) {
+        // The enable sequence, one step a cycle once the drives confirm.
+        let states: Vec<Option<State>> = self
+            .fresh
+            .iter()
+            .map(|f| f.and_then(|(sw, _)| State::from_statusword(sw)))
+            .collect();
+        let all = |s: State| states.iter().all(|x| *x == Some(s));
+        if now - self.enable_since > ENABLE_TIMEOUT {
+            let node = states
+                .iter()
+                .position(|s| *s != Some(State::OperationEnabled))
+                .unwrap_or(0);
+            self.react(ReactionKind::BootFailed, node as u8 + 1, now);
+            return;
+        }
+        if !complete {
+            // A drive did not answer this SYNC: perhaps it missed the
+            // NMT start. Say it again (a no-op for a started node) and
+            // hold the last control word rather than step back.
+            out.push(
+                Message::Nmt {
+                    command: NmtCommand::Start,
+                    node: 0,
+                }
+                .encode(),
+            );
+        }
+        self.enable_word = if !complete {
+            self.enable_word
+        } else if all(State::OperationEnabled) {
+            self.phase = Phase::Running;
+            self.mark_origin();
+            self.boot_done_at.get_or_insert(now);
+            cw::ENABLE_OPERATION
+        } else if states.contains(&Some(State::Fault)) {
+            // The rising edge of bit 7 clears the fault (the drive goes to
+            // switch on disabled); the others ignore it.
+            cw::FAULT_RESET
+        } else if all(State::SwitchedOn) {
+            cw::ENABLE_OPERATION
+        } else if all(State::ReadyToSwitchOn) {
+            cw::SWITCH_ON
+        } else {
+            cw::SHUTDOWN
+        };
+        self.enable_cycles += 1;
+        for i in 0..self.n {
+            out.push(self.rpdo(i, self.enable_word, 0));
+        }
+    }
+
+    /// The start of operation is the trajectory's origin, once: the link
+    /// and motor angles the drives report then.
+    fn mark_origin(&mut self) {
+        if self.link0.is_none() {
+            self.link0 = Some(
+                (0..self.n)
+                    .map(|i| {
+                        self.fresh_link[i].map_or(0.0, |c| f64::from(c) / self.counts_per_rad[i])
+                    })
+                    .collect(),
+            );
+        }
+        if self.theta0.is_none() {
+            self.theta0 = Some(
+                (0..self.n)
+                    .map(|i| {
+                        self.fresh[i].map_or(0.0, |(_, c)| f64::from(c) / self.counts_per_rad[i])
+                    })
+                    .collect(),
+            );
+        }
+    }
+
+    /// Joint `i`'s command from this cycle's feedback `(statusword, motor
+    /// counts, link counts)`; `false` when the drive is not in operation
+    /// enabled, which stops every drive.
+    fn command(
+        &mut self,
+        i: usize,
+        (sw, counts, link_counts): (u16, i32, Option<i32>),
+        now: f64,
+        (t, traj): (f64, &Sinusoid),
+        out: &mut Vec<CanFrame>,
+    ) -> bool {
+        self.missed[i] = 0;
+        match State::from_statusword(sw) {
+            Some(State::OperationEnabled) => {}
+            Some(State::Fault) => {
+                self.react(ReactionKind::DriveFault, i as u8 + 1, now);
+                return false;
+            }
+            _ => {
+                // Torque off on one joint: stop the others too.
+                self.react(ReactionKind::DriveStopped, i as u8 + 1, now);
+                return false;
+            }
+        }
+        // Link angle from the link encoder if there is one, else
+        // the motor encoder over the ratio; relative to the start.
+        let theta = f64::from(counts) / self.counts_per_rad[i];
+        let theta0 = self.theta0.as_ref().map_or(theta, |t| t[i]);
+        let q = match link_counts {
+            Some(c) => {
+                let l = f64::from(c) / self.counts_per_rad[i];
+                traj.offset + l - self.link0.as_ref().map_or(l, |z| z[i])
+            }
+            None => traj.offset + (theta - theta0) / self.ratio[i],
+        };
+        // The motor angle on the law's scale. With a link encoder
+        // both are absolute (theta = N (q + delta) on the drive),
+        // so shifting them by the same link-side origin keeps the
+        // flexspline deflection theta / N - q true; without one,
+        // N q at the start.
+        let theta = match (link_counts, &self.link0) {
+            (Some(_), Some(z)) => theta - self.ratio[i] * (z[i] - traj.offset),
+            _ => theta - theta0 + self.ratio[i] * traj.offset,
+        };
+        let d = traj.sample(t);
+        let e = (d[0] - q).to_degrees();
+        self.tracking[i].0 += e * e;
+        self.tracking[i].1 = self.tracking[i].1.max(e.abs());
+        self.tracking[i].2 += 1;
+        // Velocities by difference over the period; the first
+        // cycle (no previous sample) takes the desired ones.
+        let (qd, theta_d) = self.last[i].map_or((d[1], self.ratio[i] * d[1]), |(q1, t1)| {
+            ((q - q1) / self.period, (theta - t1) / self.period)
+        });
+        self.last[i] = Some((q, theta));
+        let tau = self.laws[i].step(
+            &d,
+            &JointState {
+                q,
+                qd,
+                theta,
+                theta_d,
+            },
+        );
+        let pm = (tau / self.rated[i] * 1000.0)
+            .round()
+            .clamp(-32768.0, 32767.0) as i16;
+        out.push(self.rpdo(i, cw::ENABLE_OPERATION, pm));
+        true
     }
 
     /// Count something the transport received that was no usable frame.

@@ -294,37 +294,77 @@ fn line_distance(p: &Vector3<f64>, o: &Vector3<f64>, u: &Vector3<f64>) -> f64 {
     (d - u * u.dot(&d)).norm()
 }
 
+impl Config {
+    /// Refuse settings that cannot screen: no samples, a zero sweep step
+    /// (it would never end), a negative margin (it would grow shapes).
+    pub fn check(&self) -> Result<(), Error> {
+        let cfg = self;
+        if cfg.samples == 0 {
+            return Err(Error::Config {
+                name: "samples",
+                why: "at least one sample".into(),
+            });
+        }
+        // A zero sweep step would never end; a negative margin would grow shapes.
+        for (name, v) in [
+            ("voxel", cfg.voxel),
+            ("range_step", cfg.range_step),
+            ("rank_tolerance", cfg.rank_tolerance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Config {
+                    name,
+                    why: format!("{v} must be a positive number"),
+                });
+            }
+        }
+        if !(cfg.margin.is_finite() && cfg.margin >= 0.0) {
+            return Err(Error::Config {
+                name: "margin",
+                why: format!("{} must be a length >= 0", cfg.margin),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Each joint's catalog range and, with collision checks, the range about
+/// home free of interference (`None` when home itself collides).
+fn joint_ranges(
+    model: &Model,
+    mut collider: Option<&mut Collider>,
+    home_collides: bool,
+    step: f64,
+) -> Vec<JointRange> {
+    model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let interference = match collider.as_deref_mut() {
+                None => Some([j.lower, j.upper]),
+                Some(_) if home_collides => None,
+                Some(c) => Some([
+                    sweep(model, c, i, j.lower, step),
+                    sweep(model, c, i, j.upper, step),
+                ]),
+            };
+            JointRange {
+                joint: j.name.clone(),
+                catalog: [j.lower, j.upper],
+                interference,
+            }
+        })
+        .collect()
+}
+
 /// Screen one assembly (its verdict and class are completed by [`classify`]).
 pub fn screen_assembly(
     asm: &Assembly<'_>,
     index: u64,
     cfg: &Config,
 ) -> Result<AssemblyResult, Error> {
-    if cfg.samples == 0 {
-        return Err(Error::Config {
-            name: "samples",
-            why: "at least one sample".into(),
-        });
-    }
-    // A zero sweep step would never end; a negative margin would grow shapes.
-    for (name, v) in [
-        ("voxel", cfg.voxel),
-        ("range_step", cfg.range_step),
-        ("rank_tolerance", cfg.rank_tolerance),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(Error::Config {
-                name,
-                why: format!("{v} must be a positive number"),
-            });
-        }
-    }
-    if !(cfg.margin.is_finite() && cfg.margin >= 0.0) {
-        return Err(Error::Config {
-            name: "margin",
-            why: format!("{} must be a length >= 0", cfg.margin),
-        });
-    }
+    cfg.check()?;
     let model = Model::new(asm)?;
     let n = model.dof();
     if n > sample::PRIMES.len() {
@@ -393,26 +433,7 @@ pub fn screen_assembly(
     let home_collides = collider
         .as_mut()
         .is_some_and(|c| c.check(&model, &zero).is_some());
-    let joint_ranges = model
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            let interference = match collider.as_mut() {
-                None => Some([j.lower, j.upper]),
-                Some(_) if home_collides => None,
-                Some(c) => Some([
-                    sweep(&model, c, i, j.lower, cfg.range_step),
-                    sweep(&model, c, i, j.upper, cfg.range_step),
-                ]),
-            };
-            JointRange {
-                joint: j.name.clone(),
-                catalog: [j.lower, j.upper],
-                interference,
-            }
-        })
-        .collect();
+    let joint_ranges = joint_ranges(&model, collider.as_mut(), home_collides, cfg.range_step);
     let task_result = reach_task(&model, collider.as_mut(), &cfg.task_points, task);
     let dh = DhTable::standard(&model);
     let samples = cfg.samples as f64;
