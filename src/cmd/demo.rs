@@ -53,9 +53,9 @@ pub struct Args {
     /// seconds later, once every drive answers. Default: stay stopped.
     #[arg(long, value_name = "SECONDS")]
     pub fault_reset: Option<f64>,
-    /// Faults, repeatable: drop:COB[:P], delay:COB:S, corrupt:COB|all:P,
-    /// silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T,
-    /// inject:COB:HEX@T (a foreign frame, e.g. a wrong-length PDO).
+    /// Faults, repeatable: `drop:COB[:P]`, `delay:COB:S`, `corrupt:COB|all:P`,
+    /// `silent:NODE@T`, `bus-off:NODE@T[..U]`, `lost:NODE@T`, `drive-fault:NODE@T`,
+    /// `inject:COB:HEX@T` (a foreign frame, e.g. a wrong-length PDO).
     #[arg(long, value_name = "SPEC")]
     pub fault: Vec<DemoFault>,
     /// Joint law: the PID baseline, or the robust law of eqs. 4.21 and

@@ -29,7 +29,7 @@ pub trait CanBus {
     fn recv(&mut self, timeout: Duration) -> Result<Received, Self::Error>;
 }
 
-/// The simulated bus behind the same trait: one [`SimPort`] per node on a
+/// The simulated bus behind the same trait: one [`SimPort`](sim::SimPort) per node on a
 /// shared [`crate::bus::SimBus`], single-threaded. Time is virtual: a
 /// port's `recv` runs the whole bus forward by at most its timeout, and
 /// every frame delivered meanwhile lands in the other ports' inboxes, so
