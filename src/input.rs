@@ -233,3 +233,31 @@ pub fn read_bounds(path: &Path) -> Result<mrr_control::BoundsFile, Failure> {
         anyhow!("{}{at}: {e}", path.display()).into()
     })
 }
+
+/// `--law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LawArg {
+    /// PID on the link angle.
+    Pid,
+    /// The robust backstepping saturation-type law.
+    Robust,
+}
+
+impl LawArg {
+    /// The law, with the robust law's compensation term.
+    pub fn choice(self, delta_f: mrr_control::DeltaF) -> mrr_nodes::LawChoice {
+        match self {
+            LawArg::Pid => mrr_nodes::LawChoice::Pid,
+            LawArg::Robust => mrr_nodes::LawChoice::Robust(delta_f),
+        }
+    }
+}
+
+/// `--assembly` and `--q`: an assembly at one joint configuration.
+#[derive(Debug, Args)]
+pub struct AtJoints {
+    #[command(flatten)]
+    pub assembly: AssemblyArg,
+    #[command(flatten)]
+    pub q: JointArgs,
+}

@@ -2,8 +2,7 @@
 
 use crate::Failure;
 use crate::cli::Global;
-use crate::cmd::demo::LawArg;
-use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus, positive, read_bounds};
+use crate::input::{BUS_HELP, BusSpec, LawArg, OnBus, on_bus, positive, read_bounds};
 use crate::output::{Table, emit};
 use anyhow::Context;
 use clap::Subcommand;

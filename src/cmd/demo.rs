@@ -2,31 +2,13 @@
 
 use crate::Failure;
 use crate::cli::Global;
+use crate::input::LawArg;
 use crate::output::{Table, emit};
 use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_control::DeltaF;
-use mrr_nodes::{DemoConfig, DemoFault, DemoResult, LawChoice};
+use mrr_nodes::{DemoConfig, DemoFault, DemoResult};
 use std::fmt::Write as _;
-
-/// `--law`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LawArg {
-    /// PID on the link angle.
-    Pid,
-    /// The robust backstepping saturation-type law.
-    Robust,
-}
-
-impl LawArg {
-    /// The law, with the robust law's compensation term.
-    pub fn choice(self, delta_f: DeltaF) -> LawChoice {
-        match self {
-            LawArg::Pid => LawChoice::Pid,
-            LawArg::Robust => LawChoice::Robust(delta_f),
-        }
-    }
-}
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

@@ -2,7 +2,7 @@
 
 use crate::Failure;
 use crate::cli::Global;
-use crate::input::{AssemblyArg, JointArgs};
+use crate::input::AtJoints;
 use crate::output::{Matrix4, Table, emit, matrix, rows};
 use mrr_catalog::Catalog;
 use mrr_kinematics::Pose;
@@ -10,13 +10,8 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    #[command(flatten)]
-    pub assembly: AssemblyArg,
-    #[command(flatten)]
-    pub q: JointArgs,
-}
+/// `--assembly` and `--q`.
+pub type Args = AtJoints;
 
 #[derive(Debug, Serialize)]
 pub struct FkDoc {

@@ -2,20 +2,15 @@
 
 use crate::Failure;
 use crate::cli::Global;
-use crate::input::{AssemblyArg, JointArgs};
+use crate::input::AtJoints;
 use crate::output::{Table, emit, snap};
 use mrr_catalog::Catalog;
 use nalgebra::Matrix6xX;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    #[command(flatten)]
-    pub assembly: AssemblyArg,
-    #[command(flatten)]
-    pub q: JointArgs,
-}
+/// `--assembly` and `--q`.
+pub type Args = AtJoints;
 
 #[derive(Debug, Serialize)]
 pub struct JacobianDoc {

@@ -154,7 +154,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         for i in 0..n {
             series[i].push((sim.time(), sim.q()[i]));
         }
-    });
+    })?;
     let e = sim.energy();
     if let Some(path) = &a.output {
         write_file(path, &csv)?;

@@ -30,4 +30,14 @@ pub enum Error {
         /// Why.
         why: String,
     },
+    /// A per-joint vector of the wrong length.
+    #[error("{what}: {given} values for {joints} joints")]
+    WrongLength {
+        /// Which vector.
+        what: &'static str,
+        /// Values given.
+        given: usize,
+        /// Joints of the plant.
+        joints: usize,
+    },
 }

@@ -433,14 +433,22 @@ impl OpenLoop {
     /// Run `steps` steps of `sim` under these torques. `sample` sees the
     /// simulator, with this step's command applied, at every `every`-th
     /// step and at the last one (`steps` itself, after the last step).
+    /// Refused: a torque vector that is not one value per joint.
     pub fn run(
         &self,
         sim: &mut Simulator,
         steps: u64,
         every: u64,
         mut sample: impl FnMut(&Simulator),
-    ) {
+    ) -> Result<(), crate::Error> {
         let n = self.torque.len();
+        if n != sim.joints().len() {
+            return Err(crate::Error::WrongLength {
+                what: "open-loop torques",
+                given: n,
+                joints: sim.joints().len(),
+            });
+        }
         let hold: Vec<f64> = (0..n)
             .map(|i| {
                 if self.hold {
@@ -468,5 +476,6 @@ impl OpenLoop {
                 sim.step();
             }
         }
+        Ok(())
     }
 }

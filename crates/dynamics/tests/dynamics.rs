@@ -481,3 +481,55 @@ fn non_finite_sensor_noise_means_no_noise_not_a_panic() {
     clean.read(&mut b);
     assert_eq!(a, b);
 }
+
+/// `OpenLoop` with `hold` is the hold above (the arm stays at rest), its
+/// samples fall every `every` steps plus the last, and it refuses a torque
+/// vector of the wrong length instead of indexing past the joints.
+#[test]
+fn open_loop_holds_at_rest_samples_on_schedule_and_refuses_a_wrong_length() {
+    let (_, mut s) = sim("puma", 10_000.0, false);
+    let q0 = [0.3, 0.6, -0.5];
+    s.set_rest(&q0);
+    let hold = mrr_dynamics::OpenLoop {
+        torque: vec![0.0; 3],
+        sine_hz: None,
+        hold: true,
+    };
+    let mut times = Vec::new();
+    hold.run(&mut s, 2000, 300, |sim| times.push(sim.time()))
+        .unwrap();
+    for (q, q0) in s.q().iter().zip(q0) {
+        assert!((q - q0).abs() < 1e-9, "{q} drifted from {q0}");
+    }
+    // Steps 0, 300, ..., 1800 and the last, 2000, at 10 kHz.
+    let want: Vec<f64> = (0..=6).map(|k| f64::from(k) * 0.03).chain([0.2]).collect();
+    assert_eq!(times.len(), want.len(), "{times:?}");
+    for (t, w) in times.iter().zip(&want) {
+        assert!((t - w).abs() < 1e-9, "{times:?}");
+    }
+    let wrong = mrr_dynamics::OpenLoop {
+        torque: vec![0.0; 2],
+        sine_hz: Some(1.0),
+        hold: false,
+    };
+    let e = wrong.run(&mut s, 10, 1, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("2 values for 3 joints"), "{e}");
+}
+
+/// The balance is the stored-energy change less the net work in.
+#[test]
+fn the_energy_balance_error_is_stored_change_less_net_work() {
+    let at = |stored: f64, w: f64, d: f64, x: f64| mrr_dynamics::Energy {
+        link_kinetic: stored,
+        motor_kinetic: 0.0,
+        potential: 0.0,
+        spring: 0.0,
+        motor_work: w,
+        dissipated: d,
+        disturbance_work: x,
+    };
+    // Stored 1 -> 4 J with 5 J in, 1.5 J dissipated, 0.25 J to the disturbance:
+    // 3 - (5 - 1.5 - 0.25) = -0.25 J.
+    let e = at(4.0, 5.0, 1.5, 0.25).balance_error(&at(1.0, 0.0, 0.0, 0.0));
+    assert!((e + 0.25).abs() < 1e-15, "{e}");
+}

@@ -295,6 +295,9 @@ struct Loop<'c> {
     ctl: Controller,
     bus: SimBus,
     outbox: Vec<(usize, CanFrame)>,
+    /// Scratch: one node's frames of a tick, and the bus's deliveries.
+    scratch: Vec<CanFrame>,
+    delivered: Vec<Delivery>,
     triggered: Vec<bool>,
     monitor: StaleMonitor,
     /// Per joint: squared tracking error sum (deg^2), peak torque ratio.
@@ -337,14 +340,13 @@ impl Loop<'_> {
 
     /// Every node's tick at `t`, their frames into the outbox.
     fn tick_nodes(&mut self, t: f64, traj: &[Sinusoid]) {
-        let mut out = Vec::new();
-        self.ctl.tick(t, traj, &mut out);
-        self.outbox.extend(out.into_iter().map(|f| (0, f)));
+        self.ctl.tick(t, traj, &mut self.scratch);
+        self.outbox.extend(self.scratch.drain(..).map(|f| (0, f)));
         for d in &mut self.drives {
-            let mut out = Vec::new();
-            d.tick(t, &mut out);
+            d.tick(t, &mut self.scratch);
+            let node = usize::from(d.node);
             self.outbox
-                .extend(out.into_iter().map(|f| (usize::from(d.node), f)));
+                .extend(self.scratch.drain(..).map(|f| (node, f)));
         }
     }
 
@@ -356,18 +358,23 @@ impl Loop<'_> {
                 self.bus.send(from, f);
             }
             let until = t + dt * f64::from(slice) / 10.0;
-            let mut delivered = Vec::new();
+            let delivered = &mut self.delivered;
             self.bus.run_until(until, |d| delivered.push(*d));
-            for d in delivered {
+            for d in self.delivered.drain(..) {
                 if d.from != 0 {
                     self.ctl.receive(&d.frame, d.delivered);
                 }
                 for (i, node) in self.drives.iter_mut().enumerate() {
                     if d.from != usize::from(node.node) {
-                        let mut out = Vec::new();
-                        node.receive(&d.frame, d.delivered, (theta[i], link[i]), &mut out);
+                        node.receive(
+                            &d.frame,
+                            d.delivered,
+                            (theta[i], link[i]),
+                            &mut self.scratch,
+                        );
+                        let from = usize::from(node.node);
                         self.outbox
-                            .extend(out.into_iter().map(|f| (usize::from(node.node), f)));
+                            .extend(self.scratch.drain(..).map(|f| (from, f)));
                     }
                     self.monitor.saw(i, node, &d);
                 }
@@ -458,6 +465,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         ctl: Controller::new(&cfg.controller(&joints)),
         bus,
         outbox: Vec::new(),
+        scratch: Vec::new(),
+        delivered: Vec::new(),
         triggered: vec![false; cfg.faults.len()],
         monitor: StaleMonitor::new(n, 1.0 / cfg.rate_hz),
         se: vec![0.0; n],
@@ -475,21 +484,22 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         .collect();
     let peak_torque: Vec<f64> = joints.iter().map(|j| j.peak_torque).collect();
     let mut reading = Reading::new(n);
+    let (mut theta, mut link, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let steps = (cfg.duration / dt).round() as u64;
     for step in 0..steps {
         let t = step as f64 * dt;
         lp.fire_faults(t);
         sim.read(&mut reading);
-        let theta: Vec<f64> = reading
-            .motor_counts
-            .iter()
-            .map(|c| sim.motor_angle_of(*c))
-            .collect();
-        let link: Vec<f64> = sim.q().to_vec();
+        for i in 0..n {
+            theta[i] = sim.motor_angle_of(reading.motor_counts[i]);
+        }
+        link.copy_from_slice(sim.q());
         lp.tick_nodes(t, &traj);
         lp.run_bus(t, dt, &theta, &link);
         lp.monitor.held(&lp.drives, t, dt);
-        let tau: Vec<f64> = lp.drives.iter().map(DriveNode::applied_torque).collect();
+        for (t, d) in tau.iter_mut().zip(&lp.drives) {
+            *t = d.applied_torque();
+        }
         sim.set_motor_torque(&tau);
         lp.track(&sim, &traj, &peak_torque, t);
         sim.step();

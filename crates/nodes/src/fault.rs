@@ -46,7 +46,7 @@ pub enum DemoFault {
 }
 
 /// The forms [`DemoFault`] accepts, for messages.
-pub const FAULT_FORMS: &str = "drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T, inject:COB:HEX@T";
+const FAULT_FORMS: &str = "drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T, inject:COB:HEX@T";
 
 /// Why a fault spec was refused: the spec and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

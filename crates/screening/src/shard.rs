@@ -126,6 +126,14 @@ pub enum MergeError {
         /// Enumeration index.
         index: u64,
     },
+    /// A result whose index is past the layout's count: a shard of another layout.
+    #[error("assembly {index} is past the layout's {count} port assemblies")]
+    Beyond {
+        /// Enumeration index.
+        index: u64,
+        /// The layout's count.
+        count: u64,
+    },
     /// Index ranges no shard holds.
     #[error("the shards hold {held} of {count} assemblies: missing {}", ranges(.missing))]
     Missing {
@@ -149,6 +157,20 @@ fn ranges(r: &[Range<u64>]) -> String {
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The ranges of `0..count` that sorted, distinct `indices` (all below
+/// `count`) leave out.
+fn gaps(indices: impl Iterator<Item = u64>, count: u64) -> Vec<Range<u64>> {
+    let mut missing = Vec::new();
+    let mut next = 0;
+    for i in indices.chain(std::iter::once(count)) {
+        if i > next {
+            missing.push(next..i);
+        }
+        next = i + 1;
+    }
+    missing
 }
 
 /// Merge shards, in any order: the common settings and every result in
@@ -175,20 +197,14 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(Settings, Vec<AssemblyResult>), M
     if let Some(w) = results.windows(2).find(|w| w[0].index == w[1].index) {
         return Err(MergeError::Twice { index: w[0].index });
     }
-    let mut missing = Vec::new();
-    let mut next = 0;
-    for r in results
-        .iter()
-        .map(|r| r.index)
-        .chain(std::iter::once(st.count))
-    {
-        if r > next {
-            missing.push(next..r.min(st.count));
-        }
-        next = next.max(r + 1);
+    if let Some(r) = results.last().filter(|r| r.index >= st.count) {
+        return Err(MergeError::Beyond {
+            index: r.index,
+            count: st.count,
+        });
     }
-    missing.retain(|r| !r.is_empty());
-    if !missing.is_empty() || results.len() as u64 != st.count {
+    let missing = gaps(results.iter().map(|r| r.index), st.count);
+    if !missing.is_empty() {
         return Err(MergeError::Missing {
             held: results.len(),
             count: st.count,
@@ -205,6 +221,12 @@ mod tests {
     #[test]
     fn missing_ranges_are_named() {
         assert_eq!(ranges(&[0..1, 5..9]), "0, 5..=8");
+        assert_eq!(gaps([1, 2, 3, 9].into_iter(), 10), [0..1, 4..9]);
+        assert_eq!(gaps([0, 1, 2].into_iter(), 3), []);
+        assert_eq!(
+            gaps([].into_iter(), 2),
+            vec![std::ops::Range { start: 0, end: 2 }]
+        );
         let s: Shard = "3/3".parse().unwrap();
         assert_eq!(s.range(64), 42..64);
         for bad in ["0/3", "3/0", "x/2", "1", "1/2/3"] {
