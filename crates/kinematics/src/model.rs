@@ -16,7 +16,7 @@
 
 use crate::error::Error;
 use crate::pose::{JointOrigin, Pose};
-use mrr_assembly::{Assembly, JointKind};
+use mrr_assembly::{Assembly, JointKind, Mate, Visit};
 use mrr_catalog::{Module, Role, Shape, Solid};
 use nalgebra::{Matrix3, Vector3};
 
@@ -170,218 +170,284 @@ pub fn mate_transform(parent_port: &Pose, twist: f64, child_port: &Pose) -> Pose
     parent_port * &Pose::rot_z(twist) * flip * child_port.inverse()
 }
 
-impl Model {
-    /// Build the model of a serial assembly.
-    pub fn new(asm: &Assembly<'_>) -> Result<Model, Error> {
-        let visits: Vec<_> = asm.walk().collect();
-        // Serial: every instance carries at most one child.
-        let mut children = vec![0usize; visits.len()];
-        for v in &visits {
-            if let Some((p, _)) = v.parent {
-                children[p] += 1;
-            }
+/// The checks a model needs of its assembly: serial (every instance
+/// carries at most one child), ending in a tool flange, with a joint.
+/// Returns the number of joints and, per visit, the mate its output port
+/// takes part in.
+fn serial<'a, 'c>(
+    asm: &Assembly<'c>,
+    visits: &[Visit<'a, 'c>],
+) -> Result<(usize, Vec<Option<&'a Mate<'c>>>), Error> {
+    let mut children = vec![0usize; visits.len()];
+    let mut out_mates = vec![None; visits.len()];
+    for v in visits {
+        if let Some((p, mate)) = v.parent {
+            children[p] += 1;
+            out_mates[p] = Some(mate);
         }
-        if let Some(i) = children.iter().position(|&c| c > 1) {
-            return Err(Error::NotSerial {
-                assembly: asm.id.clone(),
-                instance: visits[i].node.name.clone(),
-                children: children[i],
-            });
-        }
-        let last = visits
-            .last()
-            .map(|v| v.node)
-            .ok_or_else(|| Error::NoJoint {
-                assembly: asm.id.clone(),
-            })?;
-        if last.module.role != Role::Tool {
-            return Err(Error::NoTool {
-                assembly: asm.id.clone(),
-                instance: last.name.clone(),
-            });
-        }
-        let n = visits
-            .iter()
-            .filter(|v| v.node.module.role == Role::Joint)
-            .count();
-        // The mate each instance's output port takes part in (serial: at most one).
-        let mut out_mates = vec![None; visits.len()];
-        for v in &visits {
-            if let Some((p, mate)) = v.parent {
-                out_mates[p] = Some(*mate);
-            }
-        }
-        if n == 0 {
-            return Err(Error::NoJoint {
-                assembly: asm.id.clone(),
-            });
-        }
+    }
+    if let Some(i) = children.iter().position(|&c| c > 1) {
+        return Err(Error::NotSerial {
+            assembly: asm.id.clone(),
+            instance: visits[i].node.name.clone(),
+            children: children[i],
+        });
+    }
+    let last = visits
+        .last()
+        .map(|v| v.node)
+        .ok_or_else(|| Error::NoJoint {
+            assembly: asm.id.clone(),
+        })?;
+    if last.module.role != Role::Tool {
+        return Err(Error::NoTool {
+            assembly: asm.id.clone(),
+            instance: last.name.clone(),
+        });
+    }
+    let n = visits
+        .iter()
+        .filter(|v| v.node.module.role == Role::Joint)
+        .count();
+    if n == 0 {
+        return Err(Error::NoJoint {
+            assembly: asm.id.clone(),
+        });
+    }
+    Ok((n, out_mates))
+}
 
-        let mut joints = Vec::with_capacity(n);
-        let mut joint_origin = Vec::with_capacity(n);
-        let mut parts: Vec<Part> = Vec::with_capacity(visits.len() * 2 + 1);
-        // Per visit: module frame in the root frame at q = 0, the body that
-        // carries its output side, and the part that carries its output side.
-        let mut world = Vec::with_capacity(visits.len());
-        let mut out_body = Vec::with_capacity(visits.len());
-        let mut out_part = Vec::with_capacity(visits.len());
-        // Root-frame pose of each body frame at q = 0.
-        let mut body_world = vec![Pose::IDENTITY];
-        let mut tool = Pose::IDENTITY;
+/// A model under construction: what the walk from the base has placed.
+struct Walk {
+    id: String,
+    joints: Vec<Joint>,
+    origins: Vec<JointOrigin>,
+    parts: Vec<Part>,
+    /// Per visit: the module frame in the root frame at q = 0, the body
+    /// that carries its output side, and the part that carries it.
+    world: Vec<Pose>,
+    out_body: Vec<usize>,
+    out_part: Vec<usize>,
+    /// Root-frame pose of each body frame at q = 0.
+    body_world: Vec<Pose>,
+    tool: Pose,
+}
 
-        for v in &visits {
-            let m: &Module = v.node.module;
-            let (t_world, body, parent_part) = match v.parent {
-                None => (Pose::IDENTITY, 0, None),
-                Some((p, mate)) => {
-                    let t = world[p]
-                        * mate_transform(
-                            &Pose::from_isometry(&mate.parent_port.frame),
-                            mate.twist,
-                            &Pose::from_isometry(&mate.child_port.frame),
-                        );
-                    (t, out_body[p], Some(out_part[p]))
-                }
-            };
-            world.push(t_world);
-            let to_part = |body: usize, bw: &Vec<Pose>| bw[body].inverse() * t_world;
-            let (mp, geom) = solid_part(&m.fixed_solid());
-            let fixed_name = if m.role == Role::Joint {
-                format!("{}_stator", v.node.name)
+/// Where a visited module sits: its frame in the root frame at q = 0, the
+/// body it is fixed to, and its fixed part's index.
+#[derive(Clone, Copy)]
+struct Placed {
+    world: Pose,
+    body: usize,
+    fixed: usize,
+}
+
+impl Walk {
+    /// Place a module by its mate and add its fixed part (a joint's stator,
+    /// or the whole tube or flange).
+    fn place(&mut self, v: &Visit<'_, '_>) -> Placed {
+        let m: &Module = v.node.module;
+        let (world, body, parent_part) = match v.parent {
+            None => (Pose::IDENTITY, 0, None),
+            Some((p, mate)) => {
+                let t = self.world[p]
+                    * mate_transform(
+                        &Pose::from_isometry(&mate.parent_port.frame),
+                        mate.twist,
+                        &Pose::from_isometry(&mate.child_port.frame),
+                    );
+                (t, self.out_body[p], Some(self.out_part[p]))
+            }
+        };
+        self.world.push(world);
+        let (mp, geom) = solid_part(&m.fixed_solid());
+        let name = if m.role == Role::Joint {
+            format!("{}_stator", v.node.name)
+        } else {
+            v.node.name.clone()
+        };
+        let fixed = self.parts.len();
+        self.parts.push(Part {
+            name,
+            module: m.name.clone(),
+            body,
+            offset: self.body_world[body].inverse() * world,
+            parent: parent_part,
+            joint: if parent_part.is_some() {
+                PartJoint::Fixed
             } else {
-                v.node.name.clone()
-            };
-            let fixed_ix = parts.len();
-            parts.push(Part {
-                name: fixed_name,
+                PartJoint::Root
+            },
+            inertial: Some(mp),
+            geometry: Some(geom),
+        });
+        Placed { world, body, fixed }
+    }
+
+    /// The output side of a module stays on its body and fixed part.
+    fn carry_on(&mut self, at: Placed) {
+        self.out_body.push(at.body);
+        self.out_part.push(at.fixed);
+    }
+
+    /// A joint: its range from the output port it uses, a new body, the
+    /// rotor part, and a pivotal joint's bracket.
+    fn joint(
+        &mut self,
+        v: &Visit<'_, '_>,
+        at: Placed,
+        out_mate: Option<&Mate<'_>>,
+    ) -> Result<(), Error> {
+        let m: &Module = v.node.module;
+        let (Some(spec), Some(rotor)) = (m.joint.as_ref(), m.rotor_solid()) else {
+            return Err(Error::NotAJointModule {
+                assembly: self.id.clone(),
+                module: m.name.clone(),
+            });
+        };
+        let out_port = out_mate.map(|mm| mm.parent_port);
+        let range = self.range(v, m, out_port)?;
+        let i = self.joints.len();
+        self.joints.push(Joint {
+            name: v.node.name.clone(),
+            module: m.name.clone(),
+            kind: out_port.map_or(JointKind::Rotational, JointKind::of_output),
+            ports: (
+                v.parent
+                    .map(|(_, mm)| mm.child_port.name.clone())
+                    .unwrap_or_default(),
+                out_port.map(|p| p.name.clone()).unwrap_or_default(),
+            ),
+            lower: range.0,
+            upper: range.1,
+            effort: spec.output.rated_torque,
+            velocity: spec.output.rated_speed,
+        });
+        self.origins.push(JointOrigin::new(
+            self.body_world[at.body].inverse() * at.world,
+        ));
+        self.body_world.push(at.world);
+        let body = i + 1;
+        let (mp, geom) = solid_part(&rotor);
+        let rotor_ix = self.parts.len();
+        self.parts.push(Part {
+            name: format!("{}_rotor", v.node.name),
+            module: m.name.clone(),
+            body,
+            offset: Pose::IDENTITY,
+            parent: Some(at.fixed),
+            joint: PartJoint::Revolute(i),
+            inertial: Some(mp),
+            geometry: Some(geom),
+        });
+        if let Some(b) = out_port
+            .and_then(|p| p.bracket.as_ref())
+            .filter(|b| b.mass > 0.0)
+        {
+            let (mp, geom) = solid_part(b);
+            self.parts.push(Part {
+                name: format!("{}_bracket", v.node.name),
                 module: m.name.clone(),
                 body,
-                offset: to_part(body, &body_world),
-                parent: parent_part,
-                joint: if parent_part.is_some() {
-                    PartJoint::Fixed
-                } else {
-                    PartJoint::Root
-                },
+                offset: Pose::IDENTITY,
+                parent: Some(rotor_ix),
+                joint: PartJoint::Fixed,
                 inertial: Some(mp),
                 geometry: Some(geom),
             });
-            match m.role {
-                Role::Joint => {
-                    let (Some(spec), Some(rotor)) = (m.joint.as_ref(), m.rotor_solid()) else {
-                        return Err(Error::NotAJointModule {
-                            assembly: asm.id.clone(),
-                            module: m.name.clone(),
-                        });
-                    };
-                    let out_mate = out_mates[v.index];
-                    let kind = out_mate.map_or(JointKind::Rotational, |mm| {
-                        JointKind::of_output(mm.parent_port)
-                    });
-                    let in_name = v
-                        .parent
-                        .map(|(_, mm)| mm.child_port.name.clone())
-                        .unwrap_or_default();
-                    let out_port = out_mate.map(|mm| mm.parent_port);
-                    let range = match out_port {
-                        Some(p) => p.range.ok_or_else(|| Error::NoRange {
-                            assembly: asm.id.clone(),
-                            joint: v.node.name.clone(),
-                            port: p.name.clone(),
-                        })?,
-                        None => m
-                            .ports
-                            .iter()
-                            .filter_map(|p| p.range)
-                            .next()
-                            .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI)),
-                    };
-                    let i = joints.len();
-                    joints.push(Joint {
-                        name: v.node.name.clone(),
-                        module: m.name.clone(),
-                        kind,
-                        ports: (
-                            in_name,
-                            out_port.map(|p| p.name.clone()).unwrap_or_default(),
-                        ),
-                        lower: range.0,
-                        upper: range.1,
-                        effort: spec.output.rated_torque,
-                        velocity: spec.output.rated_speed,
-                    });
-                    joint_origin.push(JointOrigin::new(body_world[body].inverse() * t_world));
-                    body_world.push(t_world);
-                    let new_body = i + 1;
-                    let (mp, geom) = solid_part(&rotor);
-                    let rotor_ix = parts.len();
-                    parts.push(Part {
-                        name: format!("{}_rotor", v.node.name),
-                        module: m.name.clone(),
-                        body: new_body,
-                        offset: Pose::IDENTITY,
-                        parent: Some(fixed_ix),
-                        joint: PartJoint::Revolute(i),
-                        inertial: Some(mp),
-                        geometry: Some(geom),
-                    });
-                    if let Some(b) = out_port
-                        .and_then(|p| p.bracket.as_ref())
-                        .filter(|b| b.mass > 0.0)
-                    {
-                        let (mp, geom) = solid_part(b);
-                        parts.push(Part {
-                            name: format!("{}_bracket", v.node.name),
-                            module: m.name.clone(),
-                            body: new_body,
-                            offset: Pose::IDENTITY,
-                            parent: Some(rotor_ix),
-                            joint: PartJoint::Fixed,
-                            inertial: Some(mp),
-                            geometry: Some(geom),
-                        });
-                    }
-                    out_body.push(new_body);
-                    out_part.push(rotor_ix);
-                }
-                Role::Tool => {
-                    let tcp = m.tcp.unwrap_or_else(Vector3::zeros);
-                    let tcp_world = t_world * Pose::translation(tcp.x, tcp.y, tcp.z);
-                    tool = body_world[body].inverse() * tcp_world;
-                    parts.push(Part {
-                        name: "tcp".into(),
-                        module: String::new(),
-                        body,
-                        offset: tool,
-                        parent: Some(fixed_ix),
-                        joint: PartJoint::Fixed,
-                        inertial: None,
-                        geometry: None,
-                    });
-                    out_body.push(body);
-                    out_part.push(fixed_ix);
-                }
-                Role::Base | Role::Tube => {
-                    out_body.push(body);
-                    out_part.push(fixed_ix);
-                }
-            }
         }
+        self.out_body.push(body);
+        self.out_part.push(rotor_ix);
+        Ok(())
+    }
 
-        let mut bodies = vec![MassProps::ZERO; n + 1];
-        for p in &parts {
+    /// A joint's range: that of the output port carrying the next body; a
+    /// joint with nothing after it takes its module's first range, or a
+    /// full turn.
+    fn range(
+        &self,
+        v: &Visit<'_, '_>,
+        m: &Module,
+        out_port: Option<&mrr_catalog::Port>,
+    ) -> Result<(f64, f64), Error> {
+        match out_port {
+            Some(p) => p.range.ok_or_else(|| Error::NoRange {
+                assembly: self.id.clone(),
+                joint: v.node.name.clone(),
+                port: p.name.clone(),
+            }),
+            None => Ok(m
+                .ports
+                .iter()
+                .filter_map(|p| p.range)
+                .next()
+                .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI))),
+        }
+    }
+
+    /// The tool flange: the tool centre point, as a massless `tcp` part.
+    fn tool(&mut self, m: &Module, at: Placed) {
+        let tcp = m.tcp.unwrap_or_else(Vector3::zeros);
+        let tcp_world = at.world * Pose::translation(tcp.x, tcp.y, tcp.z);
+        self.tool = self.body_world[at.body].inverse() * tcp_world;
+        self.parts.push(Part {
+            name: "tcp".into(),
+            module: String::new(),
+            body: at.body,
+            offset: self.tool,
+            parent: Some(at.fixed),
+            joint: PartJoint::Fixed,
+            inertial: None,
+            geometry: None,
+        });
+        self.carry_on(at);
+    }
+
+    /// The model: each body's mass properties from its parts.
+    fn finish(self) -> Model {
+        let mut bodies = vec![MassProps::ZERO; self.joints.len() + 1];
+        for p in &self.parts {
             if let Some(mp) = &p.inertial {
                 bodies[p.body] = bodies[p.body].combine(&mp.transformed(&p.offset));
             }
         }
-        Ok(Model {
-            id: asm.id.clone(),
-            joints,
-            origins: joint_origin,
-            tool,
+        Model {
+            id: self.id,
+            joints: self.joints,
+            origins: self.origins,
+            tool: self.tool,
             bodies,
-            parts,
-        })
+            parts: self.parts,
+        }
+    }
+}
+
+impl Model {
+    /// Build the model of a serial assembly: walk it from the base, place
+    /// every module by its mate, and collect joints, parts and bodies.
+    pub fn new(asm: &Assembly<'_>) -> Result<Model, Error> {
+        let visits: Vec<_> = asm.walk().collect();
+        let (n, out_mates) = serial(asm, &visits)?;
+        let mut w = Walk {
+            id: asm.id.clone(),
+            joints: Vec::with_capacity(n),
+            origins: Vec::with_capacity(n),
+            parts: Vec::with_capacity(visits.len() * 2 + 1),
+            world: Vec::with_capacity(visits.len()),
+            out_body: Vec::with_capacity(visits.len()),
+            out_part: Vec::with_capacity(visits.len()),
+            body_world: vec![Pose::IDENTITY],
+            tool: Pose::IDENTITY,
+        };
+        for v in &visits {
+            let at = w.place(v);
+            match v.node.module.role {
+                Role::Joint => w.joint(v, at, out_mates[v.index])?,
+                Role::Tool => w.tool(v.node.module, at),
+                Role::Base | Role::Tube => w.carry_on(at),
+            }
+        }
+        Ok(w.finish())
     }
 
     /// Number of joints.
