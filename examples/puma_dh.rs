@@ -26,7 +26,7 @@ fn main() -> anyhow::Result<()> {
     }
     let screw = &catalog.tasks["back-seat"].points[0];
     let (mut q, mut jac) = (vec![0.0; model.dof()], Matrix6xX::zeros(model.dof()));
-    let reached = model.ik_position(
+    let outcome = model.ik_position(
         &screw.position,
         &[1.0, 0.8, 0.8],
         &mut q,
@@ -34,9 +34,11 @@ fn main() -> anyhow::Result<()> {
         &IkOptions::default(),
     );
     println!(
-        "{} at {:?} m: reached {reached}, q = {:?} rad",
+        "{} at {:?} m: reached {}, residual {:.2e} m, q = {:?} rad",
         screw.name,
         screw.position.as_slice(),
+        outcome.reached(),
+        outcome.residual(),
         q
     );
     Ok(())

@@ -50,29 +50,7 @@ impl<'c> Enumeration<'c> {
             .ok_or_else(|| Error::UnknownLayout {
                 name: layout.to_owned(),
             })?;
-        let mut diags = Vec::new();
-        let mut modules = Vec::with_capacity(layout.elements.len());
-        for e in &layout.elements {
-            match catalog.module(&e.module) {
-                Some(m) => modules.push(m),
-                None => diags.push(Diagnostic {
-                    source: Some(e.source.clone()),
-                    problem: Problem::UnknownModule {
-                        instance: e.module.clone(),
-                        module: e.module.clone(),
-                    },
-                }),
-            }
-        }
-        if layout.elements.is_empty() {
-            diags.push(Diagnostic {
-                source: Some(layout.source.clone()),
-                problem: Problem::Empty,
-            });
-        }
-        if !diags.is_empty() {
-            return Err(Error::Invalid { diagnostics: diags });
-        }
+        let modules = layout_modules(catalog, layout)?;
         let mates = modules.len() - 1;
         let twists: Vec<f64> = match twists {
             Some(t) if t.len() == mates => t.to_vec(),
@@ -84,44 +62,7 @@ impl<'c> Enumeration<'c> {
             }
             None => layout.elements[1..].iter().map(|e| e.twist).collect(),
         };
-        let side_options = |m: &'c Module, side: Side| -> Vec<&'c Port> {
-            if m.role == Role::Joint {
-                m.ports_on(side).collect()
-            } else {
-                fixed_port(m, side).into_iter().collect()
-            }
-        };
-        for k in 0..mates {
-            let (a, b) = (modules[k], modules[k + 1]);
-            for pp in side_options(a, Side::Output) {
-                for cp in side_options(b, Side::Input) {
-                    let message = if pp.interface != cp.interface {
-                        Some(format!(
-                            "`{}` port `{}` ({}) does not fit `{}` port `{}` ({}); every port choice of a layout must fit",
-                            a.name, pp.name, pp.interface, b.name, cp.name, cp.interface
-                        ))
-                    } else if !twist_allowed(pp, cp, twists[k]) {
-                        Some(format!(
-                            "key twist {} deg between `{}` and `{}` matches no pair of keyways",
-                            twists[k].to_degrees(),
-                            a.name,
-                            b.name
-                        ))
-                    } else {
-                        None
-                    };
-                    if let Some(message) = message {
-                        diags.push(Diagnostic {
-                            source: Some(layout.elements[k + 1].source.clone()),
-                            problem: Problem::LayoutMismatch {
-                                element: k + 1,
-                                message,
-                            },
-                        });
-                    }
-                }
-            }
-        }
+        let diags = mate_mismatches(layout, &modules, &twists);
         if !diags.is_empty() {
             return Err(Error::Invalid { diagnostics: diags });
         }
@@ -357,4 +298,79 @@ impl<'c> Enumeration<'c> {
     pub fn range(&self, r: Range<u64>) -> impl Iterator<Item = Result<Assembly<'c>, Error>> + '_ {
         (r.start.min(self.count)..r.end.min(self.count)).map(move |i| self.get(i))
     }
+}
+
+/// The ports a module offers on `side`: every one of a joint's, the one
+/// fixed port of a tube or flange.
+fn side_options(m: &Module, side: Side) -> Vec<&Port> {
+    if m.role == Role::Joint {
+        m.ports_on(side).collect()
+    } else {
+        fixed_port(m, side).into_iter().collect()
+    }
+}
+
+/// A layout's modules, every unknown one and an empty layout reported.
+fn layout_modules<'c>(catalog: &'c Catalog, layout: &'c Layout) -> Result<Vec<&'c Module>, Error> {
+    let mut diags = Vec::new();
+    let mut modules = Vec::with_capacity(layout.elements.len());
+    for e in &layout.elements {
+        match catalog.module(&e.module) {
+            Some(m) => modules.push(m),
+            None => diags.push(Diagnostic {
+                source: Some(e.source.clone()),
+                problem: Problem::UnknownModule {
+                    instance: e.module.clone(),
+                    module: e.module.clone(),
+                },
+            }),
+        }
+    }
+    if layout.elements.is_empty() {
+        diags.push(Diagnostic {
+            source: Some(layout.source.clone()),
+            problem: Problem::Empty,
+        });
+    }
+    if diags.is_empty() {
+        Ok(modules)
+    } else {
+        Err(Error::Invalid { diagnostics: diags })
+    }
+}
+
+/// Every port choice of every mate that does not fit: interfaces that
+/// differ, or a twist no pair of keyways allows.
+fn mate_mismatches(layout: &Layout, modules: &[&Module], twists: &[f64]) -> Vec<Diagnostic> {
+    let mut diags = Vec::new();
+    for k in 0..modules.len() - 1 {
+        let (a, b) = (modules[k], modules[k + 1]);
+        for pp in side_options(a, Side::Output) {
+            for cp in side_options(b, Side::Input) {
+                let message = if pp.interface != cp.interface {
+                    format!(
+                        "`{}` port `{}` ({}) does not fit `{}` port `{}` ({}); every port choice of a layout must fit",
+                        a.name, pp.name, pp.interface, b.name, cp.name, cp.interface
+                    )
+                } else if !twist_allowed(pp, cp, twists[k]) {
+                    format!(
+                        "key twist {} deg between `{}` and `{}` matches no pair of keyways",
+                        twists[k].to_degrees(),
+                        a.name,
+                        b.name
+                    )
+                } else {
+                    continue;
+                };
+                diags.push(Diagnostic {
+                    source: Some(layout.elements[k + 1].source.clone()),
+                    problem: Problem::LayoutMismatch {
+                        element: k + 1,
+                        message,
+                    },
+                });
+            }
+        }
+    }
+    diags
 }

@@ -279,35 +279,17 @@ impl BoundsFile {
     }
 }
 
-/// Bounds of every joint of `model` (catalog data for the drives).
-pub fn joint_bounds(
-    model: &Model,
-    catalog: &Catalog,
-    cfg: &Config,
-) -> Result<Vec<JointBounds>, Error> {
+/// The sampled extremes of each joint's diagonal inertia, gravity torque
+/// and coupling torque, over the Halton sample and both payload ends.
+struct Extremes {
+    jmin: Vec<f64>,
+    jmax: Vec<f64>,
+    gmax: Vec<f64>,
+    cmax: Vec<f64>,
+}
+
+fn sampled_extremes(model: &Model, cfg: &Config) -> Extremes {
     let n = model.dof();
-    if cfg.motion.len() != n {
-        return Err(Error::Config {
-            name: "motion",
-            why: format!("{} motion bounds for {n} joints", cfg.motion.len()),
-        });
-    }
-    if cfg.samples == 0
-        || !(cfg.payload_max.is_finite() && cfg.payload_max >= 0.0)
-        || !(cfg.margin.is_finite() && cfg.margin >= 0.0)
-    {
-        return Err(Error::Config {
-            name: "samples, payload_max, margin",
-            why: "need samples > 0 and finite non-negative payload and margin".into(),
-        });
-    }
-    if n > 12 {
-        return Err(Error::Config {
-            name: "joints",
-            why: format!("{n} joints: velocity-box vertices (2^n) are enumerated up to 12"),
-        });
-    }
-    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?;
     let limits: Vec<(f64, f64)> = model.limits().collect();
     let (mut jmin, mut jmax, mut gmax, mut cmax) = (
         vec![f64::INFINITY; n],
@@ -357,6 +339,84 @@ pub fn joint_bounds(
             }
         }
     }
+    Extremes {
+        jmin,
+        jmax,
+        gmax,
+        cmax,
+    }
+}
+
+/// The control-law constants of one joint from its bounds (eqs. 4.15,
+/// 4.26-4.27, 4.35-4.39 in our units; docs/thesis-notes.md).
+fn law_constants(
+    jt: &FlexJoint,
+    mb: &MotionBounds,
+    (j_lo, j_hi): (f64, f64),
+    (grav, coupling): (f64, f64),
+    (deflection, deflection_rate): (f64, f64),
+    link_kp: f64,
+) -> Constants {
+    let f1 = jt.link_friction.coulomb;
+    let n_ratio = jt.ratio;
+    let f2 = jt.link_friction.viscous;
+    let (k11, k12, k13) = (jt.k1, f2, jt.k3);
+    let link_kd = k12 / j_hi;
+    let k30 = n_ratio / k11 * (j_hi * mb.jerk + k12 * mb.acceleration + k11 * mb.velocity)
+        + 3.0 * n_ratio * k13 / k11 * deflection * deflection * deflection_rate;
+    let k31 = n_ratio / k11 * (j_hi * link_kp - k11).abs();
+    Constants {
+        k10: f1 + grav + coupling,
+        k11,
+        k12,
+        k13,
+        k20: jt.motor_friction.coulomb,
+        k21: jt.motor_friction.viscous,
+        k22: jt.k1 / n_ratio,
+        k23: jt.k3 / n_ratio,
+        link_kd,
+        k30,
+        k31,
+        k30_prime: jt.motor_inertia * (n_ratio * mb.velocity + k30),
+        k31_prime: jt.motor_inertia * ((k31 + k11 / (n_ratio * j_lo)) / n_ratio + 1.0),
+    }
+}
+
+/// Bounds of every joint of `model` (catalog data for the drives).
+pub fn joint_bounds(
+    model: &Model,
+    catalog: &Catalog,
+    cfg: &Config,
+) -> Result<Vec<JointBounds>, Error> {
+    let n = model.dof();
+    if cfg.motion.len() != n {
+        return Err(Error::Config {
+            name: "motion",
+            why: format!("{} motion bounds for {n} joints", cfg.motion.len()),
+        });
+    }
+    if cfg.samples == 0
+        || !(cfg.payload_max.is_finite() && cfg.payload_max >= 0.0)
+        || !(cfg.margin.is_finite() && cfg.margin >= 0.0)
+    {
+        return Err(Error::Config {
+            name: "samples, payload_max, margin",
+            why: "need samples > 0 and finite non-negative payload and margin".into(),
+        });
+    }
+    if n > 12 {
+        return Err(Error::Config {
+            name: "joints",
+            why: format!("{n} joints: velocity-box vertices (2^n) are enumerated up to 12"),
+        });
+    }
+    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?;
+    let Extremes {
+        jmin,
+        jmax,
+        gmax,
+        cmax,
+    } = sampled_extremes(model, cfg);
     // Inflate the sampled extremes; the absolute floor covers extremes that
     // are round-off (the gravity torque of a vertical axis).
     let up = 1.0 + cfg.margin;
@@ -373,27 +433,15 @@ pub fn joint_bounds(
             let torque = j_hi * mb.acceleration + grav + coupling + f1 + f2 * mb.velocity;
             let deflection = invert_spring(jt, torque).abs();
             let deflection_rate = (j_hi * mb.jerk + grav * mb.velocity) / jt.k1;
+            let constants = law_constants(
+                jt,
+                &mb,
+                (j_lo, j_hi),
+                (grav, coupling),
+                (deflection, deflection_rate),
+                cfg.link_kp,
+            );
             let n_ratio = jt.ratio;
-            let (k11, k12, k13) = (jt.k1, f2, jt.k3);
-            let link_kd = k12 / j_hi;
-            let k30 = n_ratio / k11 * (j_hi * mb.jerk + k12 * mb.acceleration + k11 * mb.velocity)
-                + 3.0 * n_ratio * k13 / k11 * deflection * deflection * deflection_rate;
-            let k31 = n_ratio / k11 * (j_hi * cfg.link_kp - k11).abs();
-            let constants = Constants {
-                k10: f1 + grav + coupling,
-                k11,
-                k12,
-                k13,
-                k20: jt.motor_friction.coulomb,
-                k21: jt.motor_friction.viscous,
-                k22: jt.k1 / n_ratio,
-                k23: jt.k3 / n_ratio,
-                link_kd,
-                k30,
-                k31,
-                k30_prime: jt.motor_inertia * (n_ratio * mb.velocity + k30),
-                k31_prime: jt.motor_inertia * ((k31 + k11 / (n_ratio * j_lo)) / n_ratio + 1.0),
-            };
             JointBounds {
                 joint: model.joints[i].name.clone(),
                 module: model.joints[i].module.clone(),

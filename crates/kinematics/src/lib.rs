@@ -27,7 +27,7 @@ pub mod sample;
 
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;
-pub use ik::IkOptions;
+pub use ik::{IkOptions, IkOutcome, IkStop};
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
 pub use pose::{JointOrigin, Pose};

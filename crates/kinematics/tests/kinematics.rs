@@ -225,10 +225,14 @@ fn back_seat_is_reachable_by_puma() {
                 }
             }
         }
-        let found = seeds
-            .iter()
-            .any(|s| m.ik_position(&p.position, s, &mut q, &mut jac, &opts));
-        assert!(found, "{} not reached", p.name);
+        let found = seeds.iter().find_map(|s| {
+            let o = m.ik_position(&p.position, s, &mut q, &mut jac, &opts);
+            o.reached().then_some(o)
+        });
+        let o = found.unwrap_or_else(|| panic!("{} not reached", p.name));
+        // The reported residual is the distance that is left.
+        assert!((o.residual() - (m.tool_pose(&q).pos - p.position).norm()).abs() < 1e-12);
+        assert!(o.residual() < opts.tolerance);
         for (qi, j) in q.iter().zip(&m.joints) {
             assert!(*qi >= j.lower && *qi <= j.upper);
         }
@@ -298,4 +302,26 @@ fn a_hand_built_joint_without_joint_data_is_an_error_not_a_panic() {
         Model::new(&asm),
         Err(mrr_kinematics::Error::NotAJointModule { .. })
     ));
+}
+
+/// A target out of reach is missed, with its true residual, never reached.
+#[test]
+fn ik_out_of_reach_is_missed_with_its_residual() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let m = Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+    let far = nalgebra::Vector3::new(10.0, 0.0, 0.0);
+    let (mut q, mut jac) = (vec![0.0; 3], nalgebra::Matrix6xX::zeros(3));
+    let o = m.ik_position(
+        &far,
+        &[0.0, 0.3, 0.2],
+        &mut q,
+        &mut jac,
+        &Default::default(),
+    );
+    assert!(!o.reached(), "{o:?}");
+    let left = (m.tool_pose(&q).pos - far).norm();
+    assert!(
+        left > 8.0 && (o.residual() - left).abs() < 1e-9,
+        "{o:?} vs {left}"
+    );
 }

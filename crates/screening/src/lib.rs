@@ -358,6 +358,87 @@ fn joint_ranges(
         .collect()
 }
 
+/// What the joint-space sample of one assembly gave.
+struct SampleSweep {
+    manip: Vec<f64>,
+    invc: Vec<f64>,
+    generic_rank: usize,
+    task_rank: usize,
+    near: usize,
+    free: usize,
+    reach: f64,
+    voxels: HashSet<[i64; 3]>,
+    kept: Vec<SamplePoint>,
+}
+
+/// Every Halton sample of the joint space: singular values of the task
+/// Jacobian (and, over the first 32, of the full one), reach from the first
+/// axis, occupied voxels, and self-collision when a collider is given.
+fn sample_sweep(
+    model: &Model,
+    task: Task,
+    cfg: &Config,
+    mut collider: Option<&mut Collider>,
+) -> SampleSweep {
+    let n = model.dof();
+    let k = task.rows().min(n);
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let mut q = vec![0.0; n];
+    let mut jac = Matrix6xX::zeros(n);
+    let mut sv = vec![0.0; k];
+    let mut sv6 = vec![0.0; n.min(6)];
+    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
+    model.axes(&q, &mut axes);
+    let (o1, u1) = axes[0];
+    let mut sw = SampleSweep {
+        manip: Vec::with_capacity(cfg.samples),
+        invc: Vec::with_capacity(cfg.samples),
+        generic_rank: 0,
+        task_rank: 0,
+        near: 0,
+        free: 0,
+        reach: 0.0,
+        voxels: HashSet::with_capacity(cfg.samples),
+        kept: Vec::new(),
+    };
+    for s in 0..cfg.samples {
+        joint_sample(s, &limits, &mut q);
+        let tool = model.jacobian(&q, &mut jac);
+        singular_values(&jac, task, &mut sv);
+        sw.task_rank = sw.task_rank.max(rank(&sv, cfg.rank_tolerance));
+        // The chain's mobility is generic after a few samples.
+        if s < 32 {
+            singular_values(&jac, Task::Pose, &mut sv6);
+            sw.generic_rank = sw.generic_rank.max(rank(&sv6, cfg.rank_tolerance));
+        }
+        let w: f64 = sv.iter().product();
+        let ic = if sv[0] > 0.0 { sv[k - 1] / sv[0] } else { 0.0 };
+        if ic < cfg.near_singular {
+            sw.near += 1;
+        }
+        sw.manip.push(w);
+        sw.invc.push(ic);
+        sw.reach = sw.reach.max(line_distance(&tool.pos, &o1, &u1));
+        sw.voxels
+            .insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
+        let is_free = collider
+            .as_deref_mut()
+            .is_none_or(|c| c.check(model, &q).is_none());
+        if is_free {
+            sw.free += 1;
+        }
+        if cfg.keep_samples {
+            sw.kept.push(SamplePoint {
+                tool: [tool.pos.x, tool.pos.y, tool.pos.z],
+                manipulability: w,
+                inverse_condition: ic,
+                free: is_free,
+            });
+        }
+    }
+    sw
+}
+
 /// Screen one assembly (its verdict and class are completed by [`classify`]).
 pub fn screen_assembly(
     asm: &Assembly<'_>,
@@ -378,57 +459,8 @@ pub fn screen_assembly(
     }
     let task = cfg.task.unwrap_or(Task::default_for(n));
     let k = task.rows().min(n);
-    let limits: Vec<(f64, f64)> = model.limits().collect();
-    let mut q = vec![0.0; n];
-    let mut jac = Matrix6xX::zeros(n);
-    let mut sv = vec![0.0; k];
-    let mut sv6 = vec![0.0; n.min(6)];
-    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
-    model.axes(&q, &mut axes);
-    let (o1, u1) = axes[0];
     let mut collider = cfg.collision.then(|| Collider::new(&model, cfg.margin));
-    let (mut manip, mut invc) = (
-        Vec::with_capacity(cfg.samples),
-        Vec::with_capacity(cfg.samples),
-    );
-    let (mut generic_rank, mut task_rank, mut near, mut free, mut reach) =
-        (0, 0, 0usize, 0usize, 0.0f64);
-    let mut voxels: HashSet<[i64; 3]> = HashSet::with_capacity(cfg.samples);
-    let mut kept = Vec::new();
-    for s in 0..cfg.samples {
-        joint_sample(s, &limits, &mut q);
-        let tool = model.jacobian(&q, &mut jac);
-        singular_values(&jac, task, &mut sv);
-        task_rank = task_rank.max(rank(&sv, cfg.rank_tolerance));
-        // The chain's mobility is generic after a few samples.
-        if s < 32 {
-            singular_values(&jac, Task::Pose, &mut sv6);
-            generic_rank = generic_rank.max(rank(&sv6, cfg.rank_tolerance));
-        }
-        let w: f64 = sv.iter().product();
-        let ic = if sv[0] > 0.0 { sv[k - 1] / sv[0] } else { 0.0 };
-        if ic < cfg.near_singular {
-            near += 1;
-        }
-        manip.push(w);
-        invc.push(ic);
-        reach = reach.max(line_distance(&tool.pos, &o1, &u1));
-        voxels.insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
-        let is_free = collider
-            .as_mut()
-            .is_none_or(|c| c.check(&model, &q).is_none());
-        if is_free {
-            free += 1;
-        }
-        if cfg.keep_samples {
-            kept.push(SamplePoint {
-                tool: [tool.pos.x, tool.pos.y, tool.pos.z],
-                manipulability: w,
-                inverse_condition: ic,
-                free: is_free,
-            });
-        }
-    }
+    let mut sw = sample_sweep(&model, task, cfg, collider.as_mut());
     let zero = vec![0.0; n];
     let home_collides = collider
         .as_mut()
@@ -442,20 +474,20 @@ pub fn screen_assembly(
         index,
         joint_kinds: asm.joint_kinds(),
         task_rows: task,
-        generic_rank,
-        task_rank,
-        structurally_singular: task_rank < k,
+        generic_rank: sw.generic_rank,
+        task_rank: sw.task_rank,
+        structurally_singular: sw.task_rank < k,
         equivalence_class: String::new(),
         manipulability: Manipulability {
-            manipulability: Stats::of(&mut manip),
-            inverse_condition: Stats::of(&mut invc),
-            near_singular_fraction: near as f64 / samples,
+            manipulability: Stats::of(&mut sw.manip),
+            inverse_condition: Stats::of(&mut sw.invc),
+            near_singular_fraction: sw.near as f64 / samples,
             near_singular_threshold: cfg.near_singular,
         },
-        reach,
-        workspace_volume: voxels.len() as f64 * cfg.voxel.powi(3),
+        reach: sw.reach,
+        workspace_volume: sw.voxels.len() as f64 * cfg.voxel.powi(3),
         voxel: cfg.voxel,
-        collision_free_fraction: free as f64 / samples,
+        collision_free_fraction: sw.free as f64 / samples,
         home_collides,
         joint_ranges,
         task: task_result,
@@ -468,7 +500,7 @@ pub fn screen_assembly(
         dh_tool: rows34(&dh.tool),
         verdict: Verdict::Pending,
         reasons: Vec::new(),
-        samples: kept,
+        samples: sw.kept,
     })
 }
 
@@ -547,7 +579,9 @@ fn reach_task(
         // Multi-start from a fixed Halton set of seeds within limits.
         for s in 0..24 {
             joint_sample(s * 7 + 3, &limits, &mut seed);
-            if model.ik_position(p, &seed, &mut q, &mut jac, &opts)
+            if model
+                .ik_position(p, &seed, &mut q, &mut jac, &opts)
+                .reached()
                 && collider
                     .as_deref_mut()
                     .is_none_or(|c| c.check(model, &q).is_none())
