@@ -5,7 +5,9 @@
 //! top-level command enum, `cmd/` holds one file per subcommand (its own
 //! arguments and `run`), `output/` the shared rendering, `input.rs` the
 //! shared input helpers. Exit codes: 0 success, 2 bad input (the message
-//! names file, line and field), 1 internal failure.
+//! names file, line and field, or the limit of an impossible request), 1
+//! internal failure, 3 a run that ended in a safety reaction (its report
+//! still printed), 4 a run that could not start.
 
 mod cli;
 mod cmd;
@@ -22,6 +24,10 @@ pub enum Failure {
     Input(anyhow::Error),
     /// Something failed that input cannot explain: exit 1.
     Internal(anyhow::Error),
+    /// A run ended in a safety reaction; its report was printed: exit 3.
+    Reaction(anyhow::Error),
+    /// A run could not start (a failed boot, no drive answering): exit 4.
+    NotStarted(anyhow::Error),
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
@@ -45,6 +51,8 @@ fn main() -> ExitCode {
             let (code, err) = match f {
                 Failure::Input(e) => (2, e),
                 Failure::Internal(e) => (1, e),
+                Failure::Reaction(e) => (3, e),
+                Failure::NotStarted(e) => (4, e),
             };
             eprintln!("error: {err}");
             for cause in err.chain().skip(1) {

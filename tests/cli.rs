@@ -301,15 +301,19 @@ fn drive_eds_writes_the_dictionary_and_refuses_bad_nodes() {
 
 #[test]
 fn demo_json_has_the_documented_shape_and_reports_the_reaction() {
-    let v = json(&[
-        "demo",
-        "--assembly",
-        "puma",
-        "--duration",
-        "0.6",
-        "--fault",
-        "lost:2@0.3",
-    ]);
+    // A reaction ends the run early: the report is printed, and exit 3.
+    let v = common::json_exit(
+        &[
+            "demo",
+            "--assembly",
+            "puma",
+            "--duration",
+            "0.6",
+            "--fault",
+            "lost:2@0.3",
+        ],
+        3,
+    );
     for key in [
         "rate_hz",
         "cycles",
@@ -348,18 +352,22 @@ fn demo_json_has_the_documented_shape_and_reports_the_reaction() {
         let (code, _, err) = mrr(&["demo", "--duration", "0.1", bad[0], bad[1]]);
         assert_eq!(code, 2, "{bad:?}: {err}");
     }
-    // A bus-off node that recovers, with a fault reset: both reported.
-    let v = json(&[
-        "demo",
-        "--duration",
-        "1",
-        "--fault",
-        "bus-off:2@0.4..0.5",
-        "--fault-reset",
-        "0.15",
-        "--fault",
-        "inject:0x182:01@0.2",
-    ]);
+    // A bus-off node that recovers, with a fault reset: both reported, and
+    // the run still says it had a reaction.
+    let v = common::json_exit(
+        &[
+            "demo",
+            "--duration",
+            "1",
+            "--fault",
+            "bus-off:2@0.4..0.5",
+            "--fault-reset",
+            "0.15",
+            "--fault",
+            "inject:0x182:01@0.2",
+        ],
+        3,
+    );
     assert_eq!(v["reactions"].as_array().unwrap().len(), 1);
     assert_eq!(v["recovered_at"].as_array().unwrap().len(), 1);
     assert_eq!(v["bad_frames"], 1);
@@ -393,4 +401,42 @@ fn bus_serve_relays_frames_between_processes_on_loopback() {
     let (code, _, err) = mrr(&["bus", "serve", "--listen", "0.0.0.0:0", "--duration", "1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("not a loopback address"));
+}
+
+/// A controller with no drive on the bus could not start: exit 4, its
+/// report printed, the node and the boot step named, and no MSE figure
+/// for cycles that never ran.
+#[test]
+fn control_run_without_drives_exits_4_naming_the_node_and_step() {
+    let dir = std::env::temp_dir().join(format!("mrr-nodrive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bounds = common::bounds_file(&dir, "puma", "sine:10,2");
+    let (server, addr) = common::serve("10");
+    let args = [
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--duration",
+        "1",
+        "--format",
+        "json",
+    ];
+    let (code, out, err) = common::mrr(&args);
+    common::stop(server);
+    assert_eq!(code, 4, "{err}");
+    assert!(
+        err.contains("could not start") && err.contains("node 1") && err.contains("0x6076:00"),
+        "{err}"
+    );
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["cycles"], 0);
+    assert_eq!(v["reaction"]["kind"], "boot_failed");
+    assert_eq!(v["reaction"]["step"]["sdo_read"], serde_json::json!([0x6076, 0]));
+    for j in v["joints"].as_array().unwrap() {
+        assert!(j["mse_deg2"].is_null() && j["mse_missing"].is_string(), "{j}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -91,7 +91,8 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
         duration: a.duration,
     };
     let r = on_bus(&a.bus, run)?;
-    emit(g.format, &r)
+    emit(g.format, &r)?;
+    crate::output::outcome(r.reaction.as_ref(), r.cycles)
 }
 
 struct Control<'a> {
@@ -142,8 +143,14 @@ impl Table for ControlReport {
         for c in &self.joints {
             let _ = writeln!(
                 s,
-                "node {}: rated {:.3} N m, {} counts/rev, MSE {:.4} deg^2, max |error| {:.3} deg",
-                c.node, c.rated_torque_nm, c.counts_per_rev, c.mse_deg2, c.max_error_deg
+                "node {}: rated {:.3} N m, {} counts/rev, MSE {} deg^2, max |error| {} deg",
+                c.node,
+                c.rated_torque_nm,
+                c.counts_per_rev,
+                c.mse_deg2
+                    .map_or_else(|| "none".into(), |v| format!("{v:.4}")),
+                c.max_error_deg
+                    .map_or_else(|| "none".into(), |v| format!("{v:.3}"))
             );
         }
         s

@@ -67,9 +67,9 @@ impl Table for DemoResult {
         for j in &self.joints {
             let _ = writeln!(
                 s,
-                "  {:<4} mse {:>9.4} deg^2, peak torque {:>5.1} % of the limit",
+                "  {:<4} mse {:>9} deg^2, peak torque {:>5.1} % of the limit",
                 j.joint,
-                j.mse_deg2,
+                mrr_report::experiment::cell(j.mse_deg2, 4).replace("diverged", "none"),
                 100.0 * j.peak_torque_ratio
             );
         }
@@ -123,5 +123,6 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         },
     };
     let r = mrr_nodes::demo(cat, &cfg)?;
-    emit(g.format, &r)
+    emit(g.format, &r)?;
+    crate::output::outcome(r.reactions.first(), r.cycles)
 }

@@ -87,3 +87,21 @@ pub fn write_svg(path: &Path, chart: &mrr_report::Chart) -> Result<(), Failure> 
     let svg = mrr_report::svg(chart, 800, 480).map_err(Failure::internal)?;
     write_file(path, &svg)
 }
+
+/// The exit of a closed-loop run, after its report is printed: a failed
+/// boot, or no control cycle at all, did not start (exit 4); any other
+/// reaction ended the run early (exit 3); otherwise it ran as planned.
+pub fn outcome(reaction: Option<&mrr_nodes::Reaction>, cycles: u64) -> Result<(), Failure> {
+    match reaction {
+        Some(r) if r.kind == mrr_nodes::ReactionKind::BootFailed => Err(Failure::NotStarted(
+            anyhow::anyhow!("the run could not start: {r}"),
+        )),
+        Some(r) => Err(Failure::Reaction(anyhow::anyhow!(
+            "the run ended in a reaction: {r}"
+        ))),
+        None if cycles == 0 => Err(Failure::NotStarted(anyhow::anyhow!(
+            "the run could not start: no control cycle ran (the drives never reached operation)"
+        ))),
+        None => Ok(()),
+    }
+}

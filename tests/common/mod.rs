@@ -30,6 +30,16 @@ pub fn json(args: &[&str]) -> Value {
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
 }
 
+/// Run `mrr ARGS --format json`, which must exit with `code`, and parse
+/// the report it printed.
+pub fn json_exit(args: &[&str], code: i32) -> Value {
+    let mut a = args.to_vec();
+    a.extend(["--format", "json"]);
+    let (got, out, err) = mrr(&a);
+    assert_eq!(got, code, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
+}
+
 /// Start `mrr bus serve` on a free loopback port for `seconds`; the child
 /// and the address it printed.
 pub fn serve(seconds: &str) -> (std::process::Child, String) {

@@ -28,6 +28,11 @@ pub enum ReactionKind {
     DriveStopped,
     /// An SDO of the boot was aborted or unanswered.
     BootFailed,
+    /// A drive reported a following error (its position left the window
+    /// 0x6065 for longer than 0x6066).
+    FollowingError,
+    /// The controller's own tracking error passed its limit.
+    TrackingError,
 }
 
 /// The watchdog's reaction: quick stop of every drive.
@@ -39,6 +44,54 @@ pub struct Reaction {
     pub node: u8,
     /// When, s.
     pub at: f64,
+    /// For a failed boot: the step that failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<BootFailure>,
+}
+
+/// The boot step a drive failed at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BootFailure {
+    /// An SDO read of this object (index, subindex).
+    SdoRead(u16, u8),
+    /// An SDO write of this object.
+    SdoWrite(u16, u8),
+    /// The CiA 402 enable sequence did not reach operation enabled in time.
+    Enable,
+}
+
+impl std::fmt::Display for BootFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BootFailure::SdoRead(i, s) => write!(f, "SDO read of 0x{i:04X}:{s:02X}"),
+            BootFailure::SdoWrite(i, s) => write!(f, "SDO write of 0x{i:04X}:{s:02X}"),
+            BootFailure::Enable => write!(
+                f,
+                "the CiA 402 enable sequence (not operation enabled within {ENABLE_TIMEOUT} s)"
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for Reaction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = match self.kind {
+            ReactionKind::MissingFeedback => "feedback missing",
+            ReactionKind::HeartbeatLost => "heartbeat lost",
+            ReactionKind::Emergency => "EMCY received",
+            ReactionKind::DriveFault => "drive fault",
+            ReactionKind::DriveStopped => "drive left operation enabled",
+            ReactionKind::BootFailed => "boot failed",
+            ReactionKind::FollowingError => "following error",
+            ReactionKind::TrackingError => "tracking error over the limit",
+        };
+        write!(f, "{kind} at node {} at {:.4} s", self.node, self.at)?;
+        if let Some(step) = self.step {
+            write!(f, " ({step})")?;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -193,6 +246,16 @@ enum BootStep {
     Write(u16, u8, u32, usize),
 }
 
+impl BootStep {
+    /// This step, as a failure to report.
+    fn failure(self) -> BootFailure {
+        match self {
+            BootStep::Read(i, s) => BootFailure::SdoRead(i, s),
+            BootStep::Write(i, s, ..) => BootFailure::SdoWrite(i, s),
+        }
+    }
+}
+
 /// What the boot reads before it configures: the rated torque that target
 /// torques are per mille of (0x6076, mN m) and the encoder counts per
 /// motor revolution (0x608F:1).
@@ -332,10 +395,11 @@ impl Controller {
 
     /// Per joint, the mean squared and the largest tracking error the
     /// controller measured (motor encoder over the ratio), deg^2 and deg.
-    pub fn tracking(&self) -> Vec<(f64, f64)> {
+    /// `None` for a joint without a single control cycle.
+    pub fn tracking(&self) -> Vec<(Option<f64>, Option<f64>)> {
         self.tracking
             .iter()
-            .map(|(s, m, k)| (s / (*k).max(1) as f64, *m))
+            .map(|&(s, m, k)| ((k > 0).then(|| s / k as f64), (k > 0).then_some(m)))
             .collect()
     }
 
@@ -399,8 +463,17 @@ impl Controller {
     }
 
     fn react(&mut self, kind: ReactionKind, node: u8, at: f64) {
+        self.react_at(kind, node, at, None);
+    }
+
+    fn react_at(&mut self, kind: ReactionKind, node: u8, at: f64, step: Option<BootFailure>) {
         if self.phase != Phase::Stopped {
-            let r = Reaction { kind, node, at };
+            let r = Reaction {
+                kind,
+                node,
+                at,
+                step,
+            };
             self.reaction.get_or_insert(r);
             self.reactions.push(r);
             self.phase = Phase::Stopped;
@@ -447,7 +520,8 @@ impl Controller {
                         if self.sdo_tries[i] < SDO_TRIES {
                             self.boot_sent[i] = false;
                         } else {
-                            self.react(ReactionKind::BootFailed, i as u8 + 1, now);
+                            let step = self.boot_entry(self.boot_step[i], self.link[i]).failure();
+                            self.react_at(ReactionKind::BootFailed, i as u8 + 1, now, Some(step));
                         }
                     }
                 }
@@ -618,7 +692,8 @@ impl Controller {
                 .iter()
                 .position(|s| *s != Some(State::OperationEnabled))
                 .unwrap_or(0);
-            self.react(ReactionKind::BootFailed, node as u8 + 1, now);
+            let step = Some(BootFailure::Enable);
+            self.react_at(ReactionKind::BootFailed, node as u8 + 1, now, step);
             return;
         }
         if !complete {
@@ -811,7 +886,14 @@ impl Controller {
                 }
                 // The drive refused, or gave a value we cannot use (a zero
                 // rated torque or resolution): configuration cannot go on.
-                (_, Ok(_)) => self.react(ReactionKind::BootFailed, node as u8, now),
+                (_, Ok(_)) => {
+                    self.react_at(
+                        ReactionKind::BootFailed,
+                        node as u8,
+                        now,
+                        Some(step.failure()),
+                    );
+                }
                 // Not an answer to the outstanding request (a stale or
                 // garbled frame): ignored; the timeout asks again.
                 (_, Err(_)) => self.bad_frames += 1,

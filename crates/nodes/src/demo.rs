@@ -120,8 +120,12 @@ pub struct Latency {
 pub struct JointResult {
     /// Joint instance.
     pub joint: String,
-    /// Mean squared error while running, deg^2.
-    pub mse_deg2: f64,
+    /// Mean squared error while running, deg^2; `None` when the loop never
+    /// ran (see `mse_missing`).
+    pub mse_deg2: Option<f64>,
+    /// Why there is no MSE.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mse_missing: Option<&'static str>,
     /// Largest |applied motor torque| / peak torque.
     pub peak_torque_ratio: f64,
 }
@@ -210,6 +214,9 @@ pub fn robust_for(
         })
         .collect())
 }
+
+/// Why a run has no tracking figures.
+pub const NO_CYCLES: &str = "no control cycle ran: the drives never reached operation";
 
 /// The bus node that sends injected frames.
 const INJECTOR: usize = 127;
@@ -413,11 +420,8 @@ impl Loop<'_> {
             joints: (0..self.se.len())
                 .map(|i| JointResult {
                     joint: model.joints[i].name.clone(),
-                    mse_deg2: if samples > 0 {
-                        self.se[i] / samples as f64
-                    } else {
-                        0.0
-                    },
+                    mse_deg2: (samples > 0).then(|| self.se[i] / samples as f64),
+                    mse_missing: (samples == 0).then_some(NO_CYCLES),
                     peak_torque_ratio: self.peak[i],
                 })
                 .collect(),

@@ -20,7 +20,8 @@ mod fault;
 pub mod realtime;
 
 pub use controller::{
-    ControlledJoint, Controller, ControllerConfig, LawChoice, MAX_RATE_HZ, Reaction, ReactionKind,
+    BootFailure, ControlledJoint, Controller, ControllerConfig, LawChoice, MAX_RATE_HZ, Reaction,
+    ReactionKind,
 };
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};

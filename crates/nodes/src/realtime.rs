@@ -237,10 +237,14 @@ pub struct ControlJoint {
     pub rated_torque_nm: f64,
     /// Encoder counts per motor revolution read from the drive (0x608F:1).
     pub counts_per_rev: f64,
-    /// Mean squared tracking error, measured, deg^2.
-    pub mse_deg2: f64,
-    /// Largest |tracking error|, measured, deg.
-    pub max_error_deg: f64,
+    /// Mean squared tracking error, measured, deg^2; `None` when no
+    /// control cycle ran (see `mse_missing`).
+    pub mse_deg2: Option<f64>,
+    /// Largest |tracking error|, measured, deg; `None` likewise.
+    pub max_error_deg: Option<f64>,
+    /// Why there is no MSE.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mse_missing: Option<&'static str>,
 }
 
 /// What a controller run saw.
@@ -341,6 +345,7 @@ pub fn control<B: CanBus>(
                 counts_per_rev: cpr,
                 mse_deg2: mse,
                 max_error_deg: max,
+                mse_missing: mse.is_none().then_some(crate::demo::NO_CYCLES),
             })
             .collect(),
     })

@@ -30,7 +30,10 @@ fn nominal_operation_boots_tracks_and_stays_within_limits() {
     assert!(r.bus_load > 0.3 && r.bus_load < 1.0);
     assert_eq!(r.frames.1 + r.frames.2, 0);
     for j in &r.joints {
-        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+        assert!(
+            j.peak_torque_ratio <= 1.0 && j.mse_deg2.unwrap() < 10.0,
+            "{j:?}"
+        );
     }
     assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
 }
@@ -185,15 +188,20 @@ fn five_percent_frame_loss_keeps_tracking_within_bound() {
         let miss = r.deadline_misses as f64 / r.cycles as f64;
         assert!(miss > 0.14 && miss < 0.23, "seed {seed}: {miss}");
         for (j, n) in r.joints.iter().zip(&nominal.joints) {
-            eprintln!("seed {seed} {} {} vs {}", j.joint, j.mse_deg2, n.mse_deg2);
+            eprintln!(
+                "seed {seed} {} {} vs {}",
+                j.joint,
+                j.mse_deg2.unwrap(),
+                n.mse_deg2.unwrap()
+            );
             assert!(j.peak_torque_ratio <= 1.0, "{j:?}");
             // The stated bound: a missed cycle applies no torque, so the
             // error grows, but stays within 4x nominal plus 0.5 deg^2.
             assert!(
-                j.mse_deg2 < 4.0 * n.mse_deg2 + 0.5,
+                j.mse_deg2.unwrap() < 4.0 * n.mse_deg2.unwrap() + 0.5,
                 "seed {seed}: {} vs nominal {}",
-                j.mse_deg2,
-                n.mse_deg2
+                j.mse_deg2.unwrap(),
+                n.mse_deg2.unwrap()
             );
         }
         assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
@@ -225,7 +233,10 @@ fn bus_off_quick_stops_and_a_fault_reset_recovers() {
     assert!(back >= stop.at + 0.2 && back < stop.at + 0.21, "{back}");
     assert!(r.final_states.iter().all(|s| s == "OperationEnabled"));
     for j in &r.joints {
-        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 20.0, "{j:?}");
+        assert!(
+            j.peak_torque_ratio <= 1.0 && j.mse_deg2.unwrap() < 20.0,
+            "{j:?}"
+        );
     }
     // Control cycles stop between the stop and the reset (~0.2 s of 2 s).
     let expected = ((2.0 - r.boot_s - (back - stop.at)) * 1000.0) as u64;
@@ -332,7 +343,7 @@ fn bad_frames_are_counted_and_ignored() {
     assert_eq!(clean.bad_frames, 0);
     for (j, c) in r.joints.iter().zip(&clean.joints) {
         assert!(
-            (j.mse_deg2 - c.mse_deg2).abs() < 0.1 * c.mse_deg2 + 0.01,
+            (j.mse_deg2.unwrap() - c.mse_deg2.unwrap()).abs() < 0.1 * c.mse_deg2.unwrap() + 0.01,
             "{j:?} vs {c:?}"
         );
     }
@@ -522,7 +533,10 @@ fn gains_from_a_bounds_file_hold_the_arm_at_500_hz_for_20_s() {
     assert!(r.reaction.is_none(), "{:?}", r.reaction);
     for j in &r.joints {
         // 0.2 rad is 11.5 deg: a tenth of it squared is 1.3 deg^2.
-        assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 1.3, "{j:?}");
+        assert!(
+            j.peak_torque_ratio <= 1.0 && j.mse_deg2.unwrap() < 1.3,
+            "{j:?}"
+        );
     }
 }
 
@@ -558,10 +572,10 @@ fn bus_load_lies_within_the_timing_table_and_1_khz_tracks_better_than_50_hz() {
     );
     for (f, s) in fast.joints.iter().zip(&slow.joints) {
         assert!(
-            f.mse_deg2 < s.mse_deg2,
+            f.mse_deg2.unwrap() < s.mse_deg2.unwrap(),
             "{} at 1 kHz, {} at 50 Hz",
-            f.mse_deg2,
-            s.mse_deg2
+            f.mse_deg2.unwrap(),
+            s.mse_deg2.unwrap()
         );
     }
 }
@@ -595,16 +609,19 @@ fn the_robust_law_runs_over_can_with_the_link_encoder() {
             r.deadline_misses
         );
         for j in &r.joints {
-            assert!(j.peak_torque_ratio <= 1.0 && j.mse_deg2 < 10.0, "{j:?}");
+            assert!(
+                j.peak_torque_ratio <= 1.0 && j.mse_deg2.unwrap() < 10.0,
+                "{j:?}"
+            );
         }
     }
     for i in 1..3 {
         assert!(
-            sat.joints[i].mse_deg2 < 0.5 * printed.joints[i].mse_deg2,
+            sat.joints[i].mse_deg2.unwrap() < 0.5 * printed.joints[i].mse_deg2.unwrap(),
             "joint {}: {} saturated, {} printed",
             i + 1,
-            sat.joints[i].mse_deg2,
-            printed.joints[i].mse_deg2
+            sat.joints[i].mse_deg2.unwrap(),
+            printed.joints[i].mse_deg2.unwrap()
         );
     }
 }
