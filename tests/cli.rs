@@ -434,9 +434,39 @@ fn control_run_without_drives_exits_4_naming_the_node_and_step() {
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["cycles"], 0);
     assert_eq!(v["reaction"]["kind"], "boot_failed");
-    assert_eq!(v["reaction"]["step"]["sdo_read"], serde_json::json!([0x6076, 0]));
+    assert_eq!(
+        v["reaction"]["step"]["sdo_read"],
+        serde_json::json!([0x6076, 0])
+    );
     for j in v["joints"].as_array().unwrap() {
-        assert!(j["mse_deg2"].is_null() && j["mse_missing"].is_string(), "{j}");
+        assert!(
+            j["mse_deg2"].is_null() && j["mse_missing"].is_string(),
+            "{j}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A rate whose cycle the bus cannot carry is refused before anything
+/// runs (exit 2), with the bus time it needs and the highest rate that fits.
+#[test]
+fn a_rate_the_bus_cannot_carry_is_refused_with_its_limit() {
+    let (code, out, err) = mrr(&["demo", "--assembly", "puma6", "--rate", "1000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("commands 474 us") && err.contains("highest rate that fits is 632 Hz"),
+        "{err}"
+    );
+    // The highest rate that fits runs: boot, enable and every cycle.
+    let (code, _, err) = mrr(&[
+        "demo",
+        "--assembly",
+        "puma6",
+        "--rate",
+        "632",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
 }

@@ -269,3 +269,26 @@ fn bounds_json_carries_every_joint_and_refuses_bad_trajectories() {
         assert_eq!(code, 2, "{bad}: {err}");
     }
 }
+
+/// A step RK4 cannot take is refused up front (exit 2) with the lowest
+/// rate that works, instead of printing NaN.
+#[test]
+fn simulate_refuses_a_rate_below_the_integrators_limit() {
+    let (code, out, err) = mrr(&[
+        "simulate",
+        "--assembly",
+        "puma",
+        "--q0",
+        "0,0.3,0.2",
+        "--rate",
+        "100",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty() && !out.contains("NaN"), "{out}");
+    assert!(
+        err.contains("unstable for this plant below") && err.contains(" Hz"),
+        "{err}"
+    );
+}

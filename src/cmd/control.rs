@@ -40,6 +40,9 @@ pub struct RunArgs {
     /// Seconds to run.
     #[arg(long, default_value_t = 10.0)]
     pub duration: f64,
+    /// Bit rate of the bus, bit/s: a rate whose frames it cannot carry is refused.
+    #[arg(long, default_value_t = 1e6)]
+    pub bitrate: f64,
     /// Desired motion of every joint about its start: sine:AMPLITUDE_DEG,PERIOD_S
     /// (default: the bounds file's; never faster than it).
     #[arg(long)]
@@ -72,12 +75,17 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     let file = read_bounds(&a.bounds)?;
     positive(&[
         ("--duration", a.duration),
+        ("--bitrate", a.bitrate),
         ("--heartbeat-timeout", a.heartbeat_timeout),
         ("--sdo-timeout", a.sdo_timeout),
     ])?;
-    let (cfg, sine) =
-        ControllerConfig::from_file(&file, a.rate, a.trajectory, a.law.choice(a.delta_f))
-            .with_context(|| format!("`{}` at --rate {}", a.bounds.display(), a.rate))?;
+    let (cfg, sine) = ControllerConfig::from_file(
+        &file,
+        (a.rate, a.bitrate),
+        a.trajectory,
+        a.law.choice(a.delta_f),
+    )
+    .with_context(|| format!("`{}` at --rate {}", a.bounds.display(), a.rate))?;
     let cfg = ControllerConfig {
         watchdog_cycles: a.watchdog,
         heartbeat_timeout: a.heartbeat_timeout,

@@ -139,6 +139,18 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         },
     );
     sim.set_rest(&q0);
+    let limit = sim.step_limit();
+    if 1.0 / a.rate > limit.max_step {
+        return Err(anyhow!(
+            "--rate {} Hz: RK4 is unstable for this plant below {:.0} Hz (its stiffest mode is {:.0} rad/s and its friction slope {:.0} 1/s, and a step must keep h (slope + mode) <= {})",
+            a.rate,
+            limit.min_rate().ceil(),
+            limit.omega_max,
+            limit.damping_max,
+            mrr_dynamics::RK4_RADIUS
+        )
+        .into());
+    }
     let e0 = sim.energy();
     let steps = (a.duration * a.rate).round() as u64;
     let every = ((a.rate / a.sample).round() as u64).max(1);
@@ -154,7 +166,10 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         for i in 0..n {
             series[i].push((sim.time(), sim.q()[i]));
         }
-    })?;
+    })
+    // The up-front limit holds about the start; a state that still turns
+    // non-finite is a failure of ours, never output.
+    .map_err(Failure::internal)?;
     let e = sim.energy();
     if let Some(path) = &a.output {
         write_file(path, &csv)?;

@@ -176,6 +176,12 @@ pub fn worst_case_bits(s: u32, extended: bool) -> u32 {
     g + 8 * s + 13 + (g + 8 * s - 1) / 4
 }
 
+/// Bits of an 11-bit-id frame with `s` data bytes and no stuff bits,
+/// interframe space included (can.md): the least any such frame takes.
+pub fn min_bits(s: u32) -> u32 {
+    47 + 8 * s
+}
+
 /// An extended id, for callers that need 29 bits.
 pub fn extended_id(raw: u32) -> Option<Id> {
     ExtendedId::new(raw).map(Id::Extended)

@@ -22,5 +22,5 @@ pub mod od;
 pub mod pdo;
 pub mod transport;
 
-pub use frame::{CanFrame, crc15, extended_id, worst_case_bits};
+pub use frame::{CanFrame, crc15, extended_id, min_bits, worst_case_bits};
 pub use nmt::{DecodeError, HeartbeatState, Message, NmtCommand, cob};

@@ -40,4 +40,13 @@ pub enum Error {
         /// Joints of the plant.
         joints: usize,
     },
+    /// The state turned non-finite: the step was too long for the plant,
+    /// or the inputs drove it beyond what it can represent.
+    #[error("the simulated {what} turned non-finite at t = {t} s")]
+    NonFinite {
+        /// Which part of the state.
+        what: &'static str,
+        /// When, s.
+        t: f64,
+    },
 }

@@ -25,7 +25,10 @@ mod sim;
 pub use error::Error;
 pub use flex::{FlexJoint, Friction, LINK_V_SMOOTH, MOTOR_V_SMOOTH};
 pub use rigid::{G0, Payload, Rigid, cholesky_solve};
-pub use sim::{Energy, OpenLoop, Reading, SensorConfig, SimConfig, Simulator, invert_spring};
+pub use sim::{
+    Energy, OpenLoop, RK4_RADIUS, Reading, SensorConfig, SimConfig, Simulator, StepLimit,
+    invert_spring,
+};
 
 use mrr_catalog::Catalog;
 use mrr_kinematics::Model;

@@ -533,3 +533,55 @@ fn the_energy_balance_error_is_stored_change_less_net_work() {
     let e = at(4.0, 5.0, 1.5, 0.25).balance_error(&at(1.0, 0.0, 0.0, 0.0));
     assert!((e + 0.25).abs() < 1e-15, "{e}");
 }
+
+/// One flexible joint is two inertias on a spring: its stiffest mode is
+/// `sqrt(k (1 / (N^2 J_m) + 1 / M_11))` exactly (at zero deflection), and
+/// the limit is RK4's radius over mode plus friction slope.
+#[test]
+fn the_step_limit_of_one_joint_is_the_two_inertia_spring_mode() {
+    let (m, mut s) = sim("small-bench", 10_000.0, false);
+    let j = s.joints()[0];
+    let m11 = Rigid::new(&m, None).mass_matrix(&[0.0])[(0, 0)];
+    let want = (j.k1 * (1.0 / (j.ratio * j.ratio * j.motor_inertia) + 1.0 / m11)).sqrt();
+    let l = s.step_limit();
+    assert!(
+        (l.omega_max - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        l.omega_max
+    );
+    let slope = |f: &mrr_dynamics::Friction| f.viscous + f.coulomb / f.v_smooth;
+    let d = (slope(&j.motor_friction) / j.motor_inertia).max(slope(&j.link_friction) / m11);
+    assert!(
+        (l.damping_max - d).abs() < 1e-9 * d,
+        "{} vs {d}",
+        l.damping_max
+    );
+    assert!((l.max_step - mrr_dynamics::RK4_RADIUS / (want + d)).abs() < 1e-15);
+}
+
+/// The limit means something: with the motors let go (the springs pull
+/// them), the plant integrates and stays finite at the limit; at an eighth
+/// of it, where the spring mode alone puts `h omega` near 5, RK4 blows up,
+/// and the simulator says so. (The friction slope's share of the limit is
+/// the smoothed Coulomb law near rest: it saturates, so too long a step
+/// there makes the friction chatter rather than diverge; the limit keeps
+/// it resolved.)
+#[test]
+fn rk4_holds_at_the_step_limit_and_diverges_well_below_it() {
+    let (_, mut probe) = sim("puma", 10_000.0, false);
+    probe.set_rest(&[0.0, 0.3, 0.2]);
+    let rate = probe.step_limit().min_rate();
+    let run = |rate: f64| {
+        let (_, mut s) = sim("puma", rate, false);
+        s.set_rest(&[0.0, 0.3, 0.2]);
+        let u = mrr_dynamics::OpenLoop {
+            torque: vec![0.0; 3],
+            sine_hz: None,
+            hold: false,
+        };
+        u.run(&mut s, (0.5 * rate) as u64, 1_000_000, |_| {})
+    };
+    run(rate.ceil()).unwrap();
+    let e = run(rate / 8.0).unwrap_err();
+    assert!(e.to_string().contains("non-finite"), "{e}");
+}

@@ -190,11 +190,13 @@ impl ControllerConfig {
     /// `trajectory` (the file's own when `None`) on every joint.
     ///
     /// Refused: a file with an out-of-range value (every one named), a rate
-    /// outside `(0, MAX_RATE_HZ]`, and a trajectory faster than the one the
-    /// bounds were computed for, because the bounds would not hold for it.
+    /// outside `(0, MAX_RATE_HZ]` or one whose frames a bus of `bitrate`
+    /// cannot carry ([`crate::CycleLoad`]), and a trajectory faster than the
+    /// one the bounds were computed for, because the bounds would not hold
+    /// for it.
     pub fn from_file(
         file: &mrr_control::BoundsFile,
-        rate_hz: f64,
+        (rate_hz, bitrate): (f64, f64),
         trajectory: Option<SineSpec>,
         law: LawChoice,
     ) -> Result<(ControllerConfig, SineSpec), crate::Error> {
@@ -211,6 +213,11 @@ impl ControllerConfig {
                 why: format!("{rate_hz} Hz: a rate is positive and at most {MAX_RATE_HZ} Hz"),
             });
         }
+        let link = match law {
+            LawChoice::Pid => 0,
+            LawChoice::Robust(_) => file.joints.len(),
+        };
+        crate::CycleLoad::of(file.joints.len(), link).check(rate_hz, bitrate)?;
         let own: SineSpec = file
             .trajectory
             .parse()
@@ -552,7 +559,8 @@ impl Controller {
                 if now + 1e-12 >= self.next_sync {
                     self.cycle_start = self.next_sync;
                     self.next_sync += self.period;
-                    self.compute_at = Some(self.cycle_start + 0.7 * self.period);
+                    self.compute_at =
+                        Some(self.cycle_start + crate::load::COMPUTE_AT * self.period);
                     self.fresh.iter_mut().for_each(|f| *f = None);
                     self.fresh_link.iter_mut().for_each(|f| *f = None);
                     out.push(Message::Sync.encode());

@@ -453,6 +453,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         cpr,
     } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
     let n = model.dof();
+    let link = cfg.robust.as_ref().map_or(0, Vec::len);
+    crate::CycleLoad::of(n, link).check(cfg.rate_hz, cfg.bitrate)?;
     let mut bus = SimBus::new(cfg.bitrate, cfg.seed);
     for f in &cfg.faults {
         if let DemoFault::Bus(b) = f {

@@ -17,6 +17,7 @@ mod controller;
 mod demo;
 mod drive;
 mod fault;
+mod load;
 pub mod realtime;
 
 pub use controller::{
@@ -26,6 +27,7 @@ pub use controller::{
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
 pub use fault::{DemoFault, FaultSpecError};
+pub use load::{COMPUTE_AT, CycleLoad, HEARTBEAT_S};
 
 use mrr_dynamics::{SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
