@@ -110,7 +110,7 @@ impl JointArgs {
         if !self.ignore_limits {
             model
                 .check_limits(&q)
-                .context("pass --ignore-limits to accept")?;
+                .map_err(|e| anyhow!("{e}; pass --ignore-limits to accept"))?;
         }
         Ok(q)
     }

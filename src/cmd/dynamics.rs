@@ -4,7 +4,7 @@ use crate::Failure;
 use crate::cli::Global;
 use crate::input::{AssemblyArg, NumberList, payload, per_joint_or_zero};
 use crate::output::{Table, emit, snap};
-use anyhow::Context;
+use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_dynamics::Rigid;
 use serde::Serialize;
@@ -75,7 +75,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if !a.ignore_limits {
         model
             .check_limits(&q)
-            .context("pass --ignore-limits to accept")?;
+            .map_err(|e| anyhow!("{e}; pass --ignore-limits to accept"))?;
     }
     let qd = per_joint_or_zero(a.qd.as_ref(), "--qd", n, a.deg)?;
     let qdd = per_joint_or_zero(a.qdd.as_ref(), "--qdd", n, a.deg)?;
