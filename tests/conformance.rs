@@ -3,6 +3,9 @@
 //! - python-canopen, loading only our EDS, brings the emulated drive from
 //!   boot to operation enabled in mode 10, reads its objects by SDO and
 //!   exchanges PDOs (`tests/conformance/canopen_master.py`);
+//! - python-canopen's `BaseNode402`, with no PDO mapping the controlword
+//!   or the statusword, enables the drive by SDO alone with its state
+//!   machine API (`tests/conformance/cia402_sdo_master.py`);
 //! - our controller node configures and runs an independent CiA 402 node
 //!   (python-canopen's LocalNode with the profile's state machine written
 //!   in `tests/conformance/cia402_node.py`).
@@ -198,5 +201,54 @@ fn our_controller_configures_and_runs_an_independent_cia_402_node() {
     // Torque commands stayed within the motor's limit (per mille of rated).
     let limit_pm = 1000.0 * 2.43 / 0.81;
     assert!(n["max_torque_per_mille"].as_f64().unwrap() <= limit_pm);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An independent CiA 402 master that writes the controlword and reads the
+/// statusword by SDO only (python-canopen's `BaseNode402`) enables the
+/// drive: a controlword by SDO takes effect at once, and a statusword read
+/// by SDO is current.
+#[test]
+fn python_canopen_base_node_402_enables_the_drive_by_sdo_alone() {
+    if !have_python_canopen() {
+        return;
+    }
+    let dir = tmpdir("sdo402");
+    let eds = eds(&dir);
+    let (server, addr) = serve("30");
+    let (host, port) = addr.rsplit_once(':').unwrap();
+    let drive = Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args([
+            "drive",
+            "emulate",
+            "--bus",
+            &addr,
+            "--assembly",
+            "small-bench",
+            "--duration",
+            "20",
+            "--format",
+            "json",
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let master = Command::new("python3")
+        .arg(script("cia402_sdo_master.py"))
+        .args([host, port, &eds, "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let m = json_of(master, "python-canopen BaseNode402 master");
+    stop(drive);
+    stop(server);
+    assert_eq!(m["ok"], true, "{m}");
+    let seen = &m["seen"];
+    assert_eq!(seen["start"], "SWITCH ON DISABLED");
+    assert_eq!(seen["enabled"], "OPERATION ENABLED");
+    assert_eq!(seen["mode_display"], 10);
+    assert_eq!(seen["error_code"], 0);
+    assert_eq!(seen["disabled"], "SWITCH ON DISABLED");
     std::fs::remove_dir_all(&dir).ok();
 }

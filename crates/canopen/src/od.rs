@@ -453,6 +453,7 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
             put(0x1A00 + p, s, "TPDO mapped object", U32, Rw, false, 0);
         }
     }
+    put(0x603F, 0, "Error code", U16, Ro, true, 0);
     put(0x6040, 0, "Controlword", U16, Rw, true, 0);
     put(0x6041, 0, "Statusword", U16, Ro, true, 0x40);
     put(0x6060, 0, "Modes of operation", I8, Rw, true, 0);

@@ -17,6 +17,10 @@ use mrr_canopen::{CanFrame, HeartbeatState, Message, NmtCommand, cob};
 /// set otherwise with [`DriveNode::with_missed_limit`].
 pub const MISSED_LIMIT: u32 = 3;
 
+/// The EMCY and 0x603F code of an emulated overcurrent (CiA 301: 0x2310,
+/// continuous over-current).
+pub const EMCY_OVERCURRENT: u16 = 0x2310;
+
 /// NMT state of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Nmt {
@@ -105,17 +109,62 @@ impl DriveNode {
 
     /// A fault in the drive (an overcurrent, say): EMCY and fault reaction.
     pub fn fail(&mut self, out: &mut Vec<CanFrame>) {
+        self.fault(EMCY_OVERCURRENT, out);
+    }
+
+    /// Enter fault with error `code`: torque off, the code in 0x603F, the
+    /// error register 0x1001 set, and an EMCY with the code.
+    fn fault(&mut self, code: u16, out: &mut Vec<CanFrame>) {
         self.cia402.fault();
         self.cia402.fault_reaction_done();
         self.applied = 0.0;
+        self.od.set(0x603F, 0, u32::from(code));
         self.od.set(0x1001, 0, 0x01);
+        self.od
+            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
         out.push(
             Message::Emcy {
                 node: self.node,
-                code: 0x2310,
+                code,
                 register: 0x01,
             }
             .encode(),
+        );
+    }
+
+    /// Apply a controlword, from an RPDO or an SDO write alike, and show
+    /// the state it leads to in 0x6041 at once. Leaving fault clears the
+    /// error code and register.
+    fn control(&mut self, cw: u16) {
+        let was_fault = self.cia402.state() == State::Fault;
+        self.cia402.apply(cw);
+        if was_fault && self.cia402.state() != State::Fault {
+            self.od.set(0x603F, 0, 0);
+            self.od.set(0x1001, 0, 0);
+        }
+        self.od
+            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
+    }
+
+    /// The actual values a master reads: statusword, position, torque and
+    /// the link encoder, as they are now.
+    fn refresh(&mut self, (motor_angle, link_angle): (f64, f64)) {
+        self.od
+            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
+        self.od.set(
+            0x6064,
+            0,
+            ((motor_angle * self.counts_per_rad).round() as i64 as i32) as u32,
+        );
+        self.od.set(
+            0x6077,
+            0,
+            u32::from((self.applied / self.rated_torque * 1000.0).round() as i16 as u16),
+        );
+        self.od.set(
+            0x60E4,
+            1,
+            ((link_angle * self.counts_per_rad).round() as i64 as i32) as u32,
         );
     }
 
@@ -149,7 +198,18 @@ impl DriveNode {
             _ => {}
         }
         if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped {
+            // A master reads the values as they are now, not as of the last
+            // SYNC; a controlword it writes takes effect at once.
+            self.refresh(angles);
+            let before = self.od.get(0x6040, 0).map_or(0, |e| e.value);
             let r = self.od.serve_sdo(f.data());
+            let wrote_cw = f.data().first().is_some_and(|c| c & 0xE0 == 0x20)
+                && f.data().get(1..4) == Some(&[0x40, 0x60, 0x00][..])
+                && r[0] == 0x60;
+            if wrote_cw {
+                let cw = self.od.get(0x6040, 0).map_or(before, |e| e.value) as u16;
+                self.control(cw);
+            }
             // The mode written to 0x6060 (checked: 0, 8, 9 or 10) is the
             // mode in effect, which 0x6061 displays.
             let mode = self.od.get(0x6060, 0).map_or(0, |e| e.value);
@@ -159,7 +219,7 @@ impl DriveNode {
             match PdoMap::from_dictionary(&self.od, 0x1600) {
                 Ok(map) if map.unpack(id, f.data(), &mut self.od).is_ok() => {
                     let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
-                    self.cia402.apply(cw);
+                    self.control(cw);
                     self.fresh = true;
                     self.fresh_at = now;
                 }
@@ -197,29 +257,12 @@ impl DriveNode {
             if self.cia402.torque_enabled() {
                 self.missed += 1;
                 if self.missed >= self.missed_limit {
-                    self.cia402
-                        .apply(mrr_canopen::cia402::controlword::QUICK_STOP);
+                    self.control(mrr_canopen::cia402::controlword::QUICK_STOP);
                 }
             }
         }
         self.fresh = false;
-        self.od
-            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
-        self.od.set(
-            0x6064,
-            0,
-            ((motor_angle * self.counts_per_rad).round() as i64 as i32) as u32,
-        );
-        self.od.set(
-            0x6077,
-            0,
-            u32::from((self.applied / self.rated_torque * 1000.0).round() as i16 as u16),
-        );
-        self.od.set(
-            0x60E4,
-            1,
-            ((link_angle * self.counts_per_rad).round() as i64 as i32) as u32,
-        );
+        self.refresh((motor_angle, link_angle));
         // TPDO1 always; TPDO2 once a mapping is configured (the link encoder).
         for (k, map_index) in [0x1A00u16, 0x1A01].into_iter().enumerate() {
             match PdoMap::from_dictionary(&self.od, map_index) {

@@ -625,3 +625,81 @@ fn the_robust_law_runs_over_can_with_the_link_encoder() {
         );
     }
 }
+
+/// The drive as a CiA 402 slave seen through SDO alone: a controlword
+/// written by SDO takes effect at once and 0x6041 reads the new state; a
+/// fault puts its code in 0x603F and sends it in an EMCY; the fault-reset
+/// edge clears it.
+#[test]
+fn the_drive_obeys_sdo_controlwords_and_reports_faults_in_0x603f() {
+    use mrr_canopen::od::{
+        SdoResponse, sdo_decode_response, sdo_download_request, sdo_upload_request,
+    };
+    use mrr_canopen::{CanFrame, Message};
+    let mut d = mrr_nodes::DriveNode::new(1, 0.81, 1 << 20);
+    let mut out = Vec::new();
+    let mut sdo = |d: &mut mrr_nodes::DriveNode, req: [u8; 8]| -> SdoResponse {
+        out.clear();
+        d.receive(
+            &CanFrame::standard(0x601, &req).unwrap(),
+            0.0,
+            (0.0, 0.0),
+            &mut out,
+        );
+        let r = out.last().expect("an SDO answer");
+        sdo_decode_response(
+            r.raw_id(),
+            embedded_can::Frame::data(r),
+            u16::from_le_bytes([req[1], req[2]]),
+            req[3],
+        )
+        .unwrap()
+    };
+    let read = |d: &mut mrr_nodes::DriveNode,
+                sdo: &mut dyn FnMut(&mut mrr_nodes::DriveNode, [u8; 8]) -> SdoResponse,
+                i: u16| match sdo(d, sdo_upload_request(i, 0)) {
+        SdoResponse::Uploaded(v, _) => v,
+        other => panic!("{other:?}"),
+    };
+    let mut write_cw = |d: &mut mrr_nodes::DriveNode,
+                        sdo: &mut dyn FnMut(&mut mrr_nodes::DriveNode, [u8; 8]) -> SdoResponse,
+                        cw: u32| {
+        assert_eq!(
+            sdo(d, sdo_download_request(0x6040, 0, cw, 2).unwrap()),
+            SdoResponse::Downloaded
+        );
+    };
+    assert_eq!(
+        read(&mut d, &mut sdo, 0x6041) & 0x4F,
+        0x40,
+        "switch on disabled"
+    );
+    for (cw, mask, want) in [(0x06, 0x6F, 0x21), (0x07, 0x6F, 0x23), (0x0F, 0x6F, 0x27)] {
+        write_cw(&mut d, &mut sdo, cw);
+        assert_eq!(
+            read(&mut d, &mut sdo, 0x6041) & mask,
+            want,
+            "after controlword 0x{cw:02X}"
+        );
+    }
+    assert!(d.cia402.torque_enabled());
+    let mut emcy = Vec::new();
+    d.fail(&mut emcy);
+    match Message::decode(&emcy[0]) {
+        Ok(Some(Message::Emcy { node, code, .. })) => assert_eq!((node, code), (1, 0x2310)),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(read(&mut d, &mut sdo, 0x603F), 0x2310);
+    assert_eq!(read(&mut d, &mut sdo, 0x6041) & 0x4F, 0x08, "fault");
+    write_cw(&mut d, &mut sdo, 0x80);
+    assert_eq!(
+        read(&mut d, &mut sdo, 0x6041) & 0x4F,
+        0x40,
+        "reset to switch on disabled"
+    );
+    assert_eq!(
+        read(&mut d, &mut sdo, 0x603F),
+        0,
+        "the error code is cleared"
+    );
+}
