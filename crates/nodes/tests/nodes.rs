@@ -661,9 +661,9 @@ fn the_drive_obeys_sdo_controlwords_and_reports_faults_in_0x603f() {
         SdoResponse::Uploaded(v, _) => v,
         other => panic!("{other:?}"),
     };
-    let mut write_cw = |d: &mut mrr_nodes::DriveNode,
-                        sdo: &mut dyn FnMut(&mut mrr_nodes::DriveNode, [u8; 8]) -> SdoResponse,
-                        cw: u32| {
+    let write_cw = |d: &mut mrr_nodes::DriveNode,
+                    sdo: &mut dyn FnMut(&mut mrr_nodes::DriveNode, [u8; 8]) -> SdoResponse,
+                    cw: u32| {
         assert_eq!(
             sdo(d, sdo_download_request(0x6040, 0, cw, 2).unwrap()),
             SdoResponse::Downloaded
