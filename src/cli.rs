@@ -100,7 +100,7 @@ impl Cli {
             Command::Bus(a) => cmd::bus::run(g, a),
             Command::Drive(a) => cmd::drive::run(g, cat, a),
             Command::Control(a) => cmd::control::run(g, a),
-            Command::Urdf(a) => cmd::urdf::run(cat, a),
+            Command::Urdf(a) => cmd::urdf::run(g, cat, a),
         }
     }
 }

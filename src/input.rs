@@ -91,8 +91,8 @@ pub fn per_joint_or_zero(
 /// `--q`, `--deg`, `--ignore-limits`: joint values checked against the ranges.
 #[derive(Debug, Args)]
 pub struct JointArgs {
-    /// Joint values, comma separated, in radians (degrees with --deg).
-    /// A negative first value needs `=`: --q=-0.5,1,0
+    /// Joint values, comma separated, in radians (degrees with --deg);
+    /// negative values need no `=`: --q -0.5,1,0
     #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
     pub q: NumberList,
     /// Read --q in degrees.

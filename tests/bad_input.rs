@@ -329,3 +329,138 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("cannot connect"), "{err}");
 }
+
+/// One unreadable file is one problem: the names it declares are not
+/// reported again as unknown wherever the other files use them.
+#[test]
+fn an_unreadable_file_is_reported_once_without_follow_on_unknowns() {
+    let dir = std::env::temp_dir().join(format!("mrr-followon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for e in std::fs::read_dir("modules-catalog").unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        // A type error in links.yaml: serde cannot read the file at all.
+        let text = if p.ends_with("links.yaml") {
+            text.replacen("mass_kg: ", "mass_kg: heavy #", 1)
+        } else {
+            text
+        };
+        std::fs::write(dir.join(p.file_name().unwrap()), text).unwrap();
+    }
+    let (code, _, err) = mrr(&["--catalog", dir.to_str().unwrap(), "catalog", "validate"]);
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("1 problem in the catalog"), "{err}");
+    assert!(
+        err.contains("links.yaml:") && err.contains("mass_kg"),
+        "{err}"
+    );
+    assert!(!err.contains("unknown module"), "{err}");
+}
+
+/// The bad inputs a new user hit, each refused with its reason (exit 2).
+#[test]
+fn requests_that_cannot_be_what_was_meant_are_refused() {
+    let dir = std::env::temp_dir().join(format!("mrr-refuse-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("other")).unwrap();
+    std::fs::write(dir.join("other/notes.txt"), "mine").unwrap();
+    let other = dir.join("other");
+    let cases: &[(&[&str], &str)] = &[
+        // A fault that can never fire.
+        (&["demo", "--fault", "lost:99@0.5"], "drives 1 to 3"),
+        (
+            &["demo", "--duration", "1", "--fault", "lost:2@5"],
+            "never happen",
+        ),
+        // --report with --shard would write a report of a part.
+        (
+            &["screen", "--shard", "1/4", "--report", "/tmp/x"],
+            "cannot be used with",
+        ),
+        // --format where the output has one form.
+        (
+            &["urdf", "-a", "puma", "--format", "json"],
+            "no other format",
+        ),
+        (&["drive", "eds", "--format", "yaml"], "no other format"),
+        (
+            &[
+                "calibrate",
+                "synth",
+                "--kind",
+                "friction",
+                "--format",
+                "json",
+            ],
+            "no other format",
+        ),
+        // A report into a folder that holds something else.
+        (
+            &[
+                "screen",
+                "--samples",
+                "16",
+                "--no-collision",
+                "--report",
+                other.to_str().unwrap(),
+            ],
+            "other files in it",
+        ),
+    ];
+    for (args, needle) in cases {
+        let (code, out, err) = mrr(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?} printed {out}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(dir.join("other/notes.txt")).unwrap(),
+        "mine"
+    );
+    // Negative numbers need no `=`, for a list and for a single value.
+    let (code, _, err) = mrr(&[
+        "dynamics",
+        "-a",
+        "puma",
+        "--q",
+        "-0.5,0,0",
+        "--payload",
+        "-5",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("-5 kg is not a mass"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A report written where an earlier one was leaves none of its pages.
+#[test]
+fn a_report_replaces_an_earlier_one_without_stale_pages() {
+    let dir = std::env::temp_dir().join(format!("mrr-rereport-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let run = |layout: &str| {
+        let (code, _, err) = mrr(&[
+            "screen",
+            "--layout",
+            layout,
+            "--samples",
+            "16",
+            "--no-collision",
+            "--report",
+            d,
+        ]);
+        assert_eq!(code, 0, "{err}");
+    };
+    run("thesis");
+    assert!(dir.join("assemblies/63.html").exists());
+    // The bench layout has one assembly: page 63 of the thesis must go.
+    run("bench");
+    assert!(dir.join("assemblies/0.html").exists());
+    assert!(
+        !dir.join("assemblies/63.html").exists(),
+        "a stale page survived"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -15,7 +15,12 @@ pub struct Args {
     #[command(flatten)]
     pub assembly: AssemblyArg,
     /// Largest payload at the tool centre point, kg.
-    #[arg(long, value_name = "KG", default_value_t = 13.6)]
+    #[arg(
+        long,
+        value_name = "KG",
+        default_value_t = 13.6,
+        allow_negative_numbers = true
+    )]
     pub payload: f64,
     /// Desired motion of every joint: sine:AMPLITUDE_DEG,PERIOD_S (eq. 5.3).
     #[arg(long, default_value = "sine:90,10")]

@@ -80,7 +80,10 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     match &a.action {
         Action::Stiffness { file, svg } => stiffness(g, file, svg.as_deref()),
         Action::Friction { file, svg } => friction(g, file, svg.as_deref()),
-        Action::Synth(s) => synth(cat, s),
+        Action::Synth(s) => {
+            crate::output::only_native(g.format, "calibrate synth", "CSV")?;
+            synth(cat, s)
+        }
     }
 }
 

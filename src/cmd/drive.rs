@@ -65,7 +65,10 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             node,
             joint,
             output,
-        } => eds(cat, *node, joint, output.as_deref()),
+        } => {
+            crate::output::only_native(g.format, "drive eds", "an EDS file (CiA 306)")?;
+            eds(cat, *node, joint, output.as_deref())
+        }
     }
 }
 

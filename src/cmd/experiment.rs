@@ -4,7 +4,6 @@
 use crate::Failure;
 use crate::cli::Global;
 use crate::output::{Table, emit, write_file};
-use anyhow::Context;
 use clap::Subcommand;
 use mrr_catalog::Catalog;
 use mrr_control::DeltaF;
@@ -69,8 +68,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     opts.check()?;
     let r = mrr_experiment::thesis(cat, &opts).map_err(Failure::internal)?;
     if let Some(dir) = &a.report {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create `{}`", dir.display()))?;
+        crate::output::fresh_report_dir(dir, &["index.html"])?;
         let page = mrr_report::experiment::page(&r).map_err(Failure::internal)?;
         write_file(&dir.join("index.html"), &page)?;
     }

@@ -51,8 +51,10 @@ pub struct ScreenOpts {
     /// Process only the K-th of N index ranges and write JSON lines.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
-    /// Write a static HTML report to this folder.
-    #[arg(long, value_name = "DIR")]
+    /// Write a static HTML report to this folder (not with --shard: a
+    /// report needs every assembly; write it from `screen merge`'s result
+    /// by running the whole layout).
+    #[arg(long, value_name = "DIR", conflicts_with = "shard")]
     pub report: Option<PathBuf>,
 }
 
@@ -323,6 +325,7 @@ fn write_report(
         }
         write_file(&path, text)
     };
+    crate::output::fresh_report_dir(dir, &["index.html", "assemblies", "urdf"])?;
     write(
         "index.html",
         &mrr_report::screening::summary(layout, samples, results, classes),

@@ -36,7 +36,12 @@ pub struct Args {
     #[arg(long)]
     pub hold: bool,
     /// Point-mass payload at the tool centre point, kg.
-    #[arg(long, value_name = "KG", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "KG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub payload: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]

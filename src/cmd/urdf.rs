@@ -1,8 +1,9 @@
 //! `mrr urdf`: an assembly's URDF.
 
 use crate::Failure;
+use crate::cli::Global;
 use crate::input::AssemblyArg;
-use crate::output::to_file_or_stdout;
+use crate::output::{only_native, to_file_or_stdout};
 use mrr_catalog::Catalog;
 use std::path::PathBuf;
 
@@ -15,7 +16,8 @@ pub struct Args {
     pub output: Option<PathBuf>,
 }
 
-pub fn run(cat: &Catalog, a: &Args) -> Result<(), Failure> {
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    only_native(g.format, "urdf", "URDF XML")?;
     let (asm, model) = a.assembly.model(cat)?;
     let name = asm.name.clone().unwrap_or_else(|| asm.id.clone());
     let xml = mrr_urdf::to_string(&model, &name).map_err(Failure::internal)?;

@@ -105,3 +105,58 @@ pub fn outcome(reaction: Option<&mrr_nodes::Reaction>, cycles: u64) -> Result<()
         None => Ok(()),
     }
 }
+
+/// Refuse `--format` on a command whose output has one form only (URDF,
+/// EDS, CSV): asking for JSON or YAML there is a mistake, not a default.
+pub fn only_native(format: Format, command: &str, what: &str) -> Result<(), Failure> {
+    if format == Format::Table {
+        return Ok(());
+    }
+    Err(anyhow::anyhow!(
+        "--format {}: `mrr {command}` writes {what}, which has no other format",
+        match format {
+            Format::Json => "json",
+            Format::Yaml => "yaml",
+            Format::Table => "table",
+        }
+    )
+    .into())
+}
+
+/// The file that marks a folder as a report of ours.
+const REPORT_MARK: &str = ".mrr-report";
+
+/// Make `dir` ready for a fresh report: created if missing; a previous
+/// report of ours (it has the marker) is cleared of its pages first, so no
+/// stale page survives; a folder with anything else in it is refused.
+pub fn fresh_report_dir(dir: &Path, pages: &[&str]) -> Result<(), Failure> {
+    use anyhow::anyhow;
+    if dir.exists() {
+        let mut entries =
+            std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))?;
+        let ours = dir.join(REPORT_MARK).exists();
+        if !ours && entries.next().is_some() {
+            return Err(anyhow!(
+                "--report `{}` is a folder with other files in it; give a new or empty folder, or one an earlier report wrote",
+                dir.display()
+            )
+            .into());
+        }
+        for page in pages {
+            let p = dir.join(page);
+            let gone = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else if p.exists() {
+                std::fs::remove_file(&p)
+            } else {
+                Ok(())
+            };
+            gone.with_context(|| format!("cannot clear the old report's `{}`", p.display()))?;
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    write_file(
+        &dir.join(REPORT_MARK),
+        "written by mrr; the next report here replaces this one\n",
+    )
+}

@@ -762,9 +762,44 @@ fn push(diags: &mut Vec<Diagnostic>, source: &Source, field: Option<&str>, probl
     diags.push(Diagnostic { source, problem });
 }
 
+/// Names declared in catalog files that could not be read.
+#[derive(Debug, Default)]
+pub(crate) struct Unread {
+    interfaces: BTreeSet<String>,
+    modules: BTreeSet<String>,
+    layouts: BTreeSet<String>,
+}
+
+impl Unread {
+    /// Every name `loc`'s file declares.
+    pub(crate) fn add(&mut self, loc: &Locator) {
+        self.interfaces.extend(loc.keys_of("interfaces"));
+        self.modules.extend(loc.keys_of("joints"));
+        self.modules.extend(loc.keys_of("links"));
+        self.layouts.extend(loc.keys_of("layouts"));
+    }
+
+    /// Whether `p` only repeats that a name of an unread file is missing.
+    fn follows_on(&self, p: &Problem) -> bool {
+        match p {
+            Problem::UnknownInterface { name } => self.interfaces.contains(name),
+            Problem::UnknownModule { name } => self.modules.contains(name),
+            Problem::UnknownLayout { name } => self.layouts.contains(name),
+            _ => false,
+        }
+    }
+}
+
 /// Cross-reference checks over the merged catalog: interfaces, layouts,
-/// named assemblies.
-pub(crate) fn cross_check(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
+/// named assemblies. A reference to a name that an unreadable file
+/// declares is not reported again: that file's error is the problem.
+pub(crate) fn cross_check(cat: &Catalog, unread: &Unread, diags: &mut Vec<Diagnostic>) {
+    let mut found = Vec::new();
+    cross_check_all(cat, &mut found);
+    diags.extend(found.into_iter().filter(|d| !unread.follows_on(&d.problem)));
+}
+
+fn cross_check_all(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
     check_interfaces(cat, diags);
     for l in cat.layouts.values() {
         check_layout(cat, l, diags);

@@ -130,6 +130,9 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
 pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
     let mut diags = Vec::new();
     let mut cat = Catalog::default();
+    // Names declared in files serde could not read: a reference to one is
+    // a follow-on of that file's error, not a problem of its own.
+    let mut unread = convert::Unread::default();
     for (path, text) in files {
         let loc = Locator::new(text);
         let parsed: raw::File = if text.trim().is_empty()
@@ -159,6 +162,7 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
                         },
                         problem: Problem::Parse { message },
                     });
+                    unread.add(&loc);
                     continue;
                 }
             }
@@ -170,7 +174,7 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
         };
         merge_file(&mut ctx, &mut cat, &parsed);
     }
-    convert::cross_check(&cat, &mut diags);
+    convert::cross_check(&cat, &unread, &mut diags);
     if diags.is_empty() {
         Ok(cat)
     } else {

@@ -129,6 +129,21 @@ impl Locator {
         }
     }
 
+    /// The keys of the mapping at `path` (`joints`, say): the names a file
+    /// declares there, even when serde could not read the file.
+    pub fn keys_of(&self, path: &str) -> Vec<String> {
+        let prefix = format!("{path}.");
+        let mut keys: Vec<String> = self
+            .positions
+            .keys()
+            .filter_map(|p| p.strip_prefix(&prefix))
+            .filter(|rest| !rest.contains(['.', '[']))
+            .map(str::to_owned)
+            .collect();
+        keys.sort();
+        keys
+    }
+
     /// The deepest field that starts at or before `pos`: names the field a
     /// serde error points into.
     pub fn field_at(&self, pos: Position) -> String {

@@ -170,21 +170,6 @@ pub struct DemoResult {
     pub final_states: Vec<String>,
 }
 
-fn describe(f: &DemoFault) -> String {
-    match f {
-        DemoFault::Inject { frame, at } => {
-            use embedded_can::Frame as _;
-            let data: Vec<String> = frame.data().iter().map(|b| format!("{b:02X}")).collect();
-            format!(
-                "Inject 0x{:03X} [{}] at {at} s",
-                frame.raw_id(),
-                data.join(" ")
-            )
-        }
-        other => format!("{other:?}"),
-    }
-}
-
 /// The robust law's bounds and parameters for every joint of a demo: the
 /// bounds of its assembly for its trajectory (payloads up to 13.6 kg), the
 /// default parameters ([`mrr_control::RobustParams::initial`]).
@@ -240,6 +225,30 @@ fn check(cfg: &DemoConfig) -> Result<(), Error> {
             name: "rate_hz",
             why: "at most 5 kHz: the plant runs at 10 kHz".into(),
         });
+    }
+    Ok(())
+}
+
+/// Refuse a fault that can never fire: a node that is not on the bus, or
+/// a time at or after the end of the run.
+fn check_faults(cfg: &DemoConfig, drives: usize) -> Result<(), Error> {
+    for f in &cfg.faults {
+        let (node, at) = f.node_and_time();
+        if let Some(node) = node.filter(|&k| k == 0 || k > drives) {
+            return Err(Error::Config {
+                name: "faults",
+                why: format!("`{f}` names node {node}, but the bus has drives 1 to {drives}"),
+            });
+        }
+        if at.is_some_and(|t| t >= cfg.duration) {
+            return Err(Error::Config {
+                name: "faults",
+                why: format!(
+                    "`{f}` fires at or after the end of the {} s run: it would never happen",
+                    cfg.duration
+                ),
+            });
+        }
     }
     Ok(())
 }
@@ -425,7 +434,7 @@ impl Loop<'_> {
                     peak_torque_ratio: self.peak[i],
                 })
                 .collect(),
-            faults: cfg.faults.iter().map(describe).collect(),
+            faults: cfg.faults.iter().map(ToString::to_string).collect(),
             reaction: ctl.reaction(),
             reactions: ctl.reactions().to_vec(),
             stale_refused: drives.iter().map(DriveNode::stale_commands).sum(),
@@ -453,6 +462,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         cpr,
     } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
     let n = model.dof();
+    check_faults(cfg, n)?;
     let link = cfg.robust.as_ref().map_or(0, Vec::len);
     crate::CycleLoad::of(n, link).check(cfg.rate_hz, cfg.bitrate)?;
     let mut bus = SimBus::new(cfg.bitrate, cfg.seed);

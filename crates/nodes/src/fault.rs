@@ -184,6 +184,55 @@ fn parse(spec: &str) -> Result<DemoFault, String> {
     })
 }
 
+impl DemoFault {
+    /// The node a fault is about (1-based), and when it fires, where it has
+    /// either.
+    pub fn node_and_time(&self) -> (Option<usize>, Option<f64>) {
+        match *self {
+            DemoFault::Bus(Fault::Silent { node, at }) => (Some(node), Some(at)),
+            DemoFault::Bus(Fault::BusOff { node, at, .. }) => (Some(node), Some(at)),
+            DemoFault::Bus(_) => (None, None),
+            DemoFault::Inject { at, .. } => (None, Some(at)),
+            DemoFault::DriveFault { node, at } | DemoFault::NodeLost { node, at } => {
+                (Some(usize::from(node)), Some(at))
+            }
+        }
+    }
+}
+
+/// A COB-ID as the grammar takes it: `all`, or three hex digits.
+fn cob_text(c: Option<u32>) -> String {
+    c.map_or_else(|| "all".into(), |c| format!("0x{c:03X}"))
+}
+
+/// The fault in the grammar's own text, so that what a report prints can
+/// be given back to `--fault`.
+impl std::fmt::Display for DemoFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            DemoFault::Bus(Fault::Drop { cob_id, p }) => write!(f, "drop:{}:{p}", cob_text(cob_id)),
+            DemoFault::Bus(Fault::Delay { cob_id, by }) => {
+                write!(f, "delay:{}:{by}", cob_text(cob_id))
+            }
+            DemoFault::Bus(Fault::Corrupt { cob_id, p }) => {
+                write!(f, "corrupt:{}:{p}", cob_text(cob_id))
+            }
+            DemoFault::Bus(Fault::Silent { node, at }) => write!(f, "silent:{node}@{at}"),
+            DemoFault::Bus(Fault::BusOff { node, at, until }) if until.is_finite() => {
+                write!(f, "bus-off:{node}@{at}..{until}")
+            }
+            DemoFault::Bus(Fault::BusOff { node, at, .. }) => write!(f, "bus-off:{node}@{at}"),
+            DemoFault::Inject { frame, at } => {
+                use embedded_can::Frame as _;
+                let hex: String = frame.data().iter().map(|b| format!("{b:02X}")).collect();
+                write!(f, "inject:0x{:03X}:{hex}@{at}", frame.raw_id())
+            }
+            DemoFault::NodeLost { node, at } => write!(f, "lost:{node}@{at}"),
+            DemoFault::DriveFault { node, at } => write!(f, "drive-fault:{node}@{at}"),
+        }
+    }
+}
+
 impl FromStr for DemoFault {
     type Err = FaultSpecError;
     fn from_str(spec: &str) -> Result<Self, FaultSpecError> {
@@ -197,6 +246,26 @@ impl FromStr for DemoFault {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fault_prints_as_the_spec_that_parses_back_to_it() {
+        for spec in [
+            "drop:0x181:1",
+            "drop:all:0.3",
+            "delay:0x181:0.002",
+            "corrupt:all:0.1",
+            "silent:1@0.5",
+            "bus-off:2@0.5",
+            "bus-off:2@0.5..0.9",
+            "lost:3@1",
+            "drive-fault:1@0.2",
+            "inject:0x181:0102@0.5",
+        ] {
+            let f: DemoFault = spec.parse().unwrap();
+            assert_eq!(f.to_string(), spec);
+            assert_eq!(f.to_string().parse::<DemoFault>().unwrap(), f);
+        }
+    }
 
     #[test]
     fn every_kind_parses_and_bad_specs_name_themselves() {

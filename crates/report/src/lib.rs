@@ -15,6 +15,17 @@
 //! let svg = mrr_report::svg(&chart, 640, 400).unwrap();
 //! assert!(svg.starts_with("<svg") && svg.contains("flexspline stiffness"));
 //! ```
+//!
+//! A series of any length draws at most [`MAX_POINTS`] points:
+//!
+//! ```
+//! use mrr_report::{Chart, Series};
+//! let many: Vec<(f64, f64)> = (0..1_000_000).map(|i| (i as f64, (i as f64).sin())).collect();
+//! let chart = Chart { title: "t".into(), x_label: "x".into(), y_label: "y".into(), series: vec![Series::points("data", many)] };
+//! let svg = mrr_report::svg(&chart, 640, 400).unwrap();
+//! assert!(svg.matches("<circle").count() <= mrr_report::MAX_POINTS);
+//! assert!(svg.len() < 2_000_000, "{} bytes", svg.len());
+//! ```
 
 pub mod experiment;
 pub mod screening;
@@ -136,6 +147,10 @@ fn bounds(chart: &Chart) -> Option<((f64, f64), (f64, f64))> {
     })
 }
 
+/// The most points of one series a chart draws; longer series are
+/// decimated evenly (their extent still sets the axes).
+pub const MAX_POINTS: usize = 4000;
+
 /// Draw `chart` as an SVG document of `width` x `height` pixels.
 pub fn svg(chart: &Chart, width: u32, height: u32) -> Result<String, Error> {
     let err = |e: &dyn std::fmt::Display| Error::Draw {
@@ -163,9 +178,13 @@ pub fn svg(chart: &Chart, width: u32, height: u32) -> Result<String, Error> {
             .map_err(|e| err(&e))?;
         for (k, s) in chart.series.iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
+            // More points than pixels across draw nothing more: every
+            // stride-th, so a chart of millions of samples stays small.
+            let stride = s.points.len().div_ceil(MAX_POINTS).max(1);
             let finite = s
                 .points
                 .iter()
+                .step_by(stride)
                 .copied()
                 .filter(|(x, y)| x.is_finite() && y.is_finite());
             let drawn = match s.style {
