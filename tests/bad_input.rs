@@ -464,3 +464,13 @@ fn a_report_replaces_an_earlier_one_without_stale_pages() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A bad key twist given in an id is the id's problem, reported once, not
+/// an error of the embedded layouts.yaml.
+#[test]
+fn a_bad_twist_in_an_id_is_blamed_on_the_id_once() {
+    let (code, _, err) = mrr(&["dh", "-a", "thesis:AA-RR-RR@0,0,0,0,45,0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("1 problem") && err.contains("the id's twist 5 (45 deg)"), "{err}");
+    assert!(!err.contains("layouts.yaml"), "{err}");
+}

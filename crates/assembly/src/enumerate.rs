@@ -52,6 +52,7 @@ impl<'c> Enumeration<'c> {
             })?;
         let modules = layout_modules(catalog, layout)?;
         let mates = modules.len() - 1;
+        let given = twists.is_some();
         let twists: Vec<f64> = match twists {
             Some(t) if t.len() == mates => t.to_vec(),
             Some(t) => {
@@ -62,7 +63,7 @@ impl<'c> Enumeration<'c> {
             }
             None => layout.elements[1..].iter().map(|e| e.twist).collect(),
         };
-        let diags = mate_mismatches(layout, &modules, &twists);
+        let diags = mate_mismatches(layout, &modules, &twists, given);
         if !diags.is_empty() {
             return Err(Error::Invalid { diagnostics: diags });
         }
@@ -340,9 +341,16 @@ fn layout_modules<'c>(catalog: &'c Catalog, layout: &'c Layout) -> Result<Vec<&'
 }
 
 /// Every port choice of every mate that does not fit: interfaces that
-/// differ, or a twist no pair of keyways allows.
-fn mate_mismatches(layout: &Layout, modules: &[&Module], twists: &[f64]) -> Vec<Diagnostic> {
-    let mut diags = Vec::new();
+/// differ, or a twist no pair of keyways allows. A twist `given` by the
+/// caller (an id's `@` list) is blamed on the id, not on the layout's file;
+/// each problem is reported once, however many port pairs share it.
+fn mate_mismatches(
+    layout: &Layout,
+    modules: &[&Module],
+    twists: &[f64],
+    given: bool,
+) -> Vec<Diagnostic> {
+    let mut diags: Vec<Diagnostic> = Vec::new();
     for k in 0..modules.len() - 1 {
         let (a, b) = (modules[k], modules[k + 1]);
         for pp in side_options(a, Side::Output) {
@@ -353,22 +361,29 @@ fn mate_mismatches(layout: &Layout, modules: &[&Module], twists: &[f64]) -> Vec<
                         a.name, pp.name, pp.interface, b.name, cp.name, cp.interface
                     )
                 } else if !twist_allowed(pp, cp, twists[k]) {
+                    let whose = if given {
+                        format!("the id's twist {} ({} deg)", k + 1, twists[k].to_degrees())
+                    } else {
+                        format!("key twist {} deg", twists[k].to_degrees())
+                    };
                     format!(
-                        "key twist {} deg between `{}` and `{}` matches no pair of keyways",
-                        twists[k].to_degrees(),
-                        a.name,
-                        b.name
+                        "{whose} between `{}` and `{}` matches no pair of keyways",
+                        a.name, b.name
                     )
                 } else {
                     continue;
                 };
-                diags.push(Diagnostic {
-                    source: Some(layout.elements[k + 1].source.clone()),
+                let d = Diagnostic {
+                    source: (!given || pp.interface != cp.interface)
+                        .then(|| layout.elements[k + 1].source.clone()),
                     problem: Problem::LayoutMismatch {
                         element: k + 1,
                         message,
                     },
-                });
+                };
+                if !diags.contains(&d) {
+                    diags.push(d);
+                }
             }
         }
     }
