@@ -55,6 +55,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "port `j1.out_radial` is used by more than one mate",
     ),
     (
+        "implausible_mass",
+        49,
+        "links.tube.mass_kg",
+        "beyond any module of a modular arm (at most 1000 kg)",
+    ),
+    (
         "negative_mass",
         49,
         "links.tube.mass_kg",
@@ -471,6 +477,24 @@ fn a_report_replaces_an_earlier_one_without_stale_pages() {
 fn a_bad_twist_in_an_id_is_blamed_on_the_id_once() {
     let (code, _, err) = mrr(&["dh", "-a", "thesis:AA-RR-RR@0,0,0,0,45,0"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("1 problem") && err.contains("the id's twist 5 (45 deg)"), "{err}");
+    assert!(
+        err.contains("1 problem") && err.contains("the id's twist 5 (45 deg)"),
+        "{err}"
+    );
     assert!(!err.contains("layouts.yaml"), "{err}");
+}
+
+/// A catalog file too large to be one is refused without being parsed.
+#[test]
+fn a_catalog_file_over_the_size_limit_is_refused() {
+    let path = std::env::temp_dir().join(format!("mrr-huge-{}.yaml", std::process::id()));
+    let big = "# padding\n".repeat((1 << 20) / 10 + 1);
+    std::fs::write(&path, big).unwrap();
+    let (code, _, err) = mrr(&["--catalog", path.to_str().unwrap(), "catalog", "validate"]);
+    std::fs::remove_file(&path).ok();
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("a catalog file is at most 1048576 bytes"),
+        "{err}"
+    );
 }

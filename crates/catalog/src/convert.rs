@@ -44,25 +44,66 @@ impl Ctx<'_> {
         }
     }
 
-    /// `v * scale`, which must be finite and > 0.
+    /// `v * scale`, which must be finite, > 0 and plausible.
     fn positive(&mut self, field: &str, v: f64, scale: f64) -> f64 {
-        if self.finite(field, v) && v <= 0.0 {
-            self.err(field, Problem::NotPositive { value: v });
+        if self.finite(field, v) {
+            if v <= 0.0 {
+                self.err(field, Problem::NotPositive { value: v });
+            } else {
+                self.plausible(field, v);
+            }
         }
         v * scale
     }
 
-    /// `v * scale`, which must be finite and >= 0.
+    /// `v * scale`, which must be finite, >= 0 and plausible.
     fn non_negative(&mut self, field: &str, v: f64, scale: f64) -> f64 {
-        if self.finite(field, v) && v < 0.0 {
-            self.err(field, Problem::Negative { value: v });
+        if self.finite(field, v) {
+            if v < 0.0 {
+                self.err(field, Problem::Negative { value: v });
+            } else {
+                self.plausible(field, v);
+            }
         }
         v * scale
+    }
+
+    /// A value beyond anything a module of a modular arm has is a typo (a
+    /// mass of 1e300 kg), refused with the limit for its unit.
+    fn plausible(&mut self, field: &str, v: f64) {
+        let name = field.rsplit('.').next().unwrap_or(field);
+        let name = name.split('[').next().unwrap_or(name);
+        if let Some(&(_, max, unit)) = PLAUSIBLE.iter().find(|(suffix, ..)| name.ends_with(suffix))
+        {
+            if v.abs() > max {
+                self.err(
+                    field,
+                    Problem::Implausible {
+                        value: v,
+                        max,
+                        unit,
+                    },
+                );
+            }
+        } else if name == "ratio" && v > 1.0e4 {
+            let (max, unit) = (1.0e4, "");
+            self.err(
+                field,
+                Problem::Implausible {
+                    value: v,
+                    max,
+                    unit,
+                },
+            );
+        }
     }
 
     fn vec3(&mut self, field: &str, v: [f64; 3], scale: f64) -> Vector3<f64> {
         for (i, x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), *x);
+            let f = format!("{field}[{i}]");
+            if self.finite(&f, *x) {
+                self.plausible(&f, *x);
+            }
         }
         Vector3::from(v) * scale
     }
@@ -761,6 +802,23 @@ fn push(diags: &mut Vec<Diagnostic>, source: &Source, field: Option<&str>, probl
     }
     diags.push(Diagnostic { source, problem });
 }
+
+/// The largest plausible value by field-name unit: ten times anything a
+/// module of a modular arm plausibly has (the thesis's largest joint is
+/// 8.6 kg, 196 N m, 3.3e4 N m/rad, a metre long).
+const PLAUSIBLE: [(&str, f64, &str); 10] = [
+    // Bearing load ratings are in kg-force, far above any mass.
+    ("_load_kg", 1.0e5, "kg"),
+    ("_kg", 1.0e3, "kg"),
+    ("_mm", 1.0e4, "mm"),
+    ("_nm", 1.0e5, "N m"),
+    ("_nms", 1.0e4, "N m s/rad"),
+    ("_nm_per_rad", 1.0e8, "N m/rad"),
+    ("_nm_per_rad3", 1.0e12, "N m/rad^3"),
+    ("_rpm", 1.0e5, "rpm"),
+    ("_kgm2", 1.0e2, "kg m^2"),
+    ("_deg", 1.0e4, "deg"),
+];
 
 /// Names declared in catalog files that could not be read.
 #[derive(Debug, Default)]

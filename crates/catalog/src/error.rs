@@ -42,6 +42,14 @@ pub enum Problem {
     NotFinite { value: f64 },
     /// A number that must be positive is not.
     NotPositive { value: f64 },
+    /// A value far beyond any module's (a typo such as 1e300 kg).
+    Implausible {
+        value: f64,
+        max: f64,
+        unit: &'static str,
+    },
+    /// A file too large to be a module catalog.
+    TooLarge { bytes: usize, max: usize },
     /// A number that must not be negative is.
     Negative { value: f64 },
     /// A value outside its allowed set.
@@ -89,6 +97,14 @@ impl fmt::Display for Problem {
             Problem::Parse { message } => write!(f, "{message}"),
             Problem::NotFinite { value } => write!(f, "{value} is not a finite number"),
             Problem::NotPositive { value } => write!(f, "must be positive, is {value}"),
+            Problem::Implausible { value, max, unit } => write!(
+                f,
+                "{value} {unit} is beyond any module of a modular arm (at most {max} {unit}); a typo?"
+            ),
+            Problem::TooLarge { bytes, max } => write!(
+                f,
+                "{bytes} bytes: a catalog file is at most {max} bytes (the shipped catalog's files are a few kB)"
+            ),
             Problem::Negative { value } => write!(f, "must not be negative, is {value}"),
             Problem::InvalidValue { value, expected } => write!(f, "`{value}` is not {expected}"),
             Problem::NotUnitVector { value } => write!(f, "{value:?} is not a unit vector"),

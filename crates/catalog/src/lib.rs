@@ -125,6 +125,9 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
     Ok(())
 }
 
+/// The largest catalog file read, bytes.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+
 /// Load a catalog from in-memory files `(name, text)`. Never panics, for any
 /// bytes: every problem of every file comes back in [`Error::Invalid`].
 pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
@@ -134,6 +137,21 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
     // a follow-on of that file's error, not a problem of its own.
     let mut unread = convert::Unread::default();
     for (path, text) in files {
+        if text.len() > MAX_FILE_BYTES {
+            diags.push(Diagnostic {
+                source: Source {
+                    file: path.clone(),
+                    line: 1,
+                    column: 1,
+                    field: String::new(),
+                },
+                problem: Problem::TooLarge {
+                    bytes: text.len(),
+                    max: MAX_FILE_BYTES,
+                },
+            });
+            continue;
+        }
         let loc = Locator::new(text);
         let parsed: raw::File = if text.trim().is_empty()
             || loc.find("").is_none() && !has_content(text)
