@@ -261,3 +261,40 @@ pub struct AtJoints {
     #[command(flatten)]
     pub q: JointArgs,
 }
+
+/// `--rt`, `--rt-priority`, `--cpu`: real-time settings of a wall-clock node.
+#[derive(Debug, Clone, Args)]
+pub struct RtArgs {
+    /// Run in real time: memory locked, SCHED_FIFO at --rt-priority,
+    /// timer slack 1 ns. A setting the process has no right to is warned
+    /// about and skipped.
+    #[arg(long)]
+    pub rt: bool,
+    /// SCHED_FIFO priority with --rt, 1 to 99.
+    #[arg(long, default_value_t = mrr_transport::rt::DEFAULT_PRIORITY, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: u8,
+    /// Pin the node to this CPU (with or without --rt).
+    #[arg(long, value_name = "N")]
+    pub cpu: Option<usize>,
+}
+
+impl RtArgs {
+    /// Apply what was asked for; warnings go to standard error.
+    pub fn apply(&self) {
+        if !self.rt && self.cpu.is_none() {
+            return;
+        }
+        let opts = mrr_transport::rt::RtOptions {
+            priority: self.rt_priority,
+            cpu: self.cpu,
+        };
+        let r = if self.rt {
+            mrr_transport::rt::apply(&opts)
+        } else {
+            mrr_transport::rt::pin(self.cpu)
+        };
+        for w in &r.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+}

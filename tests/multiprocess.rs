@@ -13,9 +13,10 @@ use std::process::{Command, Stdio};
 /// outlive the controller), `control run` at 500 Hz for `seconds` with
 /// `extra` options; the controller's and the drives' reports.
 ///
-/// The watchdogs allow 50 ms of silence (25 cycles) and 1 s without a
-/// heartbeat: a shared 2-core CI machine can stall a process for a few
-/// milliseconds; a lost drive is still caught within a tenth of a second.
+/// With the commands' own defaults, as the README gives them: the
+/// watchdogs allow 50 ms (controller) and 50 cycles (drives) of silence and
+/// 1 s without a heartbeat, over the stalls of up to about 15 ms measured
+/// here; a lost drive is still caught within a tenth of a second.
 fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, Value) {
     let spawn = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_mrr"))
@@ -35,8 +36,6 @@ fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, V
         "puma",
         "--duration",
         &drive_s,
-        "--watchdog",
-        "25",
         "--format",
         "json",
     ]);
@@ -51,10 +50,6 @@ fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, V
         "500",
         "--duration",
         &control_s,
-        "--watchdog",
-        "25",
-        "--heartbeat-timeout",
-        "1",
         "--format",
         "json",
     ];

@@ -32,6 +32,8 @@ pub enum Action {
         /// Stop after this many seconds (default: run until killed).
         #[arg(long)]
         duration: Option<f64>,
+        #[command(flatten)]
+        rt: crate::input::RtArgs,
     },
 }
 
@@ -41,11 +43,14 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
         bitrate,
         allow_remote,
         duration,
+        ref rt,
     } = a.action;
     if !(bitrate.is_finite() && bitrate > 0.0) {
         return Err(anyhow!("--bitrate must be positive").into());
     }
     let listener = socketcand::bind(listen, allow_remote)?;
+    // Before the relay and client threads start: they inherit it.
+    rt.apply();
     let addr = listener.local_addr().map_err(Failure::internal)?;
     stdout(&format!("listening on {addr}\n"))?;
     let stop = Arc::new(AtomicBool::new(false));

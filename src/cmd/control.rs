@@ -47,11 +47,13 @@ pub struct RunArgs {
     /// (default: the bounds file's; never faster than it).
     #[arg(long)]
     pub trajectory: Option<SineSpec>,
-    /// Cycles without feedback before a quick stop.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub watchdog: u32,
-    /// Heartbeat consumer timeout, s.
-    #[arg(long, default_value_t = 0.35)]
+    /// Cycles without feedback before a quick stop. Default: 50 ms of
+    /// cycles (25 at 500 Hz, at least 3): a quiet 2-core machine here stalls
+    /// a process for up to about 15 ms (docs/benchmarks.md).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub watchdog: Option<u32>,
+    /// Heartbeat consumer timeout, s (the drives beat every 0.1 s).
+    #[arg(long, default_value_t = mrr_nodes::HEARTBEAT_TIMEOUT_S)]
     pub heartbeat_timeout: f64,
     /// After a reaction, try a fault reset this many seconds later.
     #[arg(long, value_name = "SECONDS")]
@@ -68,6 +70,8 @@ pub struct RunArgs {
     /// sign of the link velocity error, the reading that makes 4.20 hold).
     #[arg(long, default_value = "printed")]
     pub delta_f: DeltaF,
+    #[command(flatten)]
+    pub rt: crate::input::RtArgs,
 }
 
 pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
@@ -87,7 +91,7 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     )
     .with_context(|| format!("`{}` at --rate {}", a.bounds.display(), a.rate))?;
     let cfg = ControllerConfig {
-        watchdog_cycles: a.watchdog,
+        watchdog_cycles: a.watchdog.unwrap_or(cfg.watchdog_cycles),
         heartbeat_timeout: a.heartbeat_timeout,
         fault_reset: a.fault_reset,
         sdo_timeout: a.sdo_timeout,
@@ -98,6 +102,7 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
         traj: vec![sine.sinusoid(0.0); file.joints.len()],
         duration: a.duration,
     };
+    a.rt.apply();
     let r = on_bus(&a.bus, run)?;
     emit(g.format, &r)?;
     crate::output::outcome(r.reaction.as_ref(), r.cycles)

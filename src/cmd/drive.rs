@@ -53,9 +53,13 @@ pub struct EmulateArgs {
     /// Seed of the plant's sensor noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// SYNCs without a fresh command before a drive quick-stops itself.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    /// SYNCs without a fresh command before a drive quick-stops itself
+    /// (50: 100 ms at 500 Hz, 50 ms at 1 kHz, over the stalls of up to
+    /// about 15 ms measured here; docs/benchmarks.md).
+    #[arg(long, default_value_t = mrr_nodes::DRIVE_WATCHDOG_CYCLES, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub watchdog: u32,
+    #[command(flatten)]
+    pub rt: crate::input::RtArgs,
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
@@ -99,6 +103,7 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
         watchdog_cycles: a.watchdog,
     };
     cfg.check(cat)?;
+    a.rt.apply();
     let r = on_bus(&a.bus, Emulate { cat, cfg: &cfg })?;
     emit(g.format, &r)
 }

@@ -43,6 +43,11 @@ pub fn json_exit(args: &[&str], code: i32) -> Value {
 /// Start `mrr bus serve` on a free loopback port for `seconds`; the child
 /// and the address it printed.
 pub fn serve(seconds: &str) -> (std::process::Child, String) {
+    serve_with(seconds, &[])
+}
+
+/// [`serve`] with more options (`--rt`, say).
+pub fn serve_with(seconds: &str, extra: &[&str]) -> (std::process::Child, String) {
     use std::io::BufRead as _;
     let mut server = Command::new(env!("CARGO_BIN_EXE_mrr"))
         .args([
@@ -53,6 +58,7 @@ pub fn serve(seconds: &str) -> (std::process::Child, String) {
             "--duration",
             seconds,
         ])
+        .args(extra)
         .stdout(std::process::Stdio::piped())
         .spawn()
         .expect("run mrr bus serve");

@@ -150,13 +150,14 @@ impl ControllerConfig {
     /// from each, PID gains by [`PidGains::from_bounds`] at 2 Hz with a 5 ms
     /// derivative filter (the feedback is the motor encoder: a 50 ms filter,
     /// right for a link encoder, lets puma's shoulder drift unstable over
-    /// 20 s at 500 Hz); watchdog 3 cycles, heartbeat timeout 0.35 s, no
+    /// 20 s at 500 Hz); the wall-clock watchdog ([`crate::WATCHDOG_S`] of
+    /// cycles) and heartbeat timeout ([`crate::HEARTBEAT_TIMEOUT_S`]); no
     /// fault reset.
     pub fn from_bounds(bounds: &[mrr_control::JointBounds], rate_hz: f64) -> Self {
         ControllerConfig {
             rate_hz,
-            watchdog_cycles: 3,
-            heartbeat_timeout: 0.35,
+            watchdog_cycles: crate::watchdog_cycles(rate_hz),
+            heartbeat_timeout: crate::HEARTBEAT_TIMEOUT_S,
             fault_reset: None,
             sdo_timeout: SDO_TIMEOUT,
             joints: bounds

@@ -180,6 +180,25 @@ pub fn emulate<B: CanBus>(
     })
 }
 
+/// The wall-clock controller's feedback watchdog, s: over the process
+/// stalls of up to about 15 ms measured on a quiet 2-core machine
+/// (docs/benchmarks.md), short enough that a lost drive is caught within a
+/// few tens of cycles.
+pub const WATCHDOG_S: f64 = 0.05;
+
+/// The heartbeat consumer timeout of the wall-clock controller, s: ten
+/// heartbeats of the drives' 0.1 s.
+pub const HEARTBEAT_TIMEOUT_S: f64 = 1.0;
+
+/// The drives' default for SYNCs without a fresh command before a quick
+/// stop, in wall-clock runs.
+pub const DRIVE_WATCHDOG_CYCLES: u32 = 50;
+
+/// [`WATCHDOG_S`] in cycles at `rate_hz`, at least 3.
+pub fn watchdog_cycles(rate_hz: f64) -> u32 {
+    ((WATCHDOG_S * rate_hz).ceil() as u32).max(3)
+}
+
 /// Cycle-time statistics of the SYNCs the controller sent, microseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Jitter {

@@ -5,7 +5,9 @@
 //!   daemon) and a virtual bus server ([`socketcand::serve`]) that relays
 //!   frames between its clients, each taking its bit time;
 //! - `socketcan` (feature `socketcan`, Linux): a raw SocketCAN socket on
-//!   real hardware.
+//!   real hardware;
+//! - [`rt`]: the real-time setup of a wall-clock node (memory lock,
+//!   `SCHED_FIFO`, CPU pinning, timer slack).
 //!
 //! The I/O-free protocol (frames, CANopen, CiA 402) and the simulated bus
 //! are in `mrr-canopen`. This crate knows nothing about robots.
@@ -16,6 +18,7 @@
 //! assert!(matches!(m, Msg::Frame(..)));
 //! ```
 
+pub mod rt;
 #[cfg(all(feature = "socketcan", target_os = "linux"))]
 pub mod socketcan;
 pub mod socketcand;

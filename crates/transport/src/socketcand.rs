@@ -340,13 +340,48 @@ impl MsgReader {
                     if !self.precise || left.is_zero() {
                         return Ok(Next::Timeout);
                     }
-                    std::thread::sleep(left.min(POLL_STEP));
+                    wait_for(&self.stream, Ready::Read, left);
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 Err(e) => return Err(e.into()),
             }
         }
     }
+}
+
+/// What to wait for on a socket.
+#[derive(Clone, Copy)]
+enum Ready {
+    Read,
+    Write,
+}
+
+/// Wait until `stream` is ready or `timeout` has passed: `ppoll`, which
+/// wakes when a byte arrives and otherwise times out to the nanosecond
+/// (less the thread's timer slack), so a wait neither spins nor oversleeps
+/// by a scheduler tick.
+#[cfg(target_os = "linux")]
+fn wait_for(stream: &TcpStream, ready: Ready, timeout: Duration) {
+    use nix::poll::{PollFd, PollFlags, ppoll};
+    use std::os::fd::AsFd;
+    let flags = match ready {
+        Ready::Read => PollFlags::POLLIN,
+        Ready::Write => PollFlags::POLLOUT,
+    };
+    let mut fds = [PollFd::new(stream.as_fd(), flags)];
+    // An interrupted or failed wait returns early; the caller reads again
+    // and waits for what is left.
+    let _ = ppoll(
+        &mut fds,
+        Some(nix::sys::time::TimeSpec::from_duration(timeout)),
+        None,
+    );
+}
+
+/// Elsewhere: sleep in short steps.
+#[cfg(not(target_os = "linux"))]
+fn wait_for(_stream: &TcpStream, _ready: Ready, timeout: Duration) {
+    std::thread::sleep(timeout.min(POLL_STEP));
 }
 
 /// How long the client waits for each handshake answer.
@@ -389,7 +424,7 @@ impl Client {
                 Ok(0) => return Err(Error::Io(std::io::ErrorKind::WriteZero.into())),
                 Ok(k) => rest = &rest[k..],
                 Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
-                    std::thread::sleep(POLL_STEP);
+                    wait_for(&self.writer, Ready::Write, POLL_STEP);
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 Err(e) => return Err(e.into()),

@@ -1,0 +1,158 @@
+//! The timing soaks: named opt-ins (`#[ignore]`), which `.ci/run` runs by
+//! name; the default suite asserts nothing about wall-clock time.
+//!
+//! - `timing_soak_500_hz_loaded_with_rt`: the three processes with `--rt`
+//!   for 20 s at 500 Hz while two busy loops hog both cores: no reaction,
+//!   and at most 0.5 % of the cycles miss their deadline.
+//! - `timing_table`: SYNC jitter (p99 of |interval - period|), deadline
+//!   misses and reactions for 20 s at 500 Hz and 1 kHz, quiet and loaded,
+//!   each with and without `--rt`, as the table of docs/benchmarks.md.
+//!
+//! `cargo test --release --test wallclock -- --ignored timing` runs both.
+
+use crate::common::{bounds_file, json_of, serve_with, stop};
+use serde_json::Value;
+use std::process::{Child, Command, Stdio};
+
+/// Busy loops, one per core, bounded by `timeout` and killed on drop.
+struct Hogs(Vec<Child>);
+
+impl Hogs {
+    fn start(seconds: u32) -> Hogs {
+        let cores = std::thread::available_parallelism().map_or(2, usize::from);
+        Hogs(
+            (0..cores)
+                .map(|_| {
+                    Command::new("timeout")
+                        .args([&seconds.to_string(), "sh", "-c", "while :; do :; done"])
+                        .spawn()
+                        .expect("timeout and sh")
+                })
+                .collect(),
+        )
+    }
+}
+
+impl Drop for Hogs {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            c.kill().ok();
+            c.wait().ok();
+        }
+    }
+}
+
+/// One run of the loop with the commands' defaults: the controller's
+/// report.
+fn run(rate: u32, seconds: u32, rt: bool) -> Value {
+    let dir = std::env::temp_dir().join(format!("mrr-soak-{}-{rate}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bounds = bounds_file(&dir, "puma", "sine:10,2");
+    let rt: &[&str] = if rt { &["--rt"] } else { &[] };
+    let (server, addr) = serve_with(&(seconds + 8).to_string(), rt);
+    let spawn = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_mrr"))
+            .args(args)
+            .args(rt)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let drive_s = (seconds + 4).to_string();
+    let drives = spawn(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        &drive_s,
+        "--format",
+        "json",
+    ]);
+    let (rate_s, secs) = (rate.to_string(), seconds.to_string());
+    let control = spawn(&[
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--rate",
+        &rate_s,
+        "--duration",
+        &secs,
+        "--format",
+        "json",
+    ]);
+    let out = control.wait_with_output().unwrap();
+    let report: Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    json_of(drives, "drive emulate");
+    stop(server);
+    std::fs::remove_dir_all(&dir).ok();
+    report
+}
+
+fn row(r: &Value) -> (f64, f64, f64, String) {
+    let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let cycles = f(&r["cycles"]);
+    let misses = f(&r["deadline_misses"]);
+    let reaction = if r["reaction"].is_null() {
+        "none".to_string()
+    } else {
+        format!(
+            "{} at {:.2} s",
+            r["reaction"]["kind"].as_str().unwrap_or("?"),
+            f(&r["reaction"]["at"])
+        )
+    };
+    (
+        f(&r["cycle_time_us"]["p99_abs_dev"]),
+        cycles,
+        misses,
+        reaction,
+    )
+}
+
+#[test]
+#[ignore = "a timing soak: run by name (.ci/run does)"]
+fn timing_soak_500_hz_loaded_with_rt() {
+    let _hogs = Hogs::start(30);
+    let r = run(500, 20, true);
+    let (p99, cycles, misses, reaction) = row(&r);
+    eprintln!(
+        "500 Hz, loaded, --rt: p99 {p99:.0} us, {misses} misses in {cycles} cycles, reaction {reaction}"
+    );
+    assert!(r["reaction"].is_null(), "{r}");
+    assert!(cycles > 0.9 * 500.0 * 20.0, "{r}");
+    assert!(
+        misses <= 0.005 * cycles,
+        "{misses} of {cycles} cycles missed their deadline"
+    );
+}
+
+#[test]
+#[ignore = "a timing table for docs/benchmarks.md: run by name"]
+fn timing_table() {
+    println!("| rate | machine | --rt | SYNC p99 abs dev (us) | deadline misses | reaction |");
+    println!("|---|---|---|---|---|---|");
+    for rate in [500, 1000] {
+        for loaded in [false, true] {
+            for rt in [false, true] {
+                let hogs = loaded.then(|| Hogs::start(30));
+                let r = run(rate, 20, rt);
+                drop(hogs);
+                let (p99, cycles, misses, reaction) = row(&r);
+                println!(
+                    "| {rate} Hz | {} | {} | {p99:.0} | {misses} of {cycles} ({:.2} %) | {reaction} |",
+                    if loaded { "2 busy loops" } else { "quiet" },
+                    if rt { "yes" } else { "no" },
+                    100.0 * misses / cycles.max(1.0)
+                );
+            }
+        }
+    }
+}
