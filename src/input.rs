@@ -281,6 +281,9 @@ pub struct RtArgs {
 impl RtArgs {
     /// Apply what was asked for; warnings go to standard error.
     pub fn apply(&self) {
+        if let Err(w) = mrr_transport::rt::precise_timers() {
+            eprintln!("warning: {w}");
+        }
         if !self.rt && self.cpu.is_none() {
             return;
         }

@@ -498,3 +498,15 @@ fn a_catalog_file_over_the_size_limit_is_refused() {
         "{err}"
     );
 }
+
+/// A sample count whose buffers cannot be had is refused (exit 2) with the
+/// memory it needs and the largest count that fits, not an abort (134).
+#[test]
+fn a_sample_count_too_large_for_memory_is_refused_with_the_memory() {
+    let (code, _, err) = mrr(&["screen", "--samples", "100000000000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("GiB per assembly") && err.contains("at most"),
+        "{err}"
+    );
+}

@@ -34,9 +34,14 @@ impl Hogs {
 }
 
 impl Drop for Hogs {
+    /// SIGTERM to each `timeout`, which passes it on to its loop (a SIGKILL
+    /// would orphan the loop, still spinning).
     fn drop(&mut self) {
         for c in &mut self.0 {
-            c.kill().ok();
+            Command::new("kill")
+                .args(["-TERM", &c.id().to_string()])
+                .status()
+                .ok();
             c.wait().ok();
         }
     }

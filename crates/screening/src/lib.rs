@@ -294,7 +294,20 @@ fn line_distance(p: &Vector3<f64>, o: &Vector3<f64>, u: &Vector3<f64>) -> f64 {
     (d - u * u.dot(&d)).norm()
 }
 
+/// The most memory the per-sample buffers of one assembly may take, bytes
+/// (rayon screens one assembly per core at once).
+pub const MAX_SAMPLE_BYTES: u64 = 4 << 30;
+
 impl Config {
+    /// The memory one assembly's samples take: manipulability and inverse
+    /// condition (8 bytes each), an occupied-voxel entry (up to 40 bytes
+    /// with the hash set's overhead), and a kept sample (40 bytes) for a
+    /// report.
+    pub fn memory_per_assembly(&self) -> u64 {
+        let per = 16 + 40 + if self.keep_samples { 40 } else { 0 };
+        (self.samples as u64).saturating_mul(per)
+    }
+
     /// Refuse settings that cannot screen: no samples, a zero sweep step
     /// (it would never end), a negative margin (it would grow shapes).
     pub fn check(&self) -> Result<(), Error> {
@@ -303,6 +316,19 @@ impl Config {
             return Err(Error::Config {
                 name: "samples",
                 why: "at least one sample".into(),
+            });
+        }
+        let bytes = cfg.memory_per_assembly();
+        if bytes > MAX_SAMPLE_BYTES {
+            return Err(Error::Config {
+                name: "samples",
+                why: format!(
+                    "{} samples need about {:.1} GiB per assembly in screening, over the {} GiB limit; at most {} samples",
+                    cfg.samples,
+                    bytes as f64 / f64::from(1u32 << 30),
+                    MAX_SAMPLE_BYTES >> 30,
+                    MAX_SAMPLE_BYTES / (bytes / cfg.samples as u64).max(1)
+                ),
             });
         }
         // A zero sweep step would never end; a negative margin would grow shapes.

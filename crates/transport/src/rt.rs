@@ -44,6 +44,20 @@ pub struct RtReport {
     pub warnings: Vec<String>,
 }
 
+/// Timer slack 1 ns for the calling thread (and the threads it creates):
+/// needs no privilege, and a timed wait then wakes when asked rather than
+/// up to 50 us later. Every wall-clock node sets it, `--rt` or not.
+#[cfg(target_os = "linux")]
+pub fn precise_timers() -> Result<(), String> {
+    nix::sys::prctl::set_timerslack(1).map_err(|e| format!("timer slack: {e}"))
+}
+
+/// Elsewhere: nothing to set.
+#[cfg(not(target_os = "linux"))]
+pub fn precise_timers() -> Result<(), String> {
+    Ok(())
+}
+
 /// Pin the calling thread to `cpu` only, nothing else.
 #[cfg(target_os = "linux")]
 pub fn pin(cpu: Option<usize>) -> RtReport {
