@@ -4,10 +4,8 @@
 //! two cores while it runs.
 
 use crate::common;
-use common::{json_of, serve, stop};
 
 use serde_json::Value;
-use std::process::{Command, Stdio};
 
 /// One run over a fresh `mrr bus serve`: drives for `seconds + 4` s (they
 /// outlive the controller), `control run` at 500 Hz for `seconds` with
@@ -18,48 +16,7 @@ use std::process::{Command, Stdio};
 /// 1 s without a heartbeat, over the stalls of up to about 15 ms measured
 /// here; a lost drive is still caught within a tenth of a second.
 fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, Value) {
-    let spawn = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_mrr"))
-            .args(args)
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
-    let (server, addr) = serve(&(seconds + 8).to_string());
-    let (drive_s, control_s) = ((seconds + 4).to_string(), seconds.to_string());
-    let drives = spawn(&[
-        "drive",
-        "emulate",
-        "--bus",
-        &addr,
-        "--assembly",
-        "puma",
-        "--duration",
-        &drive_s,
-        "--format",
-        "json",
-    ]);
-    let mut args = vec![
-        "control",
-        "run",
-        "--bus",
-        &addr,
-        "--bounds",
-        bounds.to_str().unwrap(),
-        "--rate",
-        "500",
-        "--duration",
-        &control_s,
-        "--format",
-        "json",
-    ];
-    args.extend_from_slice(extra);
-    let control = spawn(&args);
-    let c = json_of(control, &format!("control run {extra:?}"));
-    let d = json_of(drives, "drive emulate");
-    stop(server);
-    eprintln!("control {extra:?}: {c}\ndrives: {d}");
-    (c, d)
+    common::run_three(bounds, (500, seconds), &[], extra)
 }
 
 #[test]

@@ -10,9 +10,9 @@
 //!
 //! `cargo test --release --test wallclock -- --ignored timing` runs both.
 
-use crate::common::{bounds_file, json_of, serve_with, stop};
+use crate::common::{bounds_file, run_three};
 use serde_json::Value;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 
 /// Busy loops, one per core, bounded by `timeout` and killed on drop.
 struct Hogs(Vec<Child>);
@@ -53,50 +53,8 @@ fn run(rate: u32, seconds: u32, rt: bool) -> Value {
     let dir = std::env::temp_dir().join(format!("mrr-soak-{}-{rate}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bounds = bounds_file(&dir, "puma", "sine:10,2");
-    let rt: &[&str] = if rt { &["--rt"] } else { &[] };
-    let (server, addr) = serve_with(&(seconds + 8).to_string(), rt);
-    let spawn = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_mrr"))
-            .args(args)
-            .args(rt)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
-    let drive_s = (seconds + 4).to_string();
-    let drives = spawn(&[
-        "drive",
-        "emulate",
-        "--bus",
-        &addr,
-        "--assembly",
-        "puma",
-        "--duration",
-        &drive_s,
-        "--format",
-        "json",
-    ]);
-    let (rate_s, secs) = (rate.to_string(), seconds.to_string());
-    let control = spawn(&[
-        "control",
-        "run",
-        "--bus",
-        &addr,
-        "--bounds",
-        bounds.to_str().unwrap(),
-        "--rate",
-        &rate_s,
-        "--duration",
-        &secs,
-        "--format",
-        "json",
-    ]);
-    let out = control.wait_with_output().unwrap();
-    let report: Value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
-    json_of(drives, "drive emulate");
-    stop(server);
+    let all: &[&str] = if rt { &["--rt"] } else { &[] };
+    let (report, _) = run_three(&bounds, (rate, seconds), all, &[]);
     std::fs::remove_dir_all(&dir).ok();
     report
 }

@@ -114,3 +114,72 @@ pub fn bounds_file(dir: &std::path::Path, assembly: &str, trajectory: &str) -> s
     std::fs::write(&path, yaml).expect("write the bounds file");
     path
 }
+
+/// The three processes of the loop on a fresh `mrr bus serve`, with the
+/// commands' defaults: drives for `seconds + 4` s (they outlive the
+/// controller), `control run` at `rate` for `seconds`. `all` goes to every
+/// process (`--rt`), `control` to the controller only. The controller's
+/// report (whatever its exit) and the drives'.
+pub fn run_three(
+    bounds: &std::path::Path,
+    (rate, seconds): (u32, u32),
+    all: &[&str],
+    control: &[&str],
+) -> (Value, Value) {
+    let spawn = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_mrr"))
+            .args(args)
+            .args(all)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (server, addr) = serve_with(&(seconds + 8).to_string(), all);
+    let (drive_s, rate_s, secs) = (
+        (seconds + 4).to_string(),
+        rate.to_string(),
+        seconds.to_string(),
+    );
+    let drives = spawn(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        &drive_s,
+        "--format",
+        "json",
+    ]);
+    let mut args = vec![
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--rate",
+        &rate_s,
+        "--duration",
+        &secs,
+        "--format",
+        "json",
+    ];
+    args.extend_from_slice(control);
+    let out = spawn(&args).wait_with_output().unwrap();
+    let c: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "control run {control:?}: {e}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    let d = json_of(drives, "drive emulate");
+    stop(server);
+    eprintln!(
+        "control {control:?} (exit {:?}): {c}\ndrives: {d}",
+        out.status.code()
+    );
+    (c, d)
+}
