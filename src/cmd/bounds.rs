@@ -28,9 +28,15 @@ pub struct Args {
     /// Link-side proportional gain of the fictitious control, 1/s^2.
     #[arg(long, default_value_t = 100.0)]
     pub kp: f64,
-    /// Workspace samples.
-    #[arg(long, default_value_t = 512)]
-    pub samples: usize,
+    /// The bound search stops refining once a bound is within this fraction
+    /// of the largest value found; the bound is proven either way.
+    #[arg(long, default_value_t = mrr_control::Config::TOLERANCE)]
+    pub tolerance: f64,
+    /// The bound search's work per bound, in coefficient passes (the default
+    /// takes about 0.1 s a bound); more work gives tighter bounds on 5- and
+    /// 6-joint robots.
+    #[arg(long, default_value_t = mrr_control::Config::WORK)]
+    pub work: usize,
 }
 
 impl Table for BoundsFile {
@@ -79,16 +85,23 @@ impl Table for BoundsFile {
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let (asm, model) = a.assembly.model(cat)?;
-    if a.samples == 0 || !(a.kp.is_finite() && a.kp > 0.0) {
-        return Err(anyhow!("--samples and --kp must be positive").into());
+    if a.work == 0 || !(a.kp.is_finite() && a.kp > 0.0) {
+        return Err(anyhow!("--work and --kp must be positive").into());
+    }
+    if !(a.tolerance.is_finite() && a.tolerance >= 0.0) {
+        return Err(anyhow!(
+            "--tolerance {}: must be a finite fraction >= 0",
+            a.tolerance
+        )
+        .into());
     }
     let motion = a.trajectory.motion();
     let cfg = mrr_control::Config {
-        samples: a.samples,
         payload_max: a.payload,
         motion: vec![motion; model.dof()],
         link_kp: a.kp,
-        margin: 0.05,
+        tolerance: a.tolerance,
+        work: a.work,
     };
     let joints = mrr_control::joint_bounds(&model, cat, &cfg)?;
     emit(
@@ -99,7 +112,8 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             trajectory: a.trajectory.to_string(),
             motion,
             link_kp: a.kp,
-            samples: a.samples,
+            tolerance: a.tolerance,
+            work: a.work,
             joints,
         },
     )

@@ -15,7 +15,7 @@ fn control(c: &mut Criterion) {
         &model,
         &cat,
         &Config {
-            samples: 64,
+            work: 2_000_000,
             ..Config::for_sinusoid(4, 1.5, 10.0)
         },
     )

@@ -5,17 +5,18 @@
 //! Each joint's controller knows nothing about the rest of the robot but
 //! bounds: on its link-side inertia (eq. 4.8), friction (4.9), flexspline
 //! stiffness (4.10) and disturbance (4.11: gravity and the coupling torque
-//! of the other joints' motion). [`joint_bounds`] computes them for an
-//! assembly over a deterministic sample of its workspace and a payload
-//! range, and builds the constants of the control law from them: K10 to K13
+//! of the other joints' motion). [`joint_bounds`] proves them for an
+//! assembly over its whole joint box, motion box and payload range (branch
+//! and bound with interval arithmetic), and builds the constants of the
+//! control law from them: K10 to K13
 //! (4.15-4.16), K20 to K23 (4.26-4.27), K30, K31 and their primed forms
 //! (4.35-4.39), all in this crate's units (ARCHITECTURE.md maps them to the
 //! thesis's).
 //!
-//! Sampled maxima can miss the true maximum between samples; every sampled
-//! bound is inflated by `Config::margin` (5 % by default, plus 1e-9 for
-//! extremes that are round-off), and the tests
-//! check the bounds against the states of a simulated run.
+//! The bounds are proofs, not samples: each is the highest upper bound of
+//! an interval enclosure left when the search stops, and each comes with
+//! its tightness (the largest value found over the bound). The tests try to
+//! break them with an optimizer that climbs toward each maximum.
 //!
 //! ```
 //! let catalog = mrr_catalog::embedded().unwrap();
@@ -27,6 +28,7 @@
 //! ```
 
 mod law;
+mod sound;
 mod spec;
 mod trajectory;
 
@@ -37,9 +39,10 @@ pub use spec::{DEFAULT_EPS, SineSpec, SpecError};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
-use mrr_dynamics::{FlexJoint, Payload, Rigid, flex_joints, invert_spring};
+use mrr_dynamics::{FlexJoint, Payload, flex_joints, invert_spring};
 use mrr_kinematics::Model;
 use serde::{Deserialize, Serialize};
+use sound::{Chain, Extreme, Quantity, Search};
 
 /// Why bounds could not be computed.
 #[derive(Debug, thiserror::Error)]
@@ -95,8 +98,6 @@ impl MotionBounds {
 /// Settings of [`joint_bounds`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Config {
-    /// Workspace samples (Halton, within limits).
-    pub samples: usize,
     /// Largest payload at the tool centre point, kg (the smallest is 0).
     pub payload_max: f64,
     /// Desired-motion bounds of every joint.
@@ -104,21 +105,31 @@ pub struct Config {
     /// Link-side proportional gain of the fictitious control (thesis K1 of
     /// eq. 4.17), 1/s^2; enters K31.
     pub link_kp: f64,
-    /// Relative inflation of every sampled bound.
-    pub margin: f64,
+    /// The search stops refining a bound once it is within this fraction
+    /// of the largest value found (it is a proven bound either way).
+    pub tolerance: f64,
+    /// The search's budget per bound, in coefficient passes (a box costs
+    /// one pass over every coefficient of the bound's terms); past it the
+    /// search reports the bound proven so far.
+    pub work: usize,
 }
 
 impl Config {
+    /// Default search tolerance: 2 %.
+    pub const TOLERANCE: f64 = 0.02;
+    /// Default work per bound: about 0.1 s on one core here.
+    pub const WORK: usize = 40_000_000;
+
     /// `n` joints all following `A sin(2 pi t / T)`, the thesis's 13.6 kg
-    /// payload range, 512 samples, link gain 100 /s^2 (assumed; table 5.7
-    /// does not print it), 5 % margin.
+    /// payload range, link gain 100 /s^2 (assumed; table 5.7 does not print
+    /// it), the default search.
     pub fn for_sinusoid(n: usize, amplitude: f64, period: f64) -> Self {
         Config {
-            samples: 512,
             payload_max: Payload::THESIS_WRIST_KG,
             motion: vec![MotionBounds::sinusoid(amplitude, period); n],
             link_kp: 100.0,
-            margin: 0.05,
+            tolerance: Config::TOLERANCE,
+            work: Config::WORK,
         }
     }
 }
@@ -139,7 +150,7 @@ pub struct FrictionBound {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Constants {
-    /// K10 = F_ls + max |g| + disturbance bound, N m.
+    /// K10 = F_ls + max |g| + the disturbance bound (4.11, inertia mismatch included), N m.
     pub k10: f64,
     /// K11 = K_s1 (our k1), N m/rad.
     pub k11: f64,
@@ -182,7 +193,8 @@ pub struct JointBounds {
     pub gravity: f64,
     /// max |sum_{j != i} M_ij qdd_j + c_i(q, qd)| for the motion bounds, N m.
     pub coupling: f64,
-    /// The disturbance bound of 4.11: the coupling torque, N m.
+    /// The disturbance bound of 4.11: the coupling torque plus the inertia
+    /// mismatch `(J_max - J_min) qdd_max`, N m.
     pub disturbance: f64,
     /// Link-side friction (4.9).
     pub friction: FrictionBound,
@@ -202,6 +214,29 @@ pub struct JointBounds {
     pub torque_limit: f64,
     /// The control-law constants.
     pub constants: Constants,
+    /// How close each proven bound is to the extreme the search found.
+    pub tightness: Tightness,
+}
+
+/// The largest value a bound's search found, divided by the bound (the
+/// bound divided by the smallest value found, for the lower inertia
+/// bound): 1 is exact. `None` where the bound is round-off (the gravity
+/// torque about a vertical axis).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tightness {
+    /// Of `inertia[0]`.
+    pub inertia_min: Option<f64>,
+    /// Of `inertia[1]`.
+    pub inertia_max: Option<f64>,
+    /// Of `gravity`.
+    pub gravity: Option<f64>,
+    /// Of `coupling`.
+    pub coupling: Option<f64>,
+}
+
+fn ratio(found: f64, bound: f64) -> Option<f64> {
+    (bound > 1e-9 && found.is_finite()).then(|| (found / bound).clamp(0.0, 1.0))
 }
 
 /// The document `mrr bounds` writes and `mrr control run --bounds` reads:
@@ -219,8 +254,10 @@ pub struct BoundsFile {
     pub motion: MotionBounds,
     /// Link gain used for K31, 1/s^2.
     pub link_kp: f64,
-    /// Workspace samples.
-    pub samples: usize,
+    /// The search's relative tolerance.
+    pub tolerance: f64,
+    /// The search's work per bound.
+    pub work: usize,
     /// One per joint, in chain order.
     pub joints: Vec<JointBounds>,
 }
@@ -279,71 +316,40 @@ impl BoundsFile {
     }
 }
 
-/// The sampled extremes of each joint's diagonal inertia, gravity torque
-/// and coupling torque, over the Halton sample and both payload ends.
+/// The proven extremes of each joint's diagonal inertia, gravity torque
+/// and coupling torque (`sound`).
 struct Extremes {
-    jmin: Vec<f64>,
-    jmax: Vec<f64>,
-    gmax: Vec<f64>,
-    cmax: Vec<f64>,
+    jmin: Vec<Extreme>,
+    jmax: Vec<Extreme>,
+    gmax: Vec<Extreme>,
+    cmax: Vec<Extreme>,
 }
 
-fn sampled_extremes(model: &Model, cfg: &Config) -> Extremes {
+fn proven_extremes(model: &Model, cfg: &Config) -> Extremes {
     let n = model.dof();
+    let chain = Chain::new(model, nalgebra::Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
     let limits: Vec<(f64, f64)> = model.limits().collect();
-    let (mut jmin, mut jmax, mut gmax, mut cmax) = (
-        vec![f64::INFINITY; n],
-        vec![0.0f64; n],
-        vec![0.0f64; n],
-        vec![0.0f64; n],
-    );
-    let mut q = vec![0.0; n];
-    let (mut g, mut c) = (vec![0.0; n], vec![0.0; n]);
-    let mut v = vec![0.0; n];
-    for payload in [0.0, cfg.payload_max] {
-        let mut d = Rigid::new(
-            model,
-            (payload > 0.0).then(|| Payload::point(payload)).as_ref(),
-        );
-        for s in 0..cfg.samples {
-            mrr_kinematics::sample::joint_sample(s, &limits, &mut q);
-            d.gravity_torques(&q, &mut g);
-            let m = d.mass_matrix(&q).clone();
-            for i in 0..n {
-                jmin[i] = jmin[i].min(m[(i, i)]);
-                jmax[i] = jmax[i].max(m[(i, i)]);
-                gmax[i] = gmax[i].max(g[i].abs());
-            }
-            // Coriolis is quadratic in qd: its extremes over the velocity
-            // box are sampled at the box's vertices.
-            let mut best_c = vec![0.0f64; n];
-            for signs in 0..(1u32 << n) {
-                for j in 0..n {
-                    v[j] = if signs >> j & 1 == 1 {
-                        cfg.motion[j].velocity
-                    } else {
-                        -cfg.motion[j].velocity
-                    };
-                }
-                d.coriolis(&q, &v, &mut c);
-                for i in 0..n {
-                    best_c[i] = best_c[i].max(c[i].abs());
-                }
-            }
-            for i in 0..n {
-                let inertial: f64 = (0..n)
-                    .filter(|&j| j != i)
-                    .map(|j| m[(i, j)].abs() * cfg.motion[j].acceleration)
-                    .sum();
-                cmax[i] = cmax[i].max(inertial + best_c[i]);
-            }
-        }
-    }
+    let velocity: Vec<f64> = cfg.motion.iter().map(|m| m.velocity).collect();
+    let acceleration: Vec<f64> = cfg.motion.iter().map(|m| m.acceleration).collect();
+    let search = Search {
+        limits: &limits,
+        payload_max: cfg.payload_max,
+        velocity: &velocity,
+        acceleration: &acceleration,
+        tolerance: cfg.tolerance,
+        work: cfg.work,
+    };
+    let all = |q: Quantity| -> Vec<Extreme> {
+        (0..chain.dof())
+            .map(|i| chain.extreme(i, q, &search))
+            .collect()
+    };
+    debug_assert_eq!(chain.dof(), n);
     Extremes {
-        jmin,
-        jmax,
-        gmax,
-        cmax,
+        jmin: all(Quantity::InertiaMin),
+        jmax: all(Quantity::InertiaMax),
+        gmax: all(Quantity::Gravity),
+        cmax: all(Quantity::Coupling),
     }
 }
 
@@ -353,7 +359,7 @@ fn law_constants(
     jt: &FlexJoint,
     mb: &MotionBounds,
     (j_lo, j_hi): (f64, f64),
-    (grav, coupling): (f64, f64),
+    (grav, disturbance): (f64, f64),
     (deflection, deflection_rate): (f64, f64),
     link_kp: f64,
 ) -> Constants {
@@ -366,7 +372,7 @@ fn law_constants(
         + 3.0 * n_ratio * k13 / k11 * deflection * deflection * deflection_rate;
     let k31 = n_ratio / k11 * (j_hi * link_kp - k11).abs();
     Constants {
-        k10: f1 + grav + coupling,
+        k10: f1 + grav + disturbance,
         k11,
         k12,
         k13,
@@ -382,7 +388,17 @@ fn law_constants(
     }
 }
 
-/// Bounds of every joint of `model` (catalog data for the drives).
+/// Bounds of every joint of `model` (catalog data for the drives), proven
+/// over the joint ranges, the motion box and the payload range.
+///
+/// - `inertia`: `[min, max]` of `M_ii` (eq. 4.8).
+/// - `gravity`: `max |g_i|` (the gravity part of K10, 4.15).
+/// - `coupling`: `max |sum_{j != i} M_ij qdd_j + c_i(q, qd)|` with `|qd_j|`
+///   and `|qdd_j|` inside the motion bounds (the coupling of eq. 4.11).
+/// - `disturbance`: eq. 4.11's bound with the inertia mismatch: the law
+///   models the link inertia as `J_max` (4.8), and the real `M_ii` differs
+///   from it by at most `J_max - J_min`, so the disturbance is bounded by
+///   `coupling + (J_max - J_min) qdd_max`.
 pub fn joint_bounds(
     model: &Model,
     catalog: &Catalog,
@@ -395,19 +411,32 @@ pub fn joint_bounds(
             why: format!("{} motion bounds for {n} joints", cfg.motion.len()),
         });
     }
-    if cfg.samples == 0
+    if cfg.work == 0
         || !(cfg.payload_max.is_finite() && cfg.payload_max >= 0.0)
-        || !(cfg.margin.is_finite() && cfg.margin >= 0.0)
+        || !(cfg.tolerance.is_finite() && cfg.tolerance >= 0.0)
     {
         return Err(Error::Config {
-            name: "samples, payload_max, margin",
-            why: "need samples > 0 and finite non-negative payload and margin".into(),
+            name: "work, payload_max, tolerance",
+            why: "need work > 0 and finite non-negative payload and tolerance".into(),
         });
     }
-    if n > 12 {
+    if let Some(m) = cfg.motion.iter().find(|m| {
+        ![m.velocity, m.acceleration, m.jerk]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+    }) {
+        return Err(Error::Config {
+            name: "motion",
+            why: format!("{m:?}: every motion bound must be finite and non-negative"),
+        });
+    }
+    if n > sound::MAX_ANGLES {
         return Err(Error::Config {
             name: "joints",
-            why: format!("{n} joints: velocity-box vertices (2^n) are enumerated up to 12"),
+            why: format!(
+                "{n} joints: the bound search represents each term on up to 5^n samples, up to {} joints",
+                sound::MAX_ANGLES
+            ),
         });
     }
     let joints: Vec<FlexJoint> = flex_joints(model, catalog)?;
@@ -416,17 +445,21 @@ pub fn joint_bounds(
         jmax,
         gmax,
         cmax,
-    } = sampled_extremes(model, cfg);
-    // Inflate the sampled extremes; the absolute floor covers extremes that
-    // are round-off (the gravity torque of a vertical axis).
-    let up = 1.0 + cfg.margin;
-    let floor = 1e-9;
+    } = proven_extremes(model, cfg);
     Ok((0..n)
         .map(|i| {
             let jt = &joints[i];
-            let (j_lo, j_hi) = (jmin[i] / up, jmax[i] * up);
-            let (grav, coupling) = (gmax[i] * up + floor, cmax[i] * up + floor);
+            // M_ii >= sum_l z_i . I_l z_i >= the sum of the bodies' smallest
+            // principal moments (the parallel-axis terms are >= 0): an
+            // analytic floor where the search proves less.
+            let floor: f64 = model.bodies[i + 1..]
+                .iter()
+                .map(|b| b.inertia.symmetric_eigenvalues().min())
+                .sum();
+            let (j_lo, j_hi) = ((-jmin[i].bound).max(floor), jmax[i].bound);
+            let (grav, coupling) = (gmax[i].bound, cmax[i].bound);
             let mb = cfg.motion[i];
+            let disturbance = coupling + (j_hi - j_lo) * mb.acceleration;
             let f1 = jt.link_friction.coulomb;
             let f2 = jt.link_friction.viscous;
             // The largest link torque the spring carries, and its rate.
@@ -437,18 +470,17 @@ pub fn joint_bounds(
                 jt,
                 &mb,
                 (j_lo, j_hi),
-                (grav, coupling),
+                (grav, disturbance),
                 (deflection, deflection_rate),
                 cfg.link_kp,
             );
-            let n_ratio = jt.ratio;
             JointBounds {
                 joint: model.joints[i].name.clone(),
                 module: model.joints[i].module.clone(),
                 inertia: [j_lo, j_hi],
                 gravity: grav,
                 coupling,
-                disturbance: coupling,
+                disturbance,
                 friction: FrictionBound {
                     coulomb: f1,
                     viscous: f2,
@@ -461,9 +493,15 @@ pub fn joint_bounds(
                 deflection,
                 deflection_rate,
                 motor_inertia: jt.motor_inertia,
-                ratio: n_ratio,
+                ratio: jt.ratio,
                 torque_limit: jt.peak_torque,
                 constants,
+                tightness: Tightness {
+                    inertia_min: ratio(j_lo, -jmin[i].found),
+                    inertia_max: ratio(jmax[i].found, j_hi),
+                    gravity: ratio(gmax[i].found, grav),
+                    coupling: ratio(cmax[i].found, coupling),
+                },
             }
         })
         .collect())

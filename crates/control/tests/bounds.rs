@@ -68,11 +68,8 @@ fn run_and_check(id: &str, payload: f64, q0: &[f64]) {
         accel.push(qdd.clone());
     }
     let cfg = Config {
-        samples: 512,
-        payload_max: 13.6,
         motion,
-        link_kp: 100.0,
-        margin: 0.05,
+        ..Config::for_sinusoid(n, 0.0, 1.0)
     };
     let b = joint_bounds(&model, &cat, &cfg).unwrap();
     let mut c = vec![0.0; n];
@@ -146,7 +143,13 @@ fn constants_follow_their_definitions() {
     // Table 2.3 / section 3.2 figures of the CSF-32 on the elbow.
     assert_eq!((k.k11, k.k13, k.k12), (4.0e4, 2.5e4, 0.226));
     assert_eq!(k.k22, 4.0e4 / 100.0);
-    assert!((k.k10 - (0.0187 + small.gravity + small.coupling)).abs() < 1e-12);
+    assert!((k.k10 - (0.0187 + small.gravity + small.disturbance)).abs() < 1e-12);
+    // Eq. 4.11 with the inertia mismatch of a law that models J_max.
+    let a = MotionBounds::sinusoid(90f64.to_radians(), 10.0).acceleration;
+    assert!(
+        (small.disturbance - (small.coupling + (small.inertia[1] - small.inertia[0]) * a)).abs()
+            < 1e-12
+    );
     assert!((k.link_kd - 0.226 / small.inertia[1]).abs() < 1e-15);
     let mb = MotionBounds::sinusoid(90f64.to_radians(), 10.0);
     assert!(

@@ -10,8 +10,8 @@ use mrr_control::{
 /// Largest |estimate - true velocity error| over the last 5 s of 10 s of
 /// e_p = sin(w t), sampled every `dt`.
 /// The bounds of the ESI configuration 1 arm, its four joints following
-/// 1.5 rad sin(2 pi t / 10 s) (eq. 5.3), from `samples` poses.
-fn esi_config1_bounds(samples: usize) -> Vec<mrr_control::JointBounds> {
+/// 1.5 rad sin(2 pi t / 10 s) (eq. 5.3), searched with `work`.
+fn esi_config1_bounds(work: usize) -> Vec<mrr_control::JointBounds> {
     let cat = mrr_catalog::embedded().unwrap();
     let model =
         mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "esi-config1").unwrap()).unwrap();
@@ -19,7 +19,7 @@ fn esi_config1_bounds(samples: usize) -> Vec<mrr_control::JointBounds> {
         &model,
         &cat,
         &Config {
-            samples,
+            work,
             ..Config::for_sinusoid(4, 1.5, 10.0)
         },
     )
@@ -80,7 +80,7 @@ fn anti_windup_releases_as_soon_as_the_error_reverses() {
 
 #[test]
 fn the_robust_law_is_deterministic_and_never_exceeds_its_limit() {
-    let b = esi_config1_bounds(64);
+    let b = esi_config1_bounds(4_000_000);
     let tr = Sinusoid {
         amplitude: 90f64.to_radians(),
         period: 10.0,
@@ -108,7 +108,7 @@ fn the_robust_law_is_deterministic_and_never_exceeds_its_limit() {
 /// Table 5.7's K3 multiplies J_mw in eq. 4.43: in SI that is no stiffness.
 #[test]
 fn table_5_7_linear_gains_give_no_si_stiffness() {
-    let b = esi_config1_bounds(16);
+    let b = esi_config1_bounds(1_000_000);
     for (i, p) in RobustParams::table_5_7().into_iter().enumerate() {
         let stiffness = b[i].motor_inertia * p.k3; // N m per motor rad
         let gravity_per_motor_rad = b[i].gravity / b[i].ratio; // what holding the arm needs, N m
@@ -133,7 +133,7 @@ fn table_5_7_linear_gains_give_no_si_stiffness() {
 /// and the torque difference is J_m K3 times that (the u1 term is off).
 #[test]
 fn the_saturated_reading_gives_k10_the_sign_of_the_velocity_error() {
-    let b = esi_config1_bounds(16);
+    let b = esi_config1_bounds(1_000_000);
     let c = b[1].constants;
     let base = RobustParams {
         k33: 0.0,

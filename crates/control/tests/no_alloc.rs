@@ -20,7 +20,7 @@ fn controller_steps_do_not_allocate() {
         &model,
         &cat,
         &Config {
-            samples: 16,
+            work: 1_000_000,
             ..Config::for_sinusoid(3, 0.2, 2.0)
         },
     )

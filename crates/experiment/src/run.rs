@@ -136,7 +136,6 @@ pub fn bounds_for(
     };
     let moving = MotionBounds::sinusoid(trajectory.amplitude, trajectory.period);
     let cfg = Config {
-        samples: 256,
         payload_max,
         motion: (0..n)
             .map(|i| if i < controlled { moving } else { still })

@@ -1,0 +1,732 @@
+//! Proven extremes of the rigid-body terms a joint's controller is bounded
+//! by: the diagonal inertia `M_ii` (eq. 4.8), the gravity torque `g_i` and
+//! the coupling torque `sum_{j != i} M_ij qdd_j + c_i(q, qd)` (eq. 4.11),
+//! over the whole joint box, the whole velocity and acceleration box and
+//! every payload from 0 to its maximum.
+//!
+//! # Why it is a proof
+//!
+//! 1. **Every term is a trigonometric polynomial of degree at most 2 in each
+//!    joint angle.** A body's position and axis are products of the joint
+//!    rotations `Rz(q_k)`, each appearing once, so they are affine in each
+//!    `(cos q_k, sin q_k)`. `M_ab = sum_l m_l (z_a x r_la) . (z_b x r_lb) +
+//!    z_a . I_l z_b` multiplies two such factors (`I_l = R I R^T` is one
+//!    too), so it has degree at most 2 in each angle; its derivatives, and
+//!    with them the Christoffel symbols `Gamma_ijk = (dM_ij/dq_k + dM_ik/dq_j
+//!    - dM_jk/dq_i) / 2` that make `c_i = sum_jk Gamma_ijk qd_j qd_k`, keep
+//!    that degree; so does `g_i = z_i . (sum_l m_l r_li) x gamma`.
+//! 2. **So five samples per angle give the term exactly.** A degree-2
+//!    trigonometric polynomial is fixed by its values at `2 pi j / 5`,
+//!    `j = 0..5` (a 5-point real DFT), and a tensor product of such grids
+//!    fixes a term in `d` angles from `5^d` values. A term never depends on
+//!    the angle of a joint `k <= min(a, b)` (`M_ab`) or `k = 0` (everything
+//!    but gravity): every body it involves turns rigidly with it; those
+//!    angles are left out. The tests check the representation against the
+//!    rigid-body dynamics of `mrr-dynamics` at random points.
+//! 3. **Over a box, Taylor's theorem with a global second-derivative bound
+//!    encloses the term**: `|T(c + h) - T(c) - grad T(c) . h| <= 1/2
+//!    sum_km S_km |h_k| |h_m|`, with `S_km = sum |coefficient| f_k f_m` over
+//!    the coefficients, `f` their frequencies (0, 1, 2). The error is
+//!    quadratic in the box width, and no interval wraps.
+//! 4. **Over the velocity box**, `|qd^T H qd| <= max(U, -L)` with `U =
+//!    sum_j max(H_jj, 0) v_j^2 + 2 sum_{j<k} |H_jk| v_j v_k` and `L` its
+//!    mirror, for `H` entries anywhere in their enclosures; the acceleration
+//!    part is linear, so its maximum is `sum_{j != i} |M_ij| a_j`.
+//! 5. **The payload** is a point mass at the tool centre point. Every term
+//!    is affine in its mass, and the coupling for fixed `q` is a maximum of
+//!    convex functions of it, so the extremes over the payload range are at
+//!    its two ends, each searched on its own.
+//!
+//! A branch and bound keeps the boxes in a max-heap by their upper bound
+//! and splits the highest along its relatively widest angle, until that
+//! bound is within the tolerance of the largest value found at a box's
+//! centre, or the box budget is spent. Either way the result is the highest
+//! upper bound left, so the budget trades tightness, never soundness.
+//! Round-off is covered by widening every enclosure by 1e-10 of the term's
+//! coefficient sum plus 1e-12 (the sampled values carry relative errors of
+//! about 1e-15 and the transform sums at most 5^6 of them; a term that is
+//! zero, the gravity torque about a vertical axis, is round-off in any
+//! library).
+
+use mrr_kinematics::Model;
+use nalgebra::{Matrix3, Vector3};
+use std::collections::BinaryHeap;
+
+/// A proven bound on the maximum of a quantity, and the largest value of it
+/// found at a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Extreme {
+    pub bound: f64,
+    pub found: f64,
+}
+
+/// The most angles a term may depend on: `5^MAX_ANGLES` samples.
+pub(crate) const MAX_ANGLES: usize = 6;
+
+/// The chain's constant data.
+pub(crate) struct Chain {
+    n: usize,
+    origins: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    mass: Vec<f64>,
+    com: Vec<Vector3<f64>>,
+    inertia: Vec<Matrix3<f64>>,
+    tool: Vector3<f64>,
+    /// Gravity in joint 0's frame before its rotation: `O_0^T g`.
+    gravity0: Vector3<f64>,
+}
+
+/// The chain at one configuration, in the frame of the first moving body.
+struct Frames {
+    z: Vec<Vector3<f64>>,
+    o: Vec<Vector3<f64>>,
+    mass: Vec<f64>,
+    com: Vec<Vector3<f64>>,
+    inertia: Vec<Matrix3<f64>>,
+    /// The joint each body moves with.
+    att: Vec<usize>,
+    gamma: Vector3<f64>,
+}
+
+impl Chain {
+    pub fn new(model: &Model, gravity: Vector3<f64>) -> Chain {
+        let n = model.dof();
+        let origins: Vec<_> = (0..n)
+            .map(|i| {
+                let p = model.joint_origin(i);
+                (p.rot, p.pos)
+            })
+            .collect();
+        Chain {
+            n,
+            gravity0: origins[0].0.transpose() * gravity,
+            origins,
+            mass: model.bodies[1..].iter().map(|b| b.mass).collect(),
+            com: model.bodies[1..].iter().map(|b| b.com).collect(),
+            inertia: model.bodies[1..].iter().map(|b| b.inertia).collect(),
+            tool: model.tool_offset().pos,
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The chain at angles `q` with a payload of `payload` kg.
+    fn frames(&self, q: &[f64], payload: f64) -> Frames {
+        let n = self.n;
+        let mut f = Frames {
+            z: Vec::with_capacity(n),
+            o: Vec::with_capacity(n),
+            mass: Vec::with_capacity(n + 1),
+            com: Vec::with_capacity(n + 1),
+            inertia: Vec::with_capacity(n + 1),
+            att: Vec::with_capacity(n + 1),
+            gamma: Vector3::zeros(),
+        };
+        let mut rot = Matrix3::identity();
+        let mut pos = Vector3::zeros();
+        for k in 0..n {
+            let a = if k == 0 {
+                Matrix3::identity()
+            } else {
+                pos += rot * self.origins[k].1;
+                rot * self.origins[k].0
+            };
+            f.z.push(a.column(2).into_owned());
+            f.o.push(pos);
+            rot = if k == 0 {
+                Matrix3::identity()
+            } else {
+                let (s, c) = q[k].sin_cos();
+                a * Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+            };
+            f.mass.push(self.mass[k]);
+            f.com.push(pos + rot * self.com[k]);
+            f.inertia.push(rot * self.inertia[k] * rot.transpose());
+            f.att.push(k);
+        }
+        // The payload: a point mass at the tool centre point.
+        f.mass.push(payload);
+        f.com.push(pos + rot * self.tool);
+        f.inertia.push(Matrix3::zeros());
+        f.att.push(n - 1);
+        // Gravity in joint 0's frame: Rz(q_0)^T O_0^T g.
+        let (s, c) = q[0].sin_cos();
+        let g = self.gravity0;
+        f.gamma = Vector3::new(c * g.x + s * g.y, c * g.y - s * g.x, g.z);
+        f
+    }
+}
+
+impl Frames {
+    fn bodies_after(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.att.len()).filter(move |&l| self.att[l] >= j)
+    }
+
+    /// `M_ab`.
+    fn m(&self, a: usize, b: usize) -> f64 {
+        self.bodies_after(a.max(b))
+            .map(|l| {
+                let ua = self.z[a].cross(&(self.com[l] - self.o[a]));
+                let ub = self.z[b].cross(&(self.com[l] - self.o[b]));
+                self.mass[l] * ua.dot(&ub) + self.z[a].dot(&(self.inertia[l] * self.z[b]))
+            })
+            .sum()
+    }
+
+    /// `dM_ab / dq_k`: what joint `k` moves turns about its axis (`z_k x x`
+    /// for a direction, `z_k x (p - o_k)` for a point, `[z_k] I - I [z_k]`
+    /// for an inertia).
+    fn dm(&self, a: usize, b: usize, k: usize) -> f64 {
+        if k <= a.min(b) {
+            return 0.0;
+        }
+        let (zk, ok) = (self.z[k], self.o[k]);
+        let turn = |i: usize| {
+            if i > k {
+                (zk.cross(&self.z[i]), zk.cross(&(self.o[i] - ok)))
+            } else {
+                (Vector3::zeros(), Vector3::zeros())
+            }
+        };
+        let ((dza, doa), (dzb, dob)) = (turn(a), turn(b));
+        self.bodies_after(a.max(b))
+            .map(|l| {
+                let moves = self.att[l] >= k;
+                let dc = if moves {
+                    zk.cross(&(self.com[l] - ok))
+                } else {
+                    Vector3::zeros()
+                };
+                let (ra, rb) = (self.com[l] - self.o[a], self.com[l] - self.o[b]);
+                let (ua, ub) = (self.z[a].cross(&ra), self.z[b].cross(&rb));
+                let dua = dza.cross(&ra) + self.z[a].cross(&(dc - doa));
+                let dub = dzb.cross(&rb) + self.z[b].cross(&(dc - dob));
+                let inertia = &self.inertia[l];
+                let izb = inertia * self.z[b];
+                let mut rot = dza.dot(&izb) + self.z[a].dot(&(inertia * dzb));
+                if moves {
+                    rot += self.z[a].dot(&zk.cross(&izb))
+                        - (inertia.transpose() * self.z[a]).dot(&zk.cross(&self.z[b]));
+                }
+                self.mass[l] * (dua.dot(&ub) + ua.dot(&dub)) + rot
+            })
+            .sum()
+    }
+
+    /// The gravity torque `g_i`, up to sign.
+    fn gravity(&self, i: usize) -> f64 {
+        let first: Vector3<f64> = self
+            .bodies_after(i)
+            .map(|l| (self.com[l] - self.o[i]) * self.mass[l])
+            .sum();
+        self.z[i].dot(&first.cross(&self.gamma))
+    }
+
+    /// The terms quantity `q` of joint `i` is made of: `M_ii`; `g_i`; or
+    /// `M_ij` for every `j` followed by the Coriolis form `H_jk = Gamma_ijk`
+    /// (row-major, `n x n`).
+    fn terms(&self, i: usize, q: Quantity, out: &mut Vec<f64>) {
+        out.clear();
+        let n = self.z.len();
+        match q {
+            Quantity::InertiaMax | Quantity::InertiaMin => out.push(self.m(i, i)),
+            Quantity::Gravity => out.push(self.gravity(i)),
+            Quantity::Coupling => {
+                out.extend((0..n).map(|j| self.m(i, j)));
+                let base = out.len();
+                out.resize(base + n * n, 0.0);
+                for j in 0..n {
+                    for k in j..n {
+                        let v = 0.5 * (self.dm(i, j, k) + self.dm(i, k, j) - self.dm(j, k, i));
+                        out[base + j * n + k] = v;
+                        out[base + k * n + j] = v;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A trigonometric polynomial of degree at most 2 in each of `d` angles:
+/// coefficients on the basis `1, cos x, sin x, cos 2x, sin 2x` per angle,
+/// index `sum_k b_k 5^k`.
+struct TrigPoly {
+    d: usize,
+    c: Vec<f64>,
+    /// Global bounds of the second derivatives, `d x d`.
+    s2: Vec<f64>,
+    /// Round-off allowance.
+    pad: f64,
+}
+
+/// Basis values and derivatives at `x`.
+fn basis(x: f64) -> ([f64; 5], [f64; 5]) {
+    let (s, c) = x.sin_cos();
+    let (s2, c2) = (2.0 * x).sin_cos();
+    ([1.0, c, s, c2, s2], [0.0, -s, c, -2.0 * s2, 2.0 * c2])
+}
+
+const FREQ: [f64; 5] = [0.0, 1.0, 1.0, 2.0, 2.0];
+
+impl TrigPoly {
+    /// From the values on the grid `2 pi j / 5` in every angle (index `sum_k
+    /// j_k 5^k`), by a 5-point real DFT along each angle.
+    fn from_samples(d: usize, mut v: Vec<f64>) -> TrigPoly {
+        let size = v.len();
+        let grid: Vec<[f64; 5]> = (0..5)
+            .map(|j| basis(std::f64::consts::TAU * j as f64 / 5.0).0)
+            .collect();
+        let mut fiber = [0.0; 5];
+        for axis in 0..d {
+            let stride = 5usize.pow(axis as u32);
+            for start in (0..size).filter(|s| (s / stride) % 5 == 0) {
+                for (j, f) in fiber.iter_mut().enumerate() {
+                    *f = v[start + j * stride];
+                }
+                for b in 0..5 {
+                    let w = if b == 0 { 0.2 } else { 0.4 };
+                    v[start + b * stride] = w * (0..5).map(|j| fiber[j] * grid[j][b]).sum::<f64>();
+                }
+            }
+        }
+        let mut s2 = vec![0.0; d * d];
+        let mut total = 0.0;
+        for (idx, &c) in v.iter().enumerate() {
+            total += c.abs();
+            let f: Vec<f64> = (0..d)
+                .map(|k| FREQ[(idx / 5usize.pow(k as u32)) % 5])
+                .collect();
+            for k in 0..d {
+                for m in 0..d {
+                    s2[k * d + m] += c.abs() * f[k] * f[m];
+                }
+            }
+        }
+        TrigPoly {
+            d,
+            c: v,
+            s2,
+            pad: 1e-10 * total + 1e-12,
+        }
+    }
+
+    /// Value and gradient at `x`, contracting one angle at a time (the
+    /// first angle is the fastest index).
+    fn eval(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        // tensors[0]: contracted with the basis so far; tensors[1 + k]: with
+        // the derivative's basis on angle k.
+        let mut tensors: Vec<Vec<f64>> = vec![self.c.clone()];
+        for (axis, &xa) in x.iter().enumerate().take(self.d) {
+            let (b, db) = basis(xa);
+            let len = tensors[0].len() / 5;
+            let contract = |t: &[f64], w: &[f64; 5]| -> Vec<f64> {
+                (0..len)
+                    .map(|g| (0..5).map(|j| t[5 * g + j] * w[j]).sum())
+                    .collect()
+            };
+            let mut next: Vec<Vec<f64>> = Vec::with_capacity(axis + 2);
+            next.push(contract(&tensors[0], &b));
+            for t in &tensors[1..] {
+                next.push(contract(t, &b));
+            }
+            next.push(contract(&tensors[0], &db));
+            tensors = next;
+        }
+        for (k, g) in grad.iter_mut().enumerate().take(self.d) {
+            *g = tensors[1 + k][0];
+        }
+        tensors[0].first().copied().unwrap_or(0.0)
+    }
+
+    /// An enclosure `[lo, hi]` over the box with centre `x` and half-widths `r`.
+    fn enclose(&self, x: &[f64], r: &[f64], grad: &mut [f64]) -> (f64, f64, f64) {
+        let value = self.eval(x, grad);
+        let mut spread = self.pad;
+        for k in 0..self.d {
+            spread += grad[k].abs() * r[k];
+            for m in 0..self.d {
+                spread += 0.5 * self.s2[k * self.d + m] * r[k] * r[m];
+            }
+        }
+        (value - spread, value + spread, value)
+    }
+}
+
+/// A proven upper bound of `max |qd^T H qd|` over `|qd_j| <= v_j`, for `H`
+/// entries anywhere in `[lo, hi]`.
+fn form_bound(lo: &[f64], hi: &[f64], v: &[f64]) -> f64 {
+    let n = v.len();
+    let (mut up, mut down) = (0.0, 0.0);
+    for j in 0..n {
+        up += hi[j * n + j].max(0.0) * v[j] * v[j];
+        down += lo[j * n + j].min(0.0) * v[j] * v[j];
+        for k in j + 1..n {
+            let t = 2.0 * lo[j * n + k].abs().max(hi[j * n + k].abs()) * v[j] * v[k];
+            up += t;
+            down -= t;
+        }
+    }
+    // Relative round-off of the sums.
+    up.max(-down) * (1.0 + 1e-12)
+}
+
+/// `|qd^T H qd|` at the best of the points with every `qd_j` in `{-v_j, 0,
+/// v_j}` (the vertices only above 7 joints), then improved one coordinate
+/// at a time: a value the form takes inside the box.
+fn form_found(h: &[f64], v: &[f64], qd: &mut [f64]) -> f64 {
+    let n = v.len();
+    let val = |qd: &[f64]| -> f64 {
+        let mut s = 0.0;
+        for j in 0..n {
+            for k in 0..n {
+                s += h[j * n + k] * qd[j] * qd[k];
+            }
+        }
+        s
+    };
+    let (levels, count) = if n <= 7 {
+        (3usize, 3usize.pow(n as u32))
+    } else {
+        (2, 1usize << n)
+    };
+    let mut best = (0.0f64, 0usize);
+    for code in 0..count {
+        let mut c = code;
+        for j in 0..n {
+            let d = c % levels;
+            c /= levels;
+            qd[j] = match (levels, d) {
+                (3, 0) => 0.0,
+                (_, 1) => v[j],
+                _ => -v[j],
+            };
+        }
+        let s = val(qd).abs();
+        if s > best.0 {
+            best = (s, code);
+        }
+    }
+    let mut c = best.1;
+    for j in 0..n {
+        let d = c % levels;
+        c /= levels;
+        qd[j] = match (levels, d) {
+            (3, 0) => 0.0,
+            (_, 1) => v[j],
+            _ => -v[j],
+        };
+    }
+    // Coordinate ascent on |form|, keeping the sign of the best value.
+    let sign = if val(qd) >= 0.0 { 1.0 } else { -1.0 };
+    for _ in 0..4 {
+        for j in 0..n {
+            let hjj = sign * h[j * n + j];
+            let b: f64 = (0..n)
+                .filter(|&k| k != j)
+                .map(|k| sign * h[j * n + k] * qd[k])
+                .sum();
+            // sign * form = hjj x^2 + 2 b x + const over |x| <= v_j.
+            let mut cands = [v[j], -v[j], 0.0];
+            if hjj < 0.0 {
+                cands[2] = (-b / hjj).clamp(-v[j], v[j]);
+            }
+            let f = |x: f64| hjj * x * x + 2.0 * b * x;
+            qd[j] = cands
+                .into_iter()
+                .fold(cands[0], |a, x| if f(x) > f(a) { x } else { a });
+        }
+    }
+    val(qd).abs().max(best.0)
+}
+
+/// The quantity of one joint a search bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Quantity {
+    /// `max M_ii`.
+    InertiaMax,
+    /// `max -M_ii`, so `min M_ii = -bound`.
+    InertiaMin,
+    /// `max |g_i|`.
+    Gravity,
+    /// `max |sum_{j != i} M_ij qdd_j + c_i|` over the motion box.
+    Coupling,
+}
+
+/// What a search needs besides the chain.
+pub(crate) struct Search<'a> {
+    pub limits: &'a [(f64, f64)],
+    pub payload_max: f64,
+    pub velocity: &'a [f64],
+    pub acceleration: &'a [f64],
+    pub tolerance: f64,
+    pub work: usize,
+}
+
+struct Node {
+    upper: f64,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, o: &Self) -> bool {
+        self.upper.total_cmp(&o.upper).is_eq()
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.upper.total_cmp(&o.upper)
+    }
+}
+
+impl Chain {
+    /// The joints whose angle `quantity` of joint `i` depends on.
+    fn angles(&self, i: usize, quantity: Quantity) -> Vec<usize> {
+        (0..self.n)
+            .filter(|&k| match quantity {
+                Quantity::InertiaMax | Quantity::InertiaMin => k > i,
+                Quantity::Gravity => true,
+                Quantity::Coupling => k > 0,
+            })
+            .collect()
+    }
+
+    /// Each term of `quantity` as a trigonometric polynomial in `angles`.
+    fn polys(&self, i: usize, quantity: Quantity, angles: &[usize], payload: f64) -> Vec<TrigPoly> {
+        let d = angles.len();
+        let size = 5usize.pow(d as u32);
+        let mut q = vec![0.0; self.n];
+        let mut out = Vec::new();
+        let mut samples: Vec<Vec<f64>> = Vec::new();
+        for idx in 0..size {
+            let mut r = idx;
+            for &k in angles {
+                q[k] = std::f64::consts::TAU * (r % 5) as f64 / 5.0;
+                r /= 5;
+            }
+            self.frames(&q, payload).terms(i, quantity, &mut out);
+            if samples.is_empty() {
+                samples = vec![Vec::with_capacity(size); out.len()];
+            }
+            for (s, &v) in samples.iter_mut().zip(&out) {
+                s.push(v);
+            }
+        }
+        samples
+            .into_iter()
+            .map(|s| TrigPoly::from_samples(d, s))
+            .collect()
+    }
+
+    /// Branch and bound for `quantity` of joint `i` (a term may depend on at
+    /// most [`MAX_ANGLES`] angles).
+    pub fn extreme(&self, i: usize, quantity: Quantity, s: &Search) -> Extreme {
+        let mut best = Extreme {
+            bound: f64::NEG_INFINITY,
+            found: f64::NEG_INFINITY,
+        };
+        let ends: &[f64] = if s.payload_max > 0.0 {
+            &[0.0, s.payload_max]
+        } else {
+            &[0.0]
+        };
+        for &payload in ends {
+            let e = self.search(i, quantity, s, payload);
+            best.bound = best.bound.max(e.bound);
+            best.found = best.found.max(e.found);
+        }
+        best
+    }
+
+    fn search(&self, i: usize, quantity: Quantity, s: &Search, payload: f64) -> Extreme {
+        let n = self.n;
+        let angles = self.angles(i, quantity);
+        let d = angles.len();
+        let polys = self.polys(i, quantity, &angles, payload);
+        // The work budget: a box costs a pass over every coefficient.
+        let per_box = polys.len() * 5usize.pow(d as u32);
+        let boxes = (s.work / per_box).max(16);
+        let mut grad = vec![0.0; d];
+        let (mut lo_t, mut hi_t, mut mid_t) = (
+            vec![0.0; polys.len()],
+            vec![0.0; polys.len()],
+            vec![0.0; polys.len()],
+        );
+        let mut qd = vec![0.0; n];
+        let mut evaluate = |lo: &[f64], hi: &[f64]| -> (f64, f64) {
+            let c: Vec<f64> = lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect();
+            let r: Vec<f64> = lo.iter().zip(hi).map(|(a, b)| 0.5 * (b - a)).collect();
+            for (t, p) in polys.iter().enumerate() {
+                (lo_t[t], hi_t[t], mid_t[t]) = p.enclose(&c, &r, &mut grad);
+            }
+            match quantity {
+                Quantity::InertiaMax => (hi_t[0], mid_t[0]),
+                Quantity::InertiaMin => (-lo_t[0], -mid_t[0]),
+                Quantity::Gravity => (lo_t[0].abs().max(hi_t[0].abs()), mid_t[0].abs()),
+                Quantity::Coupling => {
+                    let (mut upper, mut found) = (0.0, 0.0);
+                    for j in (0..n).filter(|&j| j != i) {
+                        upper += lo_t[j].abs().max(hi_t[j].abs()) * s.acceleration[j];
+                        found += mid_t[j].abs() * s.acceleration[j];
+                    }
+                    upper = upper * (1.0 + 1e-12) + form_bound(&lo_t[n..], &hi_t[n..], s.velocity);
+                    (upper, found + form_found(&mid_t[n..], s.velocity, &mut qd))
+                }
+            }
+        };
+        let lo0: Vec<f64> = angles.iter().map(|&k| s.limits[k].0).collect();
+        let hi0: Vec<f64> = angles.iter().map(|&k| s.limits[k].1).collect();
+        let initial: Vec<f64> = lo0.iter().zip(&hi0).map(|(a, b)| b - a).collect();
+        let (upper, mut found) = evaluate(&lo0, &hi0);
+        let mut heap = BinaryHeap::new();
+        heap.push(Node {
+            upper,
+            lo: lo0,
+            hi: hi0,
+        });
+        let mut evaluations = 1;
+        // A quantity that is zero (gravity about a vertical axis) is bounded
+        // to this absolute tolerance.
+        let atol = 1e-9;
+        while let Some(top) = heap.peek() {
+            if top.upper - found <= s.tolerance * found.abs() + atol || evaluations + 2 > boxes {
+                break;
+            }
+            let Some(node) = heap.pop() else { break };
+            let widest = (0..d).filter(|&k| initial[k] > 0.0).max_by(|&a, &b| {
+                ((node.hi[a] - node.lo[a]) / initial[a])
+                    .total_cmp(&((node.hi[b] - node.lo[b]) / initial[b]))
+            });
+            let Some(k) = widest else {
+                heap.push(node);
+                break;
+            };
+            let mid = 0.5 * (node.lo[k] + node.hi[k]);
+            for (a, b) in [(node.lo[k], mid), (mid, node.hi[k])] {
+                let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
+                (lo[k], hi[k]) = (a, b);
+                let (upper, value) = evaluate(&lo, &hi);
+                evaluations += 1;
+                found = found.max(value);
+                if upper > found {
+                    heap.push(Node { upper, lo, hi });
+                }
+            }
+        }
+        let bound = heap.peek().map_or(found, |t| t.upper.max(found));
+        Extreme { bound, found }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mrr_dynamics::{Payload, Rigid};
+
+    /// The trigonometric representation reproduces the rigid-body dynamics
+    /// of `mrr-dynamics` (an independent RNEA and CRBA) at random points:
+    /// the degree argument and the Christoffel symbols both hold.
+    #[test]
+    fn terms_match_the_rigid_body_dynamics_at_random_points() {
+        let cat = mrr_catalog::embedded().unwrap();
+        for id in ["puma", "esi-config1"] {
+            let model = Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+            let n = model.dof();
+            let chain = Chain::new(&model, Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
+            let payload = 7.0;
+            let mut rigid = Rigid::new(&model, Some(&Payload::point(payload)));
+            for i in 0..n {
+                let polys = |q| {
+                    let a = chain.angles(i, q);
+                    (chain.polys(i, q, &a, payload), a)
+                };
+                let (mi, ai) = polys(Quantity::InertiaMax);
+                let (gi, ag) = polys(Quantity::Gravity);
+                let (ci, ac) = polys(Quantity::Coupling);
+                let mut state = 12345u64 + i as u64;
+                let mut rand = || {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
+                };
+                for _ in 0..5 {
+                    let q: Vec<f64> = (0..n).map(|_| rand()).collect();
+                    let qd: Vec<f64> = (0..n).map(|_| rand()).collect();
+                    let at = |a: &[usize]| a.iter().map(|&k| q[k]).collect::<Vec<f64>>();
+                    let mut grad = vec![0.0; n];
+                    let m = rigid.mass_matrix(&q).clone();
+                    let mut g = vec![0.0; n];
+                    rigid.gravity_torques(&q, &mut g);
+                    let mut c = vec![0.0; n];
+                    rigid.coriolis(&q, &qd, &mut c);
+                    let mii = mi[0].eval(&at(&ai), &mut grad);
+                    assert!(
+                        (mii - m[(i, i)]).abs() < 1e-9 * (1.0 + m[(i, i)].abs()),
+                        "{id} M{i}{i}"
+                    );
+                    let gv = gi[0].eval(&at(&ag), &mut grad);
+                    assert!(
+                        (gv.abs() - g[i].abs()).abs() < 1e-9 * (1.0 + g[i].abs()),
+                        "{id} g{i}"
+                    );
+                    let xc = at(&ac);
+                    for j in 0..n {
+                        let mij = ci[j].eval(&xc, &mut grad);
+                        assert!(
+                            (mij - m[(i, j)]).abs() < 1e-9 * (1.0 + m[(i, j)].abs()),
+                            "{id} M{i}{j}"
+                        );
+                    }
+                    let form: f64 = (0..n)
+                        .flat_map(|j| (0..n).map(move |k| (j, k)))
+                        .map(|(j, k)| ci[n + j * n + k].eval(&xc, &mut grad) * qd[j] * qd[k])
+                        .sum();
+                    assert!(
+                        (form - c[i]).abs() < 1e-9 * (1.0 + c[i].abs()),
+                        "{id} c{i}: {form} vs {}",
+                        c[i]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The Taylor enclosure holds at points inside a box and shrinks with it.
+    #[test]
+    fn enclosures_hold_and_shrink_quadratically() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let model = Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+        let chain = Chain::new(&model, Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
+        let a = chain.angles(1, Quantity::Gravity);
+        let p = &chain.polys(1, Quantity::Gravity, &a, 13.6)[0];
+        let mut grad = vec![0.0; a.len()];
+        let centre = vec![0.2; a.len()];
+        let mut spreads = Vec::new();
+        for r in [0.2, 0.1, 0.05] {
+            let half = vec![r; a.len()];
+            let (lo, hi, _) = p.enclose(&centre, &half, &mut grad);
+            for s in 0..27 {
+                let x: Vec<f64> = (0..a.len())
+                    .map(|k| 0.2 + r * (((s / 3usize.pow(k as u32)) % 3) as f64 - 1.0))
+                    .collect();
+                let v = p.eval(&x, &mut grad);
+                assert!(lo <= v && v <= hi);
+            }
+            spreads.push(hi - lo);
+        }
+        // First order dominates, so halving the box about halves the spread;
+        // the second-order part falls by four.
+        assert!(
+            spreads[1] < 0.6 * spreads[0] && spreads[2] < 0.6 * spreads[1],
+            "{spreads:?}"
+        );
+    }
+}
