@@ -223,7 +223,7 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
             "unknown_field.yaml",
             &["unknown_field.yaml:13:3", "gain_schedule"],
         ),
-        ("wrong_type.yaml", &["wrong_type.yaml:9:10", "samples"]),
+        ("wrong_type.yaml", &["wrong_type.yaml:9:7", "work"]),
         (
             "out_of_range.yaml",
             &["joints[0] (j1).ratio", "joints[1] (j2).torque_limit"],

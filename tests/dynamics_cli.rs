@@ -226,15 +226,7 @@ fn simulate_writes_states_deterministically_and_balances_energy() {
 
 #[test]
 fn bounds_json_carries_every_joint_and_refuses_bad_trajectories() {
-    let v = json(&[
-        "bounds",
-        "--assembly",
-        "esi-config1",
-        "--payload",
-        "13.6",
-        "--samples",
-        "64",
-    ]);
+    let v = json(&["bounds", "--assembly", "esi-config1", "--payload", "13.6"]);
     let joints = v["joints"].as_array().unwrap();
     assert_eq!(joints.len(), 4);
     for j in joints {
@@ -257,6 +249,9 @@ fn bounds_json_carries_every_joint_and_refuses_bad_trajectories() {
         ] {
             assert!(j["constants"][key].as_f64().unwrap().is_finite(), "{key}");
         }
+        // Proven bounds come with their tightness: found / bound in (0, 1].
+        let t = j["tightness"]["coupling"].as_f64().unwrap();
+        assert!(0.5 < t && t <= 1.0, "{t}");
     }
     // Table 5.2: joints 1 and 2 have 160:1 drives, 3 and 4 100:1.
     let ratios: Vec<f64> = joints

@@ -48,11 +48,12 @@ impl Table for BoundsFile {
         );
         let _ = writeln!(
             s,
-            "{:<6} {:>18} {:>10} {:>10} {:>9} {:>9} {:>8} {:>10} {:>10} {:>10}",
+            "{:<6} {:>18} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10} {:>10} {:>10}",
             "joint",
             "inertia kg m^2",
             "gravity",
             "coupling",
+            "tight",
             "K10",
             "K22",
             "K2",
@@ -64,12 +65,15 @@ impl Table for BoundsFile {
             let k = &b.constants;
             let _ = writeln!(
                 s,
-                "{:<6} {:>8.4}..{:<8.4} {:>10.3} {:>10.3} {:>9.3} {:>9.3} {:>8.4} {:>10.3} {:>10.5} {:>10.5}",
+                "{:<6} {:>8.4}..{:<8.4} {:>10.3} {:>10.3} {:>9} {:>9.3} {:>9.3} {:>8.4} {:>10.3} {:>10.5} {:>10.5}",
                 b.joint,
                 b.inertia[0],
                 b.inertia[1],
                 b.gravity,
                 b.coupling,
+                b.tightness
+                    .coupling
+                    .map_or("-".to_string(), |t| format!("{t:.2}")),
                 k.k10,
                 k.k22,
                 k.link_kd,
@@ -78,7 +82,7 @@ impl Table for BoundsFile {
                 k.k31_prime
             );
         }
-        s.push_str("(torques in N m; --format yaml or json for every field)\n");
+        s.push_str("(proven over the joint ranges, the motion box and the payload range; torques in N m; tight: the largest coupling found / its bound; --format yaml or json for every field)\n");
         s
     }
 }

@@ -214,7 +214,9 @@ pub struct JointBounds {
     pub torque_limit: f64,
     /// The control-law constants.
     pub constants: Constants,
-    /// How close each proven bound is to the extreme the search found.
+    /// How close each proven bound is to the extreme the search found
+    /// (absent from a file: unknown).
+    #[serde(default)]
     pub tightness: Tightness,
 }
 
@@ -222,7 +224,7 @@ pub struct JointBounds {
 /// bound divided by the smallest value found, for the lower inertia
 /// bound): 1 is exact. `None` where the bound is round-off (the gravity
 /// torque about a vertical axis).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tightness {
     /// Of `inertia[0]`.
@@ -233,6 +235,10 @@ pub struct Tightness {
     pub gravity: Option<f64>,
     /// Of `coupling`.
     pub coupling: Option<f64>,
+}
+
+fn default_tolerance() -> f64 {
+    Config::TOLERANCE
 }
 
 fn ratio(found: f64, bound: f64) -> Option<f64> {
@@ -255,6 +261,7 @@ pub struct BoundsFile {
     /// Link gain used for K31, 1/s^2.
     pub link_kp: f64,
     /// The search's relative tolerance.
+    #[serde(default = "default_tolerance")]
     pub tolerance: f64,
     /// The search's work per bound.
     pub work: usize,

@@ -280,7 +280,7 @@ impl TrigPoly {
         let mut fiber = [0.0; 5];
         for axis in 0..d {
             let stride = 5usize.pow(axis as u32);
-            for start in (0..size).filter(|s| (s / stride) % 5 == 0) {
+            for start in (0..size).filter(|s| (s / stride).is_multiple_of(5)) {
                 for (j, f) in fiber.iter_mut().enumerate() {
                     *f = v[start + j * stride];
                 }
