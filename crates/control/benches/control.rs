@@ -79,5 +79,21 @@ fn control(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, control);
+/// The proven bounds of a whole arm with the default search (every joint's
+/// inertia range, gravity and coupling, both payload ends).
+fn bounds(c: &mut Criterion) {
+    let cat = mrr_catalog::embedded().unwrap();
+    let mut group = c.benchmark_group("joint_bounds");
+    group.sample_size(10);
+    for id in ["puma", "esi-config1"] {
+        let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+        let cfg = Config::for_sinusoid(model.dof(), 90f64.to_radians(), 10.0);
+        group.bench_function(id, |bch| {
+            bch.iter(|| black_box(joint_bounds(&model, &cat, &cfg).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, control, bounds);
 criterion_main!(benches);
