@@ -171,19 +171,9 @@ fn config(model: &Model) -> Config {
 fn no_climb_passes_a_bound_on_the_thesis_assemblies() {
     let cat = mrr_catalog::embedded().unwrap();
     let e = mrr_assembly::Enumeration::new(&cat, "thesis").unwrap();
-    let cfg = mrr_screening::Config {
-        samples: 64,
-        collision: false,
-        ..Default::default()
-    };
-    let screened = mrr_screening::screen_range(&e, 0..e.len(), &cfg, &|| {}).unwrap();
-    let ids: Vec<&str> = screened
-        .iter()
-        .filter(|r| !r.structurally_singular)
-        .map(|r| r.id.as_str())
-        .collect();
+    let ids = mrr_screening::regular_ids(&e).unwrap();
     assert_eq!(ids.len(), 14, "{ids:?}");
-    for id in ids {
+    for id in &ids {
         let model = Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
         let cfg = config(&model);
         let b = joint_bounds(&model, &cat, &cfg).unwrap();

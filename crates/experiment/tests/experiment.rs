@@ -23,19 +23,9 @@ fn within_limits(r: &RunResult) {
 fn default_gains_are_stable_on_every_non_singular_thesis_assembly() {
     let cat = mrr_catalog::embedded().unwrap();
     let e = mrr_assembly::Enumeration::new(&cat, "thesis").unwrap();
-    let cfg = mrr_screening::Config {
-        samples: 64,
-        collision: false,
-        ..Default::default()
-    };
-    let screened = mrr_screening::screen_range(&e, 0..e.len(), &cfg, &|| {}).unwrap();
-    let ids: Vec<&str> = screened
-        .iter()
-        .filter(|r| !r.structurally_singular)
-        .map(|r| r.id.as_str())
-        .collect();
+    let ids = mrr_screening::regular_ids(&e).unwrap();
     assert!(ids.len() >= 10, "{ids:?}");
-    for id in ids {
+    for id in ids.iter().map(String::as_str) {
         let run = Run {
             trajectory: Sinusoid {
                 amplitude: 0.3,

@@ -740,3 +740,20 @@ pub fn screen_range(
         })
         .collect()
 }
+
+/// The ids of a layout's assemblies that are not structurally singular
+/// (their task rank is full somewhere in the workspace), in index order:
+/// the set the controller tests run on. Samples 64 poses each, without the
+/// collision check.
+pub fn regular_ids(e: &Enumeration<'_>) -> Result<Vec<String>, Error> {
+    let cfg = Config {
+        samples: 64,
+        collision: false,
+        ..Default::default()
+    };
+    Ok(screen_range(e, 0..e.len(), &cfg, &|| {})?
+        .into_iter()
+        .filter(|r| !r.structurally_singular)
+        .map(|r| r.id)
+        .collect())
+}
