@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(long, default_value_t = mrr_control::Config::TOLERANCE)]
     pub tolerance: f64,
     /// The bound search's work per bound, in coefficient passes (the default
-    /// takes about 0.1 s a bound); more work gives tighter bounds on 5- and
+    /// is 4e7); more work gives tighter bounds on 5- and
     /// 6-joint robots.
     #[arg(long, default_value_t = mrr_control::Config::WORK)]
     pub work: usize,

@@ -117,7 +117,7 @@ pub struct Config {
 impl Config {
     /// Default search tolerance: 2 %.
     pub const TOLERANCE: f64 = 0.02;
-    /// Default work per bound: about 0.1 s on one core here.
+    /// Default work per bound, in coefficient passes (see `work`).
     pub const WORK: usize = 40_000_000;
 
     /// `n` joints all following `A sin(2 pi t / T)`, the thesis's 13.6 kg

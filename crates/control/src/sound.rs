@@ -701,7 +701,7 @@ mod tests {
 
     /// The Taylor enclosure holds at points inside a box and shrinks with it.
     #[test]
-    fn enclosures_hold_and_shrink_quadratically() {
+    fn enclosures_hold_and_shrink_with_the_box() {
         let cat = mrr_catalog::embedded().unwrap();
         let model = Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
         let chain = Chain::new(&model, Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
