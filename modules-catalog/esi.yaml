@@ -33,8 +33,8 @@ joints:
       inertia_kgm2: 1.0e-4        # assumed
       stiffness_k1_nm_per_rad: 4.0e+4    # assumed: CSF-32 figures of section 3.2
       stiffness_k3_nm_per_rad3: 2.5e+4   # assumed
-      viscous_friction_nms: 0.226        # assumed: section 3.2.2 figures
-      coulomb_friction_nm: 0.0187        # assumed
+      viscous_friction_nms: 36.16        # assumed: section 3.2.2's motor-side K_ld x this drive's N = 160
+      coulomb_friction_nm: 2.992         # assumed: K_ls x 160
     output:
       rated_power_w: 489          # derived: 119.84 N m x 39 rpm
       rated_speed_rpm: 39         # table 5.2
@@ -70,8 +70,8 @@ joints:
       inertia_kgm2: 2.0e-4        # assumed
       stiffness_k1_nm_per_rad: 4.0e+4
       stiffness_k3_nm_per_rad3: 2.5e+4
-      viscous_friction_nms: 0.226
-      coulomb_friction_nm: 0.0187
+      viscous_friction_nms: 36.16        # assumed: K_ld x 160, as joint 1
+      coulomb_friction_nm: 2.992         # assumed: K_ls x 160
     output:
       rated_power_w: 840          # derived: 334.4 N m x 24 rpm
       rated_speed_rpm: 24         # table 5.2
@@ -107,8 +107,8 @@ joints:
       inertia_kgm2: 0.5e-4        # assumed
       stiffness_k1_nm_per_rad: 4.0e+4
       stiffness_k3_nm_per_rad3: 2.5e+4
-      viscous_friction_nms: 0.226
-      coulomb_friction_nm: 0.0187
+      viscous_friction_nms: 22.6         # assumed: section 3.2.2's K_ld x this drive's N = 100
+      coulomb_friction_nm: 1.87          # assumed: K_ls x 100
     output:
       rated_power_w: 369          # derived: 46.7 N m x 75.5 rpm
       rated_speed_rpm: 75.5       # table 5.2
@@ -144,8 +144,8 @@ joints:
       inertia_kgm2: 0.05e-4       # assumed
       stiffness_k1_nm_per_rad: 1.0e+4    # assumed: a small drive
       stiffness_k3_nm_per_rad3: 0.6e+4
-      viscous_friction_nms: 0.02
-      coulomb_friction_nm: 0.002
+      viscous_friction_nms: 2.0          # assumed: output side, a tenth of joint 3's
+      coulomb_friction_nm: 0.2           # assumed: output side
     output:
       rated_power_w: 45           # derived: 4.17 N m x 102.5 rpm
       rated_speed_rpm: 102.5      # table 5.2

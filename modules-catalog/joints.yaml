@@ -31,8 +31,12 @@ joints:
       inertia_kgm2: 1.72e-4       # table 2.3 (1.72 x 10^-4 kg m^2)
       stiffness_k1_nm_per_rad: 4.0e+4    # section 3.2.1, K_s1
       stiffness_k3_nm_per_rad3: 2.5e+4   # section 3.2.1, K_s2
-      viscous_friction_nms: 0.226        # section 3.2.2, K_ld (printed as N m; the slope of torque over velocity is N m s/rad)
-      coulomb_friction_nm: 0.0187        # section 3.2.2, K_ls
+      # Output-side figures. Section 3.2.2 measured them as motor current x
+      # torque constant, so its K_ld = 0.226 and K_ls = 0.0187 are motor-side
+      # torques; at the output they are N = 100 times larger
+      # (docs/thesis-notes.md, "Friction side").
+      viscous_friction_nms: 22.6         # section 3.2.2, K_ld x N (N m of motor torque per output rad/s, x 100)
+      coulomb_friction_nm: 1.87          # section 3.2.2, K_ls x N
     bearing:
       model: K10008CP0            # table 2.4
       bore_mm: 100                # table 2.4
@@ -114,8 +118,8 @@ joints:
       inertia_kgm2: 4.59e-4       # table 2.3
       stiffness_k1_nm_per_rad: 7.4e+4    # assumed: CSF-32 figure x 1.85, the catalog K1 ratio CSF-40/CSF-32
       stiffness_k3_nm_per_rad3: 4.6e+4   # assumed: same scaling
-      viscous_friction_nms: 0.437        # assumed: CSF-32 figure x rated-torque ratio 265/137
-      coulomb_friction_nm: 0.0362        # assumed: same scaling
+      viscous_friction_nms: 43.7         # assumed: CSF-32 output-side figure x rated-torque ratio 265/137
+      coulomb_friction_nm: 3.62          # assumed: same scaling
     bearing:
       model: K14008CP0            # table 2.4
       bore_mm: 140                # table 2.4
@@ -183,8 +187,8 @@ joints:
       inertia_kgm2: 27.9e-4       # table 2.3
       stiffness_k1_nm_per_rad: 1.48e+5   # assumed: CSF-32 figure x 3.7, the catalog K1 ratio CSF-50/CSF-32
       stiffness_k3_nm_per_rad3: 9.25e+4  # assumed: same scaling
-      viscous_friction_nms: 1.148        # assumed: CSF-32 figure x rated-torque ratio 696/137
-      coulomb_friction_nm: 0.095         # assumed: same scaling
+      viscous_friction_nms: 114.8        # assumed: CSF-32 output-side figure x rated-torque ratio 696/137
+      coulomb_friction_nm: 9.5           # assumed: same scaling
     bearing:
       model: K17008CP0            # table 2.4
       bore_mm: 170                # table 2.4

@@ -120,7 +120,8 @@ fn calibration_round_trip_recovers_the_catalog_figures() {
     let f = json(&["calibrate", "friction", fr.to_str().unwrap()]);
     let (v, c) = (nums(&f["viscous_ci"]), nums(&f["coulomb_ci"]));
     assert!(
-        v[0] <= 0.226 && 0.226 <= v[1] && c[0] <= 0.0187 && 0.0187 <= c[1],
+        // Section 3.2.2's figures at the output of the CSF-32 (x N = 100).
+        v[0] <= 22.6 && 22.6 <= v[1] && c[0] <= 1.87 && 1.87 <= c[1],
         "{f}"
     );
     assert_eq!(f["asymmetric"], false);

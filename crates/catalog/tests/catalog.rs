@@ -147,10 +147,11 @@ fn thesis_joints_carry_the_published_figures() {
     }
     let csf32 = &cat.module("small").unwrap().joint.as_ref().unwrap().drive;
     assert_eq!((csf32.k1, csf32.k3), (4.0e4, 2.5e4));
-    assert_eq!(
-        (csf32.viscous_friction, csf32.coulomb_friction),
-        (0.226, 0.0187)
-    );
+    // Section 3.2.2's K_ld = 0.226 and K_ls = 0.0187 are motor-current
+    // (input-side) torques; the catalog holds them at the output, x N.
+    let n = csf32.ratio;
+    assert!((csf32.viscous_friction - 0.226 * n).abs() < 1e-12);
+    assert!((csf32.coulomb_friction - 0.0187 * n).abs() < 1e-12);
 }
 
 #[test]

@@ -14,8 +14,11 @@
 //! `F_c tanh(v / v_s)`: it integrates with fixed-step RK4 where `sign(v)`
 //! would chatter, and for `|v| >> v_s` it equals the thesis's form. Its
 //! stiffness near zero is `F_c / v_s`; with the default `v_s` (0.01 rad/s on
-//! the motor, 0.001 rad/s on the link) the fastest friction mode of the
-//! shipped joints stays below 0.6 / step at 10 kHz, inside RK4's stable region.
+//! the motor and on the link) the fastest friction mode of the shipped
+//! joints stays inside RK4's stable region at 10 kHz. (The link's was
+//! 0.001 rad/s while its Coulomb level was read as the thesis's motor-side
+//! 0.0187 N m; at the output that level is N times larger, and 0.01 rad/s,
+//! half a degree per second, keeps its slope within the step.)
 
 use mrr_catalog::Module;
 
@@ -67,7 +70,7 @@ pub struct FlexJoint {
 /// Default smoothing velocities of the Coulomb friction, rad/s.
 pub const MOTOR_V_SMOOTH: f64 = 0.01;
 /// See [`MOTOR_V_SMOOTH`].
-pub const LINK_V_SMOOTH: f64 = 0.001;
+pub const LINK_V_SMOOTH: f64 = 0.01;
 
 impl FlexJoint {
     /// The flexible joint of a catalog joint module; `None` for a module

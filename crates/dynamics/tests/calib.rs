@@ -62,7 +62,8 @@ fn friction_fit_recovers_viscous_and_coulomb_in_both_directions() {
         f.both.coulomb
     );
     for d in [&f.positive, &f.negative] {
-        assert!((d.viscous.value - 0.226).abs() < 0.01 && (d.coulomb.value - 0.0187).abs() < 0.005);
+        // Section 3.2.2's K_ld and K_ls, at the output (x N = 100).
+        assert!((d.viscous.value - 22.6).abs() < 0.01 && (d.coulomb.value - 1.87).abs() < 0.005);
     }
     assert!(!f.asymmetric());
     // An extra 0.05 N m of Coulomb friction in the positive direction shows.

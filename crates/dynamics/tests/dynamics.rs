@@ -560,9 +560,9 @@ fn the_step_limit_of_one_joint_is_the_two_inertia_spring_mode() {
 }
 
 /// The limit means something: with the motors let go (the springs pull
-/// them), the plant integrates and stays finite at the limit; at an eighth
-/// of it, where the spring mode alone puts `h omega` near 5, RK4 blows up,
-/// and the simulator says so. (The friction slope's share of the limit is
+/// them), the plant integrates and stays finite at the limit; at the rate
+/// where the spring mode alone puts `h omega` at 5, well past RK4's
+/// radius, RK4 blows up, and the simulator says so. (The friction slope's share of the limit is
 /// the smoothed Coulomb law near rest: it saturates, so too long a step
 /// there makes the friction chatter rather than diverge; the limit keeps
 /// it resolved.)
@@ -570,7 +570,9 @@ fn the_step_limit_of_one_joint_is_the_two_inertia_spring_mode() {
 fn rk4_holds_at_the_step_limit_and_diverges_well_below_it() {
     let (_, mut probe) = sim("puma", 10_000.0, false);
     probe.set_rest(&[0.0, 0.3, 0.2]);
-    let rate = probe.step_limit().min_rate();
+    let limit = probe.step_limit();
+    let rate = limit.min_rate();
+    assert!(limit.omega_max / 5.0 < rate, "{limit:?}");
     let run = |rate: f64| {
         let (_, mut s) = sim("puma", rate, false);
         s.set_rest(&[0.0, 0.3, 0.2]);
@@ -582,6 +584,6 @@ fn rk4_holds_at_the_step_limit_and_diverges_well_below_it() {
         u.run(&mut s, (0.5 * rate) as u64, 1_000_000, |_| {})
     };
     run(rate.ceil()).unwrap();
-    let e = run(rate / 8.0).unwrap_err();
+    let e = run(limit.omega_max / 5.0).unwrap_err();
     assert!(e.to_string().contains("non-finite"), "{e}");
 }
