@@ -30,12 +30,15 @@
 mod law;
 mod sound;
 mod spec;
+mod stability;
 mod trajectory;
 
 pub use law::{
-    DeltaF, JointLaw, JointState, Observer, PID_POLE_HZ, Pid, PidGains, Robust, RobustParams,
+    DeltaF, JointLaw, JointState, MotorError, Observer, PID_POLE_HZ, Pid, PidGains, Robust,
+    RobustParams, VelocityNoise, k31, k31_prime,
 };
 pub use spec::{DEFAULT_EPS, SineSpec, SpecError};
+pub use stability::{lowest_stable_rate, spectral_radius, worst_spectral_radius};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
@@ -102,9 +105,9 @@ pub struct Config {
     pub payload_max: f64,
     /// Desired-motion bounds of every joint.
     pub motion: Vec<MotionBounds>,
-    /// Link-side proportional gain of the fictitious control (thesis K1 of
-    /// eq. 4.17), 1/s^2; enters K31.
-    pub link_kp: f64,
+    /// The robust law's link gain as a multiple of the collocated
+    /// `K11 / J_max` ([`RobustParams::link_gain`]); enters K31.
+    pub link_gain: f64,
     /// The search stops refining a bound once it is within this fraction
     /// of the largest value found (it is a proven bound either way).
     pub tolerance: f64,
@@ -121,13 +124,13 @@ impl Config {
     pub const WORK: usize = 40_000_000;
 
     /// `n` joints all following `A sin(2 pi t / T)`, the thesis's 13.6 kg
-    /// payload range, link gain 100 /s^2 (assumed; table 5.7 does not print
-    /// it), the default search.
+    /// payload range, the robust law's default (collocated) link gain
+    /// ([`RobustParams::initial`]), the default search.
     pub fn for_sinusoid(n: usize, amplitude: f64, period: f64) -> Self {
         Config {
             payload_max: Payload::THESIS_WRIST_KG,
             motion: vec![MotionBounds::sinusoid(amplitude, period); n],
-            link_kp: 100.0,
+            link_gain: 1.0,
             tolerance: Config::TOLERANCE,
             work: Config::WORK,
         }
@@ -171,11 +174,12 @@ pub struct Constants {
     pub link_kd: f64,
     /// K30 (4.35), motor rad/s: bound on the fictitious control's rate.
     pub k30: f64,
-    /// K31 (4.35), motor rad per link rad/s.
+    /// K31 (4.35) for the link gain the bounds were computed with, motor
+    /// rad per link rad/s, at the worst-case inertia ([`law::k31`]).
     pub k31: f64,
     /// K'30 (4.39), N m.
     pub k30_prime: f64,
-    /// K'31 (4.38), N m s/rad.
+    /// K'31 (4.38) for that link gain, N m s/rad ([`law::k31_prime`]).
     pub k31_prime: f64,
 }
 
@@ -187,6 +191,8 @@ pub struct JointBounds {
     pub joint: String,
     /// Catalog module.
     pub module: String,
+    /// The desired-motion bounds these bounds hold for.
+    pub motion: MotionBounds,
     /// Link-side inertia range, min and max of M_ii over the workspace and payloads, kg m^2 (4.8).
     pub inertia: [f64; 2],
     /// max |g_i| over the workspace and payloads, N m.
@@ -245,8 +251,102 @@ fn ratio(found: f64, bound: f64) -> Option<f64> {
     (bound > 1e-9 && found.is_finite()).then(|| (found / bound).clamp(0.0, 1.0))
 }
 
-/// The document `mrr bounds` writes and `mrr control run --bounds` reads:
-/// an assembly's joint bounds with what they were computed for.
+/// Which law a controller runs on every joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// The PID baseline.
+    Pid,
+    /// The robust law of eqs. 4.21 and 4.43.
+    Robust,
+}
+
+/// What a controller watches, and how it reacts (the fail-loudly settings).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Supervision {
+    /// Seconds without feedback before a quick stop.
+    pub watchdog_s: f64,
+    /// Heartbeat consumer timeout, s.
+    pub heartbeat_timeout_s: f64,
+    /// Seconds after a reaction to try a fault reset; absent: stay stopped.
+    #[serde(default)]
+    pub fault_reset_s: Option<f64>,
+    /// How long to wait for each SDO answer at boot before asking again, s.
+    pub sdo_timeout_s: f64,
+}
+
+/// A controller's settings besides the bounds: the law, its parameters
+/// per joint, the rate they are for, and the supervision. With the bounds
+/// they are the whole configuration: every loop that reads a
+/// [`BoundsFile`] (experiment, demo, `control run`) runs this controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSettings {
+    /// Control rate the parameters are for, Hz.
+    pub rate_hz: f64,
+    /// The law every joint runs.
+    pub law: LawKind,
+    /// PID gains per joint, in chain order.
+    pub pid: Vec<PidGains>,
+    /// Robust-law parameters per joint, in chain order.
+    pub robust: Vec<RobustParams>,
+    /// Supervision.
+    pub supervision: Supervision,
+}
+
+impl ControllerSettings {
+    /// Every value out of range for `n` joints, as `controller.field: why`.
+    pub fn problems(&self, n: usize) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut need = |field: &str, v: f64, ok: bool| {
+            if !(v.is_finite() && ok) {
+                out.push(format!("controller.{field}: {v} is out of range"));
+            }
+        };
+        need("rate_hz", self.rate_hz, self.rate_hz > 0.0);
+        let s = &self.supervision;
+        need("supervision.watchdog_s", s.watchdog_s, s.watchdog_s > 0.0);
+        need(
+            "supervision.heartbeat_timeout_s",
+            s.heartbeat_timeout_s,
+            s.heartbeat_timeout_s > 0.0,
+        );
+        need(
+            "supervision.sdo_timeout_s",
+            s.sdo_timeout_s,
+            s.sdo_timeout_s > 0.0,
+        );
+        if let Some(r) = s.fault_reset_s {
+            need("supervision.fault_reset_s", r, r > 0.0);
+        }
+        for (i, g) in self.pid.iter().enumerate() {
+            for (f, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd), ("tf", g.tf)] {
+                need(&format!("pid[{i}].{f}"), v, v >= 0.0);
+            }
+        }
+        for (i, p) in self.robust.iter().enumerate() {
+            out.extend(
+                p.problems()
+                    .into_iter()
+                    .map(|e| format!("controller.robust[{i}].{e}")),
+            );
+        }
+        for (field, len) in [("pid", self.pid.len()), ("robust", self.robust.len())] {
+            if len != n {
+                out.push(format!(
+                    "controller.{field}: {len} entries for {n} joints"
+                ));
+            }
+        }
+        out
+    }
+}
+
+/// The document `mrr bounds` writes and every loop reads (`mrr experiment
+/// run`, `mrr demo`, `mrr control run`, each with `--bounds`): an
+/// assembly's joint bounds with what they were computed for, and the
+/// controller they configure.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundsFile {
@@ -258,8 +358,6 @@ pub struct BoundsFile {
     pub trajectory: String,
     /// Its motion bounds.
     pub motion: MotionBounds,
-    /// Link gain used for K31, 1/s^2.
-    pub link_kp: f64,
     /// The search's relative tolerance.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
@@ -267,6 +365,8 @@ pub struct BoundsFile {
     pub work: usize,
     /// One per joint, in chain order.
     pub joints: Vec<JointBounds>,
+    /// The controller.
+    pub controller: ControllerSettings,
 }
 
 impl BoundsFile {
@@ -282,7 +382,6 @@ impl BoundsFile {
                 out.push(format!("{field}: {v} is out of range"));
             }
         };
-        top("link_kp", self.link_kp, self.link_kp > 0.0);
         top(
             "payload_max_kg",
             self.payload_max_kg,
@@ -318,7 +417,9 @@ impl BoundsFile {
             need("inertia[1]", b.inertia[1], b.inertia[1] >= b.inertia[0]);
             need("gravity", b.gravity, b.gravity >= 0.0);
             need("stiffness[0]", b.stiffness[0], b.stiffness[0] > 0.0);
+            need("constants.k11", b.constants.k11, b.constants.k11 > 0.0);
         }
+        out.extend(self.controller.problems(self.joints.len()));
         out
     }
 }
@@ -365,10 +466,9 @@ fn proven_extremes(model: &Model, cfg: &Config) -> Extremes {
 fn law_constants(
     jt: &FlexJoint,
     mb: &MotionBounds,
-    (j_lo, j_hi): (f64, f64),
+    j_hi: f64,
     (grav, disturbance): (f64, f64),
     (deflection, deflection_rate): (f64, f64),
-    link_kp: f64,
 ) -> Constants {
     let f1 = jt.link_friction.coulomb;
     let n_ratio = jt.ratio;
@@ -377,7 +477,6 @@ fn law_constants(
     let link_kd = k12 / j_hi;
     let k30 = n_ratio / k11 * (j_hi * mb.jerk + k12 * mb.acceleration + k11 * mb.velocity)
         + 3.0 * n_ratio * k13 / k11 * deflection * deflection * deflection_rate;
-    let k31 = n_ratio / k11 * (j_hi * link_kp - k11).abs();
     Constants {
         k10: f1 + grav + disturbance,
         k11,
@@ -389,9 +488,10 @@ fn law_constants(
         k23: jt.k3 / n_ratio,
         link_kd,
         k30,
-        k31,
+        // Set by `joint_bounds` from the finished bounds (`law::k31`).
+        k31: 0.0,
         k30_prime: jt.motor_inertia * (n_ratio * mb.velocity + k30),
-        k31_prime: jt.motor_inertia * ((k31 + k11 / (n_ratio * j_lo)) / n_ratio + 1.0),
+        k31_prime: 0.0,
     }
 }
 
@@ -476,14 +576,14 @@ pub fn joint_bounds(
             let constants = law_constants(
                 jt,
                 &mb,
-                (j_lo, j_hi),
+                j_hi,
                 (grav, disturbance),
                 (deflection, deflection_rate),
-                cfg.link_kp,
             );
-            JointBounds {
+            let mut b = JointBounds {
                 joint: model.joints[i].name.clone(),
                 module: model.joints[i].module.clone(),
+                motion: mb,
                 inertia: [j_lo, j_hi],
                 gravity: grav,
                 coupling,
@@ -509,7 +609,11 @@ pub fn joint_bounds(
                     gravity: ratio(gmax[i].found, grav),
                     coupling: ratio(cmax[i].found, coupling),
                 },
-            }
+            };
+            let link_kp = cfg.link_gain * b.constants.k11 / b.inertia[1];
+            b.constants.k31 = law::k31(&b, link_kp);
+            b.constants.k31_prime = law::k31_prime(&b, link_kp);
+            b
         })
         .collect())
 }

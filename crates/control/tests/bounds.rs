@@ -141,16 +141,23 @@ fn constants_follow_their_definitions() {
     let small = &b[2];
     let k = &small.constants;
     // Table 2.3 / section 3.2 figures of the CSF-32 on the elbow.
-    assert_eq!((k.k11, k.k13, k.k12), (4.0e4, 2.5e4, 0.226));
+    // K12 = F_ld is section 3.2.2's K_ld at the output (x N = 100).
+    assert_eq!((k.k11, k.k13, k.k12), (4.0e4, 2.5e4, 22.6));
     assert_eq!(k.k22, 4.0e4 / 100.0);
-    assert!((k.k10 - (0.0187 + small.gravity + small.disturbance)).abs() < 1e-12);
+    assert!((k.k10 - (1.87 + small.gravity + small.disturbance)).abs() < 1e-12);
     // Eq. 4.11 with the inertia mismatch of a law that models J_max.
     let a = MotionBounds::sinusoid(90f64.to_radians(), 10.0).acceleration;
     assert!(
         (small.disturbance - (small.coupling + (small.inertia[1] - small.inertia[0]) * a)).abs()
             < 1e-12
     );
-    assert!((k.link_kd - 0.226 / small.inertia[1]).abs() < 1e-15);
+    assert!((k.link_kd - 22.6 / small.inertia[1]).abs() < 1e-15);
+    // K31 (4.35) takes the worst of |J K1 - K11| over [J_min, J_max]: for
+    // the collocated gain K1 = K11 / J_max (the default) that is J_min.
+    let k1 = k.k11 / small.inertia[1];
+    let worst = small.ratio / k.k11 * (k.k11 - small.inertia[0] * k1);
+    assert!((k.k31 - worst).abs() < 1e-12 * worst, "{} {worst}", k.k31);
+    assert!(worst > 0.0);
     let mb = MotionBounds::sinusoid(90f64.to_radians(), 10.0);
     assert!(
         (mb.velocity - std::f64::consts::PI / 2.0 * std::f64::consts::TAU / 10.0).abs() < 1e-12

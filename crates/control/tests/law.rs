@@ -171,3 +171,118 @@ fn the_saturated_reading_gives_k10_the_sign_of_the_velocity_error() {
     let half = small(sat, 0.01) - small(printed, 0.01);
     assert!((half - expected * 0.01 / 0.05).abs() < 1e-9 * expected);
 }
+
+/// One reading of the motor error: along any smooth motion of link and
+/// motor (accelerations included, which no joint measures), the rate the
+/// law computes is the time derivative of the error it computes, by a
+/// central difference. This holds for any link gain because the law's K2
+/// is K12 / J_max, which cancels the link acceleration from `phi'`.
+#[test]
+fn the_motor_error_rate_is_the_derivative_of_the_motor_error() {
+    let b = esi_config1_bounds(1_000_000);
+    let traj = Sinusoid {
+        amplitude: 1.2,
+        period: 7.0,
+        offset: 0.1,
+    };
+    for (joint, link_gain) in [(0, 1.0), (1, 0.3), (2, 4.0)] {
+        let law = Robust::new(
+            &b[joint],
+            RobustParams {
+                link_gain,
+                ..RobustParams::table_5_7()[joint]
+            },
+        );
+        let n = b[joint].ratio;
+        // The link lags the desired motion and wobbles; the motor leads it
+        // by a deflection that varies (both with nonzero accelerations).
+        let state = |t: f64| {
+            let q = 1.1 * (std::f64::consts::TAU * t / 7.0 - 0.2).sin() + 0.01 * (9.0 * t).sin();
+            let qd = 1.1 * std::f64::consts::TAU / 7.0 * (std::f64::consts::TAU * t / 7.0 - 0.2).cos()
+                + 0.09 * (9.0 * t).cos();
+            let delta = 1e-3 * (3.0 * t).sin();
+            let delta_d = 3e-3 * (3.0 * t).cos();
+            JointState {
+                q,
+                qd,
+                theta: n * (q + delta),
+                theta_d: n * (qd + delta_d),
+            }
+        };
+        for k in 0..20 {
+            let t = 0.37 * f64::from(k);
+            let h = 1e-5;
+            let e = |t: f64| law.motor_error(&traj.sample(t), &state(t)).e2;
+            let fd = (e(t + h) - e(t - h)) / (2.0 * h);
+            let rate = law.motor_error(&traj.sample(t), &state(t)).e2d;
+            assert!(
+                (fd - rate).abs() < 1e-5 * rate.abs().max(1.0),
+                "joint {joint} t {t}: difference {fd}, law {rate}"
+            );
+        }
+    }
+}
+
+/// At the thesis's 50 Hz the observer is stable for every gain (its
+/// forward-Euler form diverges at k = 200 below 100.5 Hz), and on a slow
+/// sinusoid it gives what the continuous filter of eqs. 5.1-5.2 gives in
+/// steady state: `G(jw) = (k - 1) - (k^2 + 1) / (jw + k + 1)` applied to
+/// `e_p = sin(w t)` (the ramp-invariant update is exact up to O((w dt)^2)).
+#[test]
+fn the_observer_is_stable_and_exact_at_50_hz() {
+    let dt = 0.02;
+    let w = std::f64::consts::TAU / 10.0;
+    for k in [20.0, 200.0, 2000.0, 1e4] {
+        let mut o = Observer::new(k, dt);
+        let mut worst: f64 = 0.0;
+        for i in 0..=1000 {
+            let t = f64::from(i) * dt;
+            let est = o.update((w * t).sin());
+            assert!(est.is_finite() && est.abs() < 10.0, "k {k}: {est}");
+            if t > 10.0 {
+                // Re and Im of G(jw), then the steady-state response.
+                let den = w * w + (k + 1.0) * (k + 1.0);
+                let re = (k - 1.0) - (k * k + 1.0) * (k + 1.0) / den;
+                let im = (k * k + 1.0) * w / den;
+                let want = re * (w * t).sin() + im * (w * t).cos();
+                worst = worst.max((est - want).abs());
+            }
+        }
+        // Within 1 % of the estimate's amplitude (w).
+        assert!(worst < 0.01 * w, "k {k}: {worst}");
+    }
+}
+
+/// The boundary-layer rule's noise figure: the standard deviation of a
+/// velocity differenced from two noisy, quantized readings, checked
+/// against a seeded simulation of exactly that.
+#[test]
+fn the_difference_noise_figure_matches_a_simulation() {
+    use rand::{RngExt, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+    let noise = mrr_control::VelocityNoise {
+        rate_hz: 1000.0,
+        link_resolution: std::f64::consts::TAU / f64::from(1u32 << 18),
+        motor_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
+        noise_std: 2e-5,
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let gauss = Normal::new(0.0, noise.noise_std).unwrap();
+    let r = noise.link_resolution;
+    let read = |x: f64, rng: &mut rand_chacha::ChaCha8Rng| {
+        ((x + gauss.sample(rng)) / r).floor() * r
+    };
+    let (mut sum, mut sum2, n) = (0.0, 0.0, 200_000);
+    for i in 1..=n {
+        // A slow ramp sweeps the quantization phase.
+        let x = 1e-7 * f64::from(i) + rng.random_range(0.0..r);
+        let now = read(x, &mut rng);
+        let prev = read(x - 1e-7, &mut rng);
+        let v = (now - prev) * noise.rate_hz;
+        sum += v;
+        sum2 += v * v;
+    }
+    let sd = (sum2 / f64::from(n) - (sum / f64::from(n)).powi(2)).sqrt();
+    let want = noise.difference_std(r);
+    assert!((sd / want - 1.0).abs() < 0.03, "{sd} {want}");
+}
