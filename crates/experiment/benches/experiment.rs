@@ -14,7 +14,7 @@ fn experiment(c: &mut Criterion) {
     let model =
         mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, &run.assembly).unwrap()).unwrap();
     let b = bounds_for(&cat, &model, &run.trajectory, 3, THESIS_LOAD_KG).unwrap();
-    let law = initial(Kind::Robust, &b);
+    let law = initial(Kind::Robust, &b, &run);
     let mut g = c.benchmark_group("experiment");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     g.bench_function("esi_config1_loaded_robust_1khz_10s", |bch| {

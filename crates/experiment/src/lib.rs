@@ -30,7 +30,7 @@
 //! let run = Run { duration: 0.5, ..Run::esi("esi-config1", 0.0, 1000.0, 1) };
 //! let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(&catalog, &run.assembly).unwrap()).unwrap();
 //! let b = bounds_for(&catalog, &model, &run.trajectory, 3, THESIS_LOAD_KG).unwrap();
-//! let r = simulate(&catalog, &run, &initial(Kind::Pid, &b), &b).unwrap();
+//! let r = simulate(&catalog, &run, &initial(Kind::Pid, &b, &run), &b).unwrap();
 //! assert!(r.stable);
 //! ```
 
@@ -41,7 +41,7 @@ mod tune;
 pub use run::{Run, RunResult, TracePoint, VelocitySource, bounds_for, simulate};
 pub use thesis::{
     JointRow, SCENARIOS, ScenarioResult, SingleJoint, SweepPoint, THESIS_TABLES, ThesisOptions,
-    ThesisResult, Trial, TrialJoint, scenario_title, single_joint_run, thesis,
+    ThesisResult, Trial, TrialJoint, VARIATION_CAP, scenario_title, single_joint_run, thesis,
 };
 pub use tune::{Tuning, initial, tune, with_delta_f};
 
@@ -102,6 +102,16 @@ pub enum Law {
     Pid(Vec<PidGains>),
     /// The robust law of eqs. 4.21 and 4.43.
     Robust(Vec<RobustParams>),
+}
+
+impl Law {
+    /// The law a controller's settings name, with their per-joint parameters.
+    pub fn from_settings(c: &mrr_control::ControllerSettings) -> Law {
+        match c.law {
+            mrr_control::LawKind::Pid => Law::Pid(c.pid.clone()),
+            mrr_control::LawKind::Robust => Law::Robust(c.robust.clone()),
+        }
+    }
 }
 
 /// The controller kinds.

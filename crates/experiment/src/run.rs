@@ -5,7 +5,7 @@ use crate::{Error, Law, PLANT_HZ, check_rate};
 use mrr_catalog::Catalog;
 use mrr_control::{
     Config, JointBounds, JointLaw, JointState, MotionBounds, Observer, Pid, Robust, Sinusoid,
-    Trajectory, joint_bounds,
+    Trajectory, VelocityNoise, joint_bounds,
 };
 use mrr_dynamics::{FlexJoint, Payload, Reading, SensorConfig, SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
@@ -81,6 +81,73 @@ impl Run {
     }
 }
 
+impl Run {
+    /// The run of the controller a bounds file configures: its assembly
+    /// with every joint controlled, at its rate, along its trajectory for
+    /// one period, with `load_kg` at the tool (at most the file's payload)
+    /// and the seed's trial; noise and friction spread as [`Run::esi`], a
+    /// link encoder for the robust law only, as the drive nodes have it.
+    /// Refused: a file with an out-of-range value (every one named), a load
+    /// its bounds do not cover, a rate that does not divide [`PLANT_HZ`].
+    pub fn from_file(
+        file: &mrr_control::BoundsFile,
+        load_kg: f64,
+        seed: u64,
+    ) -> Result<Run, Error> {
+        let problems = file.problems();
+        if !problems.is_empty() {
+            return Err(Error::Config {
+                name: "bounds",
+                why: problems.join("; "),
+            });
+        }
+        if !(load_kg.is_finite() && (0.0..=file.payload_max_kg).contains(&load_kg)) {
+            return Err(Error::Config {
+                name: "load_kg",
+                why: format!(
+                    "{load_kg} kg: the bounds cover loads from 0 to {} kg",
+                    file.payload_max_kg
+                ),
+            });
+        }
+        let rate = file.controller.rate_hz;
+        check_rate("controller.rate_hz", rate)?;
+        let sine: mrr_control::SineSpec =
+            file.trajectory
+                .parse()
+                .map_err(|e: mrr_control::SpecError| Error::Config {
+                    name: "trajectory",
+                    why: e.to_string(),
+                })?;
+        Ok(Run {
+            controlled: file.joints.len(),
+            trajectory: sine.sinusoid(0.0),
+            duration: sine.period,
+            // As the drive nodes serve them: the PID reads the motor
+            // encoder, the robust law the link encoder too (0x60E4).
+            link_encoder: file.controller.law == mrr_control::LawKind::Robust,
+            ..Run::esi(&file.assembly, load_kg, rate, seed)
+        })
+    }
+
+    /// What this run's velocity readings are made of on a joint of
+    /// `ratio`: the 18-bit link encoder (or the 20-bit motor encoder over
+    /// the ratio without one), the run's noise, differences over its period.
+    pub fn velocity_noise(&self, ratio: f64) -> VelocityNoise {
+        let motor = std::f64::consts::TAU / f64::from(SensorConfig::default().motor_counts_per_rev);
+        VelocityNoise {
+            rate_hz: self.rate_hz,
+            link_resolution: if self.link_encoder {
+                std::f64::consts::TAU / f64::from(LINK_COUNTS)
+            } else {
+                motor / ratio
+            },
+            motor_resolution: motor,
+            noise_std: self.noise_std,
+        }
+    }
+}
+
 /// One sample of a trace (controlled joints only).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TracePoint {
@@ -113,6 +180,10 @@ pub struct RunResult {
     pub torque_limit: Vec<f64>,
     /// Fraction of control cycles whose command sat at the limit.
     pub saturated_fraction: Vec<f64>,
+    /// Total variation of the commanded motor torque per second,
+    /// `sum |tau_k - tau_(k-1)| / duration`, N m/s: how much the command
+    /// moves, chatter included.
+    pub torque_variation: Vec<f64>,
     /// Every state stayed finite and every error below 90 deg.
     pub stable: bool,
     /// The trace, if asked for.
@@ -276,6 +347,7 @@ struct Tally {
     out: RunResult,
     sum: Vec<f64>,
     sum2: Vec<f64>,
+    last_tau: Vec<Option<f64>>,
 }
 
 impl Tally {
@@ -289,11 +361,13 @@ impl Tally {
                 max_torque: vec![0.0; m],
                 torque_limit: bounds[..m].iter().map(|b| b.torque_limit).collect(),
                 saturated_fraction: vec![0.0; m],
+                torque_variation: vec![0.0; m],
                 stable: true,
                 trace: Vec::new(),
             },
             sum: vec![0.0; m],
             sum2: vec![0.0; m],
+            last_tau: vec![None; m],
         }
     }
 
@@ -306,12 +380,15 @@ impl Tally {
 
     fn torque(&mut self, i: usize, tau: f64, limit: f64) {
         self.out.max_torque[i] = self.out.max_torque[i].max(tau.abs());
+        if let Some(last) = self.last_tau[i].replace(tau) {
+            self.out.torque_variation[i] += (tau - last).abs();
+        }
         if tau.abs() >= limit {
             self.out.saturated_fraction[i] += 1.0;
         }
     }
 
-    fn finish(mut self, cycles: usize) -> RunResult {
+    fn finish(mut self, cycles: usize, dt: f64) -> RunResult {
         let k = cycles.max(1) as f64;
         let o = &mut self.out;
         for i in 0..o.mse_deg2.len() {
@@ -319,6 +396,7 @@ impl Tally {
             o.mean_deg[i] = self.sum[i] / k;
             o.variance_deg2[i] = (self.sum2[i] / k - (self.sum[i] / k).powi(2)).max(0.0);
             o.saturated_fraction[i] /= k;
+            o.torque_variation[i] /= k * dt;
         }
         self.out
     }
@@ -360,7 +438,10 @@ pub fn simulate(
     let mut tau = vec![0.0; n];
     let cycles = (run.duration * run.rate_hz).round() as usize;
     let mut tally = Tally::new(bounds, m);
+    // The cycles that ran: a diverged run's figures are over these only.
+    let mut ran = 0;
     for j in 0..cycles {
+        ran += 1;
         let t = j as f64 * dt;
         sim.read(&mut sensing.reading);
         let d = run.trajectory.sample(t);
@@ -392,7 +473,7 @@ pub fn simulate(
             break;
         }
     }
-    Ok(tally.finish(cycles))
+    Ok(tally.finish(ran, dt))
 }
 
 fn trace_point(sim: &Simulator, t: f64, d: &[f64; 4], tau: &[f64]) -> TracePoint {

@@ -37,6 +37,10 @@ pub const THESIS_TABLES: [[(f64, f64, f64); 3]; 4] = [
     ],
 ];
 
+/// The robust law's torque variation may be at most this many times the
+/// PID's, joint by joint, on the tuning scenario.
+pub const VARIATION_CAP: f64 = 2.0;
+
 /// The four scenarios of section 5.2: (configuration, assembly, load kg).
 pub const SCENARIOS: [(u8, &str, f64); 4] = [
     (1, "esi-config1", 0.0),
@@ -88,8 +92,19 @@ pub struct JointRow {
     pub thesis_pid_mse: f64,
     /// The thesis's robust MSE.
     pub thesis_robust_mse: f64,
-    /// The thesis's improvement, %.
+    /// The thesis's improvement as printed, %.
     pub thesis_improvement_pct: f64,
+    /// The improvement eq. 5.5 gives from the thesis's own two MSEs, %
+    /// (two printed figures do not follow from them: table 5.4 joint 2 and
+    /// table 5.5 joint 1).
+    pub thesis_improvement_from_mse_pct: f64,
+    /// Our robust MSE over a tenth of the thesis's robust MSE: below 1, the
+    /// simulation tracks ten times better than the thesis's robot did.
+    pub robust_over_tenth_of_thesis: Option<f64>,
+    /// PID mean of the trials' torque variation, N m/s (`None`: a trial diverged).
+    pub pid_torque_variation: Option<f64>,
+    /// Robust mean of the trials' torque variation, N m/s.
+    pub robust_torque_variation: Option<f64>,
     /// Largest |PID torque| over the trials, N m.
     pub pid_max_torque: f64,
     /// Largest |robust torque| over the trials, N m.
@@ -284,14 +299,26 @@ fn tune_both(catalog: &Catalog, opts: &ThesisOptions) -> Result<Tuned, Error> {
         )?);
     }
     let tune_run = Run::esi("esi-config1", 0.0, rate, opts.seed.wrapping_sub(1));
-    let start = |k| with_delta_f(initial(k, &bounds[0][..3]), opts.delta_f);
-    let (pid, robust) = rayon::join(
-        || tune(catalog, &tune_run, start(Kind::Pid), &bounds[0]),
-        || tune(catalog, &tune_run, start(Kind::Robust), &bounds[0]),
-    );
+    let start = |k| with_delta_f(initial(k, &bounds[0][..3], &tune_run), opts.delta_f);
+    // The PID first: the robust law's tuning keeps its torque variation
+    // within twice the PID's on every joint (issue target; the cap makes
+    // the comparison one of equally smooth commands, not of chatter).
+    let pid = tune(catalog, &tune_run, start(Kind::Pid), &bounds[0], None)?;
+    let cap: Vec<f64> = pid
+        .torque_variation
+        .iter()
+        .map(|v| VARIATION_CAP * v)
+        .collect();
+    let robust = tune(
+        catalog,
+        &tune_run,
+        start(Kind::Robust),
+        &bounds[0],
+        Some(&cap),
+    )?;
     Ok(Tuned {
-        pid: pid?,
-        robust: robust?,
+        pid,
+        robust,
         bounds,
     })
 }
@@ -364,6 +391,11 @@ fn scenario_tables(
             .then(|| rs.iter().map(|r| r.mse_deg2[i]).sum::<f64>() / rs.len().max(1) as f64)
     };
     let peak = |rs: &[&RunResult], i: usize| rs.iter().map(|r| r.max_torque[i]).fold(0.0, f64::max);
+    let variation = |rs: &[&RunResult], i: usize| {
+        rs.iter().all(|r| r.stable).then(|| {
+            rs.iter().map(|r| r.torque_variation[i]).sum::<f64>() / rs.len().max(1) as f64
+        })
+    };
     SCENARIOS
         .iter()
         .enumerate()
@@ -387,6 +419,10 @@ fn scenario_tables(
                     thesis_pid_mse: th.0,
                     thesis_robust_mse: th.1,
                     thesis_improvement_pct: th.2,
+                    thesis_improvement_from_mse_pct: (th.0 - th.1) / th.0 * 100.0,
+                    robust_over_tenth_of_thesis: r.map(|r| r / (th.1 / 10.0)),
+                    pid_torque_variation: variation(&pid, i),
+                    robust_torque_variation: variation(&rob, i),
                     pid_max_torque: peak(&pid, i),
                     robust_max_torque: peak(&rob, i),
                     torque_limit: tuned.bounds_of(c)[i].torque_limit,
@@ -452,8 +488,12 @@ fn single_joint(
             trace_every: 0,
             ..single_joint_run(0.0, rate, opts.seed)
         },
-        with_delta_f(initial(Kind::Robust, &bounds), opts.delta_f),
+        with_delta_f(
+            initial(Kind::Robust, &bounds, &single_joint_run(0.0, rate, opts.seed)),
+            opts.delta_f,
+        ),
         &bounds,
+        None,
     )?;
     let runs = [0.0, THESIS_LOAD_KG]
         .par_iter()

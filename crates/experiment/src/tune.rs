@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 /// The tunable parameters of joint `i` of `law`: PID `[kp, ki, kd, tf]`,
-/// robust `[link_kp, k3, k4, k33]`.
+/// robust `[link_gain, k3, k4, k33]`.
 fn params_of(law: &Law, i: usize) -> Vec<f64> {
     match law {
         Law::Pid(g) => vec![g[i].kp, g[i].ki, g[i].kd, g[i].tf],
-        Law::Robust(p) => vec![p[i].link_kp, p[i].k3, p[i].k4, p[i].k33],
+        Law::Robust(p) => vec![p[i].link_gain, p[i].k3, p[i].k4, p[i].k33],
     }
 }
 
@@ -23,7 +23,7 @@ fn set_param(law: &mut Law, i: usize, k: usize, v: f64) {
         }
         Law::Robust(p) => {
             let p = &mut p[i];
-            *[&mut p.link_kp, &mut p.k3, &mut p.k4, &mut p.k33][k] = v;
+            *[&mut p.link_gain, &mut p.k3, &mut p.k4, &mut p.k33][k] = v;
         }
     }
 }
@@ -35,9 +35,9 @@ const PID_FILTER_S: f64 = 0.05;
 /// The starting point of the tuning, from each joint's bounds.
 ///
 /// PID: [`PidGains::from_bounds`] at [`PID_POLE_HZ`] (poles of the largest
-/// link inertia `J_max` at 2 Hz with damping 0.7), derivative filter 50 ms.
-/// Robust: [`RobustParams::initial`].
-pub fn initial(kind: Kind, bounds: &[JointBounds]) -> Law {
+/// link inertia `J_max` at 4 Hz with damping 0.7), derivative filter 50 ms.
+/// Robust: [`RobustParams::initial`] for `run`'s rate and encoders.
+pub fn initial(kind: Kind, bounds: &[JointBounds], run: &Run) -> Law {
     match kind {
         Kind::Pid => Law::Pid(
             bounds
@@ -45,7 +45,12 @@ pub fn initial(kind: Kind, bounds: &[JointBounds]) -> Law {
                 .map(|b| PidGains::from_bounds(b, PID_POLE_HZ, PID_FILTER_S))
                 .collect(),
         ),
-        Kind::Robust => Law::Robust(RobustParams::initial(bounds.len())),
+        Kind::Robust => Law::Robust(
+            bounds
+                .iter()
+                .map(|b| RobustParams::initial(b, &run.velocity_noise(b.ratio)))
+                .collect(),
+        ),
     }
 }
 
@@ -66,14 +71,23 @@ pub fn with_delta_f(law: Law, d: mrr_control::DeltaF) -> Law {
 pub struct Tuning {
     /// The tuned parameters.
     pub law: Law,
-    /// Per-joint MSE of the tuning scenario with them, deg^2 (`None`: unstable).
+    /// Per-joint MSE of the tuning scenario with them, deg^2 (`None`:
+    /// unstable, or over the variation cap).
     pub mse_deg2: Option<Vec<f64>>,
+    /// Per-joint torque variation of the tuning scenario with them, N m/s.
+    pub torque_variation: Vec<f64>,
     /// Simulated runs the search took.
     pub runs: usize,
 }
 
 pub(crate) fn cost(r: &RunResult) -> Option<Vec<f64>> {
     r.stable.then(|| r.mse_deg2.clone())
+}
+
+/// [`cost`], and `None` too where a joint's torque variation exceeds its cap.
+fn capped_cost(r: &RunResult, cap: Option<&[f64]>) -> Option<Vec<f64>> {
+    let within = cap.is_none_or(|c| r.torque_variation.iter().zip(c).all(|(v, c)| v <= c));
+    if within { cost(r) } else { None }
 }
 
 /// `a` is stable and its mean per-joint MSE ratio to `b` is below 1.
@@ -89,6 +103,9 @@ fn better(a: &Option<Vec<f64>>, b: &Option<Vec<f64>>) -> bool {
     }
 }
 
+/// Most repeats of one round of factors.
+const ROUNDS: usize = 3;
+
 /// The search's state: the scenario, the law so far and its cost.
 struct Search<'a> {
     catalog: &'a Catalog,
@@ -98,13 +115,32 @@ struct Search<'a> {
     current: Option<Vec<f64>>,
     /// Table 5.7's K33 per joint: where a K33 at 0 is tried from.
     k33: Vec<f64>,
+    /// Largest torque variation a candidate may have per joint, N m/s.
+    cap: Option<&'a [f64]>,
     runs: usize,
 }
 
 impl Search<'_> {
     fn cost_of(&mut self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
         self.runs += 1;
-        Ok(cost(&simulate(self.catalog, self.run, law, self.bounds)?))
+        Ok(capped_cost(
+            &simulate(self.catalog, self.run, law, self.bounds)?,
+            self.cap,
+        ))
+    }
+
+    /// The robust law's boundary layers re-sized by their rule
+    /// ([`mrr_control::VelocityNoise::boundary_layer`]) for the gains of
+    /// `law`: the layer follows K1 and K33, it is not tuned.
+    fn relayer(&self, law: &mut Law) {
+        if let Law::Robust(p) = law {
+            for (p, b) in p.iter_mut().zip(self.bounds) {
+                p.k32 = self
+                    .run
+                    .velocity_noise(b.ratio)
+                    .boundary_layer(b, p.link_gain, p.k33);
+            }
+        }
     }
 
     /// Keep `law` if it is [`better`] than the current one.
@@ -129,6 +165,7 @@ impl Search<'_> {
                 let v = if v == 0.0 { self.k33[i] } else { v };
                 set_param(&mut l, i, p, v * f);
             }
+            self.relayer(&mut l);
             l
         });
         let off = (p == 3).then(|| {
@@ -136,6 +173,7 @@ impl Search<'_> {
             for i in 0..m {
                 set_param(&mut l, i, p, 0.0);
             }
+            self.relayer(&mut l);
             l
         });
         scaled.chain(off).collect()
@@ -147,7 +185,9 @@ impl Search<'_> {
         let candidates = self.candidates(p, factors);
         let costs: Vec<Option<Vec<f64>>> = candidates
             .par_iter()
-            .map(|l| simulate(self.catalog, self.run, l, self.bounds).map(|r| cost(&r)))
+            .map(|l| {
+                simulate(self.catalog, self.run, l, self.bounds).map(|r| capped_cost(&r, self.cap))
+            })
             .collect::<Result<_, _>>()?;
         self.runs += candidates.len();
         let mut mixed = self.law.clone();
@@ -165,6 +205,7 @@ impl Search<'_> {
             }
         }
         if changed {
+            self.relayer(&mut mixed);
             self.offer(mixed)?;
         }
         Ok(())
@@ -181,12 +222,15 @@ impl Search<'_> {
 /// the joints' mean MSE ratio to the current one is below 1. The robust
 /// law is tuned as section 5.3 says: first its linear gains with the
 /// nonlinear term off (K33 = 0), then K33 from table 5.7's value, with 0
-/// among its candidates.
+/// among its candidates. With `variation_cap`, a candidate whose torque
+/// variation exceeds the cap on any joint counts as unstable: the tuning
+/// lowers the error only as far as the command stays that smooth.
 pub fn tune(
     catalog: &Catalog,
     run: &Run,
     start: Law,
     bounds: &[JointBounds],
+    variation_cap: Option<&[f64]>,
 ) -> Result<Tuning, Error> {
     let m = run.controlled;
     let stages: Vec<Vec<usize>> = match start {
@@ -209,9 +253,12 @@ pub fn tune(
         law,
         current: None,
         k33,
+        cap: variation_cap,
         runs: 0,
     };
-    let start = s.law.clone();
+    let mut start = s.law.clone();
+    s.relayer(&mut start);
+    s.law = start.clone();
     s.current = s.cost_of(&start)?;
     for (stage, params) in stages.iter().enumerate() {
         if stage == 1 {
@@ -220,17 +267,28 @@ pub fn tune(
             for i in 0..m {
                 set_param(&mut with, i, 3, s.k33[i]);
             }
+            s.relayer(&mut with);
             s.offer(with)?;
         }
         for factors in [[0.25, 4.0], [0.5, 2.0], [0.7, 1.4]] {
-            for &p in params {
-                s.step(p, factors)?;
+            // A round repeats while it still lowers the error (at most
+            // ROUNDS times), so the search can travel as far as it needs.
+            for _ in 0..ROUNDS {
+                let before = s.current.clone();
+                for &p in params {
+                    s.step(p, factors)?;
+                }
+                if s.current == before {
+                    break;
+                }
             }
         }
     }
+    let last = simulate(catalog, run, &s.law, bounds)?;
     Ok(Tuning {
         law: s.law,
         mse_deg2: s.current,
-        runs: s.runs,
+        torque_variation: last.torque_variation,
+        runs: s.runs + 1,
     })
 }
