@@ -26,8 +26,16 @@ fn main() -> anyhow::Result<()> {
     sim.set_rest(&[0.0, 0.3, 0.2]);
     sim.run(0.05);
 
-    // The robust law of eqs. 4.21 and 4.43 on joint 2's bounds.
-    let law = mrr_control::Robust::new(&bounds[1], mrr_control::RobustParams::initial(3)[1]);
+    // The robust law of eqs. 4.21 and 4.43 on joint 2's bounds, its
+    // parameters for a 1 kHz loop on 20-bit encoders.
+    let noise = mrr_control::VelocityNoise {
+        rate_hz: 1000.0,
+        link_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
+        motor_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
+        noise_std: 0.0,
+    };
+    let params = mrr_control::RobustParams::initial(&bounds[1], &noise);
+    let law = mrr_control::Robust::new(&bounds[1], params);
     let desired = mrr_control::Trajectory::sample(
         &mrr_control::Sinusoid {
             amplitude: 0.5,
@@ -52,7 +60,7 @@ fn main() -> anyhow::Result<()> {
     };
     let esi = mrr_kinematics::Model::new(&mrr_assembly::resolve(&catalog, &run.assembly)?)?;
     let b = mrr_experiment::bounds_for(&catalog, &esi, &run.trajectory, 3, 13.6)?;
-    let law = mrr_experiment::initial(mrr_experiment::Kind::Pid, &b);
+    let law = mrr_experiment::initial(mrr_experiment::Kind::Pid, &b, &run);
     let result = mrr_experiment::simulate(&catalog, &run, &law, &b)?;
     assert!(result.stable);
 

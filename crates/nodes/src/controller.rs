@@ -146,49 +146,105 @@ pub struct ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// The controller for joints with these bounds: ratio and torque limit
-    /// from each, PID gains by [`PidGains::from_bounds`] at 2 Hz with a 5 ms
-    /// derivative filter (the feedback is the motor encoder: a 50 ms filter,
-    /// right for a link encoder, lets puma's shoulder drift unstable over
-    /// 20 s at 500 Hz); the wall-clock watchdog ([`crate::WATCHDOG_S`] of
-    /// cycles) and heartbeat timeout ([`crate::HEARTBEAT_TIMEOUT_S`]); no
-    /// fault reset.
+    /// The controller for joints with these bounds at `rate_hz`, running
+    /// the PID with [`default_settings`].
     pub fn from_bounds(bounds: &[mrr_control::JointBounds], rate_hz: f64) -> Self {
-        ControllerConfig {
+        let s = default_settings(
+            bounds,
             rate_hz,
-            watchdog_cycles: crate::watchdog_cycles(rate_hz),
-            heartbeat_timeout: crate::HEARTBEAT_TIMEOUT_S,
-            fault_reset: None,
-            sdo_timeout: SDO_TIMEOUT,
+            mrr_control::LawKind::Pid,
+            mrr_control::DeltaF::AsPrinted,
+            None,
+        );
+        ControllerConfig::from_settings(bounds, &s)
+    }
+
+    /// The controller `settings` describe for joints with these bounds
+    /// (one parameter set per joint; [`ControllerSettings::problems`]
+    /// checks that).
+    ///
+    /// [`ControllerSettings::problems`]: mrr_control::ControllerSettings::problems
+    pub fn from_settings(
+        bounds: &[mrr_control::JointBounds],
+        c: &mrr_control::ControllerSettings,
+    ) -> Self {
+        let robust = c.law == mrr_control::LawKind::Robust;
+        let s = &c.supervision;
+        ControllerConfig {
+            rate_hz: c.rate_hz,
+            watchdog_cycles: ((s.watchdog_s * c.rate_hz).ceil() as u32).max(3),
+            heartbeat_timeout: s.heartbeat_timeout_s,
+            fault_reset: s.fault_reset_s,
+            sdo_timeout: s.sdo_timeout_s,
             joints: bounds
                 .iter()
-                .map(|b| ControlledJoint {
+                .zip(c.pid.iter().zip(&c.robust))
+                .map(|(b, (pid, r))| ControlledJoint {
                     ratio: b.ratio,
                     torque_limit: b.torque_limit,
-                    pid: PidGains::from_bounds(b, PID_POLE_HZ, 0.005),
-                    robust: None,
+                    pid: *pid,
+                    robust: robust.then(|| Box::new((b.clone(), *r))),
                 })
                 .collect(),
         }
     }
 }
 
-/// Which law the controller node runs on every joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LawChoice {
-    /// The PID baseline.
-    Pid,
-    /// The robust law on the bounds, with [`RobustParams::initial`] and
-    /// this compensation term.
-    Robust(mrr_control::DeltaF),
-}
-
 /// The highest control rate a node runs, Hz: the plant integrates at 10 kHz.
 pub const MAX_RATE_HZ: f64 = 5000.0;
 
+/// The SDO answer timeout of a wall-clock controller, s: a loaded machine
+/// delays a reply across processes by tens of milliseconds.
+pub const WALL_SDO_TIMEOUT_S: f64 = 0.05;
+
+/// The controller settings a bounds file gets by default, for joints with
+/// these bounds at `rate_hz` running `law`: PID gains by
+/// [`PidGains::from_bounds`] at [`PID_POLE_HZ`] with a 5 ms derivative filter (the
+/// feedback is the motor encoder: a 50 ms filter, right for a link
+/// encoder, lets puma's shoulder drift unstable over 20 s at 500 Hz); the
+/// robust law's [`RobustParams::initial`] for the drives' encoders
+/// ([`crate::drive_velocity_noise`]) with `delta_f`, or `preset`'s
+/// parameters; the wall-clock watchdog ([`crate::WATCHDOG_S`]), heartbeat
+/// timeout ([`crate::HEARTBEAT_TIMEOUT_S`]) and SDO timeout
+/// ([`WALL_SDO_TIMEOUT_S`]); no fault reset.
+pub fn default_settings(
+    bounds: &[mrr_control::JointBounds],
+    rate_hz: f64,
+    law: mrr_control::LawKind,
+    delta_f: mrr_control::DeltaF,
+    preset: Option<&[RobustParams]>,
+) -> mrr_control::ControllerSettings {
+    let noise = crate::drive_velocity_noise(rate_hz);
+    mrr_control::ControllerSettings {
+        rate_hz,
+        law,
+        pid: bounds
+            .iter()
+            .map(|b| PidGains::from_bounds(b, PID_POLE_HZ, 0.005))
+            .collect(),
+        robust: bounds
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let p = preset
+                    .and_then(|p| p.get(i).copied())
+                    .unwrap_or_else(|| RobustParams::initial(b, &noise));
+                RobustParams { delta_f, ..p }
+            })
+            .collect(),
+        supervision: mrr_control::Supervision {
+            watchdog_s: crate::WATCHDOG_S,
+            heartbeat_timeout_s: crate::HEARTBEAT_TIMEOUT_S,
+            fault_reset_s: None,
+            sdo_timeout_s: WALL_SDO_TIMEOUT_S,
+        },
+    }
+}
+
 impl ControllerConfig {
-    /// The controller a bounds file configures, at `rate_hz`, following
-    /// `trajectory` (the file's own when `None`) on every joint.
+    /// The controller a bounds file configures: its law, gains, rate and
+    /// supervision, following `trajectory` (the file's own when `None`)
+    /// on every joint. Nothing else: the file is the whole configuration.
     ///
     /// Refused: a file with an out-of-range value (every one named), a rate
     /// outside `(0, MAX_RATE_HZ]` or one whose frames a bus of `bitrate`
@@ -197,9 +253,8 @@ impl ControllerConfig {
     /// for it.
     pub fn from_file(
         file: &mrr_control::BoundsFile,
-        (rate_hz, bitrate): (f64, f64),
+        bitrate: f64,
         trajectory: Option<SineSpec>,
-        law: LawChoice,
     ) -> Result<(ControllerConfig, SineSpec), crate::Error> {
         let problems = file.problems();
         if !problems.is_empty() {
@@ -208,16 +263,16 @@ impl ControllerConfig {
                 why: problems.join("; "),
             });
         }
-        if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= MAX_RATE_HZ) {
+        let c = &file.controller;
+        let rate_hz = c.rate_hz;
+        if rate_hz > MAX_RATE_HZ {
             return Err(crate::Error::Config {
                 name: "rate_hz",
-                why: format!("{rate_hz} Hz: a rate is positive and at most {MAX_RATE_HZ} Hz"),
+                why: format!("{rate_hz} Hz: a rate is at most {MAX_RATE_HZ} Hz"),
             });
         }
-        let link = match law {
-            LawChoice::Pid => 0,
-            LawChoice::Robust(_) => file.joints.len(),
-        };
+        let robust = c.law == mrr_control::LawKind::Robust;
+        let link = if robust { file.joints.len() } else { 0 };
         crate::CycleLoad::of(file.joints.len(), link).check(rate_hz, bitrate)?;
         let own: SineSpec = file
             .trajectory
@@ -236,13 +291,7 @@ impl ControllerConfig {
                 ),
             });
         }
-        let mut cfg = ControllerConfig::from_bounds(&file.joints, rate_hz);
-        if let LawChoice::Robust(delta_f) = law {
-            let params = RobustParams::initial(file.joints.len());
-            for ((j, b), p) in cfg.joints.iter_mut().zip(&file.joints).zip(params) {
-                j.robust = Some(Box::new((b.clone(), RobustParams { delta_f, ..p })));
-            }
-        }
+        let cfg = ControllerConfig::from_settings(&file.joints, c);
         Ok((cfg, want))
     }
 }

@@ -80,6 +80,40 @@ impl DemoConfig {
         }
     }
 
+    /// The demo of the controller a bounds file configures: its assembly,
+    /// rate, trajectory, law, per-joint gains and supervision; the rest
+    /// (duration, bit rate, seed, faults) as [`DemoConfig::new`].
+    /// Refused: a file with an out-of-range value, every one named.
+    pub fn from_file(file: &mrr_control::BoundsFile) -> Result<DemoConfig, Error> {
+        let problems = file.problems();
+        if !problems.is_empty() {
+            return Err(Error::Config {
+                name: "bounds",
+                why: problems.join("; "),
+            });
+        }
+        let sine: mrr_control::SineSpec =
+            file.trajectory
+                .parse()
+                .map_err(|e: mrr_control::SpecError| Error::Config {
+                    name: "trajectory",
+                    why: e.to_string(),
+                })?;
+        let c = &file.controller;
+        let s = &c.supervision;
+        let robust = c.law == mrr_control::LawKind::Robust;
+        Ok(DemoConfig {
+            rate_hz: c.rate_hz,
+            watchdog_cycles: ((s.watchdog_s * c.rate_hz).ceil() as u32).max(3),
+            heartbeat_timeout: s.heartbeat_timeout_s,
+            fault_reset: s.fault_reset_s,
+            trajectory: (sine.amplitude_deg.to_radians(), sine.period),
+            pid_per_joint: Some(c.pid.clone()),
+            robust: robust.then(|| file.joints.iter().cloned().zip(c.robust.clone()).collect()),
+            ..DemoConfig::new(&file.assembly)
+        })
+    }
+
     /// 1 kHz at 1 Mbit/s for 2 s, 0.2 rad over 2 s, watchdog 3 cycles, heartbeat timeout 0.35 s.
     pub fn new(assembly: &str) -> Self {
         DemoConfig {
@@ -184,11 +218,11 @@ pub fn robust_for(
         catalog,
         &mrr_control::Config::for_sinusoid(model.dof(), a, t),
     )?;
-    let params = mrr_control::RobustParams::initial(bounds.len());
+    let noise = crate::drive_velocity_noise(cfg.rate_hz);
     Ok(bounds
         .into_iter()
-        .zip(params)
-        .map(|(b, p)| {
+        .map(|b| {
+            let p = mrr_control::RobustParams::initial(&b, &noise);
             (
                 b,
                 mrr_control::RobustParams {

@@ -21,7 +21,8 @@ mod load;
 pub mod realtime;
 
 pub use controller::{
-    BootFailure, ControlledJoint, Controller, ControllerConfig, LawChoice, MAX_RATE_HZ, Reaction,
+    BootFailure, ControlledJoint, Controller, ControllerConfig, MAX_RATE_HZ, Reaction,
+    WALL_SDO_TIMEOUT_S, default_settings,
     ReactionKind,
 };
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
@@ -125,5 +126,20 @@ impl Plant {
             q0,
             cpr,
         })
+    }
+}
+
+/// What the emulated drives' velocities are made of at `rate_hz`: the
+/// plant's default 20-bit encoders, no noise (the boundary-layer rule of
+/// [`mrr_control::VelocityNoise`]). The link encoder (0x60E4) counts in
+/// the same units as the motor's.
+pub fn drive_velocity_noise(rate_hz: f64) -> mrr_control::VelocityNoise {
+    let s = mrr_dynamics::SensorConfig::default();
+    let r = std::f64::consts::TAU / f64::from(s.motor_counts_per_rev);
+    mrr_control::VelocityNoise {
+        rate_hz,
+        link_resolution: r,
+        motor_resolution: r,
+        noise_std: s.noise_std,
     }
 }
