@@ -244,13 +244,26 @@ pub enum LawArg {
 }
 
 impl LawArg {
-    /// The law, with the robust law's compensation term.
-    pub fn choice(self, delta_f: mrr_control::DeltaF) -> mrr_nodes::LawChoice {
+    /// The law this names.
+    pub fn kind(self) -> mrr_control::LawKind {
         match self {
-            LawArg::Pid => mrr_nodes::LawChoice::Pid,
-            LawArg::Robust => mrr_nodes::LawChoice::Robust(delta_f),
+            LawArg::Pid => mrr_control::LawKind::Pid,
+            LawArg::Robust => mrr_control::LawKind::Robust,
         }
     }
+}
+
+/// `--params`: where the robust law's parameters come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ParamsArg {
+    /// From the bounds and the rate (`RobustParams::initial`): K'30 and
+    /// K'31 from the bounds, the collocated link gain, the boundary layer
+    /// from the encoders' noise.
+    Bounds,
+    /// Table 5.7 of the thesis as printed (joints past the third take its
+    /// third row).
+    #[value(name = "thesis-5.7")]
+    Thesis57,
 }
 
 /// `--assembly` and `--q`: an assembly at one joint configuration.

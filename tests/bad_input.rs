@@ -210,7 +210,8 @@ fn bad_command_line_input_exits_2_without_panic() {
     }
 }
 
-/// Each kind of mistake in a bounds file for `mrr control run`: exit 2,
+/// Each kind of mistake in a bounds file, for `mrr control run`, `mrr demo`
+/// and `mrr experiment run` alike: exit 2,
 /// the file named, the line and column for syntax and type errors, every
 /// out-of-range value at once; and bad bus and node settings, refused
 /// before any bus is opened.
@@ -229,14 +230,31 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
             &["joints[0] (j1).ratio", "joints[1] (j2).torque_limit"],
         ),
         ("no_such_file.yaml", &["no_such_file.yaml", "cannot read"]),
+        (
+            "bad_controller.yaml",
+            &[
+                "controller.rate_hz: -5",
+                "controller.supervision.watchdog_s: NaN",
+                "controller.robust[0].k32: 0",
+            ],
+        ),
+        // A file from before the bounds file carried the controller.
+        ("old_format.yaml", &["old_format.yaml:8:1", "link_kp"]),
     ];
     for (file, needles) in cases {
         let path = format!("{dir}/{file}");
+        // Every loop that reads a bounds file refuses it the same way.
         // Port 1 on loopback: nothing listens, but nothing may get that far.
-        let (code, _, err) = mrr(&["control", "run", "--bus", "127.0.0.1:1", "--bounds", &path]);
-        assert_eq!(code, 2, "{file}: {err}");
-        for n in *needles {
-            assert!(err.contains(n), "{file}: `{n}` not in {err}");
+        for args in [
+            &["control", "run", "--bus", "127.0.0.1:1", "--bounds", &path][..],
+            &["demo", "--bounds", &path],
+            &["experiment", "run", "--bounds", &path],
+        ] {
+            let (code, _, err) = mrr(args);
+            assert_eq!(code, 2, "{args:?}: {err}");
+            for n in *needles {
+                assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
+            }
         }
     }
     let good = format!("{dir}/good.yaml");

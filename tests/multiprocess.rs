@@ -71,7 +71,14 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
     // Then the robust law (saturated reading) over the same bus for 6 s:
     // the boot maps each drive's link encoder into TPDO2, and every cycle
     // needs both feedback frames.
-    let (r, _) = run_loop(&bounds, 6, &["--law", "robust", "--delta-f", "saturated"]);
+    let robust = common::bounds_file_with(
+        &dir,
+        "puma",
+        "sine:10,2",
+        &["--law", "robust", "--delta-f", "saturated"],
+        "puma-robust",
+    );
+    let (r, _) = run_loop(&robust, 6, &[]);
     assert!(r["reaction"].is_null(), "{}", r["reaction"]);
     let cycles = f(&r["cycles"]);
     assert!(cycles > 0.95 * 500.0 * (6.0 - f(&r["boot_s"])), "{cycles}");

@@ -3,11 +3,11 @@
 
 use crate::Failure;
 use crate::cli::Global;
-use crate::input::AssemblyArg;
+use crate::input::{AssemblyArg, LawArg, ParamsArg};
 use crate::output::{Table, emit};
 use anyhow::anyhow;
 use mrr_catalog::Catalog;
-use mrr_control::{BoundsFile, SineSpec};
+use mrr_control::{BoundsFile, DeltaF, SineSpec};
 use std::fmt::Write as _;
 
 #[derive(Debug, clap::Args)]
@@ -25,9 +25,11 @@ pub struct Args {
     /// Desired motion of every joint: sine:AMPLITUDE_DEG,PERIOD_S (eq. 5.3).
     #[arg(long, default_value = "sine:90,10")]
     pub trajectory: SineSpec,
-    /// Link-side proportional gain of the fictitious control, 1/s^2.
-    #[arg(long, default_value_t = 100.0)]
-    pub kp: f64,
+    /// The robust law's link gain as a multiple of the collocated gain
+    /// K11 / J_max (1: the motor tracks the desired link angle plus the
+    /// deflection its feedforward needs; no link-encoder noise enters).
+    #[arg(long, default_value_t = 1.0)]
+    pub link_gain: f64,
     /// The bound search stops refining once a bound is within this fraction
     /// of the largest value found; the bound is proven either way.
     #[arg(long, default_value_t = mrr_control::Config::TOLERANCE)]
@@ -37,6 +39,22 @@ pub struct Args {
     /// 6-joint robots.
     #[arg(long, default_value_t = mrr_control::Config::WORK)]
     pub work: usize,
+    /// Control rate the controller's parameters are for, Hz (the file
+    /// configures the whole controller: law, gains, rate, supervision).
+    #[arg(long, default_value_t = 500.0)]
+    pub rate: f64,
+    /// The law the controller runs on every joint.
+    #[arg(long, value_enum, default_value_t = LawArg::Pid)]
+    pub law: LawArg,
+    /// Where the robust law's parameters come from: the bounds (default)
+    /// or the thesis's table 5.7 as a preset.
+    #[arg(long, value_enum, default_value_t = ParamsArg::Bounds)]
+    pub params: ParamsArg,
+    /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
+    /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
+    /// sign of the link velocity error, the reading that makes 4.20 hold).
+    #[arg(long, default_value = "printed")]
+    pub delta_f: DeltaF,
 }
 
 impl Table for BoundsFile {
@@ -89,8 +107,8 @@ impl Table for BoundsFile {
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let (asm, model) = a.assembly.model(cat)?;
-    if a.work == 0 || !(a.kp.is_finite() && a.kp > 0.0) {
-        return Err(anyhow!("--work and --kp must be positive").into());
+    if a.work == 0 || !(a.link_gain.is_finite() && a.link_gain > 0.0) {
+        return Err(anyhow!("--work and --link-gain must be positive").into());
     }
     if !(a.tolerance.is_finite() && a.tolerance >= 0.0) {
         return Err(anyhow!(
@@ -103,11 +121,33 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let cfg = mrr_control::Config {
         payload_max: a.payload,
         motion: vec![motion; model.dof()],
-        link_kp: a.kp,
+        link_gain: a.link_gain,
         tolerance: a.tolerance,
         work: a.work,
     };
+    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= mrr_nodes::MAX_RATE_HZ) {
+        return Err(anyhow!(
+            "--rate {}: a control rate is positive and at most {} Hz",
+            a.rate,
+            mrr_nodes::MAX_RATE_HZ
+        )
+        .into());
+    }
     let joints = mrr_control::joint_bounds(&model, cat, &cfg)?;
+    let preset = match a.params {
+        ParamsArg::Bounds => None,
+        ParamsArg::Thesis57 => Some(mrr_control::RobustParams::thesis_5_7(joints.len())),
+    };
+    let mut controller = mrr_nodes::default_settings(
+        &joints,
+        a.rate,
+        a.law.kind(),
+        a.delta_f,
+        preset.as_deref(),
+    );
+    for p in &mut controller.robust {
+        p.link_gain = a.link_gain;
+    }
     emit(
         g.format,
         &BoundsFile {
@@ -115,10 +155,10 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             payload_max_kg: a.payload,
             trajectory: a.trajectory.to_string(),
             motion,
-            link_kp: a.kp,
             tolerance: a.tolerance,
             work: a.work,
             joints,
+            controller,
         },
     )
 }

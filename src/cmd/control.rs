@@ -2,11 +2,11 @@
 
 use crate::Failure;
 use crate::cli::Global;
-use crate::input::{BUS_HELP, BusSpec, LawArg, OnBus, on_bus, positive, read_bounds};
+use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus, positive, read_bounds};
 use crate::output::{Table, emit};
 use anyhow::Context;
 use clap::Subcommand;
-use mrr_control::{DeltaF, SineSpec};
+use mrr_control::SineSpec;
 use mrr_nodes::ControllerConfig;
 use mrr_nodes::realtime::ControlReport;
 use std::fmt::Write as _;
@@ -22,8 +22,9 @@ pub struct Args {
 #[derive(Debug, Subcommand)]
 pub enum Action {
     /// Boot the drives on a bus (SDO, NMT, CiA 402 enable), then SYNC at
-    /// the rate and run one PID per joint from a bounds file (`mrr bounds`),
-    /// with the watchdog. Prints what it measured when done.
+    /// the rate and run the controller a bounds file configures (`mrr
+    /// bounds`: its law, gains and supervision) on every joint. Prints what
+    /// it measured when done.
     Run(RunArgs),
 }
 
@@ -31,12 +32,14 @@ pub enum Action {
 pub struct RunArgs {
     #[arg(long, value_name = "ADDR", help = BUS_HELP)]
     pub bus: BusSpec,
-    /// Bounds file (YAML or JSON) from `mrr bounds`.
+    /// Bounds file (YAML or JSON) from `mrr bounds`: the whole controller
+    /// (law, gains, rate, supervision). The options below override it.
     #[arg(long, value_name = "FILE")]
     pub bounds: PathBuf,
-    /// SYNC (control) rate, Hz.
-    #[arg(long, default_value_t = 500.0)]
-    pub rate: f64,
+    /// SYNC (control) rate, Hz (default: the file's `controller.rate_hz`;
+    /// its parameters are for that rate).
+    #[arg(long)]
+    pub rate: Option<f64>,
     /// Seconds to run.
     #[arg(long, default_value_t = 10.0)]
     pub duration: f64,
@@ -47,56 +50,55 @@ pub struct RunArgs {
     /// (default: the bounds file's; never faster than it).
     #[arg(long)]
     pub trajectory: Option<SineSpec>,
-    /// Cycles without feedback before a quick stop. Default: 50 ms of
-    /// cycles (25 at 500 Hz, at least 3): a quiet 2-core machine here stalls
-    /// a process for up to about 15 ms (docs/benchmarks.md).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub watchdog: Option<u32>,
-    /// Heartbeat consumer timeout, s (the drives beat every 0.1 s).
-    #[arg(long, default_value_t = mrr_nodes::HEARTBEAT_TIMEOUT_S)]
-    pub heartbeat_timeout: f64,
-    /// After a reaction, try a fault reset this many seconds later.
+    /// Seconds without feedback before a quick stop (default: the file's
+    /// `supervision.watchdog_s`, 50 ms as `mrr bounds` writes it: a quiet
+    /// 2-core machine here stalls a process for up to about 15 ms,
+    /// docs/benchmarks.md).
+    #[arg(long, value_name = "SECONDS")]
+    pub watchdog: Option<f64>,
+    /// Heartbeat consumer timeout, s (default: the file's; the drives beat
+    /// every 0.1 s).
+    #[arg(long, value_name = "SECONDS")]
+    pub heartbeat_timeout: Option<f64>,
+    /// After a reaction, try a fault reset this many seconds later
+    /// (default: the file's, none as `mrr bounds` writes it).
     #[arg(long, value_name = "SECONDS")]
     pub fault_reset: Option<f64>,
-    /// How long to wait for each SDO answer at boot before asking again, s.
-    #[arg(long, default_value_t = 0.05)]
-    pub sdo_timeout: f64,
-    /// Joint law: PID, or the robust law on the file's bounds (the drives
-    /// must offer a link encoder in 0x60E4:1).
-    #[arg(long, value_enum, default_value_t = LawArg::Pid)]
-    pub law: LawArg,
-    /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
-    /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
-    /// sign of the link velocity error, the reading that makes 4.20 hold).
-    #[arg(long, default_value = "printed")]
-    pub delta_f: DeltaF,
+    /// How long to wait for each SDO answer at boot before asking again, s
+    /// (default: the file's).
+    #[arg(long, value_name = "SECONDS")]
+    pub sdo_timeout: Option<f64>,
     #[command(flatten)]
     pub rt: crate::input::RtArgs,
 }
 
 pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     let Action::Run(a) = &a.action;
-    let file = read_bounds(&a.bounds)?;
-    positive(&[
-        ("--duration", a.duration),
-        ("--bitrate", a.bitrate),
+    let mut file = read_bounds(&a.bounds)?;
+    let given: Vec<(&str, f64)> = [
+        ("--rate", a.rate),
+        ("--watchdog", a.watchdog),
         ("--heartbeat-timeout", a.heartbeat_timeout),
+        ("--fault-reset", a.fault_reset),
         ("--sdo-timeout", a.sdo_timeout),
-    ])?;
-    let (cfg, sine) = ControllerConfig::from_file(
-        &file,
-        (a.rate, a.bitrate),
-        a.trajectory,
-        a.law.choice(a.delta_f),
-    )
-    .with_context(|| format!("`{}` at --rate {}", a.bounds.display(), a.rate))?;
-    let cfg = ControllerConfig {
-        watchdog_cycles: a.watchdog.unwrap_or(cfg.watchdog_cycles),
-        heartbeat_timeout: a.heartbeat_timeout,
-        fault_reset: a.fault_reset,
-        sdo_timeout: a.sdo_timeout,
-        ..cfg
-    };
+    ]
+    .into_iter()
+    .filter_map(|(name, v)| v.map(|v| (name, v)))
+    .chain([("--duration", a.duration), ("--bitrate", a.bitrate)])
+    .collect();
+    positive(&given)?;
+    // The overrides, each a visible flag; the library then sees one typed
+    // configuration and checks it whole.
+    let c = &mut file.controller;
+    let s = &mut c.supervision;
+    c.rate_hz = a.rate.unwrap_or(c.rate_hz);
+    s.watchdog_s = a.watchdog.unwrap_or(s.watchdog_s);
+    s.heartbeat_timeout_s = a.heartbeat_timeout.unwrap_or(s.heartbeat_timeout_s);
+    s.fault_reset_s = a.fault_reset.or(s.fault_reset_s);
+    s.sdo_timeout_s = a.sdo_timeout.unwrap_or(s.sdo_timeout_s);
+    let rate = c.rate_hz;
+    let (cfg, sine) = ControllerConfig::from_file(&file, a.bitrate, a.trajectory)
+        .with_context(|| format!("`{}` at {rate} Hz", a.bounds.display()))?;
     let run = Control {
         cfg: &cfg,
         traj: vec![sine.sinusoid(0.0); file.joints.len()],

@@ -4,7 +4,7 @@ use crate::Failure;
 use crate::cli::Global;
 use crate::input::LawArg;
 use crate::output::{Table, emit};
-use anyhow::anyhow;
+use anyhow::{Context as _, anyhow};
 use mrr_catalog::Catalog;
 use mrr_control::DeltaF;
 use mrr_nodes::{DemoConfig, DemoFault, DemoResult};
@@ -15,6 +15,10 @@ pub struct Args {
     /// Assembly.
     #[arg(long, short = 'a', default_value = "puma", value_name = "ID")]
     pub assembly: String,
+    /// Run the controller a bounds file configures (`mrr bounds`): its
+    /// assembly, rate, trajectory, law, gains and supervision.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["assembly", "rate", "law", "delta_f", "watchdog", "fault_reset"])]
+    pub bounds: Option<std::path::PathBuf>,
     /// SYNC (control) rate, Hz.
     #[arg(long, default_value_t = 1000.0)]
     pub rate: f64,
@@ -104,23 +108,37 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if a.fault_reset.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
         return Err(anyhow!("--fault-reset must be a time >= 0 in seconds").into());
     }
-    let cfg = DemoConfig {
-        rate_hz: a.rate,
-        duration: a.duration,
-        bitrate: a.bitrate,
-        seed: a.seed,
-        faults: a.fault.clone(),
-        watchdog_cycles: a.watchdog,
-        fault_reset: a.fault_reset,
-        delta_f: a.delta_f,
-        ..DemoConfig::new(&a.assembly)
-    };
-    let cfg = match a.law {
-        LawArg::Pid => cfg,
-        LawArg::Robust => DemoConfig {
-            robust: Some(mrr_nodes::robust_for(cat, &cfg)?),
-            ..cfg
-        },
+    let cfg = match &a.bounds {
+        Some(path) => {
+            let file = crate::input::read_bounds(path)?;
+            DemoConfig {
+                duration: a.duration,
+                bitrate: a.bitrate,
+                seed: a.seed,
+                faults: a.fault.clone(),
+                ..DemoConfig::from_file(&file).with_context(|| format!("`{}`", path.display()))?
+            }
+        }
+        None => {
+            let cfg = DemoConfig {
+                rate_hz: a.rate,
+                duration: a.duration,
+                bitrate: a.bitrate,
+                seed: a.seed,
+                faults: a.fault.clone(),
+                watchdog_cycles: a.watchdog,
+                fault_reset: a.fault_reset,
+                delta_f: a.delta_f,
+                ..DemoConfig::new(&a.assembly)
+            };
+            match a.law {
+                LawArg::Pid => cfg,
+                LawArg::Robust => DemoConfig {
+                    robust: Some(mrr_nodes::robust_for(cat, &cfg)?),
+                    ..cfg
+                },
+            }
+        }
     };
     let r = mrr_nodes::demo(cat, &cfg)?;
     emit(g.format, &r)?;

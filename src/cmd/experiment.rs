@@ -25,6 +25,24 @@ pub enum Action {
     /// seeded trials (appendix A), sweep the control rate, and simulate the
     /// single joint of section 5.1.
     Thesis(ThesisArgs),
+    /// One simulated run of the controller a bounds file configures
+    /// (`mrr bounds`): its assembly, every joint under control, its law,
+    /// gains and rate, one period of its trajectory, the plant at 10 kHz
+    /// with seeded encoder noise and friction. Exits 3 if it diverged.
+    Run(RunArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Bounds file (YAML or JSON) from `mrr bounds`.
+    #[arg(long, value_name = "FILE")]
+    pub bounds: PathBuf,
+    /// Load at the tool centre point, kg (at most the file's payload).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub load: f64,
+    /// Seed of the trial: encoder noise and friction spread.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -57,7 +75,88 @@ pub struct ThesisArgs {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    let Action::Thesis(a) = &a.action;
+    match &a.action {
+        Action::Thesis(a) => thesis(g, cat, a),
+        Action::Run(a) => one_run(g, cat, a),
+    }
+}
+
+/// What `experiment run` prints: the run and its result.
+#[derive(Debug, serde::Serialize)]
+struct RunReport {
+    assembly: String,
+    law: mrr_control::LawKind,
+    rate_hz: f64,
+    load_kg: f64,
+    seed: u64,
+    duration_s: f64,
+    #[serde(flatten)]
+    result: mrr_experiment::RunResult,
+}
+
+fn one_run(g: &Global, cat: &Catalog, a: &RunArgs) -> Result<(), Failure> {
+    let file = crate::input::read_bounds(&a.bounds)?;
+    let run = mrr_experiment::Run::from_file(&file, a.load, a.seed)
+        .map_err(|e| anyhow::anyhow!("`{}`: {e}", a.bounds.display()))?;
+    let law = mrr_experiment::Law::from_settings(&file.controller);
+    let result = mrr_experiment::simulate(cat, &run, &law, &file.joints)
+        .map_err(|e| anyhow::anyhow!("`{}`: {e}", a.bounds.display()))?;
+    let stable = result.stable;
+    emit(
+        g.format,
+        &RunReport {
+            assembly: run.assembly,
+            law: file.controller.law,
+            rate_hz: run.rate_hz,
+            load_kg: run.load_kg,
+            seed: run.seed,
+            duration_s: run.duration,
+            result,
+        },
+    )?;
+    if stable {
+        Ok(())
+    } else {
+        Err(Failure::Reaction(anyhow::anyhow!(
+            "the run diverged: a joint left 90 deg of its desired angle or a state went non-finite"
+        )))
+    }
+}
+
+impl Table for RunReport {
+    fn table(&self) -> String {
+        let r = &self.result;
+        let mut s = format!(
+            "{} with the {:?} law at {} Hz, {} kg, seed {}, {} s: {}\n",
+            self.assembly,
+            self.law,
+            self.rate_hz,
+            self.load_kg,
+            self.seed,
+            self.duration_s,
+            if r.stable { "stable" } else { "diverged" }
+        );
+        let _ = writeln!(
+            s,
+            "  {:<6} {:>12} {:>14} {:>16} {:>18}",
+            "joint", "MSE deg^2", "max |e| deg", "peak torque %", "variation N m/s"
+        );
+        for i in 0..r.mse_deg2.len() {
+            let _ = writeln!(
+                s,
+                "  {:<6} {:>12.5} {:>14.4} {:>16.1} {:>18.2}",
+                i + 1,
+                r.mse_deg2[i],
+                r.max_error_deg[i],
+                100.0 * r.max_torque[i] / r.torque_limit[i],
+                r.torque_variation[i]
+            );
+        }
+        s
+    }
+}
+
+fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
     let opts = ThesisOptions {
         rate_hz: a.rate,
         trials: a.trials as usize,

@@ -100,7 +100,19 @@ pub fn stop(mut child: std::process::Child) {
 /// Write `mrr bounds --assembly ID --trajectory TRAJ` as YAML into `dir`;
 /// the file's path.
 pub fn bounds_file(dir: &std::path::Path, assembly: &str, trajectory: &str) -> std::path::PathBuf {
-    let (code, yaml, err) = mrr(&[
+    bounds_file_with(dir, assembly, trajectory, &[], assembly)
+}
+
+/// [`bounds_file`] with more `mrr bounds` options (`--law robust`, ...),
+/// written to `DIR/NAME.yaml`.
+pub fn bounds_file_with(
+    dir: &std::path::Path,
+    assembly: &str,
+    trajectory: &str,
+    extra: &[&str],
+    name: &str,
+) -> std::path::PathBuf {
+    let mut args = vec![
         "bounds",
         "--assembly",
         assembly,
@@ -108,9 +120,11 @@ pub fn bounds_file(dir: &std::path::Path, assembly: &str, trajectory: &str) -> s
         trajectory,
         "--format",
         "yaml",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let (code, yaml, err) = mrr(&args);
     assert_eq!(code, 0, "{err}");
-    let path = dir.join(format!("{assembly}.yaml"));
+    let path = dir.join(format!("{name}.yaml"));
     std::fs::write(&path, yaml).expect("write the bounds file");
     path
 }
