@@ -187,20 +187,29 @@ impl Table for ThesisResult {
             );
             let _ = writeln!(
                 s,
-                "  {:<8} {:>20} {:>20} {:>22}",
-                "joint", "PID", "robust", "improvement %"
+                "  {:<6} {:>20} {:>20} {:>30} {:>19} {:>6}",
+                "joint",
+                "PID",
+                "robust",
+                "improvement % [printed, eq 5.5]",
+                "TV N m/s PID rob",
+                "rho"
             );
             for j in &sc.joints {
                 let _ = writeln!(
                     s,
-                    "  {:<8} {:>10} [{:>7.4}] {:>10} [{:>7.4}] {:>11} [{:>7.2}]",
+                    "  {:<6} {:>10} [{:>7.4}] {:>10} [{:>7.4}] {:>11} [{:>7.2}, {:>7.2}] {:>9} {:>9} {:>6.4}",
                     j.joint,
                     cell(j.pid_mse_deg2, 4),
                     j.thesis_pid_mse,
                     cell(j.robust_mse_deg2, 4),
                     j.thesis_robust_mse,
                     cell(j.improvement_pct, 2),
-                    j.thesis_improvement_pct
+                    j.thesis_improvement_pct,
+                    j.thesis_improvement_from_mse_pct,
+                    cell(j.pid_torque_variation, 2),
+                    cell(j.robust_torque_variation, 2),
+                    j.robust_spectral_radius
                 );
             }
         }

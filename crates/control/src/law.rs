@@ -116,14 +116,9 @@ impl VelocityNoise {
     ///   at most 1: `K32 >= K33 beta_max dt / J_m`, with `beta_max` the
     ///   largest `beta` (4.27) the bounds allow.
     pub fn boundary_layer(&self, b: &JointBounds, link_gain: f64, k33: f64) -> f64 {
-        let link = b.ratio
-            * (1.0 - link_gain).abs()
-            * self.difference_std(self.link_resolution);
+        let link = b.ratio * (1.0 - link_gain).abs() * self.difference_std(self.link_resolution);
         let motor = self.difference_std(self.motor_resolution);
-        let c = &b.constants;
-        let (d, speed) = (b.deflection, b.ratio * (b.motion.velocity + b.deflection_rate));
-        let beta_max = c.k20 + c.k21 * speed + c.k22 * d + c.k23 * d.powi(3);
-        (3.0 * link.hypot(motor)).max(k33 * beta_max / (self.rate_hz * b.motor_inertia))
+        (3.0 * link.hypot(motor)).max(k33 * beta_max(b) / (self.rate_hz * b.motor_inertia))
     }
 
     /// The rule for the saturated reading's boundary layer on `e1'`
@@ -222,6 +217,18 @@ impl RobustParams {
     }
 }
 
+/// The largest `beta` of eq. 4.27 the bounds allow, N m:
+/// `K20 + K21 N (v_max + delta'_max) + K22 delta_max + K23 delta_max^3`,
+/// at the fastest motor speed and the largest deflection.
+pub fn beta_max(b: &JointBounds) -> f64 {
+    let c = &b.constants;
+    let (d, speed) = (
+        b.deflection,
+        b.ratio * (b.motion.velocity + b.deflection_rate),
+    );
+    c.k20 + c.k21 * speed + c.k22 * d + c.k23 * d.powi(3)
+}
+
 /// K31 of eq. 4.35 for link gain `link_kp`, motor rad per link rad/s:
 /// `N / K11 max |J K1 - K11|` over the link inertia's range
 /// `[J_min, J_max]`. It is linear in J, so the worst case is an end: J_min
@@ -308,8 +315,8 @@ impl Robust {
         let (c, p, n) = (&self.c, &self.p, self.ratio);
         let beta =
             c.k20 + c.k21 * s.theta_d.abs() + c.k22 * delta.abs() + c.k23 * delta.abs().powi(3);
-        let u1 = p.k33 * e2d / (e2d.abs() + p.k32)
-            * (self.k30 * e2.abs() + self.k31 * e2.abs() + beta);
+        let u1 =
+            p.k33 * e2d / (e2d.abs() + p.k32) * (self.k30 * e2.abs() + self.k31 * e2.abs() + beta);
         let tau = self.motor_inertia * (n * d[2] + p.k3 * e2 + p.k4 * e2d) + u1;
         tau.clamp(-self.limit, self.limit)
     }

@@ -35,10 +35,10 @@ mod trajectory;
 
 pub use law::{
     DeltaF, JointLaw, JointState, MotorError, Observer, PID_POLE_HZ, Pid, PidGains, Robust,
-    RobustParams, VelocityNoise, k31, k31_prime,
+    RobustParams, VelocityNoise, beta_max, k31, k31_prime,
 };
 pub use spec::{DEFAULT_EPS, SineSpec, SpecError};
-pub use stability::{lowest_stable_rate, spectral_radius, worst_spectral_radius};
+pub use stability::{Timing, lowest_stable_rate, spectral_radius, worst_spectral_radius};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
@@ -334,9 +334,7 @@ impl ControllerSettings {
         }
         for (field, len) in [("pid", self.pid.len()), ("robust", self.robust.len())] {
             if len != n {
-                out.push(format!(
-                    "controller.{field}: {len} entries for {n} joints"
-                ));
+                out.push(format!("controller.{field}: {len} entries for {n} joints"));
             }
         }
         out

@@ -105,6 +105,11 @@ pub struct JointRow {
     pub pid_torque_variation: Option<f64>,
     /// Robust mean of the trials' torque variation, N m/s.
     pub robust_torque_variation: Option<f64>,
+    /// The spectral radius of the robust law's sampled, linearized loop on
+    /// this joint at this rate ([`mrr_control::worst_spectral_radius`]:
+    /// the worst over the link inertia's range and the saturation term's
+    /// slope); below 1, that loop is stable.
+    pub robust_spectral_radius: f64,
     /// Largest |PID torque| over the trials, N m.
     pub pid_max_torque: f64,
     /// Largest |robust torque| over the trials, N m.
@@ -392,9 +397,9 @@ fn scenario_tables(
     };
     let peak = |rs: &[&RunResult], i: usize| rs.iter().map(|r| r.max_torque[i]).fold(0.0, f64::max);
     let variation = |rs: &[&RunResult], i: usize| {
-        rs.iter().all(|r| r.stable).then(|| {
-            rs.iter().map(|r| r.torque_variation[i]).sum::<f64>() / rs.len().max(1) as f64
-        })
+        rs.iter()
+            .all(|r| r.stable)
+            .then(|| rs.iter().map(|r| r.torque_variation[i]).sum::<f64>() / rs.len().max(1) as f64)
     };
     SCENARIOS
         .iter()
@@ -423,6 +428,15 @@ fn scenario_tables(
                     robust_over_tenth_of_thesis: r.map(|r| r / (th.1 / 10.0)),
                     pid_torque_variation: variation(&pid, i),
                     robust_torque_variation: variation(&rob, i),
+                    robust_spectral_radius: match tuned.law(Kind::Robust) {
+                        Law::Robust(p) => mrr_control::worst_spectral_radius(
+                            &tuned.bounds_of(c)[i],
+                            &p[i],
+                            opts.rate_hz,
+                            mrr_control::Timing::Immediate,
+                        ),
+                        Law::Pid(_) => f64::NAN,
+                    },
                     pid_max_torque: peak(&pid, i),
                     robust_max_torque: peak(&rob, i),
                     torque_limit: tuned.bounds_of(c)[i].torque_limit,
@@ -489,7 +503,11 @@ fn single_joint(
             ..single_joint_run(0.0, rate, opts.seed)
         },
         with_delta_f(
-            initial(Kind::Robust, &bounds, &single_joint_run(0.0, rate, opts.seed)),
+            initial(
+                Kind::Robust,
+                &bounds,
+                &single_joint_run(0.0, rate, opts.seed),
+            ),
             opts.delta_f,
         ),
         &bounds,

@@ -132,29 +132,86 @@ fn bad_settings_are_refused() {
     assert!(simulate(&cat, &unknown, &law, &b).is_err());
 }
 
-/// The finding behind the tables' control rate: the law's fictitious
-/// control contains the measured link angle, so its motor loop feeds back
-/// the flexspline deflection, whose mode (about 16 Hz here) lies above a
-/// 50 Hz loop's reach. The same parameters hold at 1 kHz.
+/// The discrete-time analysis (`mrr_control::stability`) against the
+/// simulation. The robust law's linear part (K33 = 0) with its 1 kHz
+/// starting gains (K4 = 200 /s, so `K4 dt` reaches 1 at 200 Hz) is run on
+/// the nonlinear plant (gravity, Coulomb friction, coupling, quantized
+/// encoders, the torque limit) at rates on both sides of the analysis's
+/// boundary. Where a joint's spectral radius is well above 1 the torque
+/// limit is what holds it: it rides the limit most of the run (a limit
+/// cycle); where it is below 1 it touches the limit only in the start's
+/// transient. Both classes occur, so the check cannot pass vacuously.
 #[test]
-fn the_faithful_robust_law_needs_the_drive_rate_in_this_plant() {
+fn the_stability_analysis_predicts_the_simulated_loop() {
+    use mrr_control::{Timing, worst_spectral_radius};
     let cat = mrr_catalog::embedded().unwrap();
     let fast = short_esi_run(1000.0, 0);
     let b = bounds(&cat, &fast);
-    let law = initial(Kind::Robust, &b, &fast);
-    let ok = simulate(&cat, &fast, &law, &b).unwrap();
-    assert!(ok.stable);
-    within_limits(&ok);
-    let slow = simulate(
-        &cat,
-        &Run {
-            duration: 10.0,
-            ..short_esi_run(50.0, 0)
-        },
-        &law,
-        &b,
-    )
-    .unwrap();
-    assert!(!slow.stable, "{:?}", slow.mse_deg2);
-    within_limits(&slow);
+    let Law::Robust(mut p) = initial(Kind::Robust, &b, &fast) else {
+        unreachable!()
+    };
+    for p in &mut p {
+        p.k33 = 0.0;
+    }
+    let law = Law::Robust(p.clone());
+    let (mut unstable, mut stable) = (0, 0);
+    for rate in [100.0, 125.0, 500.0, 1000.0] {
+        let run = Run {
+            duration: 4.0,
+            ..short_esi_run(rate, 0)
+        };
+        let r = simulate(&cat, &run, &law, &b).unwrap();
+        within_limits(&r);
+        for i in 0..3 {
+            let rho = worst_spectral_radius(&b[i], &p[i], rate, Timing::Immediate);
+            let sat = r.saturated_fraction[i];
+            if rho > 1.25 {
+                unstable += 1;
+                assert!(
+                    sat > 0.3,
+                    "{rate} Hz joint {}: rho {rho}, saturated {sat}",
+                    i + 1
+                );
+            } else if rho < 0.999 {
+                stable += 1;
+                assert!(
+                    sat < 0.05,
+                    "{rate} Hz joint {}: rho {rho}, saturated {sat}",
+                    i + 1
+                );
+            } else {
+                panic!(
+                    "{rate} Hz joint {}: rho {rho} is too near 1 to judge",
+                    i + 1
+                );
+            }
+        }
+    }
+    assert_eq!((unstable, stable), (6, 6));
+}
+
+/// One period of delay (a bus loop reading at one SYNC and applying at the
+/// next) costs stability margin: the analysis's spectral radius with it is
+/// larger, and at a rate where the immediate loop is stable the delayed
+/// one need not be.
+#[test]
+fn one_period_of_delay_costs_margin() {
+    use mrr_control::{Timing, worst_spectral_radius};
+    let cat = mrr_catalog::embedded().unwrap();
+    let fast = short_esi_run(1000.0, 0);
+    let b = bounds(&cat, &fast);
+    let Law::Robust(p) = initial(Kind::Robust, &b, &fast) else {
+        unreachable!()
+    };
+    for rate in [250.0, 500.0, 1000.0] {
+        for i in 0..3 {
+            let now = worst_spectral_radius(&b[i], &p[i], rate, Timing::Immediate);
+            let late = worst_spectral_radius(&b[i], &p[i], rate, Timing::OnePeriod);
+            assert!(
+                late >= now - 1e-9,
+                "{rate} Hz joint {}: {late} < {now}",
+                i + 1
+            );
+        }
+    }
 }
