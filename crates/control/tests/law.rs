@@ -198,7 +198,8 @@ fn the_motor_error_rate_is_the_derivative_of_the_motor_error() {
         // by a deflection that varies (both with nonzero accelerations).
         let state = |t: f64| {
             let q = 1.1 * (std::f64::consts::TAU * t / 7.0 - 0.2).sin() + 0.01 * (9.0 * t).sin();
-            let qd = 1.1 * std::f64::consts::TAU / 7.0 * (std::f64::consts::TAU * t / 7.0 - 0.2).cos()
+            let qd = 1.1 * std::f64::consts::TAU / 7.0
+                * (std::f64::consts::TAU * t / 7.0 - 0.2).cos()
                 + 0.09 * (9.0 * t).cos();
             let delta = 1e-3 * (3.0 * t).sin();
             let delta_d = 3e-3 * (3.0 * t).cos();
@@ -269,9 +270,8 @@ fn the_difference_noise_figure_matches_a_simulation() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let gauss = Normal::new(0.0, noise.noise_std).unwrap();
     let r = noise.link_resolution;
-    let read = |x: f64, rng: &mut rand_chacha::ChaCha8Rng| {
-        ((x + gauss.sample(rng)) / r).floor() * r
-    };
+    let read =
+        |x: f64, rng: &mut rand_chacha::ChaCha8Rng| ((x + gauss.sample(rng)) / r).floor() * r;
     let (mut sum, mut sum2, n) = (0.0, 0.0, 200_000);
     for i in 1..=n {
         // A slow ramp sweeps the quantization phase.

@@ -22,8 +22,7 @@ pub mod realtime;
 
 pub use controller::{
     BootFailure, ControlledJoint, Controller, ControllerConfig, MAX_RATE_HZ, Reaction,
-    WALL_SDO_TIMEOUT_S, default_settings,
-    ReactionKind,
+    ReactionKind, WALL_SDO_TIMEOUT_S, default_settings,
 };
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
