@@ -84,16 +84,27 @@ pub(crate) fn cost(r: &RunResult) -> Option<Vec<f64>> {
     r.stable.then(|| r.mse_deg2.clone())
 }
 
-/// [`cost`], and `None` too where a joint's torque variation exceeds its cap.
+/// [`cost`], with an infinite cost on each joint whose torque variation
+/// exceeds its cap: the law is decentralized, so one joint's chatter rules
+/// out that joint's candidate value, not the other joints'.
 fn capped_cost(r: &RunResult, cap: Option<&[f64]>) -> Option<Vec<f64>> {
-    let within = cap.is_none_or(|c| r.torque_variation.iter().zip(c).all(|(v, c)| v <= c));
-    if within { cost(r) } else { None }
+    let mut c = cost(r)?;
+    if let Some(cap) = cap {
+        for ((c, v), cap) in c.iter_mut().zip(&r.torque_variation).zip(cap) {
+            if v > cap {
+                *c = f64::INFINITY;
+            }
+        }
+    }
+    Some(c)
 }
 
-/// `a` is stable and its mean per-joint MSE ratio to `b` is below 1.
+/// `a` is stable with every joint within its cap, and its mean per-joint
+/// MSE ratio to `b` is below 1 (any finite cost beats one over the cap).
 fn better(a: &Option<Vec<f64>>, b: &Option<Vec<f64>>) -> bool {
     match (a, b) {
         (None, _) => false,
+        (Some(a), _) if a.iter().any(|x| !x.is_finite()) => false,
         (Some(_), None) => true,
         (Some(a), Some(b)) => {
             let r: f64 =
@@ -287,7 +298,7 @@ pub fn tune(
     let last = simulate(catalog, run, &s.law, bounds)?;
     Ok(Tuning {
         law: s.law,
-        mse_deg2: s.current,
+        mse_deg2: s.current.filter(|c| c.iter().all(|x| x.is_finite())),
         torque_variation: last.torque_variation,
         runs: s.runs + 1,
     })
