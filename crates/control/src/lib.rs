@@ -368,6 +368,19 @@ pub struct BoundsFile {
 }
 
 impl BoundsFile {
+    /// The file's trajectory once every value is in range: `Err` with
+    /// every problem ([`BoundsFile::problems`]) joined by `; ` otherwise.
+    /// What every loop that runs a bounds file checks first.
+    pub fn checked_trajectory(&self) -> Result<SineSpec, String> {
+        let problems = self.problems();
+        if !problems.is_empty() {
+            return Err(problems.join("; "));
+        }
+        self.trajectory
+            .parse::<SineSpec>()
+            .map_err(|e| format!("trajectory: {e}"))
+    }
+
     /// Every value a controller relies on that is out of range, as
     /// `joints[i].field: why`; empty when the file can be used.
     pub fn problems(&self) -> Vec<String> {

@@ -94,13 +94,10 @@ impl Run {
         load_kg: f64,
         seed: u64,
     ) -> Result<Run, Error> {
-        let problems = file.problems();
-        if !problems.is_empty() {
-            return Err(Error::Config {
-                name: "bounds",
-                why: problems.join("; "),
-            });
-        }
+        let sine = file.checked_trajectory().map_err(|why| Error::Config {
+            name: "bounds",
+            why,
+        })?;
         if !(load_kg.is_finite() && (0.0..=file.payload_max_kg).contains(&load_kg)) {
             return Err(Error::Config {
                 name: "load_kg",
@@ -112,13 +109,6 @@ impl Run {
         }
         let rate = file.controller.rate_hz;
         check_rate("controller.rate_hz", rate)?;
-        let sine: mrr_control::SineSpec =
-            file.trajectory
-                .parse()
-                .map_err(|e: mrr_control::SpecError| Error::Config {
-                    name: "trajectory",
-                    why: e.to_string(),
-                })?;
         Ok(Run {
             controlled: file.joints.len(),
             trajectory: sine.sinusoid(0.0),

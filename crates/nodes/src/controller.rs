@@ -256,13 +256,12 @@ impl ControllerConfig {
         bitrate: f64,
         trajectory: Option<SineSpec>,
     ) -> Result<(ControllerConfig, SineSpec), crate::Error> {
-        let problems = file.problems();
-        if !problems.is_empty() {
-            return Err(crate::Error::Config {
+        let own = file
+            .checked_trajectory()
+            .map_err(|why| crate::Error::Config {
                 name: "bounds",
-                why: problems.join("; "),
-            });
-        }
+                why,
+            })?;
         let c = &file.controller;
         let rate_hz = c.rate_hz;
         if rate_hz > MAX_RATE_HZ {
@@ -274,13 +273,6 @@ impl ControllerConfig {
         let robust = c.law == mrr_control::LawKind::Robust;
         let link = if robust { file.joints.len() } else { 0 };
         crate::CycleLoad::of(file.joints.len(), link).check(rate_hz, bitrate)?;
-        let own: SineSpec = file
-            .trajectory
-            .parse()
-            .map_err(|e: mrr_control::SpecError| crate::Error::Config {
-                name: "trajectory",
-                why: e.to_string(),
-            })?;
         let want = trajectory.unwrap_or(own);
         if !file.motion.covers(&want.motion()) {
             return Err(crate::Error::Config {

@@ -85,20 +85,10 @@ impl DemoConfig {
     /// (duration, bit rate, seed, faults) as [`DemoConfig::new`].
     /// Refused: a file with an out-of-range value, every one named.
     pub fn from_file(file: &mrr_control::BoundsFile) -> Result<DemoConfig, Error> {
-        let problems = file.problems();
-        if !problems.is_empty() {
-            return Err(Error::Config {
-                name: "bounds",
-                why: problems.join("; "),
-            });
-        }
-        let sine: mrr_control::SineSpec =
-            file.trajectory
-                .parse()
-                .map_err(|e: mrr_control::SpecError| Error::Config {
-                    name: "trajectory",
-                    why: e.to_string(),
-                })?;
+        let sine = file.checked_trajectory().map_err(|why| Error::Config {
+            name: "bounds",
+            why,
+        })?;
         let c = &file.controller;
         let s = &c.supervision;
         let robust = c.law == mrr_control::LawKind::Robust;
