@@ -50,6 +50,17 @@ fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
             ] {
                 assert!(j[key].is_f64(), "{key}");
             }
+            // Eq. 5.5 on the thesis's own MSEs, beside its printed figure.
+            let (tp, tr) = (f(&j["thesis_pid_mse"]), f(&j["thesis_robust_mse"]));
+            let from = f(&j["thesis_improvement_from_mse_pct"]);
+            assert!((from - (tp - tr) / tp * 100.0).abs() < 1e-9, "{j}");
+            assert!((f(&j["robust_over_tenth_of_thesis"]) - r / (tr / 10.0)).abs() < 1e-9);
+            for key in ["pid_torque_variation", "robust_torque_variation"] {
+                let v = f(&j[key]);
+                assert!(v.is_finite() && v > 0.0, "{key}: {j}");
+            }
+            let rho = f(&j["robust_spectral_radius"]);
+            assert!(rho.is_finite() && rho > 0.0, "{j}");
         }
         if k < 2 {
             let j1 = &joints[0];
@@ -64,6 +75,18 @@ fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
             );
         }
     }
+    // The two printed improvements that do not follow from the thesis's
+    // MSEs: table 5.4 joint 2 (31.70 printed, 31.07 computed) and table 5.5
+    // joint 1 (18.75 printed, 18.59 computed).
+    let pair = |s: usize, j: usize| {
+        let row = &scenarios[s]["joints"][j];
+        (
+            f(&row["thesis_improvement_pct"]),
+            (f(&row["thesis_improvement_from_mse_pct"]) * 100.0).round() / 100.0,
+        )
+    };
+    assert_eq!(pair(1, 1), (31.70, 31.07));
+    assert_eq!(pair(2, 0), (18.75, 18.59));
     // Appendix A: 4 scenarios x 2 controllers x 2 trials; each scenario's
     // MSE is the mean of its trials'; std^2 = variance.
     let trials = d["trials"].as_array().unwrap();

@@ -127,9 +127,12 @@ impl Table for RunReport {
     fn table(&self) -> String {
         let r = &self.result;
         let mut s = format!(
-            "{} with the {:?} law at {} Hz, {} kg, seed {}, {} s: {}\n",
+            "{} with the {} at {} Hz, {} kg, seed {}, {} s: {}\n",
             self.assembly,
-            self.law,
+            match self.law {
+                mrr_control::LawKind::Pid => "PID",
+                mrr_control::LawKind::Robust => "robust law",
+            },
             self.rate_hz,
             self.load_kg,
             self.seed,
