@@ -128,16 +128,53 @@ struct Search<'a> {
     k33: Vec<f64>,
     /// Largest torque variation a candidate may have per joint, N m/s.
     cap: Option<&'a [f64]>,
+    /// Largest spectral radius a robust candidate may have per joint
+    /// ([`Search::judge`]).
+    rho_cap: Vec<f64>,
     runs: usize,
 }
 
+/// The spectral radius of each robust joint's sampled, linearized loop at
+/// the run's rate ([`mrr_control::worst_spectral_radius`]); empty for a PID.
+fn radii(law: &Law, bounds: &[JointBounds], rate_hz: f64) -> Vec<f64> {
+    match law {
+        Law::Robust(p) => p
+            .iter()
+            .zip(bounds)
+            .map(|(p, b)| {
+                mrr_control::worst_spectral_radius(b, p, rate_hz, mrr_control::Timing::Immediate)
+            })
+            .collect(),
+        Law::Pid(_) => Vec::new(),
+    }
+}
+
 impl Search<'_> {
-    fn cost_of(&mut self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
-        self.runs += 1;
-        Ok(capped_cost(
+    /// A candidate's capped cost, with an infinite cost on each robust
+    /// joint whose linearized loop is less stable than allowed: a spectral
+    /// radius below 1, or, where the start is already at 1 or above, no
+    /// higher than the start's. The simulation's torque limit can hold an
+    /// unstable loop in the tuning scenario and let it oscillate in
+    /// another, so the tuning does not trade stability for error.
+    fn judge(&self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
+        let mut c = capped_cost(
             &simulate(self.catalog, self.run, law, self.bounds)?,
             self.cap,
-        ))
+        );
+        if let Some(c) = c.as_mut() {
+            let rho = radii(law, self.bounds, self.run.rate_hz);
+            for ((c, r), cap) in c.iter_mut().zip(&rho).zip(&self.rho_cap) {
+                if r > cap {
+                    *c = f64::INFINITY;
+                }
+            }
+        }
+        Ok(c)
+    }
+
+    fn cost_of(&mut self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
+        self.runs += 1;
+        self.judge(law)
     }
 
     /// The robust law's boundary layers re-sized by their rule
@@ -196,9 +233,7 @@ impl Search<'_> {
         let candidates = self.candidates(p, factors);
         let costs: Vec<Option<Vec<f64>>> = candidates
             .par_iter()
-            .map(|l| {
-                simulate(self.catalog, self.run, l, self.bounds).map(|r| capped_cost(&r, self.cap))
-            })
+            .map(|l| self.judge(l))
             .collect::<Result<_, _>>()?;
         self.runs += candidates.len();
         let mut mixed = self.law.clone();
@@ -235,7 +270,10 @@ impl Search<'_> {
 /// nonlinear term off (K33 = 0), then K33 from table 5.7's value, with 0
 /// among its candidates. With `variation_cap`, a candidate whose torque
 /// variation exceeds the cap on any joint counts as unstable: the tuning
-/// lowers the error only as far as the command stays that smooth.
+/// lowers the error only as far as the command stays that smooth. A
+/// robust candidate must also keep each joint's sampled, linearized loop
+/// stable (spectral radius below 1), or no less stable than the start
+/// where the start is not.
 pub fn tune(
     catalog: &Catalog,
     run: &Run,
@@ -265,10 +303,15 @@ pub fn tune(
         current: None,
         k33,
         cap: variation_cap,
+        rho_cap: Vec::new(),
         runs: 0,
     };
     let mut start = s.law.clone();
     s.relayer(&mut start);
+    s.rho_cap = radii(&start, bounds, run.rate_hz)
+        .into_iter()
+        .map(|r| r.max(1.0 - 1e-9))
+        .collect();
     s.law = start.clone();
     s.current = s.cost_of(&start)?;
     for (stage, params) in stages.iter().enumerate() {
@@ -302,4 +345,62 @@ pub fn tune(
         torque_variation: last.torque_variation,
         runs: s.runs + 1,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stability rule rules out what the simulation alone would take:
+    /// at 50 Hz, the 1 kHz starting gains (spectral radius 8 to 13 there)
+    /// stay on track, held by the torque limit, so their capped cost is
+    /// finite; the rule, with the 50 Hz start's radii as its caps, makes
+    /// every joint's cost infinite. The 50 Hz start itself (K33 off, as the
+    /// tuning starts) passes.
+    #[test]
+    fn the_stability_rule_rejects_a_loop_the_torque_limit_holds() {
+        let catalog = mrr_catalog::embedded().unwrap();
+        let run = Run {
+            duration: 4.0,
+            ..Run::esi("esi-config1", 0.0, 50.0, 0)
+        };
+        let model =
+            mrr_kinematics::Model::new(&mrr_assembly::resolve(&catalog, &run.assembly).unwrap())
+                .unwrap();
+        let bounds = crate::bounds_for(&catalog, &model, &run.trajectory, 3, 13.6).unwrap();
+        // As the tuning starts: the saturation term off.
+        let mut start = initial(Kind::Robust, &bounds[..3], &run);
+        for i in 0..3 {
+            set_param(&mut start, i, 3, 0.0);
+        }
+        let fast = initial(
+            Kind::Robust,
+            &bounds[..3],
+            &Run {
+                rate_hz: 1000.0,
+                ..run.clone()
+            },
+        );
+        let s = Search {
+            catalog: &catalog,
+            run: &run,
+            bounds: &bounds,
+            law: start.clone(),
+            current: None,
+            k33: vec![0.0; 3],
+            cap: None,
+            rho_cap: radii(&start, &bounds, run.rate_hz)
+                .into_iter()
+                .map(|r| r.max(1.0 - 1e-9))
+                .collect(),
+            runs: 0,
+        };
+        let plain = capped_cost(&simulate(&catalog, &run, &fast, &bounds).unwrap(), None)
+            .expect("the torque limit keeps it on track");
+        assert!(plain.iter().all(|c| c.is_finite()), "{plain:?}");
+        let judged = s.judge(&fast).unwrap().unwrap();
+        assert!(judged.iter().all(|c| c.is_infinite()), "{judged:?}");
+        let own = s.judge(&start).unwrap().unwrap();
+        assert!(own.iter().all(|c| c.is_finite()), "{own:?}");
+    }
 }
