@@ -138,11 +138,14 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         ParamsArg::Bounds => None,
         ParamsArg::Thesis57 => Some(mrr_control::RobustParams::thesis_5_7(joints.len())),
     };
-    let mut controller =
-        mrr_nodes::default_settings(&joints, a.rate, a.law.kind(), a.delta_f, preset.as_deref());
-    for p in &mut controller.robust {
-        p.link_gain = a.link_gain;
-    }
+    let controller = mrr_nodes::default_settings(
+        &joints,
+        a.rate,
+        a.law.kind(),
+        a.delta_f,
+        a.link_gain,
+        preset.as_deref(),
+    );
     emit(
         g.format,
         &BoundsFile {

@@ -276,6 +276,14 @@ pub struct Supervision {
     pub sdo_timeout_s: f64,
 }
 
+impl Supervision {
+    /// The watchdog in control cycles at `rate_hz`: `watchdog_s` rounded
+    /// up, and at least 3 (one lost frame must not stop the loop).
+    pub fn watchdog_cycles(&self, rate_hz: f64) -> u32 {
+        ((self.watchdog_s * rate_hz).ceil() as u32).max(3)
+    }
+}
+
 /// A controller's settings besides the bounds: the law, its parameters
 /// per joint, the rate they are for, and the supervision. With the bounds
 /// they are the whole configuration: every loop that reads a

@@ -154,6 +154,7 @@ impl ControllerConfig {
             rate_hz,
             mrr_control::LawKind::Pid,
             mrr_control::DeltaF::AsPrinted,
+            1.0,
             None,
         );
         ControllerConfig::from_settings(bounds, &s)
@@ -172,7 +173,7 @@ impl ControllerConfig {
         let s = &c.supervision;
         ControllerConfig {
             rate_hz: c.rate_hz,
-            watchdog_cycles: ((s.watchdog_s * c.rate_hz).ceil() as u32).max(3),
+            watchdog_cycles: s.watchdog_cycles(c.rate_hz),
             heartbeat_timeout: s.heartbeat_timeout_s,
             fault_reset: s.fault_reset_s,
             sdo_timeout: s.sdo_timeout_s,
@@ -203,8 +204,9 @@ pub const WALL_SDO_TIMEOUT_S: f64 = 0.05;
 /// feedback is the motor encoder: a 50 ms filter, right for a link
 /// encoder, lets puma's shoulder drift unstable over 20 s at 500 Hz); the
 /// robust law's [`RobustParams::initial`] for the drives' encoders
-/// ([`crate::drive_velocity_noise`]) with `delta_f`, or `preset`'s
-/// parameters; the wall-clock watchdog ([`crate::WATCHDOG_S`]), heartbeat
+/// ([`crate::drive_velocity_noise`]) with `delta_f` and `link_gain` (the
+/// boundary layer re-sized by its rule for that gain), or `preset`'s
+/// parameters with that link gain; the wall-clock watchdog ([`crate::WATCHDOG_S`]), heartbeat
 /// timeout ([`crate::HEARTBEAT_TIMEOUT_S`]) and SDO timeout
 /// ([`WALL_SDO_TIMEOUT_S`]); no fault reset.
 pub fn default_settings(
@@ -212,6 +214,7 @@ pub fn default_settings(
     rate_hz: f64,
     law: mrr_control::LawKind,
     delta_f: mrr_control::DeltaF,
+    link_gain: f64,
     preset: Option<&[RobustParams]>,
 ) -> mrr_control::ControllerSettings {
     let noise = crate::drive_velocity_noise(rate_hz);
@@ -226,10 +229,21 @@ pub fn default_settings(
             .iter()
             .enumerate()
             .map(|(i, b)| {
-                let p = preset
-                    .and_then(|p| p.get(i).copied())
-                    .unwrap_or_else(|| RobustParams::initial(b, &noise));
-                RobustParams { delta_f, ..p }
+                let p = match preset.and_then(|p| p.get(i).copied()) {
+                    Some(p) => p,
+                    None => {
+                        let p = RobustParams::initial(b, &noise);
+                        RobustParams {
+                            k32: noise.boundary_layer(b, link_gain, p.k33),
+                            ..p
+                        }
+                    }
+                };
+                RobustParams {
+                    delta_f,
+                    link_gain,
+                    ..p
+                }
             })
             .collect(),
         supervision: mrr_control::Supervision {

@@ -94,7 +94,7 @@ impl DemoConfig {
         let robust = c.law == mrr_control::LawKind::Robust;
         Ok(DemoConfig {
             rate_hz: c.rate_hz,
-            watchdog_cycles: ((s.watchdog_s * c.rate_hz).ceil() as u32).max(3),
+            watchdog_cycles: s.watchdog_cycles(c.rate_hz),
             heartbeat_timeout: s.heartbeat_timeout_s,
             fault_reset: s.fault_reset_s,
             trajectory: (sine.amplitude_deg.to_radians(), sine.period),

@@ -28,7 +28,7 @@ pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
 pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
 pub use fault::{DemoFault, FaultSpecError};
 pub use load::{COMPUTE_AT, CycleLoad, HEARTBEAT_S};
-pub use realtime::{DRIVE_WATCHDOG_CYCLES, HEARTBEAT_TIMEOUT_S, WATCHDOG_S, watchdog_cycles};
+pub use realtime::{DRIVE_WATCHDOG_CYCLES, HEARTBEAT_TIMEOUT_S, WATCHDOG_S};
 
 use mrr_dynamics::{SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;

@@ -194,11 +194,6 @@ pub const HEARTBEAT_TIMEOUT_S: f64 = 1.0;
 /// stop, in wall-clock runs.
 pub const DRIVE_WATCHDOG_CYCLES: u32 = 50;
 
-/// [`WATCHDOG_S`] in cycles at `rate_hz`, at least 3.
-pub fn watchdog_cycles(rate_hz: f64) -> u32 {
-    ((WATCHDOG_S * rate_hz).ceil() as u32).max(3)
-}
-
 /// Cycle-time statistics of the SYNCs the controller sent, microseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Jitter {
