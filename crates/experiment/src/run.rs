@@ -222,6 +222,16 @@ fn check(run: &Run, law: &Law, n: usize, bounds: &[JointBounds]) -> Result<(), E
         });
     }
     check_rate("rate_hz", run.rate_hz)?;
+    // A run of no control cycle would report an MSE over nothing.
+    if !(run.duration.is_finite() && (run.duration * run.rate_hz).round() >= 1.0) {
+        return Err(Error::Config {
+            name: "duration",
+            why: format!(
+                "{} s at {} Hz is not one control cycle",
+                run.duration, run.rate_hz
+            ),
+        });
+    }
     let gains_len = match law {
         Law::Pid(g) => g.len(),
         Law::Robust(p) => p.len(),

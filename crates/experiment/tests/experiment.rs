@@ -119,6 +119,15 @@ fn bad_settings_are_refused() {
             controlled: 5,
             ..run.clone()
         },
+        // Less than one control cycle: no MSE to report.
+        Run {
+            duration: 0.0004,
+            ..run.clone()
+        },
+        Run {
+            duration: f64::NAN,
+            ..run.clone()
+        },
     ] {
         let e = simulate(&cat, &bad, &law, &b).unwrap_err().to_string();
         assert!(e.contains("setting"), "{e}");
@@ -143,7 +152,7 @@ fn bad_settings_are_refused() {
 /// transient. Both classes occur, so the check cannot pass vacuously.
 #[test]
 fn the_stability_analysis_predicts_the_simulated_loop() {
-    use mrr_control::{Timing, worst_spectral_radius};
+    use mrr_control::{Timing, lowest_stable_rate, worst_spectral_radius};
     let cat = mrr_catalog::embedded().unwrap();
     let fast = short_esi_run(1000.0, 0);
     let b = bounds(&cat, &fast);
@@ -188,6 +197,13 @@ fn the_stability_analysis_predicts_the_simulated_loop() {
         }
     }
     assert_eq!((unstable, stable), (6, 6));
+    // The lowest rate from which every listed rate is stable: the stable
+    // class begins at 500 Hz on every joint.
+    let rates = [100.0, 125.0, 500.0, 1000.0];
+    for i in 0..3 {
+        let lowest = lowest_stable_rate(&b[i], |_| p[i], &rates, Timing::Immediate);
+        assert_eq!(lowest, Some(500.0), "joint {}", i + 1);
+    }
 }
 
 /// One period of delay (a bus loop reading at one SYNC and applying at the
