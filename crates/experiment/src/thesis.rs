@@ -196,6 +196,9 @@ pub struct SweepPoint {
     pub pid_mse_deg2: Option<Vec<f64>>,
     /// Per joint; `None`: diverged.
     pub robust_mse_deg2: Option<Vec<f64>>,
+    /// Per joint, the spectral radius of the robust law's sampled,
+    /// linearized loop at this rate ([`JointRow::robust_spectral_radius`]).
+    pub robust_spectral_radius: Vec<f64>,
 }
 
 /// Section 5.1: one smallest joint with the observer.
@@ -285,6 +288,20 @@ impl Tuned {
 
     fn bounds_of(&self, configuration: u8) -> &[JointBounds] {
         &self.bounds[usize::from(configuration) - 1]
+    }
+
+    /// The spectral radius of the tuned robust law's sampled, linearized
+    /// loop on each controlled joint of `configuration` at `rate_hz`.
+    fn radii(&self, configuration: u8, rate_hz: f64) -> Vec<f64> {
+        let Law::Robust(p) = &self.robust.law else {
+            return Vec::new();
+        };
+        p.iter()
+            .zip(self.bounds_of(configuration))
+            .map(|(p, b)| {
+                mrr_control::worst_spectral_radius(b, p, rate_hz, mrr_control::Timing::Immediate)
+            })
+            .collect()
     }
 }
 
@@ -413,6 +430,7 @@ fn scenario_tables(
                     .collect()
             };
             let (pid, rob) = (of(Kind::Pid), of(Kind::Robust));
+            let rho = tuned.radii(c, opts.rate_hz);
             let row = |i: usize| {
                 let (p, r) = (mean(&pid, i), mean(&rob, i));
                 let th = THESIS_TABLES[s][i];
@@ -428,15 +446,7 @@ fn scenario_tables(
                     robust_over_tenth_of_thesis: r.map(|r| r / (th.1 / 10.0)),
                     pid_torque_variation: variation(&pid, i),
                     robust_torque_variation: variation(&rob, i),
-                    robust_spectral_radius: match tuned.law(Kind::Robust) {
-                        Law::Robust(p) => mrr_control::worst_spectral_radius(
-                            &tuned.bounds_of(c)[i],
-                            &p[i],
-                            opts.rate_hz,
-                            mrr_control::Timing::Immediate,
-                        ),
-                        Law::Pid(_) => f64::NAN,
-                    },
+                    robust_spectral_radius: rho[i],
                     pid_max_torque: peak(&pid, i),
                     robust_max_torque: peak(&rob, i),
                     torque_limit: tuned.bounds_of(c)[i].torque_limit,
@@ -481,6 +491,7 @@ fn sweep(catalog: &Catalog, opts: &ThesisOptions, tuned: &Tuned) -> Result<Vec<S
                 load_kg: load,
                 pid_mse_deg2: cost(&r[0]),
                 robust_mse_deg2: cost(&r[1]),
+                robust_spectral_radius: tuned.radii(c, j[0].0),
             }
         })
         .collect())
