@@ -74,6 +74,7 @@ fn tmpdir(tag: &str) -> PathBuf {
 
 #[test]
 fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos() {
+    let _one_at_a_time = common::exclusive();
     if !have_python_canopen() {
         return;
     }
@@ -127,6 +128,7 @@ fn python_canopen_brings_the_emulated_drive_to_cst_operation_and_exchanges_pdos(
 
 #[test]
 fn our_controller_configures_and_runs_an_independent_cia_402_node() {
+    let _one_at_a_time = common::exclusive();
     if !have_python_canopen() {
         return;
     }
@@ -210,6 +212,7 @@ fn our_controller_configures_and_runs_an_independent_cia_402_node() {
 /// by SDO is current.
 #[test]
 fn python_canopen_base_node_402_enables_the_drive_by_sdo_alone() {
+    let _one_at_a_time = common::exclusive();
     if !have_python_canopen() {
         return;
     }

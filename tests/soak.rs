@@ -10,7 +10,7 @@
 //!
 //! `cargo test --release --test wallclock -- --ignored timing` runs both.
 
-use crate::common::{bounds_file, run_three};
+use crate::common::{self, bounds_file, run_three};
 use serde_json::Value;
 use std::process::{Child, Command};
 
@@ -83,6 +83,7 @@ fn row(r: &Value) -> (f64, f64, f64, String) {
 #[test]
 #[ignore = "a timing soak: run by name (.ci/run does)"]
 fn timing_soak_500_hz_loaded_with_rt() {
+    let _one_at_a_time = common::exclusive();
     let _hogs = Hogs::start(30);
     let r = run(500, 20, true);
     let (p99, cycles, misses, reaction) = row(&r);
@@ -100,6 +101,7 @@ fn timing_soak_500_hz_loaded_with_rt() {
 #[test]
 #[ignore = "a timing table for docs/benchmarks.md: run by name"]
 fn timing_table() {
+    let _one_at_a_time = common::exclusive();
     println!("| rate | machine | --rt | SYNC p99 abs dev (us) | deadline misses | reaction |");
     println!("|---|---|---|---|---|---|");
     for rate in [500, 1000] {

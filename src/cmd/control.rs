@@ -131,13 +131,14 @@ impl Table for ControlReport {
     fn table(&self) -> String {
         let j = &self.cycle_time_us;
         let mut s = format!(
-            "{} Hz for {:.3} s: boot {}, {} cycles, {} deadline misses, {} bad frames\n",
+            "{} Hz for {:.3} s: boot {}, {} cycles, {} deadline misses, {} skipped, {} bad frames\n",
             self.rate_hz,
             self.seconds,
             self.boot_s
                 .map_or_else(|| "never finished".into(), |b| format!("{b:.4} s")),
             self.cycles,
             self.deadline_misses,
+            self.skipped_cycles,
             self.bad_frames
         );
         let _ = writeln!(

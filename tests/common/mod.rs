@@ -197,3 +197,13 @@ pub fn run_three(
     );
     (c, d)
 }
+
+/// Held by each test of the `wallclock` binary for its whole run: they
+/// keep wall-clock SYNC timing, so they take the two cores one at a time
+/// rather than share them with one another (cargo runs the tests of one
+/// binary on parallel threads). A panicked holder does not poison it.
+pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}

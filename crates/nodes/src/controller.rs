@@ -366,7 +366,13 @@ pub struct Controller {
     sdo_tries: Vec<u8>,
     enable_since: f64,
     fresh: Vec<Option<(u16, i32)>>,
-    missed: Vec<u32>,
+    /// Per joint: when its last complete feedback was used (s). The
+    /// watchdog measures silence in time, not in cycles, so cycles dropped
+    /// by an overrun count for what they lasted.
+    fed_at: Vec<f64>,
+    /// SYNCs not sent because the controller itself was late by more than
+    /// half a period (the grid restarts then instead of bursting).
+    skipped_cycles: u64,
     last_heartbeat: Vec<f64>,
     laws: Vec<JointLaw>,
     /// Per joint: under the robust law, so fed by the link encoder too.
@@ -427,7 +433,8 @@ impl Controller {
             sdo_tries: vec![0; n],
             enable_since: 0.0,
             fresh: vec![None; n],
-            missed: vec![0; n],
+            fed_at: vec![0.0; n],
+            skipped_cycles: 0,
             last_heartbeat: vec![0.0; n],
             laws: laws.clone(),
             link: cfg.joints.iter().map(|j| j.robust.is_some()).collect(),
@@ -502,6 +509,20 @@ impl Controller {
     /// Cycles whose feedback was incomplete at the compute instant.
     pub fn deadline_misses(&self) -> u64 {
         self.deadline_misses
+    }
+
+    /// Cycles dropped because the controller was late for their SYNC by
+    /// more than half a period.
+    pub fn skipped_cycles(&self) -> u64 {
+        self.skipped_cycles
+    }
+
+    /// How long a drive may go without complete feedback before the
+    /// watchdog reacts: the configured cycles at this rate.
+    fn watchdog_window(&self) -> f64 {
+        // Less a microsecond, so exactly the configured cycles trips it in
+        // virtual time despite rounding.
+        f64::from(self.watchdog_cycles) * self.period - 1e-6
     }
     /// The watchdog's first reaction.
     pub fn reaction(&self) -> Option<Reaction> {
@@ -613,6 +634,15 @@ impl Controller {
                 // SYNC goes on after a reaction, so the drives finish their
                 // quick stop and keep reporting.
                 if now + 1e-12 >= self.next_sync {
+                    // Overrun (this process was not scheduled for more than
+                    // half a period): drop the cycles that passed and start
+                    // the grid again now. A burst of back-to-back SYNCs
+                    // would leave the drives no time to answer any of them.
+                    let late = now - self.next_sync;
+                    if late > 0.5 * self.period {
+                        self.skipped_cycles += (late / self.period).round() as u64;
+                        self.next_sync = now;
+                    }
                     self.cycle_start = self.next_sync;
                     self.next_sync += self.period;
                     self.compute_at =
@@ -660,7 +690,7 @@ impl Controller {
         self.phase = Phase::Enable;
         self.enable_since = now;
         self.enable_word = cw::SHUTDOWN;
-        self.missed.iter_mut().for_each(|m| *m = 0);
+        self.fed_at.iter_mut().for_each(|m| *m = now);
         self.laws.clone_from(&self.laws0);
         self.last.iter_mut().for_each(|l| *l = None);
         out.push(
@@ -730,8 +760,7 @@ impl Controller {
                     // the drive applies zero torque this cycle, and the next
                     // velocity is not taken across the gap.
                     self.last[i] = None;
-                    self.missed[i] += 1;
-                    if self.missed[i] >= self.watchdog_cycles {
+                    if now - self.fed_at[i] >= self.watchdog_window() {
                         self.react(ReactionKind::MissingFeedback, i as u8 + 1, now);
                     }
                 }
@@ -776,6 +805,7 @@ impl Controller {
             self.enable_word
         } else if all(State::OperationEnabled) {
             self.phase = Phase::Running;
+            self.fed_at.iter_mut().for_each(|m| *m = now);
             self.mark_origin();
             self.boot_done_at.get_or_insert(now);
             cw::ENABLE_OPERATION
@@ -830,7 +860,7 @@ impl Controller {
         (t, traj): (f64, &Sinusoid),
         out: &mut Vec<CanFrame>,
     ) -> bool {
-        self.missed[i] = 0;
+        self.fed_at[i] = now;
         match State::from_statusword(sw) {
             Some(State::OperationEnabled) => {}
             Some(State::Fault) => {
@@ -1027,21 +1057,54 @@ mod tests {
         // Feedback from drives 1 and 3 only; drive 2's is stale (last cycle's).
         c.fresh = vec![Some((0x27, 0)), None, Some((0x27, 0))];
         let mut out = Vec::new();
-        c.compute(0.0, &traj, &mut out);
+        let t = c.period;
+        c.compute(t, &traj, &mut out);
         let ids: Vec<u32> = out.iter().map(CanFrame::raw_id).collect();
         assert_eq!(ids, [0x201, 0x203], "no RPDO for drive 2");
         assert_eq!(c.deadline_misses, 1);
-        // Two more cycles without drive 2: the watchdog quick-stops everyone.
-        for _ in 0..2 {
-            c.fresh = vec![Some((0x27, 0)), None, Some((0x27, 0))];
-            out.clear();
-            c.compute(0.0, &traj, &mut out);
-        }
+        assert_eq!(c.watchdog_cycles, 3);
+        // One more cycle without drive 2 is within the watchdog's three.
+        c.fresh = vec![Some((0x27, 0)), None, Some((0x27, 0))];
+        c.compute(2.0 * t, &traj, &mut out);
+        assert!(c.reaction.is_none());
+        // The third cycle without drive 2: the watchdog quick-stops everyone.
+        c.fresh = vec![Some((0x27, 0)), None, Some((0x27, 0))];
+        out.clear();
+        c.compute(3.0 * t, &traj, &mut out);
         assert_eq!(
             c.reaction.map(|r| (r.kind, r.node)),
             Some((ReactionKind::MissingFeedback, 2))
         );
         assert_ends_with_quick_stops(&out);
+    }
+
+    #[test]
+    fn an_overrun_drops_the_cycles_that_passed_instead_of_bursting_syncs() {
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        let t = c.period;
+        c.next_sync = t;
+        let mut out = Vec::new();
+        // The process is scheduled again 10.3 periods after its SYNC was due.
+        let now = 11.3 * t;
+        c.tick(now, &TRAJ, &mut out);
+        let syncs = out.iter().filter(|f| f.raw_id() == cob::SYNC).count();
+        assert_eq!(syncs, 1);
+        assert_eq!(c.skipped_cycles(), 10);
+        // The grid starts again now: the next SYNC a period on, and this
+        // cycle's compute waits its 0.7 period for the drives' answers.
+        assert!((c.next_sync - (now + t)).abs() < 1e-12, "{}", c.next_sync);
+        assert_eq!(c.compute_at, Some(now + crate::load::COMPUTE_AT * t));
+        out.clear();
+        c.tick(now + 0.1 * t, &TRAJ, &mut out);
+        assert!(out.is_empty(), "no burst: {out:?}");
+        // Half a period late or less keeps the grid.
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        c.next_sync = t;
+        c.tick(1.4 * t, &TRAJ, &mut out);
+        assert_eq!(c.skipped_cycles(), 0);
+        assert!((c.next_sync - 2.0 * t).abs() < 1e-12);
     }
 
     #[test]

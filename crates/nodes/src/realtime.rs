@@ -82,7 +82,8 @@ pub struct EmulateReport {
     pub seconds: f64,
     /// Plant steps integrated.
     pub plant_steps: u64,
-    /// Largest lag of the plant behind the wall clock before it caught up, ms.
+    /// Longest this process woke past the end of an idle wait (how long
+    /// the machine left it unscheduled), ms.
     pub max_lag_ms: f64,
     /// Frames received, sent.
     pub frames: (u64, u64),
@@ -123,18 +124,18 @@ pub fn emulate<B: CanBus>(
     let mut out: Vec<CanFrame> = Vec::with_capacity(16);
     let (mut frames_in, mut frames_out, mut bus_bad) = (0u64, 0u64, 0u64);
     let (mut plant_t, mut steps, mut max_lag) = (0.0f64, 0u64, 0.0f64);
-    let start = Instant::now();
-    loop {
-        let now = start.elapsed().as_secs_f64();
-        if stop.load(Ordering::Relaxed) || cfg.duration.is_some_and(|d| now >= d) {
-            break;
-        }
-        max_lag = max_lag.max(now - plant_t);
+    // The plant and the drives' timers (heartbeat, SYNC loss, watchdog) in
+    // plant time up to `now`: exact whenever this process runs, so it need
+    // not wake for every plant step.
+    let mut advance = |now: f64,
+                       sim: &mut mrr_dynamics::Simulator,
+                       drives: &mut [DriveNode],
+                       out: &mut Vec<CanFrame>| {
         while plant_t + dt <= now {
-            for d in &mut drives {
-                d.tick(plant_t, &mut out);
+            for d in drives.iter_mut() {
+                d.tick(plant_t, out);
             }
-            for (t, d) in tau.iter_mut().zip(&drives) {
+            for (t, d) in tau.iter_mut().zip(drives.iter()) {
                 *t = d.applied_torque();
             }
             sim.set_motor_torque(&tau);
@@ -142,15 +143,32 @@ pub fn emulate<B: CanBus>(
             plant_t += dt;
             steps += 1;
         }
+    };
+    let start = Instant::now();
+    loop {
+        let now = start.elapsed().as_secs_f64();
+        if stop.load(Ordering::Relaxed) || cfg.duration.is_some_and(|d| now >= d) {
+            break;
+        }
+        advance(now, &mut sim, &mut drives, &mut out);
         for f in out.drain(..) {
             bus.send(&f).map_err(transport)?;
             frames_out += 1;
         }
-        let wait = (plant_t + dt - start.elapsed().as_secs_f64()).clamp(20e-6, 1e-3);
-        match bus.recv(Duration::from_secs_f64(wait)).map_err(transport)? {
+        // Block for the next frame, at most a millisecond (the drives'
+        // timers are caught up on waking; a heartbeat leaves at most that
+        // late). Waking every plant step would cost a core's third in
+        // wake-ups alone, which a busy machine does not give.
+        let asked = start.elapsed().as_secs_f64() + IDLE_WAKE_S;
+        match bus
+            .recv(Duration::from_secs_f64(IDLE_WAKE_S))
+            .map_err(transport)?
+        {
             Received::Frame(f) => {
                 frames_in += 1;
+                // Sense at the frame's arrival: the plant first catches up.
                 let now = start.elapsed().as_secs_f64();
+                advance(now, &mut sim, &mut drives, &mut out);
                 sim.read(&mut reading);
                 for (th, c) in theta.iter_mut().zip(&reading.motor_counts) {
                     *th = sim.motor_angle_of(*c);
@@ -160,7 +178,9 @@ pub fn emulate<B: CanBus>(
                 }
             }
             Received::Bad(_) => bus_bad += 1,
-            Received::Timeout => {}
+            Received::Timeout => {
+                max_lag = f64::max(max_lag, start.elapsed().as_secs_f64() - asked);
+            }
         }
     }
     Ok(EmulateReport {
@@ -179,6 +199,9 @@ pub fn emulate<B: CanBus>(
         final_q: sim.q().to_vec(),
     })
 }
+
+/// The longest a drive emulation waits idle for a frame, s.
+const IDLE_WAKE_S: f64 = 1e-3;
 
 /// The wall-clock controller's feedback watchdog, s: over the process
 /// stalls of up to about 15 ms measured on a quiet 2-core machine
@@ -274,6 +297,10 @@ pub struct ControlReport {
     pub cycles: u64,
     /// Cycles whose feedback was incomplete at the compute instant.
     pub deadline_misses: u64,
+    /// Cycles dropped because the controller was not scheduled in time
+    /// for their SYNC (late by more than half a period): the grid restarts
+    /// instead of bursting SYNCs no drive could answer.
+    pub skipped_cycles: u64,
     /// SYNC interval statistics over the whole run, us.
     pub cycle_time_us: Jitter,
     /// The first reaction, if any.
@@ -344,6 +371,7 @@ pub fn control<B: CanBus>(
         boot_s: ctl.boot_time(),
         cycles: ctl.cycles(),
         deadline_misses: ctl.deadline_misses(),
+        skipped_cycles: ctl.skipped_cycles(),
         cycle_time_us: Jitter::of(&syncs, 1.0 / cfg.rate_hz),
         reaction: ctl.reaction(),
         reactions: ctl.reactions().to_vec(),
