@@ -288,3 +288,52 @@ fn simulate_refuses_a_rate_below_the_integrators_limit() {
         "{err}"
     );
 }
+
+/// The plant has end stops at each joint's range: the run, and a
+/// constant torque that drives joint 2 into its stop, never take a joint
+/// past its range by more than the contact's give (about 2 deg on impact,
+/// falling into it under gravity and 2 N m; at rest a torque over K1, a
+/// few mrad), and the energy still balances with the contact in it.
+/// Without the stops the first run ended at q2 = -5.03 rad.
+#[test]
+fn simulated_joints_stay_within_their_ranges_at_the_end_stops() {
+    // puma's joints 2 and 3 are pivotal, +-65 deg (modules-catalog/joints.yaml).
+    let range = 65f64.to_radians();
+    for (torque, sine) in [("0.5,-0.5,0.2", Some("2")), ("0,-2,0", None)] {
+        let csv = tmp(&format!("stops-{}.csv", torque.replace(',', "_")));
+        let mut args = vec![
+            "simulate",
+            "--assembly",
+            "puma",
+            "--torque",
+            torque,
+            "--duration",
+            "2",
+            "--sample",
+            "1000",
+            "-o",
+            csv.to_str().unwrap(),
+        ];
+        if let Some(s) = sine {
+            args.extend(["--sine", s]);
+        }
+        let a = json(&args);
+        let text = std::fs::read_to_string(&csv).unwrap();
+        std::fs::remove_file(&csv).ok();
+        let mut deepest = 0.0f64;
+        for line in text.lines().skip(1) {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            for q in &v[2..4] {
+                deepest = deepest.max(q.abs());
+            }
+        }
+        assert!(deepest < range + 0.05, "{torque}: |q| reached {deepest}");
+        let e = a["energy_balance_error_j"].as_f64().unwrap().abs();
+        let w = a["motor_work_j"].as_f64().unwrap().abs();
+        assert!(e < 1e-4 * w.max(1.0), "{torque}: balance {e} of {w} J");
+        if sine.is_none() {
+            let q2 = nums(&a["final_q"])[1];
+            assert!(q2 < -range && q2 > -range - 0.02, "at the stop: {q2}");
+        }
+    }
+}

@@ -144,6 +144,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         },
     );
     sim.set_rest(&q0);
+    sim.set_end_stops_at_limits(&model);
     let limit = sim.step_limit();
     if 1.0 / a.rate > limit.max_step {
         return Err(anyhow!(

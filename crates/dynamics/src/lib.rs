@@ -26,8 +26,8 @@ pub use error::Error;
 pub use flex::{FlexJoint, Friction, LINK_V_SMOOTH, MOTOR_V_SMOOTH};
 pub use rigid::{G0, Payload, Rigid, cholesky_solve};
 pub use sim::{
-    Energy, OpenLoop, RK4_RADIUS, Reading, SensorConfig, SimConfig, Simulator, StepLimit,
-    invert_spring,
+    END_STOP_DAMPING_RATIO, EndStop, Energy, OpenLoop, RK4_RADIUS, Reading, SensorConfig,
+    SimConfig, Simulator, StepLimit, invert_spring,
 };
 
 use mrr_catalog::Catalog;

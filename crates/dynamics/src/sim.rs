@@ -97,6 +97,8 @@ pub struct Energy {
     pub potential: f64,
     /// Spring energy of the flexsplines.
     pub spring: f64,
+    /// Energy stored in end-stop contacts.
+    pub end_stop: f64,
     /// Work done by the motors.
     pub motor_work: f64,
     /// Energy dissipated by friction.
@@ -108,7 +110,7 @@ pub struct Energy {
 impl Energy {
     /// Stored energy.
     pub fn stored(&self) -> f64 {
-        self.link_kinetic + self.motor_kinetic + self.potential + self.spring
+        self.link_kinetic + self.motor_kinetic + self.potential + self.spring + self.end_stop
     }
 
     /// How far the run from `start` to `self` misses the energy balance
@@ -128,6 +130,59 @@ struct Plant {
     tau_d: Vec<f64>,
     tau_link: Vec<f64>,
     qdd: Vec<f64>,
+    stops: Vec<EndStop>,
+}
+
+/// The end stops' damping ratio: a contact that rings down within a few
+/// bounces (restitution about 0.37) without a damping slope that would
+/// outgrow the flexspline mode in RK4's step limit (critical damping adds
+/// twice the contact's frequency to it).
+pub const END_STOP_DAMPING_RATIO: f64 = 0.3;
+
+/// A joint's mechanical end stops: a stiff, damped contact at each end of
+/// its range that pushes back (never pulls) once the link passes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndStop {
+    /// The range, rad: contact below `lo` and above `hi`.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// Contact stiffness, N m/rad.
+    pub stiffness: f64,
+    /// Contact damping, N m s/rad.
+    pub damping: f64,
+}
+
+impl EndStop {
+    /// How far `q` is past the range (signed: negative below `lo`), rad.
+    fn penetration(&self, q: f64) -> f64 {
+        if q > self.hi {
+            q - self.hi
+        } else if q < self.lo {
+            q - self.lo
+        } else {
+            0.0
+        }
+    }
+
+    /// The contact's torque on the link at `(q, qd)`: spring and damper,
+    /// clipped so the stop only pushes.
+    fn torque(&self, q: f64, qd: f64) -> f64 {
+        let p = self.penetration(q);
+        let t = -self.stiffness * p - self.damping * qd;
+        if p > 0.0 {
+            t.min(0.0)
+        } else if p < 0.0 {
+            t.max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Energy stored in the contact, J.
+    fn energy(&self, q: f64) -> f64 {
+        0.5 * self.stiffness * self.penetration(q).powi(2)
+    }
 }
 
 impl Plant {
@@ -144,7 +199,14 @@ impl Plant {
             let tau_f = j.spring_torque(th[i] / j.ratio - q[i]);
             let fl = j.link_friction.torque(qd[i]);
             let fm = j.motor_friction.torque(thd[i]);
-            self.tau_link[i] = tau_f - fl - self.tau_d[i];
+            // The end stop, if any: its damper and the clip dissipate
+            // -(tau_stop + k p) q' (its spring stores k p^2 / 2).
+            let stop = self.stops.get(i).map_or(0.0, |s| {
+                let t = s.torque(q[i], qd[i]);
+                pf -= (t + s.stiffness * s.penetration(q[i])) * qd[i];
+                t
+            });
+            self.tau_link[i] = tau_f - fl - self.tau_d[i] + stop;
             dx[2 * n + i] = thd[i];
             dx[3 * n + i] = (self.tau_m[i] - fm - tau_f / j.ratio) / j.motor_inertia;
             pw += self.tau_m[i] * thd[i];
@@ -206,6 +268,7 @@ impl Simulator {
                 tau_d: vec![0.0; n],
                 tau_link: vec![0.0; n],
                 qdd: vec![0.0; n],
+                stops: Vec::new(),
             },
             n,
             dt: 1.0 / config.rate_hz,
@@ -222,6 +285,43 @@ impl Simulator {
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise,
         }
+    }
+
+    /// End stops at each joint's range `[lo, hi]` (rad), as a stiff,
+    /// damped contact: the stiffness of the joint's flexspline (K1), so the
+    /// stiffest mode at most doubles in stiffness and [`Self::step_limit`]
+    /// covers it; damping [`END_STOP_DAMPING_RATIO`] of critical for the
+    /// link inertia at the current pose (`2 zeta sqrt(K1 M_ii)`). A link pushed past its range by a torque
+    /// `tau` sits `tau / K1` beyond it. `ranges` has one entry per joint.
+    ///
+    /// # Panics
+    /// If `ranges` does not have one entry per joint.
+    pub fn set_end_stops(&mut self, ranges: &[[f64; 2]]) {
+        assert_eq!(ranges.len(), self.n, "one range per joint");
+        let q = self.x[..self.n].to_vec();
+        let m = self.plant.rigid.mass_matrix(&q).clone();
+        self.plant.stops = ranges
+            .iter()
+            .zip(&self.plant.joints)
+            .enumerate()
+            .map(|(i, (r, j))| EndStop {
+                lo: r[0],
+                hi: r[1],
+                stiffness: j.k1,
+                damping: 2.0 * END_STOP_DAMPING_RATIO * (j.k1 * m[(i, i)]).sqrt(),
+            })
+            .collect();
+    }
+
+    /// [`Self::set_end_stops`] at each of `model`'s joint ranges.
+    pub fn set_end_stops_at_limits(&mut self, model: &Model) {
+        let ranges: Vec<[f64; 2]> = model.limits().map(|(lo, hi)| [lo, hi]).collect();
+        self.set_end_stops(&ranges);
+    }
+
+    /// The end stops, one per joint (empty: none).
+    pub fn end_stops(&self) -> &[EndStop] {
+        &self.plant.stops
     }
 
     /// Number of joints.
@@ -404,11 +504,15 @@ impl Simulator {
         let spring = (0..n)
             .map(|i| self.plant.joints[i].spring_energy(self.deflection(i)))
             .sum();
+        let end_stop = (self.plant.stops.iter().zip(&q))
+            .map(|(s, q)| s.energy(*q))
+            .sum();
         Energy {
             link_kinetic,
             motor_kinetic,
             potential,
             spring,
+            end_stop,
             motor_work: self.x[4 * n],
             dissipated: self.x[4 * n + 1],
             disturbance_work: self.x[4 * n + 2],
@@ -482,7 +586,9 @@ impl Simulator {
     /// of the linear system has `|lambda| <= ||B|| + sqrt(||A||)` (from
     /// `lambda^2 + lambda v'Bv + v'Av = 0` for a unit eigenvector), so a step
     /// with `h (||B|| + sqrt(||A||)) <= RK4_RADIUS` keeps every mode inside
-    /// RK4's stability region. Gravity's stiffness is left out (it is small
+    /// RK4's stability region. End stops ([`Self::set_end_stops`]) add
+    /// their stiffness and damping on the link whether in contact or not,
+    /// so the limit holds when a run reaches one. Gravity's stiffness is left out (it is small
     /// beside the flexsplines'); the limit is about this state, so a run
     /// that moves far is still checked for finiteness as it goes.
     pub fn step_limit(&mut self) -> StepLimit {
@@ -511,6 +617,11 @@ impl Simulator {
             let slope = |f: &crate::Friction| f.viscous + f.coulomb / f.v_smooth;
             d[(i, i)] = n2 * slope(&j.motor_friction);
             d[(n + i, n + i)] = slope(&j.link_friction);
+            // An end stop counts wherever the link is: a run may reach it.
+            if let Some(s) = self.plant.stops.get(i) {
+                k[(n + i, n + i)] += s.stiffness;
+                d[(n + i, n + i)] += s.damping;
+            }
         }
         let l = mass
             .clone()

@@ -524,6 +524,7 @@ fn the_energy_balance_error_is_stored_change_less_net_work() {
         motor_kinetic: 0.0,
         potential: 0.0,
         spring: 0.0,
+        end_stop: 0.0,
         motor_work: w,
         dissipated: d,
         disturbance_work: x,
@@ -586,4 +587,47 @@ fn rk4_holds_at_the_step_limit_and_diverges_well_below_it() {
     run(rate.ceil()).unwrap();
     let e = run(limit.omega_max / 5.0).unwrap_err();
     assert!(e.to_string().contains("non-finite"), "{e}");
+}
+
+/// An end stop is a spring in series with the flexspline: a constant
+/// motor torque `tau` pushing the link into it settles where the stop's
+/// torque `K1 p` balances the spring's `N tau` less gravity, so the link
+/// sits `p` past its range and no further. On the way the energy balance
+/// holds with the contact's stored energy and its damping, and the step
+/// limit counts the contact's stiffness.
+#[test]
+fn an_end_stop_holds_the_link_its_torque_over_the_stiffness_past_the_range() {
+    let (m, mut s) = sim("small-bench", 10_000.0, false);
+    let free = s.step_limit();
+    let hi = 0.3;
+    s.set_end_stops(&[[-hi, hi]]);
+    let stop = s.end_stops()[0];
+    let j = s.joints()[0];
+    assert_eq!(stop.stiffness, j.k1);
+    let limit = s.step_limit();
+    assert!(limit.omega_max > free.omega_max, "{limit:?} vs {free:?}");
+    // Two springs of K1 on the link at most double its stiffest mode's
+    // stiffness: the mode rises by at most sqrt(2).
+    assert!(limit.omega_max <= 2f64.sqrt() * free.omega_max * (1.0 + 1e-9));
+    assert!(limit.min_rate() < 10_000.0, "{limit:?}");
+    let start = s.energy();
+    let tau = 0.05; // N m, motor side
+    let u = mrr_dynamics::OpenLoop {
+        torque: vec![tau],
+        sine_hz: None,
+        hold: false,
+    };
+    u.run(&mut s, 100_000, 1_000_000, |_| {}).unwrap();
+    let q = s.q()[0];
+    let mut g = [0.0];
+    Rigid::new(&m, None).gravity_torques(&[q], &mut g);
+    // At rest: K1 p = N tau - g (q); the link's spring torque is N tau.
+    let p = (j.ratio * tau - g[0]) / j.k1;
+    assert!(p > 0.0, "pushing into the stop: {p}");
+    assert!(((q - hi) - p).abs() < 1e-3 * p, "past by {} vs {p}", q - hi);
+    assert!(s.qd()[0].abs() < 1e-6, "at rest: {}", s.qd()[0]);
+    let e = s.energy();
+    assert!(e.end_stop > 0.0);
+    let err = e.balance_error(&start).abs();
+    assert!(err < 1e-6 * e.motor_work.abs(), "{err} of {}", e.motor_work);
 }

@@ -282,6 +282,7 @@ fn plant(model: &Model, joints: Vec<FlexJoint>, run: &Run) -> Simulator {
         },
     );
     sim.set_rest(&vec![0.0; model.dof()]);
+    sim.set_end_stops_at_limits(model);
     sim
 }
 

@@ -107,6 +107,7 @@ impl Plant {
             })
             .collect();
         sim.set_rest(&q0);
+        sim.set_end_stops_at_limits(&model);
         let rated: Vec<f64> = model
             .joints
             .iter()
