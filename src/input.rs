@@ -275,6 +275,57 @@ pub struct AtJoints {
     pub q: JointArgs,
 }
 
+/// `--max-error`, `--following-error`, `--following-error-time`: the
+/// tracking supervision, over the bounds file's (or the defaults').
+#[derive(Debug, Clone, Args)]
+pub struct ErrorLimits {
+    /// The largest tracking error of any joint, deg: past it the
+    /// controller stops every drive, reaction `tracking_error` (default:
+    /// the file's `supervision.max_error_deg`, 10 deg as `mrr bounds`
+    /// writes it).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub max_error: Option<f64>,
+    /// The following-error window, deg: a joint outside it for longer than
+    /// `--following-error-time` stops every drive, reaction
+    /// `following_error` (default: the file's, 5 deg).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub following_error: Option<f64>,
+    /// How long a joint may stay outside the following-error window, s
+    /// (default: the file's, 0.1 s).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub following_error_time: Option<f64>,
+}
+
+impl ErrorLimits {
+    /// These limits over `s`.
+    pub fn apply(&self, s: &mut mrr_control::Supervision) {
+        s.max_error_deg = self.max_error.unwrap_or(s.max_error_deg);
+        s.following_error_deg = self.following_error.unwrap_or(s.following_error_deg);
+        s.following_error_timeout_s = self
+            .following_error_time
+            .unwrap_or(s.following_error_timeout_s);
+    }
+
+    /// These limits over a demo's.
+    pub fn apply_demo(&self, d: &mut mrr_nodes::DemoConfig) {
+        d.max_error_deg = self.max_error.unwrap_or(d.max_error_deg);
+        d.following_error.0 = self.following_error.unwrap_or(d.following_error.0);
+        d.following_error.1 = self.following_error_time.unwrap_or(d.following_error.1);
+    }
+
+    /// Each limit given, by flag, for the positivity check.
+    pub fn given(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("--max-error", self.max_error),
+            ("--following-error", self.following_error),
+            ("--following-error-time", self.following_error_time),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| (n, v)))
+        .collect()
+    }
+}
+
 /// `--rt`, `--rt-priority`, `--cpu`: real-time settings of a wall-clock node.
 #[derive(Debug, Clone, Args)]
 pub struct RtArgs {

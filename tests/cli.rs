@@ -470,3 +470,45 @@ fn a_rate_the_bus_cannot_carry_is_refused_with_its_limit() {
     ]);
     assert_eq!(code, 0, "{err}");
 }
+
+/// The tracking supervision: past `--max-error` the loop stops at once
+/// (reaction `tracking_error`); outside `--following-error` for
+/// `--following-error-time` it stops then (`following_error`), not
+/// before; both exit 3. A limit that is not a positive number exits 2.
+#[test]
+fn demo_stops_on_the_tracking_error_limit_and_the_following_error_window() {
+    let v = common::json_exit(&["demo", "--duration", "1", "--max-error", "0.05"], 3);
+    assert_eq!(v["reaction"]["kind"], "tracking_error", "{}", v["reaction"]);
+    let v = common::json_exit(
+        &[
+            "demo",
+            "--duration",
+            "1",
+            "--following-error",
+            "0.05",
+            "--following-error-time",
+            "0.2",
+        ],
+        3,
+    );
+    assert_eq!(
+        v["reaction"]["kind"], "following_error",
+        "{}",
+        v["reaction"]
+    );
+    let at = v["reaction"]["at"].as_f64().unwrap();
+    let boot = v["boot_s"].as_f64().unwrap();
+    assert!(at >= boot + 0.2 - 1e-9, "at {at}, boot {boot}");
+    // The defaults (10 deg, 5 deg for 0.1 s) leave the shipped demo alone.
+    let v = common::json(&["demo", "--duration", "1"]);
+    assert!(v["reaction"].is_null(), "{}", v["reaction"]);
+    for (flag, bad) in [
+        ("--max-error", "-1"),
+        ("--following-error", "nan"),
+        ("--following-error-time", "0"),
+    ] {
+        let (code, _, err) = mrr(&["demo", "--duration", "0.1", flag, bad]);
+        assert_eq!(code, 2, "{flag} {bad}: {err}");
+        assert!(err.contains(flag), "{err}");
+    }
+}

@@ -69,6 +69,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "SECONDS")]
     pub sdo_timeout: Option<f64>,
     #[command(flatten)]
+    pub limits: crate::input::ErrorLimits,
+    #[command(flatten)]
     pub rt: crate::input::RtArgs,
 }
 
@@ -84,6 +86,7 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     ]
     .into_iter()
     .filter_map(|(name, v)| v.map(|v| (name, v)))
+    .chain(a.limits.given())
     .chain([("--duration", a.duration), ("--bitrate", a.bitrate)])
     .collect();
     positive(&given)?;
@@ -96,6 +99,7 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     s.heartbeat_timeout_s = a.heartbeat_timeout.unwrap_or(s.heartbeat_timeout_s);
     s.fault_reset_s = a.fault_reset.or(s.fault_reset_s);
     s.sdo_timeout_s = a.sdo_timeout.unwrap_or(s.sdo_timeout_s);
+    a.limits.apply(s);
     let rate = c.rate_hz;
     let (cfg, sine) = ControllerConfig::from_file(&file, a.bitrate, a.trajectory)
         .with_context(|| format!("`{}` at {rate} Hz", a.bounds.display()))?;

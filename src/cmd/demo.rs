@@ -44,6 +44,8 @@ pub struct Args {
     /// `inject:COB:HEX@T` (a foreign frame, e.g. a wrong-length PDO).
     #[arg(long, value_name = "SPEC")]
     pub fault: Vec<DemoFault>,
+    #[command(flatten)]
+    pub limits: crate::input::ErrorLimits,
     /// Joint law: the PID baseline, or the robust law of eqs. 4.21 and
     /// 4.43 on bounds of the assembly (the drives then also report
     /// their link encoder).
@@ -108,7 +110,8 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if a.fault_reset.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
         return Err(anyhow!("--fault-reset must be a time >= 0 in seconds").into());
     }
-    let cfg = match &a.bounds {
+    crate::input::positive(&a.limits.given())?;
+    let mut cfg = match &a.bounds {
         Some(path) => {
             let file = crate::input::read_bounds(path)?;
             DemoConfig {
@@ -140,6 +143,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             }
         }
     };
+    a.limits.apply_demo(&mut cfg);
     let r = mrr_nodes::demo(cat, &cfg)?;
     emit(g.format, &r)?;
     crate::output::outcome(r.reactions.first(), r.cycles)

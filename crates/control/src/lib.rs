@@ -274,6 +274,42 @@ pub struct Supervision {
     pub fault_reset_s: Option<f64>,
     /// How long to wait for each SDO answer at boot before asking again, s.
     pub sdo_timeout_s: f64,
+    /// The largest tracking error a joint may show, deg: past it the
+    /// controller stops every drive (reaction `tracking_error`).
+    #[serde(default = "default_max_error")]
+    pub max_error_deg: f64,
+    /// The following-error window, deg (CiA 402's 0x6065 on the link
+    /// side): a joint outside it for longer than
+    /// `following_error_timeout_s` (0x6066) stops every drive (reaction
+    /// `following_error`).
+    #[serde(default = "default_following_error")]
+    pub following_error_deg: f64,
+    /// See `following_error_deg`, s.
+    #[serde(default = "default_following_error_timeout")]
+    pub following_error_timeout_s: f64,
+}
+
+/// The default largest tracking error, deg: five times the largest error
+/// any shipped demo or experiment shows in operation (under 2 deg), far
+/// below the 148 deg a loop run at a rate its gains were not made for
+/// reached before it was supervised.
+pub const MAX_ERROR_DEG: f64 = 10.0;
+
+/// The default following-error window, deg, and its time-out, s: half the
+/// largest error, held for a tenth of a second (50 cycles at 500 Hz), so
+/// a sustained divergence stops the loop before it reaches the limit.
+pub const FOLLOWING_ERROR: (f64, f64) = (5.0, 0.1);
+
+fn default_max_error() -> f64 {
+    MAX_ERROR_DEG
+}
+
+fn default_following_error() -> f64 {
+    FOLLOWING_ERROR.0
+}
+
+fn default_following_error_timeout() -> f64 {
+    FOLLOWING_ERROR.1
 }
 
 impl Supervision {
@@ -328,6 +364,21 @@ impl ControllerSettings {
         if let Some(r) = s.fault_reset_s {
             need("supervision.fault_reset_s", r, r > 0.0);
         }
+        need(
+            "supervision.max_error_deg",
+            s.max_error_deg,
+            s.max_error_deg > 0.0,
+        );
+        need(
+            "supervision.following_error_deg",
+            s.following_error_deg,
+            s.following_error_deg > 0.0,
+        );
+        need(
+            "supervision.following_error_timeout_s",
+            s.following_error_timeout_s,
+            s.following_error_timeout_s > 0.0,
+        );
         for (i, g) in self.pid.iter().enumerate() {
             for (f, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd), ("tf", g.tf)] {
                 need(&format!("pid[{i}].{f}"), v, v >= 0.0);

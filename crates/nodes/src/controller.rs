@@ -28,10 +28,13 @@ pub enum ReactionKind {
     DriveStopped,
     /// An SDO of the boot was aborted or unanswered.
     BootFailed,
-    /// A drive reported a following error (its position left the window
-    /// 0x6065 for longer than 0x6066).
+    /// A joint's tracking error stayed outside the following-error window
+    /// (CiA 402's 0x6065) for longer than its time-out (0x6066). In cyclic
+    /// synchronous torque mode the drive has no position demand, so the
+    /// controller, which has it, watches the window.
     FollowingError,
-    /// The controller's own tracking error passed its limit.
+    /// A joint's tracking error passed the largest allowed
+    /// (`supervision.max_error_deg`).
     TrackingError,
 }
 
@@ -141,6 +144,11 @@ pub struct ControllerConfig {
     /// How long to wait for an SDO answer before asking again, s (each
     /// request is sent up to five times).
     pub sdo_timeout: f64,
+    /// The largest tracking error, deg.
+    pub max_error_deg: f64,
+    /// The following-error window (deg) and how long a joint may be
+    /// outside it (s).
+    pub following_error: (f64, f64),
     /// One per drive, node ids 1..=n in order.
     pub joints: Vec<ControlledJoint>,
 }
@@ -177,6 +185,8 @@ impl ControllerConfig {
             heartbeat_timeout: s.heartbeat_timeout_s,
             fault_reset: s.fault_reset_s,
             sdo_timeout: s.sdo_timeout_s,
+            max_error_deg: s.max_error_deg,
+            following_error: (s.following_error_deg, s.following_error_timeout_s),
             joints: bounds
                 .iter()
                 .zip(c.pid.iter().zip(&c.robust))
@@ -251,6 +261,9 @@ pub fn default_settings(
             heartbeat_timeout_s: crate::HEARTBEAT_TIMEOUT_S,
             fault_reset_s: None,
             sdo_timeout_s: WALL_SDO_TIMEOUT_S,
+            max_error_deg: mrr_control::MAX_ERROR_DEG,
+            following_error_deg: mrr_control::FOLLOWING_ERROR.0,
+            following_error_timeout_s: mrr_control::FOLLOWING_ERROR.1,
         },
     }
 }
@@ -373,6 +386,11 @@ pub struct Controller {
     /// SYNCs not sent because the controller itself was late by more than
     /// half a period (the grid restarts then instead of bursting).
     skipped_cycles: u64,
+    /// Per joint: since when its error has been outside the following-
+    /// error window (s).
+    outside_since: Vec<Option<f64>>,
+    max_error_deg: f64,
+    following_error: (f64, f64),
     last_heartbeat: Vec<f64>,
     laws: Vec<JointLaw>,
     /// Per joint: under the robust law, so fed by the link encoder too.
@@ -435,6 +453,9 @@ impl Controller {
             fresh: vec![None; n],
             fed_at: vec![0.0; n],
             skipped_cycles: 0,
+            outside_since: vec![None; n],
+            max_error_deg: cfg.max_error_deg,
+            following_error: cfg.following_error,
             last_heartbeat: vec![0.0; n],
             laws: laws.clone(),
             link: cfg.joints.iter().map(|j| j.robust.is_some()).collect(),
@@ -691,6 +712,7 @@ impl Controller {
         self.enable_since = now;
         self.enable_word = cw::SHUTDOWN;
         self.fed_at.iter_mut().for_each(|m| *m = now);
+        self.outside_since.iter_mut().for_each(|s| *s = None);
         self.laws.clone_from(&self.laws0);
         self.last.iter_mut().for_each(|l| *l = None);
         out.push(
@@ -898,6 +920,9 @@ impl Controller {
         self.tracking[i].0 += e * e;
         self.tracking[i].1 = self.tracking[i].1.max(e.abs());
         self.tracking[i].2 += 1;
+        if !self.supervise(i, e.abs(), now) {
+            return false;
+        }
         // Velocities by difference over the period; the first
         // cycle (no previous sample) takes the desired ones.
         let (qd, theta_d) = self.last[i].map_or((d[1], self.ratio[i] * d[1]), |(q1, t1)| {
@@ -917,6 +942,29 @@ impl Controller {
             .round()
             .clamp(-32768.0, 32767.0) as i16;
         out.push(self.rpdo(i, cw::ENABLE_OPERATION, pm));
+        true
+    }
+
+    /// The tracking-error limit and the following-error window on joint
+    /// `i`'s error `err` (deg): `false`, with the reaction, when either
+    /// stops the loop.
+    fn supervise(&mut self, i: usize, err: f64, now: f64) -> bool {
+        let node = i as u8 + 1;
+        if err > self.max_error_deg {
+            self.react(ReactionKind::TrackingError, node, now);
+            return false;
+        }
+        let (window, timeout) = self.following_error;
+        if err <= window {
+            self.outside_since[i] = None;
+            return true;
+        }
+        let since = *self.outside_since[i].get_or_insert(now);
+        // Less a microsecond, as the watchdog, for rounding in virtual time.
+        if now - since >= timeout - 1e-6 {
+            self.react(ReactionKind::FollowingError, node, now);
+            return false;
+        }
         true
     }
 
@@ -1105,6 +1153,59 @@ mod tests {
         c.tick(1.4 * t, &TRAJ, &mut out);
         assert_eq!(c.skipped_cycles(), 0);
         assert!((c.next_sync - 2.0 * t).abs() < 1e-12);
+    }
+
+    /// Feedback putting joint `i` `err` degrees from the desired angle (0
+    /// at the trajectory's origin), the others on it.
+    fn off_by(c: &mut Controller, i: usize, err: f64) {
+        let on = State::OperationEnabled.statusword();
+        c.theta0 = Some(vec![0.0; 3]);
+        c.cycle_start = 0.0;
+        c.fresh = vec![Some((on, 0)); 3];
+        let counts = err.to_radians() * c.ratio[i] * c.counts_per_rad[i];
+        c.fresh[i] = Some((on, counts.round() as i32));
+    }
+
+    #[test]
+    fn a_joint_past_the_error_limit_stops_the_loop_at_once() {
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        assert_eq!(c.max_error_deg, mrr_control::MAX_ERROR_DEG);
+        let mut out = Vec::new();
+        // Just inside the limit (and in the window for less than its
+        // time-out): the loop goes on.
+        off_by(&mut c, 1, 9.9);
+        c.compute(0.001, &TRAJ, &mut out);
+        assert!(c.reaction.is_none(), "{:?}", c.reaction);
+        off_by(&mut c, 1, 10.1);
+        out.clear();
+        c.compute(0.002, &TRAJ, &mut out);
+        let r = c.reaction.expect("a reaction");
+        assert_eq!((r.kind, r.node), (ReactionKind::TrackingError, 2));
+        assert_ends_with_quick_stops(&out);
+    }
+
+    #[test]
+    fn a_joint_outside_the_following_error_window_for_its_time_out_stops_the_loop() {
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        let (window, timeout) = c.following_error;
+        assert_eq!((window, timeout), mrr_control::FOLLOWING_ERROR);
+        let mut out = Vec::new();
+        // Outside for most of the time-out, back inside once: the clock
+        // starts again.
+        for (k, err) in [6.0, 6.0, 6.0, 1.0, 6.0, 6.0].into_iter().enumerate() {
+            off_by(&mut c, 0, err);
+            c.compute(0.03 * k as f64, &TRAJ, &mut out);
+            assert!(c.reaction.is_none(), "cycle {k}: {:?}", c.reaction);
+        }
+        // 0.12 .. 0.15 s outside, then at 0.22 s a full time-out.
+        off_by(&mut c, 0, 6.0);
+        out.clear();
+        c.compute(0.12 + timeout, &TRAJ, &mut out);
+        let r = c.reaction.expect("a reaction");
+        assert_eq!((r.kind, r.node), (ReactionKind::FollowingError, 1));
+        assert_ends_with_quick_stops(&out);
     }
 
     #[test]

@@ -48,6 +48,10 @@ pub struct DemoConfig {
     /// Seconds after a reaction to try a fault reset and enable again, once
     /// every drive answers and heartbeats are fresh; `None`: stay stopped.
     pub fault_reset: Option<f64>,
+    /// The largest tracking error, deg (`supervision.max_error_deg`).
+    pub max_error_deg: f64,
+    /// The following-error window, deg, and its time-out, s.
+    pub following_error: (f64, f64),
 }
 
 impl DemoConfig {
@@ -59,6 +63,8 @@ impl DemoConfig {
             heartbeat_timeout: self.heartbeat_timeout,
             fault_reset: self.fault_reset,
             sdo_timeout: crate::controller::SDO_TIMEOUT,
+            max_error_deg: self.max_error_deg,
+            following_error: self.following_error,
             joints: joints
                 .iter()
                 .enumerate()
@@ -97,6 +103,8 @@ impl DemoConfig {
             watchdog_cycles: s.watchdog_cycles(c.rate_hz),
             heartbeat_timeout: s.heartbeat_timeout_s,
             fault_reset: s.fault_reset_s,
+            max_error_deg: s.max_error_deg,
+            following_error: (s.following_error_deg, s.following_error_timeout_s),
             trajectory: (sine.amplitude_deg.to_radians(), sine.period),
             pid_per_joint: Some(c.pid.clone()),
             robust: robust.then(|| file.joints.iter().cloned().zip(c.robust.clone()).collect()),
@@ -123,6 +131,8 @@ impl DemoConfig {
                 tf: 0.005,
             },
             fault_reset: None,
+            max_error_deg: mrr_control::MAX_ERROR_DEG,
+            following_error: mrr_control::FOLLOWING_ERROR,
             pid_per_joint: None,
             robust: None,
             delta_f: mrr_control::DeltaF::AsPrinted,
