@@ -505,6 +505,35 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
     put(0x608F, 1, "Encoder increments", U32, Ro, false, 1 << 20);
     put(0x608F, 2, "Motor revolutions", U32, Ro, false, 1);
     put(0x607A, 0, "Target position", I32, Rw, true, 0);
+    // 0x607D: software position limits, in 0x6064's counts; the defaults
+    // are the widest, so no limit until a master writes them.
+    put(
+        0x607D,
+        0,
+        "Highest sub-index supported",
+        U8,
+        Const,
+        false,
+        2,
+    );
+    put(
+        0x607D,
+        1,
+        "Min position limit",
+        I32,
+        Rw,
+        false,
+        i32::MIN as u32,
+    );
+    put(
+        0x607D,
+        2,
+        "Max position limit",
+        I32,
+        Rw,
+        false,
+        i32::MAX as u32,
+    );
     put(0x60FF, 0, "Target velocity", I32, Rw, true, 0);
     put(
         0x6502,

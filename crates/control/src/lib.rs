@@ -224,6 +224,10 @@ pub struct JointBounds {
     /// (absent from a file: unknown).
     #[serde(default)]
     pub tightness: Tightness,
+    /// The joint's range `[lower, upper]`, rad: where the software
+    /// position limits go (absent from a file: none are set).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<[f64; 2]>,
 }
 
 /// The largest value a bound's search found, divided by the bound (the
@@ -679,6 +683,7 @@ pub fn joint_bounds(
                     gravity: ratio(gmax[i].found, grav),
                     coupling: ratio(cmax[i].found, coupling),
                 },
+                range: Some([model.joints[i].lower, model.joints[i].upper]),
             };
             let link_kp = cfg.link_gain * b.constants.k11 / b.inertia[1];
             b.constants.k31 = law::k31(&b, link_kp);

@@ -36,6 +36,9 @@ pub enum ReactionKind {
     /// A joint's tracking error passed the largest allowed
     /// (`supervision.max_error_deg`).
     TrackingError,
+    /// A drive's position left its software position limits (0x607D) and
+    /// it quick-stopped (EMCY 0x8612).
+    PositionLimit,
 }
 
 /// The watchdog's reaction: quick stop of every drive.
@@ -88,6 +91,7 @@ impl std::fmt::Display for Reaction {
             ReactionKind::BootFailed => "boot failed",
             ReactionKind::FollowingError => "following error",
             ReactionKind::TrackingError => "tracking error over the limit",
+            ReactionKind::PositionLimit => "software position limit reached",
         };
         write!(f, "{kind} at node {} at {:.4} s", self.node, self.at)?;
         if let Some(step) = self.step {
@@ -128,7 +132,15 @@ pub struct ControlledJoint {
     /// parameters instead of the PID. It needs the link angle: the boot
     /// maps the drive's link encoder (0x60E4:1) into TPDO2.
     pub robust: Option<Box<(mrr_control::JointBounds, RobustParams)>>,
+    /// The joint's range `[lower, upper]`, rad (link side): the boot sets
+    /// the drive's software position limits (0x607D) [`SOFT_LIMIT_DEG`]
+    /// inside it, so the drive quick-stops before the end stop. `None`:
+    /// no limits are written.
+    pub range: Option<[f64; 2]>,
 }
+
+/// How far inside a joint's range the software position limits sit, deg.
+pub const SOFT_LIMIT_DEG: f64 = 2.0;
 
 /// Settings of the controller node.
 #[derive(Debug, Clone, PartialEq)]
@@ -195,6 +207,7 @@ impl ControllerConfig {
                     torque_limit: b.torque_limit,
                     pid: *pid,
                     robust: robust.then(|| Box::new((b.clone(), *r))),
+                    range: b.range,
                 })
                 .collect(),
         }
@@ -360,8 +373,9 @@ const LINK_MAP: [(u16, u8, u32, usize); 3] = [
 ];
 
 /// Boot steps: `READS`, `BOOT`, `LINK_MAP` (or three 0x1A01:0 = 0 writes
-/// without the link encoder), then 0x1006.
-const BOOT_STEPS: usize = READS.len() + BOOT.len() + LINK_MAP.len() + 1;
+/// without the link encoder), the software position limits 0x607D:1 and
+/// :2, then 0x1006.
+const BOOT_STEPS: usize = READS.len() + BOOT.len() + LINK_MAP.len() + 3;
 
 /// The controller node.
 #[derive(Debug, Clone)]
@@ -402,6 +416,8 @@ pub struct Controller {
     /// Last cycle's (link angle, motor angle), for velocities.
     last: Vec<Option<(f64, f64)>>,
     ratio: Vec<f64>,
+    /// Per joint: its range, for the software position limits.
+    ranges: Vec<Option<[f64; 2]>>,
     rated: Vec<f64>,
     counts_per_rad: Vec<f64>,
     theta0: Option<Vec<f64>>,
@@ -463,6 +479,7 @@ impl Controller {
             link0: None,
             last: vec![None; n],
             ratio: cfg.joints.iter().map(|j| j.ratio).collect(),
+            ranges: cfg.joints.iter().map(|j| j.range).collect(),
             rated: vec![0.0; n],
             counts_per_rad: vec![0.0; n],
             theta0: None,
@@ -602,7 +619,7 @@ impl Controller {
             Phase::Boot => {
                 for i in 0..self.n {
                     if !self.boot_sent[i] && self.boot_step[i] < BOOT_STEPS {
-                        let req = match self.boot_entry(self.boot_step[i], self.link[i]) {
+                        let req = match self.boot_entry(i, self.boot_step[i]) {
                             BootStep::Read(index, sub) => sdo_upload_request(index, sub),
                             BootStep::Write(index, sub, v, size) => {
                                 sdo_download_request(index, sub, v, size)
@@ -625,7 +642,7 @@ impl Controller {
                         if self.sdo_tries[i] < SDO_TRIES {
                             self.boot_sent[i] = false;
                         } else {
-                            let step = self.boot_entry(self.boot_step[i], self.link[i]).failure();
+                            let step = self.boot_entry(i, self.boot_step[i]).failure();
                             self.react_at(ReactionKind::BootFailed, i as u8 + 1, now, Some(step));
                         }
                     }
@@ -727,7 +744,8 @@ impl Controller {
     /// Boot step `k`: the reads, the fixed configuration, then the cycle
     /// period (0x1006, us), so each drive can refuse a command that missed
     /// its SYNC.
-    fn boot_entry(&self, k: usize, link: bool) -> BootStep {
+    fn boot_entry(&self, i: usize, k: usize) -> BootStep {
+        let link = self.link[i];
         if let Some(&(index, sub)) = READS.get(k) {
             return BootStep::Read(index, sub);
         }
@@ -737,10 +755,32 @@ impl Controller {
             None => match LINK_MAP.get(k - BOOT.len()) {
                 Some(e) if link => *e,
                 Some(_) => (0x1A01, 0, 0, 1),
-                None => (0x1006, 0, (self.period * 1e6).round() as u32, 4),
+                None => match k - BOOT.len() - LINK_MAP.len() {
+                    0 => (0x607D, 1, self.soft_limit(i, 0) as u32, 4),
+                    1 => (0x607D, 2, self.soft_limit(i, 1) as u32, 4),
+                    _ => (0x1006, 0, (self.period * 1e6).round() as u32, 4),
+                },
             },
         };
         BootStep::Write(index, sub, v, size)
+    }
+
+    /// Joint `i`'s software position limit (`end` 0: min, 1: max) in the
+    /// drive's motor counts: [`SOFT_LIMIT_DEG`] inside the range, times the
+    /// ratio (0x6064 counts the motor, `N (q + delta)`); the widest value
+    /// without a range, or with one too narrow for the margin.
+    fn soft_limit(&self, i: usize, end: usize) -> i32 {
+        let widest = [i32::MIN, i32::MAX][end];
+        let Some([lo, hi]) = self.ranges[i] else {
+            return widest;
+        };
+        let m = SOFT_LIMIT_DEG.to_radians();
+        if hi - lo <= 2.0 * m || self.counts_per_rad[i] <= 0.0 {
+            return widest;
+        }
+        let q = [lo + m, hi - m][end];
+        let counts = (q * self.ratio[i] * self.counts_per_rad[i]).round();
+        counts.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32
     }
 
     fn quick_stop(&mut self, out: &mut Vec<CanFrame>) {
@@ -982,8 +1022,13 @@ impl Controller {
                 self.last_heartbeat[usize::from(node) - 1] = now;
                 return;
             }
-            Ok(Some(Message::Emcy { node, .. })) if ours(node) => {
-                self.react(ReactionKind::Emergency, node, now);
+            Ok(Some(Message::Emcy { node, code, .. })) if ours(node) => {
+                let kind = if code == crate::drive::EMCY_POSITION_LIMIT {
+                    ReactionKind::PositionLimit
+                } else {
+                    ReactionKind::Emergency
+                };
+                self.react(kind, node, now);
                 return;
             }
             Ok(Some(_)) => {
@@ -1009,7 +1054,7 @@ impl Controller {
                 // A late answer to a request already repeated: ignored.
                 return;
             }
-            let step = self.boot_entry(self.boot_step[i].min(BOOT_STEPS - 1), self.link[i]);
+            let step = self.boot_entry(i, self.boot_step[i].min(BOOT_STEPS - 1));
             let (BootStep::Read(index, sub) | BootStep::Write(index, sub, ..)) = step;
             let next = |c: &mut Self| {
                 c.boot_step[i] += 1;

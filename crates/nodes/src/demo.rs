@@ -81,6 +81,7 @@ impl DemoConfig {
                         .as_ref()
                         .and_then(|r| r.get(i).cloned())
                         .map(Box::new),
+                    range: None,
                 })
                 .collect(),
         }
@@ -505,6 +506,11 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             bus.inject(*b);
         }
     }
+    // The drives' software position limits from the plant's joint ranges.
+    let mut ctl_cfg = cfg.controller(&joints);
+    for (j, (lo, hi)) in ctl_cfg.joints.iter_mut().zip(model.limits()) {
+        j.range = Some([lo, hi]);
+    }
     let mut lp = Loop {
         cfg,
         drives: (0..n)
@@ -512,7 +518,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
                 DriveNode::new((i + 1) as u8, rated[i], cpr).with_missed_limit(cfg.watchdog_cycles)
             })
             .collect(),
-        ctl: Controller::new(&cfg.controller(&joints)),
+        ctl: Controller::new(&ctl_cfg),
         bus,
         outbox: Vec::new(),
         scratch: Vec::new(),

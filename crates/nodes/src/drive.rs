@@ -21,6 +21,11 @@ pub const MISSED_LIMIT: u32 = 3;
 /// continuous over-current).
 pub const EMCY_OVERCURRENT: u16 = 0x2310;
 
+/// The EMCY code a drive sends when its position leaves the software
+/// position limits (0x607D) and it quick-stops (CiA 402's 0x8612,
+/// reference limit).
+pub const EMCY_POSITION_LIMIT: u16 = 0x8612;
+
 /// NMT state of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Nmt {
@@ -247,6 +252,23 @@ impl DriveNode {
         }
         if self.cia402.state() == State::QuickStopActive {
             self.cia402.quick_stop_done();
+        }
+        // Software position limits (0x607D) on the position this SYNC
+        // samples: outside them, quick stop before the end stop, with an
+        // EMCY saying why; no torque from this SYNC on.
+        let counts = (motor_angle * self.counts_per_rad).round() as i64;
+        let limit = |sub| i64::from(self.od.get(0x607D, sub).map_or(0, |e| e.value) as i32);
+        if self.cia402.torque_enabled() && (counts < limit(1) || counts > limit(2)) {
+            self.control(mrr_canopen::cia402::controlword::QUICK_STOP);
+            self.fresh = false;
+            out.push(
+                Message::Emcy {
+                    node: self.node,
+                    code: EMCY_POSITION_LIMIT,
+                    register: 0x01,
+                }
+                .encode(),
+            );
         }
         if self.cia402.torque_enabled() && self.fresh {
             let per_mille = self.od.get(0x6071, 0).map_or(0, |e| e.value) as u16 as i16;

@@ -25,7 +25,7 @@ pub use controller::{
     ReactionKind, WALL_SDO_TIMEOUT_S, default_settings,
 };
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
-pub use drive::{DriveNode, MISSED_LIMIT, Nmt};
+pub use drive::{DriveNode, EMCY_POSITION_LIMIT, MISSED_LIMIT, Nmt};
 pub use fault::{DemoFault, FaultSpecError};
 pub use load::{COMPUTE_AT, CycleLoad, HEARTBEAT_S};
 pub use realtime::{DRIVE_WATCHDOG_CYCLES, HEARTBEAT_TIMEOUT_S, WATCHDOG_S};

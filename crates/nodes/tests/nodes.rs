@@ -703,3 +703,63 @@ fn the_drive_obeys_sdo_controlwords_and_reports_faults_in_0x603f() {
         "the error code is cleared"
     );
 }
+
+/// Software position limits (0x607D): a drive whose position at a SYNC is
+/// outside them quick-stops, applies no torque from that SYNC on, and
+/// sends EMCY 0x8612 (reference limit); inside them it runs on.
+#[test]
+fn a_drive_past_its_software_position_limits_quick_stops_and_says_why() {
+    use mrr_canopen::cia402::{State, controlword as cw};
+    let (mut d, t) = enabled_drive(1000);
+    assert!(d.od.set(0x607D, 1, (-1000i32) as u32));
+    assert!(d.od.set(0x607D, 2, 1000));
+    let per_count = std::f64::consts::TAU / f64::from(1u32 << 16);
+    let sync_at = |d: &mut mrr_nodes::DriveNode, t: f64, counts: f64| {
+        let mut out = Vec::new();
+        let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
+        d.tick(t, &mut out);
+        d.receive(&f, t, (counts * per_count, 0.0), &mut out);
+        out
+    };
+    command(&mut d, t + 0.0005, cw::ENABLE_OPERATION, 500);
+    let out = sync_at(&mut d, t + 0.001, 999.0);
+    assert_eq!(d.cia402.state(), State::OperationEnabled);
+    assert!((d.applied_torque() - 1.0).abs() < 1e-12);
+    assert!(out.iter().all(|f| f.raw_id() != 0x081), "no EMCY inside");
+    command(&mut d, t + 0.0015, cw::ENABLE_OPERATION, 500);
+    let out = sync_at(&mut d, t + 0.002, -1001.0);
+    assert_ne!(d.cia402.state(), State::OperationEnabled);
+    assert_eq!(d.applied_torque(), 0.0);
+    let emcy: Vec<_> = out
+        .iter()
+        .filter_map(|f| match mrr_canopen::Message::decode(f) {
+            Ok(Some(mrr_canopen::Message::Emcy { code, .. })) => Some(code),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(emcy, [mrr_nodes::EMCY_POSITION_LIMIT]);
+}
+
+/// The controller sets each drive's software limits 2 deg inside its
+/// joint's range at boot: a trajectory that runs past joint 3's 65 deg
+/// stops the loop there (reaction `position_limit`), before the end stop.
+#[test]
+fn a_trajectory_past_a_joint_range_stops_at_the_software_limit() {
+    let r = demo(
+        &cat(),
+        &DemoConfig {
+            duration: 5.0,
+            trajectory: (70f64.to_radians(), 20.0),
+            ..DemoConfig::new("puma")
+        },
+    )
+    .unwrap();
+    let reaction = r.reaction.expect("a reaction");
+    assert_eq!(reaction.kind, ReactionKind::PositionLimit, "{reaction:?}");
+    // The drive limits its motor encoder, N (q + delta): the flexspline's
+    // deflection under load moves the trip by a degree or so, so the
+    // desired angle when it trips is near 63 deg (65 less the margin).
+    assert!([2, 3].contains(&reaction.node), "{reaction:?}");
+    let desired = 70.0 * (std::f64::consts::TAU * (reaction.at - r.boot_s) / 20.0).sin();
+    assert!((60.0..65.0).contains(&desired), "tripped at {desired} deg");
+}
