@@ -337,3 +337,33 @@ fn simulated_joints_stay_within_their_ranges_at_the_end_stops() {
         }
     }
 }
+
+/// A cubic term the data cannot identify (its interval contains zero, or
+/// it has the wrong sign) stays out of the catalog fragment with the
+/// reason, unless --force; the JSON says why. The synthetic set of seed 1
+/// (61 points to the default torsion) is such a case: at its size the
+/// cubic term adds about 1e-3 N m at rated torque.
+#[test]
+fn calibration_leaves_an_unidentifiable_coefficient_out_of_the_fragment() {
+    let csv = tmp("k3.csv");
+    let (code, data, err) = mrr(&["calibrate", "synth", "--kind", "stiffness", "--seed", "1"]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&csv, data).unwrap();
+    let path = csv.to_str().unwrap();
+    let (code, out, err) = mrr(&["calibrate", "stiffness", path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\nstiffness_k1_nm_per_rad: "), "{out}");
+    assert!(
+        out.contains("# stiffness_k3_nm_per_rad3: not identifiable from this data")
+            && !out.contains("\nstiffness_k3_nm_per_rad3:"),
+        "{out}"
+    );
+    let v = json(&["calibrate", "stiffness", path]);
+    let why = v["k3_not_identified"].as_str().unwrap();
+    assert!(why.contains("contains zero"), "{why}");
+    assert!(v.get("k1_not_identified").is_none(), "{v}");
+    let (_, forced, _) = mrr(&["calibrate", "stiffness", path, "--force"]);
+    assert!(forced.contains("\nstiffness_k3_nm_per_rad3: "), "{forced}");
+    std::fs::remove_file(&csv).ok();
+    std::fs::remove_file(csv.with_extension("svg")).ok();
+}

@@ -30,6 +30,10 @@ pub enum Action {
         /// SVG of the data and the fit (default: the CSV's path with .svg).
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// Write a coefficient the data cannot identify (interval
+        /// containing zero, or the wrong sign) into the fragment anyway.
+        #[arg(long)]
+        force: bool,
     },
     /// Fit viscous and Coulomb friction in both directions (columns velocity_rad_s,torque_nm).
     Friction {
@@ -78,7 +82,7 @@ pub enum CalibrationKind {
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     match &a.action {
-        Action::Stiffness { file, svg } => stiffness(g, file, svg.as_deref()),
+        Action::Stiffness { file, svg, force } => stiffness(g, file, svg.as_deref(), *force),
         Action::Friction { file, svg } => friction(g, file, svg.as_deref()),
         Action::Synth(s) => {
             crate::output::only_native(g.format, "calibrate synth", "CSV")?;
@@ -97,26 +101,55 @@ pub struct StiffnessDoc {
     pub k3: f64,
     pub k1_ci: [f64; 2],
     pub k3_ci: [f64; 2],
+    /// Why the data cannot identify K1 or K3, per coefficient (absent:
+    /// identified).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k1_not_identified: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k3_not_identified: Option<String>,
     pub rms_residual: f64,
     pub points: usize,
     #[serde(skip)]
     pub source: String,
+    #[serde(skip)]
+    pub force: bool,
 }
 
 impl Table for StiffnessDoc {
     fn table(&self) -> String {
-        format!(
-            "# fitted by `mrr calibrate stiffness {}`: {} points, rms residual {:.4} N m, 95 % intervals\nstiffness_k1_nm_per_rad: {:.3}    # [{:.3}, {:.3}]\nstiffness_k3_nm_per_rad3: {:.3}   # [{:.3}, {:.3}]\n",
-            self.source,
-            self.points,
-            self.rms_residual,
-            self.k1,
-            self.k1_ci[0],
-            self.k1_ci[1],
-            self.k3,
-            self.k3_ci[0],
-            self.k3_ci[1]
-        )
+        let mut s = format!(
+            "# fitted by `mrr calibrate stiffness {}`: {} points, rms residual {:.4} N m, 95 % intervals\n",
+            self.source, self.points, self.rms_residual,
+        );
+        // A coefficient the data cannot identify stays out of the
+        // fragment (a comment says why) unless --force.
+        for (key, v, ci, why) in [
+            (
+                "stiffness_k1_nm_per_rad",
+                self.k1,
+                self.k1_ci,
+                &self.k1_not_identified,
+            ),
+            (
+                "stiffness_k3_nm_per_rad3",
+                self.k3,
+                self.k3_ci,
+                &self.k3_not_identified,
+            ),
+        ] {
+            let line = format!("{key}: {v:.3}    # [{:.3}, {:.3}]", ci[0], ci[1]);
+            match why {
+                None => s.push_str(&line),
+                Some(w) if self.force => {
+                    s.push_str(&format!("{line}  (not identifiable: {w}; written by --force)"))
+                }
+                Some(w) => s.push_str(&format!(
+                    "# {key}: not identifiable from this data: {w}; measure larger torsions, or --force to write {v:.4e}"
+                )),
+            }
+            s.push('\n');
+        }
+        s
     }
 }
 
@@ -224,7 +257,7 @@ fn data(x: &[f64], y: &[f64]) -> Series {
     Series::points("data", x.iter().copied().zip(y.iter().copied()).collect())
 }
 
-fn stiffness(g: &Global, file: &Path, svg: Option<&Path>) -> Result<(), Failure> {
+fn stiffness(g: &Global, file: &Path, svg: Option<&Path>, force: bool) -> Result<(), Failure> {
     let (torque, torsion) = read(file, ["torque_nm", "torsion_rad"])?;
     let fit = calib::fit_stiffness(&torsion, &torque)?;
     let (lo, hi) = span(&torsion);
@@ -246,9 +279,12 @@ fn stiffness(g: &Global, file: &Path, svg: Option<&Path>) -> Result<(), Failure>
             k3,
             k1_ci: ci(&fit.k1),
             k3_ci: ci(&fit.k3),
+            k1_not_identified: fit.k1.not_identified(),
+            k3_not_identified: fit.k3.not_identified(),
             rms_residual: fit.rms_residual,
             points: fit.points,
             source: file.display().to_string(),
+            force,
         },
     )
 }

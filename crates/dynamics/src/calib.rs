@@ -32,6 +32,24 @@ impl Estimate {
     pub fn contains(&self, x: f64) -> bool {
         self.ci.0 <= x && x <= self.ci.1
     }
+    /// Why this data cannot identify a coefficient that must be positive
+    /// (a stiffness, a hardening cubic term): its 95 % interval contains
+    /// zero, or the estimate is not positive. `None`: identified.
+    pub fn not_identified(&self) -> Option<String> {
+        if self.contains(0.0) {
+            Some(format!(
+                "its 95 % interval [{:.4e}, {:.4e}] contains zero",
+                self.ci.0, self.ci.1
+            ))
+        } else if self.value <= 0.0 {
+            Some(format!(
+                "{:.4e} has the wrong sign for a stiffening spring",
+                self.value
+            ))
+        } else {
+            None
+        }
+    }
     fn overlaps(&self, o: &Estimate) -> bool {
         self.ci.0 <= o.ci.1 && o.ci.0 <= self.ci.1
     }
