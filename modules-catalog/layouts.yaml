@@ -76,6 +76,11 @@ assemblies:
       the load hangs 270 mm beyond the flange and swings in gravity.
     layout: bench
     ports: [RR]
+    # The thesis swings the load +-90 deg on its stand (figures 5.2-5.5),
+    # past the pivotal +-65 deg of table 2.5, which is where a neighbouring
+    # link tube meets the housing; the stand has none. We take +-100 deg,
+    # an assumption: the run's +-90 deg and 10 deg for the end stops.
+    ranges_deg: [[-100, 100]]
   esi-config1:
     description: >-
       figure 5.9 as we read it (the figure is not in our copy of the text):

@@ -281,17 +281,17 @@ pub struct AtJoints {
 pub struct ErrorLimits {
     /// The largest tracking error of any joint, deg: past it the
     /// controller stops every drive, reaction `tracking_error` (default:
-    /// the file's `supervision.max_error_deg`, 10 deg as `mrr bounds`
+    /// the file's `supervision.max_error_deg`, 30 deg as `mrr bounds`
     /// writes it).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub max_error: Option<f64>,
     /// The following-error window, deg: a joint outside it for longer than
     /// `--following-error-time` stops every drive, reaction
-    /// `following_error` (default: the file's, 5 deg).
+    /// `following_error` (default: the file's, 15 deg).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub following_error: Option<f64>,
     /// How long a joint may stay outside the following-error window, s
-    /// (default: the file's, 0.1 s).
+    /// (default: the file's, 0.2 s).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub following_error_time: Option<f64>,
 }

@@ -85,6 +85,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "layout has no modules",
     ),
     (
+        "ranges_per_joint",
+        82,
+        "assemblies.arm.ranges_deg",
+        "1 ranges for 2 joints: one per joint",
+    ),
+    (
         "cycle",
         89,
         "assemblies.graph.mates[4]",
@@ -236,6 +242,15 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
                 "controller.rate_hz: -5",
                 "controller.supervision.watchdog_s: NaN",
                 "controller.robust[0].k32: 0",
+            ],
+        ),
+        // A law constant that is not a number, a friction below zero:
+        // both named, with the joint.
+        (
+            "nan_constant.yaml",
+            &[
+                "joints[0] (j1).constants.link_kd: NaN",
+                "joints[0] (j1).friction.coulomb: -9.5",
             ],
         ),
         // A file from before the bounds file carried the controller.

@@ -499,7 +499,7 @@ fn demo_stops_on_the_tracking_error_limit_and_the_following_error_window() {
     let at = v["reaction"]["at"].as_f64().unwrap();
     let boot = v["boot_s"].as_f64().unwrap();
     assert!(at >= boot + 0.2 - 1e-9, "at {at}, boot {boot}");
-    // The defaults (10 deg, 5 deg for 0.1 s) leave the shipped demo alone.
+    // The defaults (30 deg, 15 deg for 0.2 s) leave the shipped demo alone.
     let v = common::json(&["demo", "--duration", "1"]);
     assert!(v["reaction"].is_null(), "{}", v["reaction"]);
     for (flag, bad) in [

@@ -78,6 +78,8 @@ pub struct Assembly<'c> {
     root: NodeIndex,
     /// Nodes in depth-first order from the root.
     order: Vec<NodeIndex>,
+    /// Joint ranges overriding the ports', one per joint, rad.
+    ranges: Option<Vec<(f64, f64)>>,
 }
 
 /// One node of [`Assembly::walk`].
@@ -302,6 +304,20 @@ impl<'c> Builder<'c> {
     }
 }
 
+impl Assembly<'_> {
+    /// Joint ranges `(lower, upper)` (rad, one per joint) that replace the
+    /// ones its output ports give: a named assembly's `ranges_deg`.
+    pub fn with_ranges(mut self, ranges: Option<Vec<(f64, f64)>>) -> Self {
+        self.ranges = ranges;
+        self
+    }
+
+    /// The joint ranges that replace the ports' (`None`: the ports').
+    pub fn ranges(&self) -> Option<&[(f64, f64)]> {
+        self.ranges.as_deref()
+    }
+}
+
 impl<'c> Assembly<'c> {
     /// Build and validate a graph. Reports every problem at once.
     pub(crate) fn build(
@@ -342,6 +358,7 @@ impl<'c> Assembly<'c> {
                 graph: b.graph,
                 root,
                 order,
+                ranges: None,
             }),
             _ => Err(Error::Invalid {
                 diagnostics: b.diags,

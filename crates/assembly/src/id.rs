@@ -80,6 +80,7 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &'c AssemblyDef) -> Result<Assemb
             layout,
             ports,
             twists,
+            ranges,
         } => {
             let e = Enumeration::with_twists(catalog, layout, twists.as_deref())?;
             let kinds: Vec<_> = ports.iter().map(|c| (c.input, c.output)).collect();
@@ -94,7 +95,8 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &'c AssemblyDef) -> Result<Assemb
                         },
                     }],
                 })?;
-            e.build(&choices, Some(def.name.clone()))
+            Ok(e.build(&choices, Some(def.name.clone()))?
+                .with_ranges(ranges.clone()))
         }
         AssemblyForm::Graph { instances, mates } => {
             let mut diags = Vec::new();

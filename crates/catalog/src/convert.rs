@@ -681,18 +681,39 @@ impl Ctx<'_> {
                         .map(|(i, d)| self.twist(&format!("{f}.twists_deg[{i}]"), *d))
                         .collect()
                 });
+                let ranges = a.ranges_deg.as_ref().map(|r| {
+                    if r.len() != choices.len() {
+                        self.err(
+                            &format!("{f}.ranges_deg"),
+                            Problem::Structure {
+                                message: format!(
+                                    "{} ranges for {} joints: one per joint",
+                                    r.len(),
+                                    choices.len()
+                                ),
+                            },
+                        );
+                    }
+                    r.iter()
+                        .enumerate()
+                        .map(|(i, x)| self.angle_range(&format!("{f}.ranges_deg[{i}]"), *x))
+                        .collect()
+                });
                 AssemblyForm::Layout {
                     layout: layout.clone(),
                     ports: choices,
                     twists,
+                    ranges,
                 }
             }
             (None, Some(instances)) => {
-                if a.ports.is_some() || a.twists_deg.is_some() {
+                if a.ports.is_some() || a.twists_deg.is_some() || a.ranges_deg.is_some() {
                     self.err(
                         &f,
                         Problem::Structure {
-                            message: "ports and twists_deg belong to layout-form assemblies".into(),
+                            message:
+                                "ports, twists_deg and ranges_deg belong to layout-form assemblies"
+                                    .into(),
                         },
                     );
                 }
@@ -868,6 +889,7 @@ fn cross_check_all(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
                 layout,
                 ports,
                 twists,
+                ..
             } => check_layout_assembly(cat, a, (layout, ports, twists.as_deref()), diags),
             AssemblyForm::Graph { instances, mates } => {
                 check_graph_assembly(cat, instances, mates, diags);

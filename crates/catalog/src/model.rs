@@ -453,6 +453,10 @@ pub enum AssemblyForm {
         ports: Vec<PortChoice>,
         /// Twists overriding the layout's, one per mate.
         twists: Option<Vec<f64>>,
+        /// Joint ranges overriding the ports', one per joint, rad: for a
+        /// mounting that allows more than a module's catalog range, which
+        /// assumes a neighbouring link (a test stand).
+        ranges: Option<Vec<(f64, f64)>>,
     },
     /// An explicit graph.
     Graph {

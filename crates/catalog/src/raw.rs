@@ -204,6 +204,8 @@ pub struct Assembly {
     #[serde(default)]
     pub twists_deg: Option<Vec<f64>>,
     #[serde(default)]
+    pub ranges_deg: Option<Vec<[f64; 2]>>,
+    #[serde(default)]
     pub instances: Option<BTreeMap<String, String>>,
     #[serde(default)]
     pub mates: Option<Vec<Mate>>,

@@ -293,16 +293,17 @@ pub struct Supervision {
     pub following_error_timeout_s: f64,
 }
 
-/// The default largest tracking error, deg: five times the largest error
-/// any shipped demo or experiment shows in operation (under 2 deg), far
-/// below the 148 deg a loop run at a rate its gains were not made for
-/// reached before it was supervised.
-pub const MAX_ERROR_DEG: f64 = 10.0;
+/// The default largest tracking error, deg: three times the largest error
+/// a shipped demo shows in operation (puma6 at 632 Hz with the default
+/// gains: between 8 and 10 deg; the others under 2 deg), far below the
+/// 148 deg a loop run at a rate its gains were not made for reached
+/// before it was supervised.
+pub const MAX_ERROR_DEG: f64 = 30.0;
 
 /// The default following-error window, deg, and its time-out, s: half the
-/// largest error, held for a tenth of a second (50 cycles at 500 Hz), so
+/// largest error, held for a fifth of a second (100 cycles at 500 Hz), so
 /// a sustained divergence stops the loop before it reaches the limit.
-pub const FOLLOWING_ERROR: (f64, f64) = (5.0, 0.1);
+pub const FOLLOWING_ERROR: (f64, f64) = (15.0, 0.2);
 
 fn default_max_error() -> f64 {
     MAX_ERROR_DEG
@@ -492,6 +493,41 @@ impl BoundsFile {
             need("gravity", b.gravity, b.gravity >= 0.0);
             need("stiffness[0]", b.stiffness[0], b.stiffness[0] > 0.0);
             need("constants.k11", b.constants.k11, b.constants.k11 > 0.0);
+            // Every other figure a law reads: finite, and not negative
+            // where it is a magnitude.
+            let c = &b.constants;
+            for (field, v) in [
+                ("motion.velocity", b.motion.velocity),
+                ("motion.acceleration", b.motion.acceleration),
+                ("motion.jerk", b.motion.jerk),
+                ("coupling", b.coupling),
+                ("disturbance", b.disturbance),
+                ("friction.coulomb", b.friction.coulomb),
+                ("friction.viscous", b.friction.viscous),
+                ("motor_friction.coulomb", b.motor_friction.coulomb),
+                ("motor_friction.viscous", b.motor_friction.viscous),
+                ("stiffness[1]", b.stiffness[1]),
+                ("deflection", b.deflection),
+                ("deflection_rate", b.deflection_rate),
+                ("constants.k10", c.k10),
+                ("constants.k12", c.k12),
+                ("constants.k13", c.k13),
+                ("constants.k20", c.k20),
+                ("constants.k21", c.k21),
+                ("constants.k22", c.k22),
+                ("constants.k23", c.k23),
+                ("constants.link_kd", c.link_kd),
+                ("constants.k30", c.k30),
+                ("constants.k31", c.k31),
+                ("constants.k30_prime", c.k30_prime),
+                ("constants.k31_prime", c.k31_prime),
+            ] {
+                need(field, v, v >= 0.0);
+            }
+            if let Some([lo, hi]) = b.range {
+                need("range[0]", lo, lo < hi);
+                need("range[1]", hi, hi > lo);
+            }
         }
         out.extend(self.controller.problems(self.joints.len()));
         out

@@ -447,7 +447,14 @@ impl Model {
                 Role::Base | Role::Tube => w.carry_on(at),
             }
         }
-        Ok(w.finish())
+        let mut m = w.finish();
+        // A named assembly's own ranges (a test stand's) replace the ports'.
+        if let Some(r) = asm.ranges() {
+            for (j, &(lo, hi)) in m.joints.iter_mut().zip(r) {
+                (j.lower, j.upper) = (lo, hi);
+            }
+        }
+        Ok(m)
     }
 
     /// Number of joints.

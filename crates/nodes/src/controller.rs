@@ -1219,10 +1219,11 @@ mod tests {
         let mut out = Vec::new();
         // Just inside the limit (and in the window for less than its
         // time-out): the loop goes on.
-        off_by(&mut c, 1, 9.9);
+        let limit = c.max_error_deg;
+        off_by(&mut c, 1, limit - 0.1);
         c.compute(0.001, &TRAJ, &mut out);
         assert!(c.reaction.is_none(), "{:?}", c.reaction);
-        off_by(&mut c, 1, 10.1);
+        off_by(&mut c, 1, limit + 0.1);
         out.clear();
         c.compute(0.002, &TRAJ, &mut out);
         let r = c.reaction.expect("a reaction");
@@ -1239,15 +1240,17 @@ mod tests {
         let mut out = Vec::new();
         // Outside for most of the time-out, back inside once: the clock
         // starts again.
-        for (k, err) in [6.0, 6.0, 6.0, 1.0, 6.0, 6.0].into_iter().enumerate() {
+        let (out_, in_) = (window + 1.0, window - 1.0);
+        let step = 0.3 * timeout;
+        for (k, err) in [out_, out_, out_, in_, out_, out_].into_iter().enumerate() {
             off_by(&mut c, 0, err);
-            c.compute(0.03 * k as f64, &TRAJ, &mut out);
+            c.compute(step * k as f64, &TRAJ, &mut out);
             assert!(c.reaction.is_none(), "cycle {k}: {:?}", c.reaction);
         }
-        // 0.12 .. 0.15 s outside, then at 0.22 s a full time-out.
-        off_by(&mut c, 0, 6.0);
+        // Outside again from the fifth sample on: a full time-out later.
+        off_by(&mut c, 0, out_);
         out.clear();
-        c.compute(0.12 + timeout, &TRAJ, &mut out);
+        c.compute(4.0 * step + timeout, &TRAJ, &mut out);
         let r = c.reaction.expect("a reaction");
         assert_eq!((r.kind, r.node), (ReactionKind::FollowingError, 1));
         assert_ends_with_quick_stops(&out);
