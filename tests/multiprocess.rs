@@ -1,7 +1,9 @@
 //! The loop across processes, in wall-clock time: `mrr bus serve`,
 //! `mrr drive emulate` and `mrr control run` on 127.0.0.1, at 500 Hz for
-//! 20 s. In the `wallclock` test binary, so no other test competes for the
-//! two cores while it runs.
+//! 20 s, then with the robust law, then with the drive process killed
+//! mid-run. In the `wallclock` test binary, whose tests take the cores one
+//! at a time (`common::exclusive`); it checks function, not timing, and
+//! passes with both cores hogged by busy loops.
 
 use crate::common;
 
@@ -82,5 +84,60 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
     for j in r["joints"].as_array().unwrap() {
         assert!(f(&j["mse_deg2"]) < 2.0, "{j}");
     }
+    // A drive killed in operation: the controller sees its feedback stop,
+    // quick-stops, prints its report and exits 3.
+    killed_drive_is_caught(&bounds);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `control run` for 6 s with the drive process killed 2 s in.
+fn killed_drive_is_caught(bounds: &std::path::Path) {
+    use std::process::{Command, Stdio};
+    let (server, addr) = common::serve("14");
+    let mrr = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_mrr"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let drives = mrr(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        "10",
+    ]);
+    let control = mrr(&[
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--duration",
+        "6",
+        "--format",
+        "json",
+    ]);
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    common::stop(drives);
+    let out = control.wait_with_output().unwrap();
+    common::stop(server);
+    let c: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("control run: {e}: {}", String::from_utf8_lossy(&out.stderr)));
+    assert_eq!(out.status.code(), Some(3), "{c}");
+    let r = &c["reaction"];
+    assert!(
+        r["kind"] == "missing_feedback" || r["kind"] == "heartbeat_lost",
+        "{r}"
+    );
+    // Within the 1 s heartbeat timeout of the kill (the watchdog's 50 ms,
+    // usually), not before it.
+    let at = r["at"].as_f64().unwrap();
+    assert!((1.5..3.5).contains(&at), "reaction at {at} s: {c}");
 }
