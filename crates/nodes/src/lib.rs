@@ -22,7 +22,7 @@ pub mod realtime;
 
 pub use controller::{
     BootFailure, ControlledJoint, Controller, ControllerConfig, MAX_RATE_HZ, Reaction,
-    ReactionKind, WALL_SDO_TIMEOUT_S, default_settings,
+    ReactionKind, SOFT_LIMIT_DEG, WALL_SDO_TIMEOUT_S, default_settings,
 };
 pub use demo::{DemoConfig, DemoResult, JointResult, Latency, demo, robust_for};
 pub use drive::{DriveNode, EMCY_POSITION_LIMIT, MISSED_LIMIT, Nmt};
