@@ -682,14 +682,16 @@ impl Ctx<'_> {
                         .collect()
                 });
                 let ranges = a.ranges_deg.as_ref().map(|r| {
-                    if r.len() != choices.len() {
+                    // Against the ports as written, so a bad port entry
+                    // does not also make a count error here.
+                    if r.len() != ports.len() {
                         self.err(
                             &format!("{f}.ranges_deg"),
                             Problem::Structure {
                                 message: format!(
                                     "{} ranges for {} joints: one per joint",
                                     r.len(),
-                                    choices.len()
+                                    ports.len()
                                 ),
                             },
                         );
