@@ -92,27 +92,9 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
 
 /// `control run` for 6 s with the drive process killed 2 s in.
 fn killed_drive_is_caught(bounds: &std::path::Path) {
-    use std::process::{Command, Stdio};
     let (server, addr) = common::serve("14");
-    let mrr = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_mrr"))
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
-    let drives = mrr(&[
-        "drive",
-        "emulate",
-        "--bus",
-        &addr,
-        "--assembly",
-        "puma",
-        "--duration",
-        "10",
-    ]);
-    let control = mrr(&[
+    let drives = common::spawn_drives(&addr, 10, &[]);
+    let control = common::spawn(&[
         "control",
         "run",
         "--bus",

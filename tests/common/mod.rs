@@ -129,6 +129,35 @@ pub fn bounds_file_with(
     path
 }
 
+/// Start `mrr ARGS` with its standard output and error piped.
+pub fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_mrr"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run mrr")
+}
+
+/// `mrr drive emulate` of puma's three drives on `addr` for `seconds`,
+/// reporting JSON, with `extra` options.
+pub fn spawn_drives(addr: &str, seconds: u32, extra: &[&str]) -> std::process::Child {
+    let s = seconds.to_string();
+    let args = [
+        "drive",
+        "emulate",
+        "--bus",
+        addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        &s,
+        "--format",
+        "json",
+    ];
+    spawn(&[&args[..], extra].concat())
+}
+
 /// The three processes of the loop on a fresh `mrr bus serve`, with the
 /// commands' defaults: drives for `seconds + 4` s (they outlive the
 /// controller), `control run` at `rate` for `seconds`. `all` goes to every
@@ -140,33 +169,10 @@ pub fn run_three(
     all: &[&str],
     control: &[&str],
 ) -> (Value, Value) {
-    let spawn = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_mrr"))
-            .args(args)
-            .args(all)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
+    let spawn = |args: &[&str]| spawn(&[args, all].concat());
     let (server, addr) = serve_with(&(seconds + 8).to_string(), all);
-    let (drive_s, rate_s, secs) = (
-        (seconds + 4).to_string(),
-        rate.to_string(),
-        seconds.to_string(),
-    );
-    let drives = spawn(&[
-        "drive",
-        "emulate",
-        "--bus",
-        &addr,
-        "--assembly",
-        "puma",
-        "--duration",
-        &drive_s,
-        "--format",
-        "json",
-    ]);
+    let (rate_s, secs) = (rate.to_string(), seconds.to_string());
+    let drives = spawn_drives(&addr, seconds + 4, all);
     let mut args = vec![
         "control",
         "run",
