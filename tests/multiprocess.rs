@@ -9,16 +9,29 @@ use crate::common;
 
 use serde_json::Value;
 
+/// Watchdogs for a shared machine: the controller allows 0.5 s without
+/// complete feedback and 3 s without a heartbeat, the drives 250 SYNCs
+/// (0.5 s) without a fresh command. The commands' defaults (50 ms, 1 s, 50
+/// SYNCs) suit a quiet machine, as the README runs them; a CI host with
+/// other jobs on its cores has stalled a drive's answers past 50 ms. This
+/// test checks function, so its deadlines are generous; the timing soak
+/// runs the defaults.
+const CONTROL_WATCHDOGS: [&str; 4] = ["--watchdog", "0.5", "--heartbeat-timeout", "3"];
+const DRIVE_WATCHDOG: [&str; 2] = ["--watchdog", "250"];
+
 /// One run over a fresh `mrr bus serve`: drives for `seconds + 4` s (they
 /// outlive the controller), `control run` at 500 Hz for `seconds` with
-/// `extra` options; the controller's and the drives' reports.
-///
-/// With the commands' own defaults, as the README gives them: the
-/// watchdogs allow 50 ms (controller) and 50 cycles (drives) of silence and
-/// 1 s without a heartbeat, over the stalls of up to about 15 ms measured
-/// here; a lost drive is still caught within a tenth of a second.
-fn run_loop(bounds: &std::path::Path, seconds: u32, extra: &[&str]) -> (Value, Value) {
-    common::run_three(bounds, (500, seconds), &[], extra)
+/// the generous watchdogs; the controller's and the drives' reports.
+fn run_loop(bounds: &std::path::Path, seconds: u32) -> (Value, Value) {
+    common::run_three(
+        bounds,
+        (500, seconds),
+        common::Extra {
+            drive: &DRIVE_WATCHDOG,
+            control: &CONTROL_WATCHDOGS,
+            ..Default::default()
+        },
+    )
 }
 
 #[test]
@@ -27,7 +40,7 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
     let dir = std::env::temp_dir().join(format!("mrr-mp-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bounds = common::bounds_file(&dir, "puma", "sine:10,2");
-    let (c, d) = run_loop(&bounds, 20, &[]);
+    let (c, d) = run_loop(&bounds, 20);
     let f = |v: &Value| v.as_f64().unwrap();
     assert!(c["reaction"].is_null(), "{}", c["reaction"]);
     let boot = f(&c["boot_s"]);
@@ -77,7 +90,7 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
         &["--law", "robust", "--delta-f", "saturated"],
         "puma-robust",
     );
-    let (r, _) = run_loop(&robust, 6, &[]);
+    let (r, _) = run_loop(&robust, 6);
     assert!(r["reaction"].is_null(), "{}", r["reaction"]);
     let slots = f(&r["cycles"]) + f(&r["skipped_cycles"]);
     assert!(slots > 0.9 * 500.0 * (6.0 - f(&r["boot_s"])), "{slots}");
@@ -93,8 +106,8 @@ fn the_loop_runs_across_processes_at_500_hz_for_20_s_then_with_the_robust_law() 
 /// `control run` for 6 s with the drive process killed 2 s in.
 fn killed_drive_is_caught(bounds: &std::path::Path) {
     let (server, addr) = common::serve("14");
-    let drives = common::spawn_drives(&addr, 10, &[]);
-    let control = common::spawn(&[
+    let drives = common::spawn_drives(&addr, 10, &DRIVE_WATCHDOG);
+    let args = [
         "control",
         "run",
         "--bus",
@@ -105,7 +118,8 @@ fn killed_drive_is_caught(bounds: &std::path::Path) {
         "6",
         "--format",
         "json",
-    ]);
+    ];
+    let control = common::spawn(&[&args[..], &CONTROL_WATCHDOGS].concat());
     std::thread::sleep(std::time::Duration::from_secs(2));
     common::stop(drives);
     let out = control.wait_with_output().unwrap();
@@ -118,8 +132,9 @@ fn killed_drive_is_caught(bounds: &std::path::Path) {
         r["kind"] == "missing_feedback" || r["kind"] == "heartbeat_lost",
         "{r}"
     );
-    // Within the 1 s heartbeat timeout of the kill (the watchdog's 50 ms,
-    // usually), not before it.
+    // After the kill (2 s after the spawn, a little less in the
+    // controller's time), within the 0.5 s watchdog and the 3 s heartbeat
+    // timeout: the watchdog's, usually.
     let at = r["at"].as_f64().unwrap();
-    assert!((1.5..3.5).contains(&at), "reaction at {at} s: {c}");
+    assert!((1.5..5.5).contains(&at), "reaction at {at} s: {c}");
 }

@@ -158,21 +158,29 @@ pub fn spawn_drives(addr: &str, seconds: u32, extra: &[&str]) -> std::process::C
     spawn(&[&args[..], extra].concat())
 }
 
+/// The options of each process of [`run_three`]: `all` goes to every
+/// process (`--rt`), `drive` to `drive emulate`, `control` to `control run`.
+#[derive(Default, Clone, Copy)]
+pub struct Extra<'a> {
+    pub all: &'a [&'a str],
+    pub drive: &'a [&'a str],
+    pub control: &'a [&'a str],
+}
+
 /// The three processes of the loop on a fresh `mrr bus serve`, with the
-/// commands' defaults: drives for `seconds + 4` s (they outlive the
-/// controller), `control run` at `rate` for `seconds`. `all` goes to every
-/// process (`--rt`), `control` to the controller only. The controller's
+/// commands' defaults and `extra`: drives for `seconds + 4` s (they outlive
+/// the controller), `control run` at `rate` for `seconds`. The controller's
 /// report (whatever its exit) and the drives'.
 pub fn run_three(
     bounds: &std::path::Path,
     (rate, seconds): (u32, u32),
-    all: &[&str],
-    control: &[&str],
+    extra: Extra,
 ) -> (Value, Value) {
+    let (all, control) = (extra.all, extra.control);
     let spawn = |args: &[&str]| spawn(&[args, all].concat());
     let (server, addr) = serve_with(&(seconds + 8).to_string(), all);
     let (rate_s, secs) = (rate.to_string(), seconds.to_string());
-    let drives = spawn_drives(&addr, seconds + 4, all);
+    let drives = spawn_drives(&addr, seconds + 4, &[all, extra.drive].concat());
     let mut args = vec![
         "control",
         "run",

@@ -677,6 +677,11 @@ impl Controller {
                     // the grid again now. A burst of back-to-back SYNCs
                     // would leave the drives no time to answer any of them.
                     let late = now - self.next_sync;
+                    // A stall between a SYNC and its compute: that cycle
+                    // ran no law and sent no command; it is dropped too.
+                    if self.compute_at.is_some() && self.phase == Phase::Running {
+                        self.skipped_cycles += 1;
+                    }
                     if late > 0.5 * self.period {
                         self.skipped_cycles += (late / self.period).round() as u64;
                         self.next_sync = now;
@@ -1198,6 +1203,16 @@ mod tests {
         c.tick(1.4 * t, &TRAJ, &mut out);
         assert_eq!(c.skipped_cycles(), 0);
         assert!((c.next_sync - 2.0 * t).abs() < 1e-12);
+        // A stall between a SYNC and its compute, woken 0.2 period past the
+        // next SYNC: the uncomputed cycle is dropped, and the grid kept.
+        let mut c = puma_controller();
+        c.phase = Phase::Running;
+        c.next_sync = t;
+        c.tick(t, &TRAJ, &mut out);
+        assert_eq!(c.compute_at, Some(t + crate::load::COMPUTE_AT * t));
+        c.tick(2.2 * t, &TRAJ, &mut out);
+        assert_eq!((c.cycles(), c.skipped_cycles()), (0, 1));
+        assert!((c.next_sync - 3.0 * t).abs() < 1e-12);
     }
 
     /// Feedback putting joint `i` `err` degrees from the desired angle (0

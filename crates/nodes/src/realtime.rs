@@ -299,7 +299,8 @@ pub struct ControlReport {
     pub deadline_misses: u64,
     /// Cycles dropped because the controller was not scheduled in time
     /// for their SYNC (late by more than half a period): the grid restarts
-    /// instead of bursting SYNCs no drive could answer.
+    /// instead of bursting SYNCs no drive could answer; and cycles whose
+    /// compute the next SYNC overtook (a stall between the two).
     pub skipped_cycles: u64,
     /// SYNC interval statistics over the whole run, us.
     pub cycle_time_us: Jitter,
