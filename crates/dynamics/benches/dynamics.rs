@@ -21,8 +21,12 @@ fn dynamics(c: &mut Criterion) {
         c.bench_function(&format!("crba/{label}"), |b| {
             b.iter(|| d.mass_matrix(black_box(&q))[(0, 0)])
         });
+        // ABA, the simulator's path.
         c.bench_function(&format!("forward_dynamics/{label}"), |b| {
             b.iter(|| d.forward(black_box(&q), &qd, &tau, &mut qdd))
+        });
+        c.bench_function(&format!("forward_crba/{label}"), |b| {
+            b.iter(|| d.forward_crba(black_box(&q), &qd, &tau, &mut qdd))
         });
     }
     let m = Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();

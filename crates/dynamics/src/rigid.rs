@@ -5,10 +5,10 @@
 //!
 //! RNEA runs in body frames (Luh, Walker and Paul): velocities and
 //! accelerations forward from the base, with gravity entered as an upward
-//! base acceleration, forces backward from the tool. CRBA runs in the root
-//! frame: for a unit acceleration of joint i, the composite body i..n turns
-//! about joint i's axis, and `M_ji` is the moment about joint j's axis that
-//! this needs.
+//! base acceleration, forces backward from the tool. CRBA runs in body
+//! frames too: the composite body i..n moves from frame to frame as ten
+//! numbers; for a unit acceleration of joint i, `M_ji` is the moment about
+//! joint j's axis that it needs. ABA (forward dynamics) runs in body frames.
 
 use mrr_kinematics::{JointOrigin, MassProps, Model, Pose};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -42,6 +42,46 @@ impl Payload {
     }
 }
 
+/// One body's scratch for the articulated-body pass, in its own frame:
+/// the articulated inertia as blocks (`n = a w + b v`, `f = b^T w + c v`),
+/// its bias force, the velocity-product acceleration, and the joint's
+/// `U = I^A S`, `D = S^T U` and `u = tau - S^T p^A`.
+#[derive(Debug, Clone, Copy)]
+struct Articulated {
+    a: Matrix3<f64>,
+    b: Matrix3<f64>,
+    c: Matrix3<f64>,
+    pn: Vector3<f64>,
+    pf: Vector3<f64>,
+    cw: Vector3<f64>,
+    cv: Vector3<f64>,
+    un: Vector3<f64>,
+    uf: Vector3<f64>,
+    d: f64,
+    u: f64,
+}
+
+impl Articulated {
+    const ZERO: Articulated = Articulated {
+        a: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        b: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        c: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        pn: Vector3::new(0.0, 0.0, 0.0),
+        pf: Vector3::new(0.0, 0.0, 0.0),
+        cw: Vector3::new(0.0, 0.0, 0.0),
+        cv: Vector3::new(0.0, 0.0, 0.0),
+        un: Vector3::new(0.0, 0.0, 0.0),
+        uf: Vector3::new(0.0, 0.0, 0.0),
+        d: 0.0,
+        u: 0.0,
+    };
+}
+
+/// `[p]x`, the cross-product matrix.
+fn skew(p: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -p.z, p.y, p.z, 0.0, -p.x, -p.y, p.x, 0.0)
+}
+
 /// Scratch and constants for the dynamics of one model.
 #[derive(Debug, Clone)]
 pub struct Rigid {
@@ -53,27 +93,20 @@ pub struct Rigid {
     inertia: Vec<Matrix3<f64>>,
     tool: Pose,
     gravity: Vector3<f64>,
-    // Scratch, one entry per body (index 0 unused for some).
+    /// Per body, its own frame: first moment `m c` and the rotational
+    /// inertia about its origin, `I + m (|c|^2 1 - c c^T)`.
+    h_body: Vec<Vector3<f64>>,
+    j_body: Vec<Matrix3<f64>>,
+    // Scratch, one entry per body.
     rot: Vec<Matrix3<f64>>,
-    f: Vec<Vector3<f64>>,
-    m: Vec<Vector3<f64>>,
     world: Vec<Pose>,
     /// Per joint, root frame: axis direction z and its moment p x z.
     axis: Vec<(Vector3<f64>, Vector3<f64>)>,
-    cm: Vec<f64>,
-    cc: Vec<Vector3<f64>>,
-    ci: Vec<Matrix3<f64>>,
+    f: Vec<Vector3<f64>>,
+    m: Vec<Vector3<f64>>,
+    aba: Vec<Articulated>,
     mass_matrix: DMatrix<f64>,
     rhs: DVector<f64>,
-}
-
-/// `r i r^T` for symmetric `i`, computing the six distinct entries.
-fn rotate_symmetric(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
-    let a = r * i;
-    let e =
-        |k: usize, l: usize| a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)];
-    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
-    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
 }
 
 fn skew_sq(d: &Vector3<f64>) -> Matrix3<f64> {
@@ -109,11 +142,14 @@ impl Rigid {
             rot: vec![Matrix3::identity(); n],
             f: vec![Vector3::zeros(); n],
             m: vec![Vector3::zeros(); n],
+            h_body: bodies.iter().map(|b| b.com * b.mass).collect(),
+            j_body: bodies
+                .iter()
+                .map(|b| b.inertia + skew_sq(&b.com) * b.mass)
+                .collect(),
             world: vec![Pose::IDENTITY; n],
             axis: vec![(Vector3::zeros(), Vector3::zeros()); n],
-            cm: vec![0.0; n],
-            cc: vec![Vector3::zeros(); n],
-            ci: vec![Matrix3::zeros(); n],
+            aba: vec![Articulated::ZERO; n],
             mass_matrix: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
         }
@@ -148,6 +184,14 @@ impl Rigid {
             let (s, c) = q[i].sin_cos();
             self.sc[i] = (s, c);
             self.rot[i] = self.origins[i].rotation(s, c);
+        }
+    }
+
+    /// The joint angles' sines and cosines alone: the body-frame passes
+    /// (CRBA, ABA) turn vectors and tensors without forming rotations.
+    fn angles(&mut self, q: &[f64]) {
+        for (sc, q) in self.sc.iter_mut().zip(q) {
+            *sc = q.sin_cos();
         }
     }
 
@@ -253,58 +297,165 @@ impl Rigid {
     /// is to internal storage, valid until the next call.
     pub fn mass_matrix(&mut self, q: &[f64]) -> &DMatrix<f64> {
         assert_eq!(q.len(), self.n);
-        self.rotations(q);
+        self.angles(q);
         self.crba_with_rotations();
         &self.mass_matrix
     }
 
+    /// CRBA: the composite body i..n as a rigid-body inertia about body
+    /// i's origin in its own frame (mass, first moment, rotational inertia
+    /// about the origin: ten numbers) moves to its parent by the joint's
+    /// rotation (a z turn and, for the catalog's ports, a signed
+    /// permutation, which costs nothing) and a parallel-axis shift, as
+    /// pinocchio does it. Column i is the force a unit acceleration of
+    /// joint i needs, taken once to the root frame; `M_ki` is its power on
+    /// joint k's unit motion there, `z_k . n + (p_k x z_k) . f`, so no
+    /// force is carried link by link up the chain.
     fn crba_with_rotations(&mut self) {
         let n = self.n;
         let mut t = Pose::IDENTITY;
         for i in 0..n {
             let (s, c) = self.sc[i];
             t = self.origins[i].step(&t, s, c);
+            let z = Vector3::new(t.rot[(0, 2)], t.rot[(1, 2)], t.rot[(2, 2)]);
+            self.axis[i] = (z, t.pos.cross(&z));
             self.world[i] = t;
         }
-        // Composite bodies i..n as spatial inertias at the root origin, from
-        // the tip: mass m, first moment h = m c, rotational inertia about
-        // the origin J = sum(I_k + m_k (|c_k|^2 1 - c_k c_k^T)).
-        let (mut m, mut h, mut j0) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        let mm = self.mass_matrix.as_mut_slice();
+        let (mut m, mut h, mut j) = (self.mass[n - 1], self.h_body[n - 1], self.j_body[n - 1]);
         for i in (0..n).rev() {
+            // Unit acceleration about z at body i's origin: n = J z,
+            // f = z x h; in the root frame at its origin.
             let w = &self.world[i];
-            let mi = self.mass[i];
-            let ci = w.transform_point(&self.com[i]);
-            j0 += rotate_symmetric(&w.rot, &self.inertia[i]) + skew_sq(&ci) * mi;
-            h += ci * mi;
-            m += mi;
-            self.cm[i] = m;
-            self.cc[i] = h;
-            self.ci[i] = j0;
-        }
-        // Joint i's unit motion: angular z_i, origin velocity u_i = p_i x z_i.
-        // The composite's force at the origin is n0 = J z + h x u, f = m u + z x h,
-        // and M_ji = z_j . n0 + u_j . f (the power of that force on joint j).
-        for i in 0..n {
-            let zi = self.world[i].z_axis();
-            self.axis[i] = (zi, self.world[i].pos.cross(&zi));
-        }
-        for i in 0..n {
-            let (zi, ui) = self.axis[i];
-            let n0 = self.ci[i] * zi + self.cc[i].cross(&ui);
-            let f = ui * self.cm[i] + zi.cross(&self.cc[i]);
-            for j in 0..=i {
-                let (zj, uj) = &self.axis[j];
-                let mij = zj.dot(&n0) + uj.dot(&f);
-                self.mass_matrix[(j, i)] = mij;
-                self.mass_matrix[(i, j)] = mij;
+            let f0 = w.rot * Vector3::new(-h.y, h.x, 0.0);
+            let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
+            for k in 0..=i {
+                let (z, u) = &self.axis[k];
+                let mki = z.dot(&n0) + u.dot(&f0);
+                mm[k * n + i] = mki;
+                mm[i * n + k] = mki;
+            }
+            if i > 0 {
+                let o = &self.origins[i];
+                let (s, c) = self.sc[i];
+                let p = o.pose.pos;
+                let hr = o.rotate(&h, s, c);
+                // About the parent's origin: R J R^T + m (|p|^2 1 - p p^T)
+                // + 2 (p . h) 1 - h p^T - p h^T, with h = R h.
+                let mut jp = o.rotate_tensor(&j, s, c);
+                let d = m * p.norm_squared() + 2.0 * p.dot(&hr);
+                for r in 0..3 {
+                    jp[(r, r)] += d;
+                    for q in 0..3 {
+                        jp[(r, q)] -= m * p[r] * p[q] + hr[r] * p[q] + p[r] * hr[q];
+                    }
+                }
+                h = hr + p * m + self.h_body[i - 1];
+                j = jp + self.j_body[i - 1];
+                m += self.mass[i - 1];
             }
         }
     }
 
-    /// Forward dynamics: `qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))`, into `qdd`.
-    /// Returns `false` if `M` is not positive definite (never, for a
-    /// physical model).
+    /// Forward dynamics: `qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))`, into
+    /// `qdd`, by the articulated-body algorithm (Featherstone's ABA) in
+    /// body frames. Returns `false` if a joint's articulated inertia about
+    /// its axis is not positive or the result is not finite (never, for a
+    /// physical model). [`Rigid::forward_crba`] gives the same accelerations
+    /// by the mass matrix.
     pub fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
+        assert!(
+            q.len() == self.n && qd.len() == self.n && tau.len() == self.n && qdd.len() == self.n
+        );
+        self.angles(q);
+        let n = self.n;
+        // Velocities, the velocity-product accelerations c = v x S qd and
+        // the bias forces v x* I v, each body in its own frame.
+        let (mut w, mut v) = (Vector3::zeros(), Vector3::zeros());
+        for i in 0..n {
+            let o = &self.origins[i];
+            let (s, c) = self.sc[i];
+            let vp = v + w.cross(&o.pose.pos);
+            w = o.unrotate(&w, s, c);
+            v = o.unrotate(&vp, s, c);
+            w.z += qd[i];
+            let (m, h, j) = (self.mass[i], self.h_body[i], self.j_body[i]);
+            let b = &mut self.aba[i];
+            b.cw = Vector3::new(w.y * qd[i], -w.x * qd[i], 0.0);
+            b.cv = Vector3::new(v.y * qd[i], -v.x * qd[i], 0.0);
+            let nb = j * w + h.cross(&v);
+            let fb = v * m - h.cross(&w);
+            b.pn = w.cross(&nb) + v.cross(&fb);
+            b.pf = w.cross(&fb);
+            b.a = j;
+            b.b = skew(&h);
+            b.c = Matrix3::from_diagonal_element(m);
+        }
+        // Articulated inertias and bias forces from the tool back.
+        for i in (0..n).rev() {
+            let b = self.aba[i];
+            let un = Vector3::new(b.a[(0, 2)], b.a[(1, 2)], b.a[(2, 2)]);
+            let uf = Vector3::new(b.b[(2, 0)], b.b[(2, 1)], b.b[(2, 2)]);
+            let d = un.z;
+            if !(d > 0.0 && d.is_finite()) {
+                return false;
+            }
+            let u = tau[i] - b.pn.z;
+            let bi = &mut self.aba[i];
+            (bi.un, bi.uf, bi.d, bi.u) = (un, uf, d, u);
+            if i == 0 {
+                break;
+            }
+            let (ia, ib, ic) = (
+                b.a - un * (un.transpose() / d),
+                b.b - un * (uf.transpose() / d),
+                b.c - uf * (uf.transpose() / d),
+            );
+            let ud = u / d;
+            let pn = b.pn + ia * b.cw + ib * b.cv + un * ud;
+            let pf = b.pf + ib.tr_mul(&b.cw) + ic * b.cv + uf * ud;
+            // To the parent's frame: rotate, then shift by p (P = [p]x):
+            // c' = c, b' = b + P c, a' = a - b P + P b^T - P c P.
+            let o = &self.origins[i];
+            let (s, c) = self.sc[i];
+            let p = o.pose.pos;
+            let (ra, rb, rc) = (
+                o.rotate_tensor(&ia, s, c),
+                o.rotate_tensor(&ib, s, c),
+                o.rotate_tensor(&ic, s, c),
+            );
+            let ps = skew(&p);
+            let pc = ps * rc;
+            let bp = rb * ps;
+            let fp = o.rotate(&pf, s, c);
+            let np = o.rotate(&pn, s, c) + p.cross(&fp);
+            let parent = &mut self.aba[i - 1];
+            parent.a += ra - bp - bp.transpose() - pc * ps;
+            parent.b += rb + pc;
+            parent.c += rc;
+            parent.pn += np;
+            parent.pf += fp;
+        }
+        // Accelerations from the base, gravity as an upward acceleration.
+        let (mut aw, mut av) = (Vector3::zeros(), -self.gravity);
+        for i in 0..n {
+            let o = &self.origins[i];
+            let (s, c) = self.sc[i];
+            let b = &self.aba[i];
+            let ap = av + aw.cross(&o.pose.pos);
+            aw = o.unrotate(&aw, s, c) + b.cw;
+            av = o.unrotate(&ap, s, c) + b.cv;
+            qdd[i] = (b.u - b.un.dot(&aw) - b.uf.dot(&av)) / b.d;
+            aw.z += qdd[i];
+        }
+        qdd.iter().all(|x| x.is_finite())
+    }
+
+    /// Forward dynamics by the mass matrix: CRBA, the bias torques by RNEA
+    /// and a Cholesky solve. The same accelerations as [`Rigid::forward`]
+    /// (a property test holds them to 1e-12), for a caller that wants `M`
+    /// anyway. Returns `false` if `M` is not positive definite.
+    pub fn forward_crba(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
         assert!(
             q.len() == self.n && qd.len() == self.n && tau.len() == self.n && qdd.len() == self.n
         );

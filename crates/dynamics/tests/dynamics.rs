@@ -89,7 +89,7 @@ proptest! {
             e[j] = 1.0;
             d.rnea(&q, &zero, &e, &mut col);
             for i in 0..n {
-                prop_assert!((mm[(i, j)] - col[i]).abs() < 1e-9 * (1.0 + mm[(i, j)].abs()), "{} M[{i},{j}]", m.id);
+                prop_assert!((mm[(i, j)] - col[i]).abs() < 1e-12 * (1.0 + mm[(i, j)].abs()), "{} M[{i},{j}]", m.id);
             }
         }
         prop_assert!((mm.clone() - mm.transpose()).abs().max() < 1e-12);
@@ -117,6 +117,29 @@ proptest! {
         prop_assert!(d.forward(&q, qd, &tau, &mut back));
         for i in 0..n {
             prop_assert!((back[i] - qdd[i]).abs() < 1e-7, "{}: qdd[{i}] {} vs {}", m.id, back[i], qdd[i]);
+        }
+    }
+
+    /// The articulated-body pass and the mass-matrix route (CRBA, RNEA
+    /// bias, Cholesky) are two algorithms for one quantity: they agree to
+    /// 1e-12, relative to the acceleration's scale, with a payload and at
+    /// speed, on every thesis assembly, puma6 and the ESI arms.
+    #[test]
+    fn aba_gives_the_accelerations_of_crba_and_cholesky(
+        which in 0usize..67, u in proptest::collection::vec(0.0f64..1.0, 6),
+        v in proptest::collection::vec(-3.0f64..3.0, 12), payload in 0.0f64..20.0
+    ) {
+        let m = &models()[which];
+        let n = m.dof();
+        let q = q_of(m, &u[..n]);
+        let (qd, tau) = (&v[..n], &v[6..6 + n]);
+        let mut d = Rigid::new(m, Some(&Payload::point(payload)));
+        let (mut aba, mut crba) = (vec![0.0; n], vec![0.0; n]);
+        prop_assert!(d.forward(&q, qd, tau, &mut aba));
+        prop_assert!(d.forward_crba(&q, qd, tau, &mut crba));
+        let scale = crba.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for i in 0..n {
+            prop_assert!((aba[i] - crba[i]).abs() < 1e-12 * scale, "{}: qdd[{i}] {} (ABA) vs {} (CRBA)", m.id, aba[i], crba[i]);
         }
     }
 }

@@ -27,6 +27,7 @@ fn dynamics_hot_paths_do_not_allocate() {
         d.bias(&q, &q, &mut tau);
         let _ = d.mass_matrix(&q);
         d.forward(&q, &q, &tau, &mut qdd);
+        d.forward_crba(&q, &q, &tau, &mut qdd);
         s.set_motor_torque(&tau);
         s.set_disturbance(&tau);
         s.step();

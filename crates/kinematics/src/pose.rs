@@ -228,6 +228,68 @@ impl JointOrigin {
         }
     }
 
+    /// `rotation(s, c) * v`: a vector of the joint's body in its parent's
+    /// axes, without forming the rotation (a signed permutation costs
+    /// nothing but the z turn).
+    #[inline(always)]
+    pub fn rotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
+        let w = Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+        match self.perm {
+            Some((p, g)) => {
+                let mut r = Vector3::zeros();
+                for j in 0..3 {
+                    r[p[j]] = g[j] * w[j];
+                }
+                r
+            }
+            None => self.pose.rot * w,
+        }
+    }
+
+    /// `rotation(s, c)^T * v`: a vector of the parent's axes in the joint's
+    /// body.
+    #[inline(always)]
+    pub fn unrotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
+        let w = match self.perm {
+            Some((p, g)) => Vector3::new(g[0] * v[p[0]], g[1] * v[p[1]], g[2] * v[p[2]]),
+            None => self.pose.rot.tr_mul(v),
+        };
+        Vector3::new(c * w.x + s * w.y, c * w.y - s * w.x, w.z)
+    }
+
+    /// `R a R^T` with `R = rotation(s, c)`, for any `a`: a body-frame
+    /// tensor in the parent's axes. Exact in `a`'s symmetry: a symmetric
+    /// `a` gives a symmetric result bit for bit when the origin's rotation
+    /// is a signed permutation.
+    #[inline(always)]
+    pub fn rotate_tensor(&self, a: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+        // Rz a Rz^T first: it mixes x and y only.
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let (xx, xy, yx, yy) = (a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]);
+        let mut b = Matrix3::zeros();
+        b[(0, 0)] = cc * xx - cs * (xy + yx) + ss * yy;
+        b[(1, 1)] = ss * xx + cs * (xy + yx) + cc * yy;
+        b[(0, 1)] = cs * (xx - yy) + cc * xy - ss * yx;
+        b[(1, 0)] = cs * (xx - yy) + cc * yx - ss * xy;
+        b[(0, 2)] = c * a[(0, 2)] - s * a[(1, 2)];
+        b[(1, 2)] = s * a[(0, 2)] + c * a[(1, 2)];
+        b[(2, 0)] = c * a[(2, 0)] - s * a[(2, 1)];
+        b[(2, 1)] = s * a[(2, 0)] + c * a[(2, 1)];
+        b[(2, 2)] = a[(2, 2)];
+        match self.perm {
+            Some((p, g)) => {
+                let mut r = Matrix3::zeros();
+                for j in 0..3 {
+                    for k in 0..3 {
+                        r[(p[j], p[k])] = g[j] * g[k] * b[(j, k)];
+                    }
+                }
+                r
+            }
+            None => self.pose.rot * b * self.pose.rot.transpose(),
+        }
+    }
+
     /// `self.pose.rot * Rz(q)`: the rotation of the joint's body in its
     /// parent's frame.
     #[inline(always)]
@@ -244,6 +306,36 @@ impl JointOrigin {
                 r
             }
             None => self.pose.then_rot_z(s, c).rot,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The turns without a rotation matrix equal the products with one,
+    /// for a signed-permutation origin (the catalog's ports) and a general
+    /// one.
+    #[test]
+    fn joint_origin_turns_equal_the_rotation_products() {
+        let general = Pose::rot_x(0.3) * Pose::rot_z(-1.1) * Pose::translation(0.1, -0.2, 0.3);
+        let perm = Pose::rot_x(std::f64::consts::FRAC_PI_2) * Pose::translation(0.0, 0.05, 0.2);
+        let v = Vector3::new(0.3, -1.7, 2.2);
+        let a = Matrix3::new(1.0, 0.2, -0.3, 0.4, 2.0, 0.5, -0.6, 0.7, 3.0);
+        for (origin, is_perm) in [
+            (JointOrigin::new(general), false),
+            (JointOrigin::new(perm), true),
+        ] {
+            assert_eq!(origin.perm.is_some(), is_perm);
+            for q in [0.0, 0.7, -2.9] {
+                let (s, c) = f64::sin_cos(q);
+                let r = origin.rotation(s, c);
+                assert!((origin.rotate(&v, s, c) - r * v).abs().max() < 1e-15);
+                assert!((origin.unrotate(&v, s, c) - r.transpose() * v).abs().max() < 1e-15);
+                let want = r * a * r.transpose();
+                assert!((origin.rotate_tensor(&a, s, c) - want).abs().max() < 1e-14);
+            }
         }
     }
 }
