@@ -82,6 +82,21 @@ fn skew(p: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -p.z, p.y, p.z, 0.0, -p.x, -p.y, p.x, 0.0)
 }
 
+/// `[p]x m`: each column of `m` crossed with `p`.
+#[inline(always)]
+fn skew_mul(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let col = |k: usize| Vector3::new(m[(0, k)], m[(1, k)], m[(2, k)]);
+    Matrix3::from_columns(&[p.cross(&col(0)), p.cross(&col(1)), p.cross(&col(2))])
+}
+
+/// `m [p]x`: row r is `-(p x m_r)`, `m_r` row r of `m`.
+#[inline(always)]
+fn mul_skew(m: &Matrix3<f64>, p: &Vector3<f64>) -> Matrix3<f64> {
+    let row = |r: usize| Vector3::new(m[(r, 0)], m[(r, 1)], m[(r, 2)]);
+    let (a, b, c) = (row(0).cross(p), row(1).cross(p), row(2).cross(p));
+    Matrix3::new(a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z)
+}
+
 /// Scratch and constants for the dynamics of one model.
 #[derive(Debug, Clone)]
 pub struct Rigid {
@@ -393,7 +408,8 @@ impl Rigid {
         }
         // Articulated inertias and bias forces from the tool back.
         for i in (0..n).rev() {
-            let b = self.aba[i];
+            let (head, tail) = self.aba.split_at_mut(i);
+            let b = &mut tail[0];
             let un = Vector3::new(b.a[(0, 2)], b.a[(1, 2)], b.a[(2, 2)]);
             let uf = Vector3::new(b.b[(2, 0)], b.b[(2, 1)], b.b[(2, 2)]);
             let d = un.z;
@@ -401,11 +417,10 @@ impl Rigid {
                 return false;
             }
             let u = tau[i] - b.pn.z;
-            let bi = &mut self.aba[i];
-            (bi.un, bi.uf, bi.d, bi.u) = (un, uf, d, u);
-            if i == 0 {
+            (b.un, b.uf, b.d, b.u) = (un, uf, d, u);
+            let Some(parent) = head.last_mut() else {
                 break;
-            }
+            };
             let (ia, ib, ic) = (
                 b.a - un * (un.transpose() / d),
                 b.b - un * (uf.transpose() / d),
@@ -420,17 +435,16 @@ impl Rigid {
             let (s, c) = self.sc[i];
             let p = o.pose.pos;
             let (ra, rb, rc) = (
-                o.rotate_tensor(&ia, s, c),
+                o.rotate_symmetric(&ia, s, c),
                 o.rotate_tensor(&ib, s, c),
-                o.rotate_tensor(&ic, s, c),
+                o.rotate_symmetric(&ic, s, c),
             );
-            let ps = skew(&p);
-            let pc = ps * rc;
-            let bp = rb * ps;
+            let pc = skew_mul(&p, &rc);
+            let bp = mul_skew(&rb, &p);
+            let pcp = mul_skew(&pc, &p);
             let fp = o.rotate(&pf, s, c);
             let np = o.rotate(&pn, s, c) + p.cross(&fp);
-            let parent = &mut self.aba[i - 1];
-            parent.a += ra - bp - bp.transpose() - pc * ps;
+            parent.a += ra - bp - bp.transpose() - pcp;
             parent.b += rb + pc;
             parent.c += rc;
             parent.pn += np;

@@ -290,6 +290,33 @@ impl JointOrigin {
         }
     }
 
+    /// [`Self::rotate_tensor`] for a symmetric `a`: six entries computed,
+    /// the result exactly symmetric.
+    #[inline(always)]
+    pub fn rotate_symmetric(&self, a: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let (xx, xy, yy) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
+        let (xz, yz) = (a[(0, 2)], a[(1, 2)]);
+        let bxx = cc * xx - 2.0 * cs * xy + ss * yy;
+        let byy = ss * xx + 2.0 * cs * xy + cc * yy;
+        let bxy = cs * (xx - yy) + (cc - ss) * xy;
+        let bxz = c * xz - s * yz;
+        let byz = s * xz + c * yz;
+        let b = Matrix3::new(bxx, bxy, bxz, bxy, byy, byz, bxz, byz, a[(2, 2)]);
+        match self.perm {
+            Some((p, g)) => {
+                let mut r = Matrix3::zeros();
+                for j in 0..3 {
+                    for k in 0..3 {
+                        r[(p[j], p[k])] = g[j] * g[k] * b[(j, k)];
+                    }
+                }
+                r
+            }
+            None => self.pose.rot * b * self.pose.rot.transpose(),
+        }
+    }
+
     /// `self.pose.rot * Rz(q)`: the rotation of the joint's body in its
     /// parent's frame.
     #[inline(always)]
@@ -335,6 +362,11 @@ mod tests {
                 assert!((origin.unrotate(&v, s, c) - r.transpose() * v).abs().max() < 1e-15);
                 let want = r * a * r.transpose();
                 assert!((origin.rotate_tensor(&a, s, c) - want).abs().max() < 1e-14);
+                let sym = a + a.transpose();
+                let want = r * sym * r.transpose();
+                let got = origin.rotate_symmetric(&sym, s, c);
+                assert!((got - want).abs().max() < 1e-14);
+                assert_eq!(got, got.transpose());
             }
         }
     }
