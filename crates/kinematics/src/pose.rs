@@ -313,7 +313,10 @@ impl JointOrigin {
                 }
                 r
             }
-            None => self.pose.rot * b * self.pose.rot.transpose(),
+            None => {
+                let r = self.pose.rot * b * self.pose.rot.transpose();
+                (r + r.transpose()) * 0.5
+            }
         }
     }
 
