@@ -276,6 +276,13 @@ impl JointOrigin {
         b[(2, 0)] = c * a[(2, 0)] - s * a[(2, 1)];
         b[(2, 1)] = s * a[(2, 0)] + c * a[(2, 1)];
         b[(2, 2)] = a[(2, 2)];
+        self.origin_tensor(&b)
+    }
+
+    /// `R0 b R0^T` for the origin's constant rotation `R0`: for a signed
+    /// permutation, the entries moved and signed, no arithmetic.
+    #[inline(always)]
+    fn origin_tensor(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
         match self.perm {
             Some((p, g)) => {
                 let mut r = Matrix3::zeros();
@@ -303,20 +310,11 @@ impl JointOrigin {
         let bxz = c * xz - s * yz;
         let byz = s * xz + c * yz;
         let b = Matrix3::new(bxx, bxy, bxz, bxy, byy, byz, bxz, byz, a[(2, 2)]);
-        match self.perm {
-            Some((p, g)) => {
-                let mut r = Matrix3::zeros();
-                for j in 0..3 {
-                    for k in 0..3 {
-                        r[(p[j], p[k])] = g[j] * g[k] * b[(j, k)];
-                    }
-                }
-                r
-            }
-            None => {
-                let r = self.pose.rot * b * self.pose.rot.transpose();
-                (r + r.transpose()) * 0.5
-            }
+        let r = self.origin_tensor(&b);
+        if self.perm.is_some() {
+            r
+        } else {
+            (r + r.transpose()) * 0.5
         }
     }
 
