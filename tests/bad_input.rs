@@ -471,6 +471,22 @@ fn requests_that_cannot_be_what_was_meant_are_refused() {
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("-5 kg is not a mass"), "{err}");
+    // The same for the torque check's payload in screening.
+    for bad in ["-5", "NaN", "1e6"] {
+        let (code, _, err) = mrr(&[
+            "screen",
+            "--samples",
+            "4",
+            "--no-collision",
+            "--payload",
+            bad,
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(
+            err.contains("payload") && err.contains("kg"),
+            "{bad}: {err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

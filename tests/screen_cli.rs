@@ -201,3 +201,30 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
     std::fs::remove_dir_all(dir).ok();
     std::fs::remove_dir_all(profile).ok();
 }
+
+/// `--payload` carries the torque check: the thesis arm with its 13.6 kg
+/// wrist stays accepted, with a torque warning in the JSON and the table.
+#[test]
+fn screen_payload_warns_of_the_thesis_shoulder_torque() {
+    let args = ["screen", "--samples", "256", "--payload", "13.6"];
+    let (code, out, err) = mrr(&[&args[..], &["--format", "json"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["settings"]["payload_kg"], 13.6);
+    let arm = v["assemblies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["id"] == "thesis:AA-RR-RR")
+        .unwrap();
+    assert_eq!(arm["verdict"], "accept", "{}", arm["reasons"]);
+    assert_eq!(arm["torque"]["payload_kg"], 13.6);
+    let w = arm["warnings"][0].as_str().unwrap();
+    assert!(
+        w.contains("torque") && w.contains("j2") && w.contains("196"),
+        "{w}"
+    );
+    let (code, table, err) = mrr(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(table.contains("warning: torque: j2"), "{table}");
+}

@@ -48,6 +48,17 @@ pub struct ScreenOpts {
     /// Inverse condition number below which a sample is near-singular.
     #[arg(long, default_value_t = 0.01)]
     pub near_singular: f64,
+    /// Point-mass payload at the tool centre point for the torque check,
+    /// kg: a task point whose every solution found needs more than a
+    /// joint's rated torque rejects the assembly; a joint over its rating
+    /// elsewhere in the workspace is a warning.
+    #[arg(
+        long,
+        value_name = "KG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub payload: f64,
     /// Process only the K-th of N index ranges and write JSON lines.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
@@ -121,7 +132,7 @@ impl Table for ScreenDoc {
                 r.workspace_volume,
                 100.0 * r.collision_free_fraction,
                 100.0 * r.task.reachable_fraction,
-                r.reasons.join("; ")
+                r.reasons_and_warnings()
             );
         }
         let accepted: Vec<&str> = self
@@ -174,6 +185,7 @@ fn config(cat: &Catalog, o: &ScreenOpts, keep_samples: bool) -> Result<Config, F
         collision: !o.no_collision,
         task_points,
         keep_samples,
+        payload_kg: o.payload,
         ..Config::default()
     })
 }
@@ -187,6 +199,7 @@ fn settings(o: &ScreenOpts, count: u64) -> Settings {
         collision: !o.no_collision,
         voxel: o.voxel,
         near_singular: o.near_singular,
+        payload_kg: o.payload,
         count,
     }
 }

@@ -125,6 +125,8 @@ pub struct Joint {
     pub upper: f64,
     /// Rated output torque, N m (URDF effort).
     pub effort: f64,
+    /// Peak output torque, N m.
+    pub peak_effort: f64,
     /// Rated output speed, rad/s (URDF velocity).
     pub velocity: f64,
 }
@@ -321,6 +323,7 @@ impl Walk {
             lower: range.0,
             upper: range.1,
             effort: spec.output.rated_torque,
+            peak_effort: spec.output.peak_torque,
             velocity: spec.output.rated_speed,
         });
         self.origins.push(JointOrigin::new(

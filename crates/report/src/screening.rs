@@ -74,7 +74,7 @@ pub fn summary(
             r.workspace_volume,
             100.0 * r.collision_free_fraction,
             100.0 * r.task.reachable_fraction,
-            esc(&r.reasons.join("; "))
+            esc(&r.reasons_and_warnings())
         );
     }
     b.push_str("</table>\n<h2>Kinematic classes</h2>\n<ul>\n");
@@ -260,10 +260,10 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         "<p>Verdict: <b class=\"{}\">{}</b>{}. Joint kinds: {}. Class: <code>{}</code>. <a href=\"../{}\">URDF</a>.</p>",
         r.verdict,
         r.verdict,
-        if r.reasons.is_empty() {
+        if r.reasons.is_empty() && r.warnings.is_empty() {
             String::new()
         } else {
-            format!(" ({})", esc(&r.reasons.join("; ")))
+            format!(" ({})", esc(&r.reasons_and_warnings()))
         },
         r.joint_kinds
             .iter()

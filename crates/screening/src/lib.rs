@@ -8,7 +8,9 @@
 //! condition number; the near-singular fraction), reach, workspace volume by
 //! voxel occupancy, self-collision with parry3d-f64 (collision-free
 //! fraction, interference-limited joint ranges about home), reachability of
-//! task points by IK within limits and without collision; across
+//! task points by IK within limits and without collision, the static torque
+//! each joint needs against gravity and a payload (over the sample and at
+//! the task solutions, against its rated and peak torque); across
 //! assemblies, kinematic equivalence classes of equal DH tables.
 //!
 //! ```
@@ -28,6 +30,7 @@ pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 
 use mrr_assembly::{Assembly, Enumeration, JointKind};
+use mrr_dynamics::{Payload, Rigid};
 use mrr_kinematics::sample::{self, joint_sample};
 use mrr_kinematics::{DhTable, IkOptions, Model};
 use nalgebra::{Matrix6xX, Vector3};
@@ -78,6 +81,8 @@ pub struct Config {
     pub task_points: Vec<(String, Vector3<f64>)>,
     /// Keep per-sample data for plots.
     pub keep_samples: bool,
+    /// Point mass at the tool centre point for the torque check, kg.
+    pub payload_kg: f64,
 }
 
 impl Default for Config {
@@ -93,6 +98,7 @@ impl Default for Config {
             range_step: 2f64.to_radians(),
             task_points: Vec::new(),
             keep_samples: false,
+            payload_kg: 0.0,
         }
     }
 }
@@ -168,6 +174,45 @@ pub struct PointResult {
     pub q: Option<Vec<f64>>,
     /// Manipulability there.
     pub manipulability: Option<f64>,
+    /// The static torque of each joint there (gravity and payload), N m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_nm: Option<Vec<f64>>,
+    /// Whether every joint holds that torque within its rated torque. The
+    /// search prefers a solution that does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub within_rated: Option<bool>,
+}
+
+/// One joint's static torque over the sampled joint space.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointTorque {
+    /// Joint instance.
+    pub joint: String,
+    /// Rated (continuous) output torque, N m.
+    pub rated_nm: f64,
+    /// Peak output torque, N m.
+    pub peak_nm: f64,
+    /// The largest static torque found, N m: the sample's largest, refined
+    /// by a local ascent within the limits when it comes within 10 % of
+    /// the rating. A value the joint must hold at `q`, not a bound.
+    pub max_found_nm: f64,
+    /// Where, rad.
+    pub q: Vec<f64>,
+}
+
+/// Static torque feasibility: what each joint must hold still against
+/// gravity and the payload, against its ratings.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TorqueResult {
+    /// The payload at the tool centre point, kg.
+    pub payload_kg: f64,
+    /// Fraction of the samples where some joint needs more than its rated
+    /// torque.
+    pub over_rated_fraction: f64,
+    /// Fraction where some joint needs more than its peak torque.
+    pub over_peak_fraction: f64,
+    /// Per joint.
+    pub joints: Vec<JointTorque>,
 }
 
 /// Task reachability.
@@ -262,6 +307,9 @@ pub struct AssemblyResult {
     pub joint_ranges: Vec<JointRange>,
     /// Task reachability.
     pub task: TaskResult,
+    /// Static torque feasibility.
+    #[serde(default)]
+    pub torque: TorqueResult,
     /// Standard DH table: `[a, alpha, d, theta_offset]` per joint.
     pub dh: Vec<[f64; 4]>,
     /// DH base and tool, row-major 3 x 4 each.
@@ -272,9 +320,26 @@ pub struct AssemblyResult {
     pub verdict: Verdict,
     /// Why.
     pub reasons: Vec<String>,
+    /// What the verdict does not turn on but a user should know (a joint
+    /// over its rated torque in part of the workspace).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// Per-sample data, for plots (empty unless `keep_samples`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub samples: Vec<SamplePoint>,
+}
+
+impl AssemblyResult {
+    /// The reasons, then each warning marked `warning: `, joined by `; `:
+    /// one line for a table cell.
+    pub fn reasons_and_warnings(&self) -> String {
+        self.reasons
+            .iter()
+            .cloned()
+            .chain(self.warnings.iter().map(|w| format!("warning: {w}")))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
 }
 
 fn rows34(p: &mrr_kinematics::Pose) -> [f64; 12] {
@@ -293,6 +358,10 @@ fn line_distance(p: &Vector3<f64>, o: &Vector3<f64>, u: &Vector3<f64>) -> f64 {
     let d = p - o;
     (d - u * u.dot(&d)).norm()
 }
+
+/// The largest payload the torque check takes, kg: ten times the heaviest
+/// module arm's rated load is far past any; a larger figure is a typo.
+pub const MAX_PAYLOAD_KG: f64 = 1000.0;
 
 /// The most memory the per-sample buffers of one assembly may take, bytes
 /// (rayon screens one assembly per core at once).
@@ -343,6 +412,15 @@ impl Config {
                     why: format!("{v} must be a positive number"),
                 });
             }
+        }
+        if !(cfg.payload_kg.is_finite() && (0.0..=MAX_PAYLOAD_KG).contains(&cfg.payload_kg)) {
+            return Err(Error::Config {
+                name: "payload",
+                why: format!(
+                    "{} kg: a payload is a mass from 0 to {MAX_PAYLOAD_KG} kg",
+                    cfg.payload_kg
+                ),
+            });
         }
         if !(cfg.margin.is_finite() && cfg.margin >= 0.0) {
             return Err(Error::Config {
@@ -465,6 +543,100 @@ fn sample_sweep(
     sw
 }
 
+/// Static torque over the Halton sample (the same samples as
+/// [`sample_sweep`]): how often a joint is over its rated or peak torque,
+/// and each joint's largest torque, refined by [`ascend`] where it comes
+/// within 10 % of the rating.
+fn torque_sweep(model: &Model, rigid: &mut Rigid, cfg: &Config) -> TorqueResult {
+    let n = model.dof();
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let (mut q, mut tau) = (vec![0.0; n], vec![0.0; n]);
+    let (mut over_rated, mut over_peak) = (0usize, 0usize);
+    let mut worst = vec![(0.0f64, 0usize); n];
+    for s in 0..cfg.samples {
+        joint_sample(s, &limits, &mut q);
+        rigid.gravity_torques(&q, &mut tau);
+        let mut rated = false;
+        let mut peak = false;
+        for (i, (t, j)) in tau.iter().zip(&model.joints).enumerate() {
+            let t = t.abs();
+            rated |= t > j.effort;
+            peak |= t > j.peak_effort;
+            if t > worst[i].0 {
+                worst[i] = (t, s);
+            }
+        }
+        over_rated += usize::from(rated);
+        over_peak += usize::from(peak);
+    }
+    let joints = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            joint_sample(worst[i].1, &limits, &mut q);
+            let mut max = worst[i].0;
+            if max >= 0.9 * j.effort {
+                max = ascend(rigid, &limits, i, &mut q, &mut tau);
+            }
+            JointTorque {
+                joint: j.name.clone(),
+                rated_nm: j.effort,
+                peak_nm: j.peak_effort,
+                max_found_nm: max,
+                q: q.clone(),
+            }
+        })
+        .collect();
+    let samples = cfg.samples as f64;
+    TorqueResult {
+        payload_kg: cfg.payload_kg,
+        over_rated_fraction: over_rated as f64 / samples,
+        over_peak_fraction: over_peak as f64 / samples,
+        joints,
+    }
+}
+
+/// Joint `j`'s static torque `|g_j(q)|` climbed from `q` by a compass
+/// search within the limits (each coordinate a step either way, the step
+/// halved when neither helps, from 0.05 rad to 1e-7 rad); `q` ends at the
+/// best point, and its torque is returned. A torque the joint must hold
+/// there, and a lower estimate of the largest.
+fn ascend(
+    rigid: &mut Rigid,
+    limits: &[(f64, f64)],
+    j: usize,
+    q: &mut [f64],
+    tau: &mut [f64],
+) -> f64 {
+    rigid.gravity_torques(q, tau);
+    let mut best = tau[j].abs();
+    let mut step = 0.05;
+    while step > 1e-7 {
+        let mut improved = false;
+        for k in 0..q.len() {
+            for dir in [-1.0, 1.0] {
+                let old = q[k];
+                q[k] = (old + dir * step).clamp(limits[k].0, limits[k].1);
+                if q[k] == old {
+                    continue;
+                }
+                rigid.gravity_torques(q, tau);
+                if tau[j].abs() > best {
+                    best = tau[j].abs();
+                    improved = true;
+                } else {
+                    q[k] = old;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    best
+}
+
 /// Screen one assembly (its verdict and class are completed by [`classify`]).
 pub fn screen_assembly(
     asm: &Assembly<'_>,
@@ -492,7 +664,16 @@ pub fn screen_assembly(
         .as_mut()
         .is_some_and(|c| c.check(&model, &zero).is_some());
     let joint_ranges = joint_ranges(&model, collider.as_mut(), home_collides, cfg.range_step);
-    let task_result = reach_task(&model, collider.as_mut(), &cfg.task_points, task);
+    let payload = (cfg.payload_kg > 0.0).then(|| Payload::point(cfg.payload_kg));
+    let mut rigid = Rigid::new(&model, payload.as_ref());
+    let torque = torque_sweep(&model, &mut rigid, cfg);
+    let task_result = reach_task(
+        &model,
+        collider.as_mut(),
+        &mut rigid,
+        &cfg.task_points,
+        task,
+    );
     let dh = DhTable::standard(&model);
     let samples = cfg.samples as f64;
     Ok(AssemblyResult {
@@ -526,6 +707,8 @@ pub fn screen_assembly(
         dh_tool: rows34(&dh.tool),
         verdict: Verdict::Pending,
         reasons: Vec::new(),
+        warnings: Vec::new(),
+        torque,
         samples: sw.kept,
     })
 }
@@ -566,6 +749,7 @@ fn sweep(model: &Model, c: &mut Collider, joint: usize, end: f64, step: f64) -> 
 fn reach_task(
     model: &Model,
     mut collider: Option<&mut Collider>,
+    rigid: &mut Rigid,
     points: &[(String, Vector3<f64>)],
     task: Task,
 ) -> TaskResult {
@@ -577,6 +761,7 @@ fn reach_task(
         damping: 1e-2,
     };
     let (mut q, mut seed) = (vec![0.0; n], vec![0.0; n]);
+    let mut tau = vec![0.0; n];
     let mut jac = Matrix6xX::zeros(n);
     let k = task.rows().min(n);
     let mut sv = vec![0.0; k];
@@ -592,17 +777,22 @@ fn reach_task(
         .sum::<f64>()
         + (tool0 - axes[n - 1].0).norm();
     for (name, p) in points {
-        let mut found = None;
+        // (q, manipulability, static torques, within rated)
+        let mut found: Option<(Vec<f64>, f64, Vec<f64>, bool)> = None;
         if (p - axes[0].0).norm() > bound + 1e-9 {
             out.push(PointResult {
                 name: name.clone(),
                 reachable: false,
                 q: None,
                 manipulability: None,
+                torque_nm: None,
+                within_rated: None,
             });
             continue;
         }
-        // Multi-start from a fixed Halton set of seeds within limits.
+        // Multi-start from a fixed Halton set of seeds within limits: the
+        // first solution whose static torques are within every joint's
+        // rating, else the first solution.
         for s in 0..24 {
             joint_sample(s * 7 + 3, &limits, &mut seed);
             if model
@@ -612,17 +802,38 @@ fn reach_task(
                     .as_deref_mut()
                     .is_none_or(|c| c.check(model, &q).is_none())
             {
-                model.jacobian(&q, &mut jac);
-                singular_values(&jac, task, &mut sv);
-                found = Some((q.clone(), sv.iter().product::<f64>()));
-                break;
+                rigid.gravity_torques(&q, &mut tau);
+                let within = tau
+                    .iter()
+                    .zip(&model.joints)
+                    .all(|(t, j)| t.abs() <= j.effort);
+                if found.is_none() || within {
+                    model.jacobian(&q, &mut jac);
+                    singular_values(&jac, task, &mut sv);
+                    found = Some((q.clone(), sv.iter().product::<f64>(), tau.clone(), within));
+                }
+                if within {
+                    break;
+                }
             }
         }
-        out.push(PointResult {
-            name: name.clone(),
-            reachable: found.is_some(),
-            manipulability: found.as_ref().map(|f| f.1),
-            q: found.map(|f| f.0),
+        out.push(match found {
+            Some((q, w, t, within)) => PointResult {
+                name: name.clone(),
+                reachable: true,
+                q: Some(q),
+                manipulability: Some(w),
+                torque_nm: Some(t),
+                within_rated: Some(within),
+            },
+            None => PointResult {
+                name: name.clone(),
+                reachable: false,
+                q: None,
+                manipulability: None,
+                torque_nm: None,
+                within_rated: None,
+            },
         });
     }
     let reached = out.iter().filter(|p| p.reachable).count();
@@ -698,6 +909,41 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
             reject = true;
             reasons.push(format!("task points unreachable: {}", missed.join(", ")));
         }
+        let over: Vec<&str> = r
+            .task
+            .points
+            .iter()
+            .filter(|p| p.within_rated == Some(false))
+            .map(|p| p.name.as_str())
+            .collect();
+        if !over.is_empty() {
+            reject = true;
+            reasons.push(format!(
+                "torque: no solution found for {} holds the {} kg payload within every joint's rated torque",
+                over.join(", "),
+                r.torque.payload_kg
+            ));
+        }
+        let mut warnings = Vec::new();
+        for j in &r.torque.joints {
+            if j.max_found_nm > j.rated_nm {
+                let limit = if j.max_found_nm > j.peak_nm {
+                    format!("its peak {} N m", j.peak_nm)
+                } else {
+                    format!("its rated {} N m", j.rated_nm)
+                };
+                let q: Vec<String> = j.q.iter().map(|x| format!("{x:.4}")).collect();
+                warnings.push(format!(
+                    "torque: {} needs up to {:.1} N m to hold the {} kg payload, over {limit}, at q = ({}); some joint is over its rating in {:.1} % of the sampled joint space",
+                    j.joint,
+                    j.max_found_nm,
+                    r.torque.payload_kg,
+                    q.join(", "),
+                    100.0 * r.torque.over_rated_fraction
+                ));
+            }
+        }
+        r.warnings = warnings;
         if r.collision_free_fraction < 0.5 {
             reasons.push(format!(
                 "self-collides in {:.0} % of joint space",

@@ -28,6 +28,9 @@ pub struct Settings {
     pub voxel: f64,
     /// Near-singular threshold of the inverse condition number.
     pub near_singular: f64,
+    /// Payload of the torque check, kg.
+    #[serde(default)]
+    pub payload_kg: f64,
     /// Port assemblies of the layout.
     pub count: u64,
 }

@@ -214,6 +214,97 @@ fn task_points_of_the_back_seat_are_reached_only_by_arms_that_can() {
     assert_eq!(rot.task.reachable_fraction, 0.0);
 }
 
+fn back_seat(payload_kg: f64) -> Config {
+    let points = catalog().tasks["back-seat"]
+        .points
+        .iter()
+        .map(|p| (p.name.clone(), p.position))
+        .collect();
+    Config {
+        task_points: points,
+        payload_kg,
+        ..cfg(512)
+    }
+}
+
+fn gravity(m: &Model, payload_kg: f64, q: &[f64]) -> Vec<f64> {
+    let payload = mrr_dynamics::Payload::point(payload_kg);
+    let mut tau = vec![0.0; m.dof()];
+    mrr_dynamics::Rigid::new(m, Some(&payload)).gravity_torques(q, &mut tau);
+    tau
+}
+
+/// The thesis arm with its 13.6 kg wrist: every back-seat solution holds
+/// within the medium shoulder's rated 196 N m (159.5 to 184.7 N m), so it
+/// is accepted; near the limit of its range the shoulder needs 200.3 N m
+/// (q = (0, 1.1344, 0.45) by `mrr dynamics`), which is a warning.
+#[test]
+fn the_thesis_arm_with_its_wrist_is_accepted_and_warned_of_its_shoulder_torque() {
+    let asm = resolve(catalog(), "thesis:AA-RR-RR").unwrap();
+    let m = Model::new(&asm).unwrap();
+    let mut r = vec![screen_assembly(&asm, 0, &back_seat(13.6)).unwrap()];
+    classify(&mut r);
+    let r = &r[0];
+    assert_eq!(r.verdict, mrr_screening::Verdict::Accept, "{:?}", r.reasons);
+    for p in &r.task.points {
+        assert_eq!(p.within_rated, Some(true), "{}", p.name);
+        let t = p.torque_nm.as_ref().unwrap();
+        // The torques reported are the dynamics' at the solution reported.
+        let g = gravity(&m, 13.6, p.q.as_ref().unwrap());
+        assert!(t.iter().zip(&g).all(|(a, b)| (a - b).abs() < 1e-9));
+        assert!((159.0..=185.0).contains(&t[1].abs()), "{}: {t:?}", p.name);
+    }
+    let j2 = &r.torque.joints[1];
+    assert_eq!((j2.joint.as_str(), j2.rated_nm), ("j2", 196.0));
+    // The search reaches at least the known point's torque, and what it
+    // reports is the torque at the q it reports.
+    let known = gravity(&m, 13.6, &[0.0, 1.1344, 0.45])[1].abs();
+    assert!(known > 200.0, "{known}");
+    assert!(
+        j2.max_found_nm >= known - 1e-6,
+        "{} < {known}",
+        j2.max_found_nm
+    );
+    let at = gravity(&m, 13.6, &j2.q)[1].abs();
+    assert!((at - j2.max_found_nm).abs() < 1e-9);
+    assert!(
+        m.limits()
+            .zip(&j2.q)
+            .all(|((lo, hi), q)| (lo..=hi).contains(q))
+    );
+    assert!(r.torque.over_rated_fraction > 0.0 && r.torque.over_rated_fraction < 0.1);
+    assert_eq!(r.warnings.len(), 1, "{:?}", r.warnings);
+    assert!(
+        r.warnings[0].contains("torque") && r.warnings[0].contains("j2"),
+        "{}",
+        r.warnings[0]
+    );
+    // Without the payload nothing is near its rating.
+    let mut bare = vec![screen_assembly(&asm, 0, &back_seat(0.0)).unwrap()];
+    classify(&mut bare);
+    assert!(bare[0].warnings.is_empty(), "{:?}", bare[0].warnings);
+}
+
+/// A payload no back-seat solution can hold rejects the arm, for torque.
+#[test]
+fn a_payload_over_the_shoulders_rating_at_every_task_solution_rejects_for_torque() {
+    let asm = resolve(catalog(), "thesis:AA-RR-RR").unwrap();
+    let mut r = vec![screen_assembly(&asm, 0, &back_seat(25.0)).unwrap()];
+    classify(&mut r);
+    let r = &r[0];
+    assert_eq!(r.verdict, mrr_screening::Verdict::Reject);
+    assert!(
+        r.reasons.iter().any(|x| x.contains("torque")),
+        "{:?}",
+        r.reasons
+    );
+    assert!(r.task.points.iter().all(|p| p.within_rated == Some(false)));
+    for bad in [-1.0, f64::NAN, 1e6] {
+        let e = screen_assembly(&asm, 0, &back_seat(bad)).unwrap_err();
+        assert!(e.to_string().contains("payload"), "{e}");
+    }
+}
+
 fn puma_model_q(q: &[f64]) -> Vector3<f64> {
     puma().tool_pose(q).pos
 }
