@@ -183,6 +183,19 @@ pub struct PointResult {
     pub within_rated: Option<bool>,
 }
 
+impl PointResult {
+    fn unreached(name: &str) -> Self {
+        PointResult {
+            name: name.to_owned(),
+            reachable: false,
+            q: None,
+            manipulability: None,
+            torque_nm: None,
+            within_rated: None,
+        }
+    }
+}
+
 /// One joint's static torque over the sampled joint space.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointTorque {
@@ -780,14 +793,7 @@ fn reach_task(
         // (q, manipulability, static torques, within rated)
         let mut found: Option<(Vec<f64>, f64, Vec<f64>, bool)> = None;
         if (p - axes[0].0).norm() > bound + 1e-9 {
-            out.push(PointResult {
-                name: name.clone(),
-                reachable: false,
-                q: None,
-                manipulability: None,
-                torque_nm: None,
-                within_rated: None,
-            });
+            out.push(PointResult::unreached(name));
             continue;
         }
         // Multi-start from a fixed Halton set of seeds within limits: the
@@ -826,14 +832,7 @@ fn reach_task(
                 torque_nm: Some(t),
                 within_rated: Some(within),
             },
-            None => PointResult {
-                name: name.clone(),
-                reachable: false,
-                q: None,
-                manipulability: None,
-                torque_nm: None,
-                within_rated: None,
-            },
+            None => PointResult::unreached(name),
         });
     }
     let reached = out.iter().filter(|p| p.reachable).count();
