@@ -101,6 +101,16 @@ pub struct Collider {
     world: Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)>,
 }
 
+/// The contacts at one pose, each kind checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contacts {
+    /// The part deepest below the floor (an index into `Model::parts`)
+    /// and how deep, m.
+    pub floor: Option<(usize, f64)>,
+    /// The first pair of parts that meet.
+    pub parts: Option<(usize, usize)>,
+}
+
 /// What collided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Hit {
@@ -188,33 +198,63 @@ impl Collider {
         self.pairs.len()
     }
 
-    /// The first collision at `q`, if any.
+    /// The first collision at `q`, if any: the floor first, then pairs of
+    /// parts.
     pub fn check(&mut self, model: &Model, q: &[f64]) -> Option<Hit> {
+        self.place(model, q);
+        if let Some(k) = (0..self.items.len()).find(|&k| self.below_floor(k) > 0.0) {
+            return Some(Hit::Ground(self.items[k].part));
+        }
+        self.meeting_parts().map(|(a, b)| Hit::Parts(a, b))
+    }
+
+    /// Both kinds of contact at `q`, each checked: the part deepest below
+    /// the floor with its depth (m), and the first pair of parts that meet.
+    pub fn contacts(&mut self, model: &Model, q: &[f64]) -> Contacts {
+        self.place(model, q);
+        let floor = (0..self.items.len())
+            .map(|k| (self.items[k].part, self.below_floor(k)))
+            .filter(|(_, d)| *d > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        Contacts {
+            floor,
+            parts: self.meeting_parts(),
+        }
+    }
+
+    /// Every shape's centre and axes in the root frame at `q`.
+    fn place(&mut self, model: &Model, q: &[f64]) {
         model.part_poses(q, &mut self.frames, &mut self.parts);
         for (w, it) in self.world.iter_mut().zip(&self.items) {
             let p = &self.parts[it.part];
             *w = (p.transform_point(&it.center), p.rot);
         }
-        for (k, it) in self.items.iter().enumerate() {
-            if it.body == 0 {
-                continue;
-            }
-            let (c, r) = &self.world[k];
-            let z = r.row(2);
-            let depth = match &it.geom {
-                // Lowest point: the axis ends, pushed down by the rim.
-                Geom::Cylinder { radius, half, .. } => {
-                    let az = z[2];
-                    half * az.abs() + radius * (1.0 - az * az).max(0.0).sqrt()
-                }
-                Geom::Cuboid { half, .. } => {
-                    half.x * z[0].abs() + half.y * z[1].abs() + half.z * z[2].abs()
-                }
-            };
-            if c.z - depth < 0.0 {
-                return Some(Hit::Ground(it.part));
-            }
+    }
+
+    /// How far shape `k`'s lowest point is below the floor z = 0 (m;
+    /// negative above it, and never for the base's parts).
+    fn below_floor(&self, k: usize) -> f64 {
+        let it = &self.items[k];
+        if it.body == 0 {
+            return f64::NEG_INFINITY;
         }
+        let (c, r) = &self.world[k];
+        let z = r.row(2);
+        let depth = match &it.geom {
+            // Lowest point: the axis ends, pushed down by the rim.
+            Geom::Cylinder { radius, half, .. } => {
+                let az = z[2];
+                half * az.abs() + radius * (1.0 - az * az).max(0.0).sqrt()
+            }
+            Geom::Cuboid { half, .. } => {
+                half.x * z[0].abs() + half.y * z[1].abs() + half.z * z[2].abs()
+            }
+        };
+        depth - c.z
+    }
+
+    /// The first pair of parts (indices into `Model::parts`) that meet.
+    fn meeting_parts(&self) -> Option<(usize, usize)> {
         for &(a, b) in &self.pairs {
             let ((ca, ra), (cb, rb)) = (&self.world[a], &self.world[b]);
             let (ia, ib) = (&self.items[a], &self.items[b]);
@@ -232,7 +272,7 @@ impl Collider {
                 .map(|r| r.intersecting)
                 .unwrap_or(false);
             if hit {
-                return Some(Hit::Parts(self.items[a].part, self.items[b].part));
+                return Some((ia.part, ib.part));
             }
         }
         None

@@ -25,7 +25,7 @@ mod collide;
 pub mod shard;
 mod singular;
 
-pub use collide::{Collider, DEFAULT_MARGIN, Hit};
+pub use collide::{Collider, Contacts, DEFAULT_MARGIN, Hit};
 pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 
@@ -196,6 +196,15 @@ impl PointResult {
     }
 }
 
+/// A part below the floor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorContact {
+    /// The part.
+    pub part: String,
+    /// How far its lowest point is below the floor, m.
+    pub depth_m: f64,
+}
+
 /// One joint's static torque over the sampled joint space.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointTorque {
@@ -312,10 +321,23 @@ pub struct AssemblyResult {
     pub workspace_volume: f64,
     /// Voxel edge, m.
     pub voxel: f64,
-    /// Fraction of samples without self-collision (1 when not checked).
+    /// Fraction of samples without contact, with the floor or between
+    /// parts (1 when not checked).
     pub collision_free_fraction: f64,
-    /// Whether the home pose collides.
+    /// Fraction of samples with a part below the floor (0 when not checked).
+    #[serde(default)]
+    pub floor_contact_fraction: f64,
+    /// Fraction of samples where two parts meet (0 when not checked).
+    #[serde(default)]
+    pub self_collision_fraction: f64,
+    /// Whether the home pose collides (with the floor or itself).
     pub home_collides: bool,
+    /// At home, the part deepest below the floor and how deep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub home_floor: Option<FloorContact>,
+    /// At home, the first two parts that meet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub home_parts: Option<[String; 2]>,
     /// Per-joint ranges.
     pub joint_ranges: Vec<JointRange>,
     /// Task reachability.
@@ -483,6 +505,8 @@ struct SampleSweep {
     task_rank: usize,
     near: usize,
     free: usize,
+    floor: usize,
+    parts: usize,
     reach: f64,
     voxels: HashSet<[i64; 3]>,
     kept: Vec<SamplePoint>,
@@ -514,6 +538,8 @@ fn sample_sweep(
         task_rank: 0,
         near: 0,
         free: 0,
+        floor: 0,
+        parts: 0,
         reach: 0.0,
         voxels: HashSet::with_capacity(cfg.samples),
         kept: Vec::new(),
@@ -538,12 +564,13 @@ fn sample_sweep(
         sw.reach = sw.reach.max(line_distance(&tool.pos, &o1, &u1));
         sw.voxels
             .insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
-        let is_free = collider
-            .as_deref_mut()
-            .is_none_or(|c| c.check(model, &q).is_none());
-        if is_free {
-            sw.free += 1;
-        }
+        let contacts = collider.as_deref_mut().map(|c| c.contacts(model, &q));
+        let (floor, parts) =
+            contacts.map_or((false, false), |c| (c.floor.is_some(), c.parts.is_some()));
+        sw.floor += usize::from(floor);
+        sw.parts += usize::from(parts);
+        let is_free = !(floor || parts);
+        sw.free += usize::from(is_free);
         if cfg.keep_samples {
             sw.kept.push(SamplePoint {
                 tool: [tool.pos.x, tool.pos.y, tool.pos.z],
@@ -673,9 +700,15 @@ pub fn screen_assembly(
     let mut collider = cfg.collision.then(|| Collider::new(&model, cfg.margin));
     let mut sw = sample_sweep(&model, task, cfg, collider.as_mut());
     let zero = vec![0.0; n];
-    let home_collides = collider
-        .as_mut()
-        .is_some_and(|c| c.check(&model, &zero).is_some());
+    let home = collider.as_mut().map(|c| c.contacts(&model, &zero));
+    let home_floor = home.and_then(|h| h.floor).map(|(p, depth)| FloorContact {
+        part: model.parts[p].name.clone(),
+        depth_m: depth,
+    });
+    let home_parts = home
+        .and_then(|h| h.parts)
+        .map(|(a, b)| [model.parts[a].name.clone(), model.parts[b].name.clone()]);
+    let home_collides = home_floor.is_some() || home_parts.is_some();
     let joint_ranges = joint_ranges(&model, collider.as_mut(), home_collides, cfg.range_step);
     let payload = (cfg.payload_kg > 0.0).then(|| Payload::point(cfg.payload_kg));
     let mut rigid = Rigid::new(&model, payload.as_ref());
@@ -708,7 +741,11 @@ pub fn screen_assembly(
         workspace_volume: sw.voxels.len() as f64 * cfg.voxel.powi(3),
         voxel: cfg.voxel,
         collision_free_fraction: sw.free as f64 / samples,
+        floor_contact_fraction: sw.floor as f64 / samples,
+        self_collision_fraction: sw.parts as f64 / samples,
         home_collides,
+        home_floor,
+        home_parts,
         joint_ranges,
         task: task_result,
         dh: dh
@@ -893,9 +930,17 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
                 r.task_rank, r.generic_rank
             ));
         }
-        if r.home_collides {
+        if let Some(f) = &r.home_floor {
             reject = true;
-            reasons.push("self-collision at the home pose".into());
+            reasons.push(format!(
+                "hits the floor at the home pose: {} reaches {:.0} mm below it",
+                f.part,
+                1e3 * f.depth_m
+            ));
+        }
+        if let Some([a, b]) = &r.home_parts {
+            reject = true;
+            reasons.push(format!("self-collision at the home pose: {a} meets {b}"));
         }
         let missed: Vec<&str> = r
             .task
@@ -943,10 +988,16 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
             }
         }
         r.warnings = warnings;
-        if r.collision_free_fraction < 0.5 {
+        if r.floor_contact_fraction > 0.5 {
+            reasons.push(format!(
+                "hits the floor in {:.0} % of joint space",
+                100.0 * r.floor_contact_fraction
+            ));
+        }
+        if r.self_collision_fraction > 0.5 {
             reasons.push(format!(
                 "self-collides in {:.0} % of joint space",
-                100.0 * (1.0 - r.collision_free_fraction)
+                100.0 * r.self_collision_fraction
             ));
         }
         let duplicate = r.equivalence_class != r.id;

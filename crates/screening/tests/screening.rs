@@ -314,3 +314,37 @@ fn rank_counts_singular_values_above_the_tolerance() {
     assert_eq!(rank(&[1.0, 0.5, 1e-9], 1e-6), 2);
     assert_eq!(rank(&[0.0, 0.0], 1e-6), 0);
 }
+
+/// Floor contact is its own reason, with the part and the depth: the
+/// thesis's AR-AR-* arms hang their forearm through the floor at key twist
+/// 0, and no two parts of any thesis assembly meet (an independent check
+/// with another collision library on the same geometry found none).
+#[test]
+fn floor_contact_is_its_own_reason_and_no_thesis_parts_meet() {
+    let e = Enumeration::new(catalog(), "thesis").unwrap();
+    let mut r = screen_range(&e, 0..e.len(), &cfg(128), &|| {}).unwrap();
+    classify(&mut r);
+    for a in &r {
+        assert_eq!(a.self_collision_fraction, 0.0, "{}", a.id);
+        assert!(a.home_parts.is_none(), "{}", a.id);
+        assert!(
+            !a.reasons.iter().any(|x| x.contains("self-coll")),
+            "{}: {:?}",
+            a.id,
+            a.reasons
+        );
+        assert_eq!(a.home_collides, a.home_floor.is_some());
+        let free = 1.0 - a.floor_contact_fraction;
+        assert!((a.collision_free_fraction - free).abs() < 1e-12, "{}", a.id);
+    }
+    for a in r.iter().filter(|a| a.id.starts_with("thesis:AR-AR-")) {
+        let f = a.home_floor.as_ref().expect("below the floor at home");
+        assert!((0.3..0.6).contains(&f.depth_m), "{}: {f:?}", a.id);
+        let why = a
+            .reasons
+            .iter()
+            .find(|x| x.starts_with("hits the floor at the home pose"));
+        let why = why.unwrap_or_else(|| panic!("{}: {:?}", a.id, a.reasons));
+        assert!(why.contains(&f.part) && why.contains("mm below"), "{why}");
+    }
+}
