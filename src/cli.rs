@@ -77,6 +77,10 @@ pub enum Command {
     Control(cmd::control::Args),
     /// Write an assembly's URDF.
     Urdf(cmd::urdf::Args),
+    /// Write a ROS 2 description package for an assembly: URDF with
+    /// ros2_control, SRDF, controllers, joint limits, launch file, and for
+    /// CANopen hardware the bus description and the drives' EDS files.
+    Ros2(cmd::ros2::Args),
 }
 
 impl Cli {
@@ -101,6 +105,7 @@ impl Cli {
             Command::Drive(a) => cmd::drive::run(g, cat, a),
             Command::Control(a) => cmd::control::run(g, a),
             Command::Urdf(a) => cmd::urdf::run(g, cat, a),
+            Command::Ros2(a) => cmd::ros2::run(g, cat, a),
         }
     }
 }

@@ -15,4 +15,5 @@ mod dynamics_cli;
 mod examples;
 mod experiment_cli;
 mod pipeline_fuzz;
+mod ros2;
 mod screen_cli;

@@ -121,9 +121,7 @@ fn eds(
         .joint
         .as_ref()
         .ok_or_else(|| anyhow!("--joint: `{joint}` is not a joint module"))?;
-    let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
-    let od = mrr_canopen::od::drive_dictionary(node, rated_mnm);
-    let eds = od.eds(&format!("mrr emulated CiA 402 drive for `{joint}`"), "mrr");
+    let eds = mrr_nodes::drive_eds(node, joint, spec);
     to_file_or_stdout(output, &eds)
 }
 

@@ -13,6 +13,7 @@ pub mod enumerate;
 pub mod experiment;
 pub mod fk;
 pub mod jacobian;
+pub mod ros2;
 pub mod screen;
 pub mod simulate;
 pub mod urdf;

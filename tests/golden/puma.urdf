@@ -1,4 +1,14 @@
+<?xml version="1.0" encoding="utf-8"?>
 <robot name="puma">
+  <material name="housing">
+    <color rgba="0.75 0.75 0.78 1"/>
+  </material>
+  <material name="rotor">
+    <color rgba="0.25 0.25 0.3 1"/>
+  </material>
+  <material name="link">
+    <color rgba="0.85 0.6 0.2 1"/>
+  </material>
   <link name="base">
     <inertial>
       <origin xyz="0 0 0.015" rpy="0 0 0"/>
@@ -239,19 +249,11 @@
       </geometry>
     </collision>
   </link>
-  <link name="tcp">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
-    </inertial>
-  </link>
+  <link name="tcp"/>
   <joint name="base_to_j1_stator" type="fixed">
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <parent link="base"/>
     <child link="j1_stator"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="j1" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -259,20 +261,17 @@
     <child link="j1_rotor"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.141592653589793" upper="3.141592653589793" effort="408" velocity="2.617993877991494"/>
+    <dynamics damping="115.2" friction="13.5"/>
   </joint>
   <joint name="j1_rotor_to_l1" type="fixed">
     <origin xyz="0 0 0.4" rpy="0 0 0"/>
     <parent link="j1_rotor"/>
     <child link="l1"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="l1_to_j2_stator" type="fixed">
     <origin xyz="-0.14999999999999997 0 0.3350000000000001" rpy="0 1.5707963267948963 0"/>
     <parent link="l1"/>
     <child link="j2_stator"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="j2" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -280,27 +279,22 @@
     <child link="j2_rotor"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.1344640137963142" upper="1.1344640137963142" effort="196" velocity="3.141592653589793"/>
+    <dynamics damping="43.900000000000006" friction="5.62"/>
   </joint>
   <joint name="j2_rotor_to_j2_bracket" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="j2_rotor"/>
     <child link="j2_bracket"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="j2_rotor_to_l2" type="fixed">
     <origin xyz="-0.09999999999999998 0 0.15" rpy="0 -1.5707963267948963 0"/>
     <parent link="j2_rotor"/>
     <child link="l2"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="l2_to_j3_stator" type="fixed">
     <origin xyz="-0.10499999999999997 0 0.5200000000000001" rpy="0 1.5707963267948963 0"/>
     <parent link="l2"/>
     <child link="j3_stator"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="j3" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -308,35 +302,21 @@
     <child link="j3_rotor"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.1344640137963142" upper="1.1344640137963142" effort="81" velocity="3.665191429188092"/>
+    <dynamics damping="22.700000000000003" friction="2.87"/>
   </joint>
   <joint name="j3_rotor_to_j3_bracket" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="j3_rotor"/>
     <child link="j3_bracket"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="j3_rotor_to_tool" type="fixed">
     <origin xyz="-0.07499999999999996 0 0.105" rpy="0 -1.5707963267948963 0"/>
     <parent link="j3_rotor"/>
     <child link="tool"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
   <joint name="tool_to_tcp" type="fixed">
     <origin xyz="0 0 0.27" rpy="0 0 0"/>
     <parent link="tool"/>
     <child link="tcp"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="0" upper="0" effort="0" velocity="0"/>
   </joint>
-  <material name="housing">
-    <color rgba="0.75 0.75 0.78 1"/>
-  </material>
-  <material name="rotor">
-    <color rgba="0.25 0.25 0.3 1"/>
-  </material>
-  <material name="link">
-    <color rgba="0.85 0.6 0.2 1"/>
-  </material>
 </robot>

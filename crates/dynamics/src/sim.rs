@@ -31,12 +31,17 @@ pub struct SensorConfig {
     pub noise_std: f64,
 }
 
+impl SensorConfig {
+    /// The default motor encoder's counts per revolution (20 bits).
+    pub const DEFAULT_MOTOR_COUNTS_PER_REV: u32 = 1 << 20;
+}
+
 impl Default for SensorConfig {
     /// assumed: a 20-bit motor encoder (AKM motors ship with high-resolution
     /// feedback; the thesis does not say which), no link encoder, no noise.
     fn default() -> Self {
         SensorConfig {
-            motor_counts_per_rev: 1 << 20,
+            motor_counts_per_rev: Self::DEFAULT_MOTOR_COUNTS_PER_REV,
             link_counts_per_rev: None,
             noise_std: 0.0,
         }

@@ -129,6 +129,13 @@ pub struct Joint {
     pub peak_effort: f64,
     /// Rated output speed, rad/s (URDF velocity).
     pub velocity: f64,
+    /// Viscous friction referred to the output, N m s/rad: the harmonic
+    /// drive's output-side F_ld plus the motor's F_md through the gear,
+    /// N^2 F_md (URDF dynamics damping).
+    pub damping: f64,
+    /// Coulomb friction referred to the output, N m: F_ls + N F_ms (URDF
+    /// dynamics friction).
+    pub friction: f64,
 }
 
 /// The kinematic and mass model of a serial assembly.
@@ -325,6 +332,9 @@ impl Walk {
             effort: spec.output.rated_torque,
             peak_effort: spec.output.peak_torque,
             velocity: spec.output.rated_speed,
+            damping: spec.drive.viscous_friction
+                + spec.drive.ratio * spec.drive.ratio * spec.motor.viscous_friction,
+            friction: spec.drive.coulomb_friction + spec.drive.ratio * spec.motor.coulomb_friction,
         });
         self.origins.push(JointOrigin::new(
             self.body_world[at.body].inverse() * at.world,

@@ -53,6 +53,9 @@ pub struct DriveNode {
     fresh: bool,
     fresh_at: f64,
     last_sync: f64,
+    /// The SYNC time and motor position (counts) of the last sample, from
+    /// which 0x606C is differenced.
+    sampled: Option<(f64, i64)>,
     stale: u64,
     missed: u32,
     missed_limit: u32,
@@ -78,6 +81,7 @@ impl DriveNode {
             fresh: false,
             fresh_at: 0.0,
             last_sync: 0.0,
+            sampled: None,
             stale: 0,
             missed: 0,
             missed_limit: MISSED_LIMIT,
@@ -257,6 +261,17 @@ impl DriveNode {
         // samples: outside them, quick stop before the end stop, with an
         // EMCY saying why; no torque from this SYNC on.
         let counts = (motor_angle * self.counts_per_rad).round() as i64;
+        // Velocity actual value (0x606C), counts/s: the encoder differenced
+        // between SYNCs, as a drive estimates it; 0 at the first sample.
+        let velocity = match self.sampled {
+            Some((t, c)) if now > t => (counts - c) as f64 / (now - t),
+            _ => 0.0,
+        };
+        self.sampled = Some((now, counts));
+        let velocity = velocity
+            .round()
+            .clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32;
+        self.od.set(0x606C, 0, velocity as u32);
         let limit = |sub| i64::from(self.od.get(0x607D, sub).map_or(0, |e| e.value) as i32);
         if self.cia402.torque_enabled() && (counts < limit(1) || counts > limit(2)) {
             self.control(mrr_canopen::cia402::controlword::QUICK_STOP);

@@ -143,3 +143,18 @@ pub fn drive_velocity_noise(rate_hz: f64) -> mrr_control::VelocityNoise {
         noise_std: s.noise_std,
     }
 }
+
+/// Encoder counts per motor revolution of the emulated drives (0x608F:1):
+/// the plant's motor encoder.
+pub const MOTOR_COUNTS_PER_REV: u32 = mrr_dynamics::SensorConfig::DEFAULT_MOTOR_COUNTS_PER_REV;
+
+/// The emulated drives' heartbeat period (0x1017), ms.
+pub const HEARTBEAT_MS: u16 = (HEARTBEAT_S * 1000.0) as u16;
+
+/// The EDS file (CiA 306) of the emulated drive for catalog joint module
+/// `module` at node `node`: its motor's rated torque in 0x6076.
+pub fn drive_eds(node: u8, module: &str, spec: &mrr_catalog::JointSpec) -> String {
+    let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
+    mrr_canopen::od::drive_dictionary(node, rated_mnm)
+        .eds(&format!("mrr emulated CiA 402 drive for `{module}`"), "mrr")
+}

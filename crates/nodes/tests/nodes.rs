@@ -763,3 +763,31 @@ fn a_trajectory_past_a_joint_range_stops_at_the_software_limit() {
     let desired = 70.0 * (std::f64::consts::TAU * (reaction.at - r.boot_s) / 20.0).sin();
     assert!((60.0..65.0).contains(&desired), "tripped at {desired} deg");
 }
+
+#[test]
+fn the_drive_reports_its_velocity_as_the_encoder_differenced_between_syncs() {
+    // 0x606C in counts/s: a motor turning at 3 rad/s, sampled at SYNCs 2 ms
+    // apart by a 2^16-count encoder, reads 3 * 2^16 / 2 pi counts/s (to the
+    // one-count quantisation over 2 ms, 500 counts/s).
+    let mut d = mrr_nodes::DriveNode::new(1, 2.0, 1 << 16);
+    d.nmt = mrr_nodes::Nmt::Operational;
+    let f = mrr_canopen::CanFrame::standard(0x080, &[]).unwrap();
+    let mut out = Vec::new();
+    let read = |d: &mrr_nodes::DriveNode| d.od.get(0x606C, 0).unwrap().value as i32;
+    d.receive(&f, 0.010, (0.2, 0.0), &mut out);
+    assert_eq!(read(&d), 0, "no velocity before a second sample");
+    for k in 1..5 {
+        let t = 0.010 + 0.002 * f64::from(k);
+        d.receive(&f, t, (0.2 + 3.0 * (t - 0.010), 0.0), &mut out);
+        let want = 3.0 * 65536.0 / std::f64::consts::TAU;
+        assert!(
+            (f64::from(read(&d)) - want).abs() <= 500.0,
+            "{} vs {want}",
+            read(&d)
+        );
+    }
+    // Standing still reads zero.
+    d.receive(&f, 0.030, (0.2 + 3.0 * 0.008, 0.0), &mut out);
+    d.receive(&f, 0.032, (0.2 + 3.0 * 0.008, 0.0), &mut out);
+    assert_eq!(read(&d), 0);
+}

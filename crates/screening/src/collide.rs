@@ -123,6 +123,18 @@ pub enum Hit {
 impl Collider {
     /// The collision model of `model`, shapes shrunk by `margin`.
     pub fn new(model: &Model, margin: f64) -> Self {
+        let joined = |a: usize, b: usize| {
+            model.parts[a].parent == Some(b) || model.parts[b].parent == Some(a)
+        };
+        Self::with_pairs(model, margin, &|a, b| {
+            model.parts[a].body != model.parts[b].body && !joined(a, b)
+        })
+    }
+
+    /// The collision model of `model`, shapes shrunk by `margin` (a
+    /// negative margin pads them), testing the pairs of parts (indices
+    /// into `Model::parts`, with geometry) that `keep` accepts.
+    pub fn with_pairs(model: &Model, margin: f64, keep: &dyn Fn(usize, usize) -> bool) -> Self {
         let mut items = Vec::new();
         for (k, p) in model.parts.iter().enumerate() {
             let Some(g) = &p.geometry else { continue };
@@ -172,14 +184,10 @@ impl Collider {
                 geom,
             });
         }
-        let joined = |a: usize, b: usize| {
-            model.parts[a].parent == Some(b) || model.parts[b].parent == Some(a)
-        };
         let mut pairs = Vec::new();
         for a in 0..items.len() {
             for b in a + 1..items.len() {
-                let (pa, pb) = (items[a].part, items[b].part);
-                if items[a].body != items[b].body && !joined(pa, pb) {
+                if keep(items[a].part, items[b].part) {
                     pairs.push((a, b));
                 }
             }
@@ -255,27 +263,45 @@ impl Collider {
 
     /// The first pair of parts (indices into `Model::parts`) that meet.
     fn meeting_parts(&self) -> Option<(usize, usize)> {
-        for &(a, b) in &self.pairs {
-            let ((ca, ra), (cb, rb)) = (&self.world[a], &self.world[b]);
-            let (ia, ib) = (&self.items[a], &self.items[b]);
-            let rr = ia.radius + ib.radius;
-            // Broad phase: bounding spheres, then bounding capsules.
-            let s = ia.sphere + ib.sphere;
-            if (ca - cb).norm_squared() > s * s {
-                continue;
-            }
-            if segment_distance(ca, &(ra * ia.axis * ia.half), cb, &(rb * ib.axis * ib.half)) > rr {
-                continue;
-            }
-            let (pa, pb) = (self.parry_pose(a), self.parry_pose(b));
-            let hit = intersection_test(&pa, self.shape(a), &pb, self.shape(b))
-                .map(|r| r.intersecting)
-                .unwrap_or(false);
-            if hit {
-                return Some((ia.part, ib.part));
-            }
+        self.pairs
+            .iter()
+            .find(|&&(a, b)| self.meet(a, b))
+            .map(|&(a, b)| (self.items[a].part, self.items[b].part))
+    }
+
+    /// The pairs of parts tested, as indices into `Model::parts`.
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.pairs
+            .iter()
+            .map(|&(a, b)| (self.items[a].part, self.items[b].part))
+    }
+
+    /// Whether each tested pair (in the order of [`Collider::pairs`]) whose
+    /// `check` entry is true meets at `q`; the others are left false.
+    pub fn meeting_pairs(&mut self, model: &Model, q: &[f64], check: &[bool], out: &mut [bool]) {
+        self.place(model, q);
+        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+            out[k] = check[k] && self.meet(a, b);
         }
-        None
+    }
+
+    /// Whether shapes `a` and `b` (indices into the items) meet as placed.
+    fn meet(&self, a: usize, b: usize) -> bool {
+        let ((ca, ra), (cb, rb)) = (&self.world[a], &self.world[b]);
+        let (ia, ib) = (&self.items[a], &self.items[b]);
+        let rr = ia.radius + ib.radius;
+        // Broad phase: bounding spheres, then bounding capsules.
+        let s = ia.sphere + ib.sphere;
+        if (ca - cb).norm_squared() > s * s {
+            return false;
+        }
+        if segment_distance(ca, &(ra * ia.axis * ia.half), cb, &(rb * ib.axis * ib.half)) > rr {
+            return false;
+        }
+        let (pa, pb) = (self.parry_pose(a), self.parry_pose(b));
+        intersection_test(&pa, self.shape(a), &pb, self.shape(b))
+            .map(|r| r.intersecting)
+            .unwrap_or(false)
     }
 
     fn shape(&self, k: usize) -> &dyn PShape {
@@ -300,5 +326,124 @@ impl Collider {
             Vec3::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]),
         );
         PPose::from_parts(Vec3::new(c.x, c.y, c.z), Rot3::from_mat3(&m))
+    }
+}
+
+/// Why a pair of parts need not be checked for collision, as MoveIt Setup
+/// Assistant decides it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairReason {
+    /// Joined directly, or through parts without geometry.
+    Adjacent,
+    /// In collision at the home pose (q = 0, within the limits).
+    Default,
+    /// In collision at none of the samples.
+    Never,
+}
+
+/// The pairs of parts whose collision checks a planner may skip.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CollisionMatrix {
+    /// Pairs of parts (indices into `Model::parts`, the lower first) with
+    /// their reasons, in part order.
+    pub pairs: Vec<(usize, usize, PairReason)>,
+    /// Pairs of parts with geometry in all.
+    pub total: usize,
+    /// Joint-space samples drawn.
+    pub samples: usize,
+    /// Their seed.
+    pub seed: u64,
+    /// How far every shape was padded, m.
+    pub padding: f64,
+}
+
+/// MoveIt Setup Assistant's disabled-collision pairs, from our collision
+/// model: every pair of parts with geometry is **adjacent** when joined
+/// directly or through parts without geometry, **default** when it meets
+/// at the home pose, **never** when it meets at none of `samples` uniform
+/// joint-space samples (ChaCha8 from `seed`); every other pair stays
+/// checked. Shapes are padded by `padding` (m) on every side, so a pair
+/// called "never" kept at least twice that apart in every sample, and
+/// parts that touch by design (mated faces on one body) are "default".
+pub fn collision_matrix(model: &Model, samples: usize, seed: u64, padding: f64) -> CollisionMatrix {
+    use rand::{RngExt, SeedableRng};
+    let n = model.parts.len();
+    let has = |k: usize| model.parts[k].geometry.is_some();
+    // Neighbours in the part tree, then adjacency through parts without
+    // geometry (MoveIt's connection graph does the same).
+    let mut nb = vec![Vec::new(); n];
+    for (k, p) in model.parts.iter().enumerate() {
+        if let Some(q) = p.parent {
+            nb[k].push(q);
+            nb[q].push(k);
+        }
+    }
+    let mut adjacent = vec![vec![false; n]; n];
+    for a in (0..n).filter(|&a| has(a)) {
+        let (mut stack, mut seen) = (nb[a].clone(), vec![false; n]);
+        seen[a] = true;
+        while let Some(k) = stack.pop() {
+            if std::mem::replace(&mut seen[k], true) {
+                continue;
+            }
+            if has(k) {
+                adjacent[a][k] = true;
+            } else {
+                stack.extend(nb[k].iter().copied());
+            }
+        }
+    }
+    let mut c = Collider::with_pairs(model, -padding, &|a, b| !adjacent[a][b]);
+    let tested: Vec<(usize, usize)> = c.pairs().collect();
+    let mut pairs: Vec<(usize, usize, PairReason)> = Vec::new();
+    for a in (0..n).filter(|&a| has(a)) {
+        for b in (a + 1..n).filter(|&b| has(b) && adjacent[a][b]) {
+            pairs.push((a, b, PairReason::Adjacent));
+        }
+    }
+    let home: Vec<f64> = model
+        .joints
+        .iter()
+        .map(|j| 0.0_f64.clamp(j.lower, j.upper))
+        .collect();
+    let mut hit = vec![false; tested.len()];
+    c.meeting_pairs(model, &home, &vec![true; tested.len()], &mut hit);
+    // Candidates for "never": the pairs apart at home, until one meets.
+    let mut never: Vec<bool> = hit.iter().map(|h| !h).collect();
+    for (k, &(a, b)) in tested.iter().enumerate() {
+        if hit[k] {
+            pairs.push((a, b, PairReason::Default));
+        }
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut q = vec![0.0; model.dof()];
+    let mut met = vec![false; tested.len()];
+    for _ in 0..samples {
+        for (x, j) in q.iter_mut().zip(&model.joints) {
+            *x = if j.upper > j.lower {
+                rng.random_range(j.lower..=j.upper)
+            } else {
+                j.lower
+            };
+        }
+        c.meeting_pairs(model, &q, &never, &mut met);
+        for (nv, m) in never.iter_mut().zip(&met) {
+            *nv &= !m;
+        }
+    }
+    for (k, &(a, b)) in tested.iter().enumerate() {
+        if never[k] {
+            pairs.push((a, b, PairReason::Never));
+        }
+    }
+    pairs.sort_by_key(|&(a, b, _)| (a, b));
+    let total = (0..n).filter(|&k| has(k)).count();
+    CollisionMatrix {
+        pairs,
+        total: total * total.saturating_sub(1) / 2,
+        samples,
+        seed,
+        padding,
     }
 }

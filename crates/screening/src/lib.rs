@@ -25,7 +25,9 @@ mod collide;
 pub mod shard;
 mod singular;
 
-pub use collide::{Collider, Contacts, DEFAULT_MARGIN, Hit};
+pub use collide::{
+    Collider, CollisionMatrix, Contacts, DEFAULT_MARGIN, Hit, PairReason, collision_matrix,
+};
 pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 

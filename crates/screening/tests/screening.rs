@@ -348,3 +348,52 @@ fn floor_contact_is_its_own_reason_and_no_thesis_parts_meet() {
         assert!(why.contains(&f.part) && why.contains("mm below"), "{why}");
     }
 }
+
+#[test]
+fn the_collision_matrix_is_seeded_adjacent_along_the_tree_and_never_pairs_stay_apart() {
+    use mrr_screening::{Collider, PairReason, collision_matrix};
+    let cat = mrr_catalog::embedded().unwrap();
+    let model =
+        mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "esi-config1").unwrap()).unwrap();
+    let a = collision_matrix(&model, 3000, 11, 0.001);
+    assert_eq!(
+        a,
+        collision_matrix(&model, 3000, 11, 0.001),
+        "same seed, same matrix"
+    );
+    // Adjacent: exactly the tree's edges between parts with geometry, the
+    // geometry-less tcp bridged (it is a leaf, so it bridges nothing here).
+    let geo = |k: usize| model.parts[k].geometry.is_some();
+    let edges = model
+        .parts
+        .iter()
+        .enumerate()
+        .filter(|(k, p)| geo(*k) && p.parent.is_some_and(geo))
+        .count();
+    let adjacent = a
+        .pairs
+        .iter()
+        .filter(|p| p.2 == PairReason::Adjacent)
+        .count();
+    assert_eq!(adjacent, edges);
+    // Some pairs stay checked on this arm; the never-pairs meet at none of
+    // a fresh sample (other seed, unpadded shapes) of the same model.
+    assert!(a.pairs.len() < a.total);
+    let mut c = Collider::with_pairs(&model, 0.0, &|_, _| true);
+    let tested: Vec<(usize, usize)> = c.pairs().collect();
+    let check: Vec<bool> = tested
+        .iter()
+        .map(|t| {
+            a.pairs
+                .iter()
+                .any(|p| (p.0, p.1) == *t && p.2 == PairReason::Never)
+        })
+        .collect();
+    let mut met = vec![false; tested.len()];
+    let mut q = vec![0.0; model.dof()];
+    for k in 0..2000 {
+        mrr_kinematics::sample::joint_sample(k, &model.limits().collect::<Vec<_>>(), &mut q);
+        c.meeting_pairs(&model, &q, &check, &mut met);
+        assert!(!met.iter().any(|&m| m), "a never-pair meets at {q:?}");
+    }
+}

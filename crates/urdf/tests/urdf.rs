@@ -163,3 +163,37 @@ fn check_urdf_accepts_every_thesis_assembly() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn fixed_joints_carry_no_limit_massless_links_no_inertial_and_revolute_joints_their_friction() {
+    let cat = mrr_catalog::embedded().unwrap();
+    for m in models() {
+        let xml = mrr_urdf::to_string(&m, &m.id).unwrap();
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"utf-8\"?>"));
+        for block in xml.split("<joint ").skip(1) {
+            let block = &block[..block.find("</joint>").unwrap()];
+            if block.contains("type=\"fixed\"") {
+                assert!(
+                    !block.contains("<limit") && !block.contains("<dynamics"),
+                    "{block}"
+                );
+            }
+        }
+        // The tcp is a frame: a bare link, no zero-mass inertial.
+        assert!(xml.contains("<link name=\"tcp\"/>"), "{}", m.id);
+        assert!(!xml.contains("<mass value=\"0\""), "{}", m.id);
+        let robot = urdf_rs::read_from_string(&xml).unwrap();
+        for j in &m.joints {
+            // Friction referred to the output through the gear: the
+            // harmonic drive's output-side figures plus the motor's, N^2
+            // times (viscous) and N times (Coulomb).
+            let spec = cat.module(&j.module).unwrap().joint.as_ref().unwrap();
+            let n = spec.drive.ratio;
+            let damping = spec.drive.viscous_friction + n * n * spec.motor.viscous_friction;
+            let friction = spec.drive.coulomb_friction + n * spec.motor.coulomb_friction;
+            let u = robot.joints.iter().find(|u| u.name == j.name).unwrap();
+            let d = u.dynamics.as_ref().expect("dynamics");
+            assert!((d.damping - damping).abs() < 1e-12 && (d.friction - friction).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! `mrr ros2` packages checked by independent readers: pinocchio's URDF and
+//! SRDF readers load them, coal (through pinocchio) finds no collision of
+//! a never-colliding pair on fresh samples of the URDF's own geometry, and
+//! the YAML files name the URDF's joints (`tests/ros2/check_package.py`).
+//! urdfdom's `check_urdf` accepts each URDF. A checker that cannot fail is
+//! no check: a pair that does collide, marked "Never" by hand, must fail it.
+//!
+//! pinocchio (PyPI `pin`, pinned) and PyYAML are installed by `.ci/run`;
+//! without them the test says so and skips, except under CI.
+
+use crate::common::mrr;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const PIN: &str = "pin==4.1.0";
+
+fn have_pinocchio() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import pinocchio, yaml, numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install {PIN} and PyYAML for the ROS 2 package tests"
+        );
+        eprintln!("pinocchio or PyYAML missing ({PIN}): skipping the ROS 2 package check");
+    }
+    ok
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mrr-ros2-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn package(assembly: &str, dir: &Path, extra: &[&str]) {
+    let mut args = vec!["ros2", "--assembly", assembly, "-o", dir.to_str().unwrap()];
+    args.extend(extra);
+    let (code, out, err) = mrr(&args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    assert!(out.contains("wrote ROS 2 package"), "{out}");
+}
+
+fn check(dirs: &[PathBuf]) -> (bool, String) {
+    let out = Command::new("python3")
+        .arg("tests/ros2/check_package.py")
+        .args(["2000", "7"])
+        .args(dirs)
+        .output()
+        .expect("run python3");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.success(), text)
+}
+
+#[test]
+fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
+    let root = temp("check");
+    let bounds = root.join("puma.yaml");
+    std::fs::create_dir_all(&root).unwrap();
+    let (code, yaml, err) = mrr(&["bounds", "--assembly", "puma", "--format", "yaml"]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&bounds, yaml).unwrap();
+    let mut dirs = Vec::new();
+    for a in [
+        "puma",
+        "puma6",
+        "esi-config1",
+        "esi-config2",
+        "thesis#5",
+        "thesis#40",
+    ] {
+        let d = root.join(a.replace('#', "_"));
+        package(a, &d, &[]);
+        dirs.push(d);
+    }
+    let canopen = root.join("puma-canopen");
+    package(
+        "puma",
+        &canopen,
+        &[
+            "--hardware",
+            "canopen",
+            "--bounds",
+            bounds.to_str().unwrap(),
+        ],
+    );
+    for f in [
+        "config/bus/bus.yml",
+        "config/bus/large.eds",
+        "config/bus/small.eds",
+    ] {
+        assert!(canopen.join(f).is_file(), "{f}");
+    }
+    dirs.push(canopen);
+    // urdfdom reads every URDF with its ros2_control block.
+    if Command::new("check_urdf").arg("--help").output().is_ok() {
+        for d in &dirs {
+            let urdf = std::fs::read_dir(d.join("urdf"))
+                .unwrap()
+                .next()
+                .unwrap()
+                .unwrap()
+                .path();
+            let out = Command::new("check_urdf").arg(&urdf).output().unwrap();
+            assert!(
+                out.status.success()
+                    && String::from_utf8_lossy(&out.stdout).contains("Successfully Parsed"),
+                "{}: {}",
+                urdf.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    } else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install check_urdf"
+        );
+    }
+    if !have_pinocchio() {
+        return;
+    }
+    let (ok, text) = check(&dirs);
+    assert!(ok, "{text}");
+    assert_eq!(text.matches(": ok").count(), dirs.len(), "{text}");
+
+    // esi-config1 leaves pairs checked (they collide somewhere in its
+    // range): call one "Never" by hand, and the checker must catch it.
+    let esi = &dirs[2];
+    let srdf_path = std::fs::read_dir(esi.join("srdf"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let srdf = std::fs::read_to_string(&srdf_path).unwrap();
+    let urdf = std::fs::read_to_string(
+        std::fs::read_dir(esi.join("urdf"))
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap()
+            .path(),
+    )
+    .unwrap();
+    // Links with geometry: those written with a body, not as `<link .../>`.
+    let links: Vec<&str> = urdf
+        .split("<link name=\"")
+        .skip(1)
+        .filter_map(|r| r.split_once("\">").map(|(n, _)| n))
+        .filter(|n| !n.contains('"'))
+        .collect();
+    let listed = |a: &str, b: &str| {
+        srdf.contains(&format!("link1=\"{a}\" link2=\"{b}\""))
+            || srdf.contains(&format!("link1=\"{b}\" link2=\"{a}\""))
+    };
+    let checked: Vec<(&str, &str)> = links
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| links[i + 1..].iter().map(move |b| (*a, *b)))
+        .filter(|(a, b)| !listed(a, b))
+        .collect();
+    assert!(!checked.is_empty(), "esi-config1 leaves no pair checked");
+    let wrong: String = checked
+        .iter()
+        .map(|(a, b)| {
+            format!("  <disable_collisions link1=\"{a}\" link2=\"{b}\" reason=\"Never\"/>\n")
+        })
+        .collect();
+    std::fs::write(
+        &srdf_path,
+        srdf.replace("</robot>", &format!("{wrong}</robot>")),
+    )
+    .unwrap();
+    let (ok, text) = check(std::slice::from_ref(esi));
+    assert!(!ok && text.contains("'Never' pair"), "{text}");
+    std::fs::remove_dir_all(&root).ok();
+}
+
+#[test]
+fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
+    let (a, b) = (temp("seed-a"), temp("seed-b"));
+    package("puma6", &a, &["--samples", "500", "--seed", "3"]);
+    package("puma6", &b, &["--samples", "500", "--seed", "3"]);
+    for f in [
+        "srdf/puma6.srdf",
+        "urdf/puma6.urdf",
+        "config/joint_limits.yaml",
+    ] {
+        assert_eq!(
+            std::fs::read_to_string(a.join(f)).unwrap(),
+            std::fs::read_to_string(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let out = a.to_str().unwrap();
+    // Each mistake named, all at once; nothing written.
+    let bad = temp("bad");
+    let (code, _, err) = mrr(&[
+        "ros2",
+        "--assembly",
+        "puma",
+        "-o",
+        bad.to_str().unwrap(),
+        "--hardware",
+        "canopen",
+        "--samples",
+        "0",
+        "--maintainer",
+        "nobody",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    for want in [
+        "--samples 0",
+        "--maintainer `nobody`",
+        "--hardware canopen needs --bounds",
+    ] {
+        assert!(err.contains(want), "{want}: {err}");
+    }
+    assert!(!bad.exists(), "a refused request wrote files");
+    // A bounds file for another assembly is refused.
+    let (code, yaml, _) = mrr(&["bounds", "--assembly", "puma6", "--format", "yaml"]);
+    assert_eq!(code, 0);
+    let f = a.join("b.yaml");
+    std::fs::write(&f, yaml).unwrap();
+    let (code, _, err) = mrr(&[
+        "ros2",
+        "--assembly",
+        "puma",
+        "-o",
+        out,
+        "--hardware",
+        "canopen",
+        "--bounds",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("it is for"), "{err}");
+    for d in [a, b] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
