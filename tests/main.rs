@@ -1,7 +1,7 @@
 //! The end-to-end tests of the `mrr` binary, built as one test binary
 //! (`autotests = false`): each module runs the real binary on fixtures.
-//! Tools a test needs beyond Rust (check_urdf, Chromium, python-can and
-//! python-canopen) are installed by `.ci/run`; a test whose tool is missing
+//! Tools a test needs beyond Rust (check_urdf, Chromium, python-can,
+//! python-canopen and pinocchio) are installed by `.ci/run`; a test whose tool is missing
 //! says so and skips that part, except under CI.
 //!
 //! The tests that run nodes in wall-clock time across processes are a
