@@ -146,6 +146,24 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
         }
     }
     assert_eq!(pages.len(), 65);
+    // The plots as an engineer reads them: classes sorted and counted,
+    // colour bars with their unit, the parts meeting at home named.
+    assert!(
+        index.contains("classes with more than one member"),
+        "class count"
+    );
+    for (path, html) in &pages[1..] {
+        assert!(
+            html.contains("\nmanipulability\n</text>") && html.contains("(m^3)"),
+            "{} colour bar",
+            path.display()
+        );
+        assert!(
+            html.contains("At home"),
+            "{} names what meets at home",
+            path.display()
+        );
+    }
     for (path, html) in &pages {
         assert!(
             !html.contains("http://") && !html.contains("https://")

@@ -270,6 +270,7 @@ fn stiffness(g: &Global, file: &Path, svg: Option<&Path>, force: bool) -> Result
             data(&torsion, &torque),
             Series::line("fit", curve(|t| k1 * t + k3 * t * t * t, lo, hi)),
         ],
+        ..Chart::default()
     };
     write_svg(&svg_path(file, svg), &chart)?;
     emit(
@@ -307,6 +308,7 @@ fn friction(g: &Global, file: &Path, svg: Option<&Path>) -> Result<(), Failure> 
             Series::line("fit, positive", curve(|v| pv * v + pc, 0.0, hi.max(0.0))),
             Series::line("fit, negative", curve(|v| nv * v - nc, lo.min(0.0), 0.0)),
         ],
+        ..Chart::default()
     };
     write_svg(&svg_path(file, svg), &chart)?;
     let asymmetric = fit.asymmetric();

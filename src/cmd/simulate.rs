@@ -190,6 +190,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
                 .enumerate()
                 .map(|(i, pts)| Series::line(&format!("q{}", i + 1), pts))
                 .collect(),
+            ..Chart::default()
         };
         write_svg(path, &chart)?;
     }

@@ -25,6 +25,7 @@ fn trace_chart(r: &ThesisResult, title: &str, y: &str, f: impl Fn(&TracePoint) -
                 )
             })
             .collect(),
+        ..Chart::default()
     }
 }
 
@@ -96,7 +97,7 @@ fn sweep(h: &mut String, r: &ThesisResult, svg: &impl Fn(&Chart) -> Result<Strin
                         } else {
                             &p.robust_mse_deg2
                         };
-                        m.as_ref().map(|v| (p.rate_hz.log10(), v[j].log10()))
+                        m.as_ref().map(|v| (p.rate_hz, v[j]))
                     })
                     .collect();
                 series.push(Series::line(&format!("{name} joint {}", j + 1), pts));
@@ -104,9 +105,14 @@ fn sweep(h: &mut String, r: &ThesisResult, svg: &impl Fn(&Chart) -> Result<Strin
         }
         let c = Chart {
             title: format!("MSE against control rate, {}", sc.title()),
-            x_label: "log10 rate (Hz)".into(),
-            y_label: "log10 MSE (deg^2)".into(),
+            x_label: "control rate (Hz)".into(),
+            y_label: "MSE (deg^2)".into(),
             series,
+            axes: crate::Axes {
+                log_x: true,
+                log_y: true,
+                ..crate::Axes::default()
+            },
         };
         match svg(&c) {
             Ok(s) => h.push_str(&s),

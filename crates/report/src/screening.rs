@@ -2,7 +2,7 @@
 //! HTML with inline SVG, so the folder opens from disk with no network.
 //! Returns the files; the caller writes them.
 
-use crate::{Chart, Error, Series, esc, svg};
+use crate::{Chart, Error, Series, equalise, esc, svg};
 use mrr_screening::{AssemblyResult, Class, Verdict};
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -77,12 +77,22 @@ pub fn summary(
             esc(&r.reasons_and_warnings())
         );
     }
-    b.push_str("</table>\n<h2>Kinematic classes</h2>\n<ul>\n");
-    for c in classes {
+    // Classes with more than one member first (largest first); the
+    // one-member classes counted, then listed.
+    let mut shared: Vec<&Class> = classes.iter().filter(|c| c.members.len() > 1).collect();
+    shared.sort_by_key(|c| std::cmp::Reverse(c.members.len()));
+    let single = classes.len() - shared.len();
+    let _ = write!(
+        b,
+        "</table>\n<h2>Kinematic classes</h2>\n<p>{} classes with more than one member, {single} with one.</p>\n<ul>\n",
+        shared.len()
+    );
+    for c in shared {
         let _ = writeln!(
             b,
-            "<li><code>{}</code>: {}</li>",
+            "<li><code>{}</code> ({} members): {}</li>",
             esc(&c.name),
+            c.members.len(),
             c.members
                 .iter()
                 .map(|m| esc(m))
@@ -91,6 +101,18 @@ pub fn summary(
         );
     }
     b.push_str("</ul>\n");
+    if single > 0 {
+        let _ = writeln!(
+            b,
+            "<details><summary>the {single} one-member classes</summary><p>{}</p></details>",
+            classes
+                .iter()
+                .filter(|c| c.members.len() <= 1)
+                .map(|c| format!("<code>{}</code>", esc(&c.name)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     page(&format!("mrr screening: {layout}"), &b)
 }
 
@@ -146,9 +168,13 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
         .map(|s| s.manipulability)
         .fold(0.0, f64::max);
     let mut out = String::new();
+    // The plot, then a colour bar column of BAR pixels.
+    const BAR: u32 = 90;
+    let (w, h) = (400u32, 380u32);
     {
-        let root = SVGBackend::with_string(&mut out, (420, 380)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut out, (w + BAR, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(title, e))?;
+        let (root, bar) = root.split_horizontally(w);
         let span = |k: usize| {
             let (a, b) = r
                 .samples
@@ -162,7 +188,14 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
                 (-1.0, 1.0)
             }
         };
-        let ((x0, x1), (y0, y1)) = (span(u), span(v));
+        // Equal aspect: a metre as long across as up (plot area of the
+        // margins and label areas below).
+        let ((x0, x1), (y0, y1)) = equalise(
+            span(u),
+            span(v),
+            f64::from(w - 2 * 8 - 45),
+            f64::from(h - 2 * 8 - 30 - 24),
+        );
         let mut c = ChartBuilder::on(&root)
             .caption(
                 format!(
@@ -190,9 +223,47 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
             Circle::new((s.tool[u], s.tool[v]), 3, ramp(t).filled())
         }))
         .map_err(|e| err(title, e))?;
-        root.present().map_err(|e| err(title, e))?;
+        colour_bar(&bar, wmax, h).map_err(|e| err(title, e))?;
+        bar.present().map_err(|e| err(title, e))?;
     }
     Ok(out)
+}
+
+/// A vertical colour bar of the ramp from 0 (bottom) to `wmax` (top),
+/// labelled with the quantity and its unit: the manipulability
+/// `sqrt(det(J J^T))` of a position or pose task is in m^3 (per rad^3).
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    wmax: f64,
+    h: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (top, bottom) = (40i32, h as i32 - 40);
+    let steps = 64;
+    for k in 0..steps {
+        let t = f64::from(k) / f64::from(steps - 1);
+        let y = bottom - ((bottom - top) as f64 * f64::from(k + 1) / f64::from(steps)) as i32;
+        let y1 = bottom - ((bottom - top) as f64 * f64::from(k) / f64::from(steps)) as i32;
+        area.draw(&Rectangle::new([(8, y), (24, y1)], ramp(t).filled()))?;
+    }
+    area.draw(&Rectangle::new(
+        [(8, top), (24, bottom)],
+        BLACK.stroke_width(1),
+    ))?;
+    let font = ("sans-serif", 11).into_font();
+    for (frac, v) in [(0.0, 0.0), (0.5, 0.5 * wmax), (1.0, wmax)] {
+        let y = bottom - ((bottom - top) as f64 * frac) as i32;
+        area.draw(&PathElement::new(vec![(24, y), (28, y)], BLACK))?;
+        // Three significant digits at any scale.
+        let label = if v == 0.0 || (1e-2..1e3).contains(&v.abs()) {
+            format!("{v:.3}")
+        } else {
+            format!("{v:.2e}")
+        };
+        area.draw(&Text::new(label, (30, y - 5), font.clone()))?;
+    }
+    area.draw(&Text::new("manipulability", (4, top - 26), font.clone()))?;
+    area.draw(&Text::new("(m^3)", (4, top - 14), font))?;
+    Ok(())
 }
 
 fn histogram_svg(r: &AssemblyResult) -> Result<String, Error> {
@@ -244,6 +315,10 @@ fn skeleton_svg(points: &[[f64; 3]], u: usize, v: usize, title: &str) -> Result<
             Series::line("chain", line.clone()),
             Series::points("parts", line),
         ],
+        axes: crate::Axes {
+            equal_aspect: true,
+            ..crate::Axes::default()
+        },
     };
     svg(&chart, 320, 300)
 }
@@ -294,6 +369,26 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         r.voxel,
         100.0 * r.collision_free_fraction
     );
+    match (&r.home_parts, &r.home_floor) {
+        (None, None) => {
+            b.push_str("<p>At home no two parts meet and no part is below the floor.</p>\n")
+        }
+        (parts, floor) => {
+            b.push_str("<p class=\"reject\">At home: ");
+            if let Some([x, y]) = parts {
+                let _ = write!(b, "<b>{}</b> meets <b>{}</b>. ", esc(x), esc(y));
+            }
+            if let Some(f) = floor {
+                let _ = write!(
+                    b,
+                    "<b>{}</b> reaches {:.0} mm below the floor.",
+                    esc(&f.part),
+                    f.depth_m * 1000.0
+                );
+            }
+            b.push_str("</p>\n");
+        }
+    }
     b.push_str("<h2>Standard DH table</h2>\n<table><tr><th>joint</th><th>a (m)</th><th>alpha (deg)</th><th>d (m)</th><th>theta offset (deg)</th></tr>\n");
     for (i, row) in r.dh.iter().enumerate() {
         let _ = writeln!(
