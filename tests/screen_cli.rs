@@ -216,6 +216,69 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
     assert!(dom.contains("id=\"summary\""), "the summary table rendered");
     assert_eq!(dom.matches("<tr>").count(), 65, "a header and 64 rows");
     assert!(dom.contains("thesis:AA-RR-RR"));
+    // The 3-D view in software WebGL: it draws, the sliders move it, and its
+    // composition of the exported transforms equals the model's FK. A
+    // screenshot of each page goes to target/test-artefacts/view3d.
+    let shots = Path::new(env!("CARGO_TARGET_TMPDIR")).join("../test-artefacts/view3d");
+    std::fs::create_dir_all(&shots).unwrap();
+    for page in [5, 20, 40, 63] {
+        let url = format!(
+            "file://{}#selftest",
+            dir.join(format!("assemblies/{page}.html")).display()
+        );
+        let run = |extra: &[String]| {
+            Command::new(browser)
+                .args([
+                    "--headless",
+                    "--no-sandbox",
+                    "--disable-gpu",
+                    "--disable-quic",
+                    "--no-first-run",
+                    "--disable-background-networking",
+                    "--disable-component-update",
+                    "--disable-sync",
+                    "--use-angle=swiftshader",
+                    "--enable-unsafe-swiftshader",
+                    "--virtual-time-budget=5000",
+                    &format!("--user-data-dir={}", profile.display()),
+                ])
+                .args(extra)
+                .arg(&url)
+                .output()
+                .expect("run chromium")
+        };
+        let out = run(&["--dump-dom".into()]);
+        let dom = String::from_utf8_lossy(&out.stdout);
+        let report = dom
+            .split("<pre id=\"view3d-selftest\">")
+            .nth(1)
+            .and_then(|r| r.split("</pre>").next())
+            .unwrap_or_default();
+        let v: serde_json::Value = serde_json::from_str(report)
+            .unwrap_or_else(|e| panic!("page {page}: no self-test report ({e}): {report}"));
+        let pixels = v["pixels"].as_f64().unwrap();
+        assert!(
+            v["drawn"].as_f64().unwrap() > 0.01 * pixels,
+            "page {page}: blank canvas: {v}"
+        );
+        assert!(
+            v["changed"].as_f64().unwrap() > 0.002 * pixels,
+            "page {page}: the sliders moved nothing: {v}"
+        );
+        assert!(
+            v["fk_error"].as_f64().unwrap() < 1e-9,
+            "page {page}: the view's pose differs from the model's: {v}"
+        );
+        let png = shots.join(format!("{page}.png"));
+        let shot = run(&[
+            "--window-size=1300,1500".into(),
+            format!("--screenshot={}", png.display()),
+        ]);
+        assert!(
+            shot.status.success() && png.is_file(),
+            "page {page}: no screenshot"
+        );
+    }
     std::fs::remove_dir_all(dir).ok();
     std::fs::remove_dir_all(profile).ok();
 }

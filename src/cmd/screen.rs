@@ -241,7 +241,15 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         return write_shard(s, st, &results);
     }
     finish(g, st, results, |results, classes| match &o.report {
-        Some(dir) => write_report(&e, dir, &o.layout, o.samples, results, classes),
+        Some(dir) => write_report(
+            &e,
+            dir,
+            &o.layout,
+            o.samples,
+            &cfg.task_points,
+            results,
+            classes,
+        ),
         None => Ok(()),
     })
 }
@@ -327,6 +335,7 @@ fn write_report(
     dir: &Path,
     layout: &str,
     samples: usize,
+    task_points: &[(String, nalgebra::Vector3<f64>)],
     results: &[AssemblyResult],
     classes: &[Class],
 ) -> Result<(), Failure> {
@@ -338,7 +347,16 @@ fn write_report(
         }
         write_file(&path, text)
     };
-    crate::output::fresh_report_dir(dir, &["index.html", "assemblies", "urdf"])?;
+    let mut ours = vec!["index.html", "assemblies", "urdf"];
+    ours.extend(mrr_report::screening::THREE_FILES.iter().map(|f| f.0));
+    crate::output::fresh_report_dir(dir, &ours)?;
+    for (name, text) in mrr_report::screening::THREE_FILES {
+        write(name, text)?;
+    }
+    let tasks: Vec<(String, [f64; 3])> = task_points
+        .iter()
+        .map(|(n, p)| (n.clone(), [p.x, p.y, p.z]))
+        .collect();
     write(
         "index.html",
         &mrr_report::screening::summary(layout, samples, results, classes),
@@ -355,6 +373,8 @@ fn write_report(
             result: r,
             skeleton,
             urdf,
+            model: &model,
+            tasks: tasks.clone(),
         })
         .map_err(Failure::internal)?;
         write(&mrr_report::screening::page_path(r), &page)?;

@@ -31,6 +31,7 @@
 
 pub mod experiment;
 pub mod screening;
+pub mod view3d;
 
 /// HTML text escaping.
 pub(crate) fn esc(s: &str) -> String {

@@ -17,12 +17,23 @@ pub struct PageInput<'a> {
     pub skeleton: Vec<[f64; 3]>,
     /// The URDF file, relative to the report folder.
     pub urdf: String,
+    /// The model, for the 3-D view.
+    pub model: &'a mrr_kinematics::Model,
+    /// The task points (name, position in the root frame, m).
+    pub tasks: Vec<(String, [f64; 3])>,
 }
+
+/// Where the report keeps three.js ([`crate::view3d::THREE_JS`]) and its
+/// licence, relative to the report folder; the caller writes them.
+pub const THREE_FILES: [(&str, &str); 2] = [
+    ("three.min.js", crate::view3d::THREE_JS),
+    ("three.LICENSE", crate::view3d::THREE_LICENSE),
+];
 
 /// A file of the report: path relative to the report folder, and contents.
 pub type File = (String, String);
 
-const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}svg{max-width:100%;height:auto}";
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}svg{max-width:100%;height:auto}#view3d{display:flex;gap:1em;flex-wrap:wrap}#view3d-canvas{border:1px solid #bbb}#view3d-panel input[type=range]{width:220px;vertical-align:middle}#view3d-bar{margin-top:.6em}#view3d-bar .bar{width:220px;height:12px;background:linear-gradient(to right,#440154,#3b528b,#21918c,#5ec962,#fde725)}#bar-hi{float:right}";
 
 fn page(title: &str, body: &str) -> String {
     format!(
@@ -424,7 +435,14 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
             t.manipulability.map_or("-".into(), |w| format!("{w:.4}"))
         );
     }
-    b.push_str("</table>\n<h2>Skeleton at home</h2>\n<div>");
+    b.push_str("</table>\n<h2>3-D view</h2>\n");
+    b.push_str(&crate::view3d::html(
+        p.model,
+        r,
+        &p.tasks,
+        "../three.min.js",
+    ));
+    b.push_str("<h2>Skeleton at home</h2>\n<div>");
     for (u, v, t) in [
         (0, 1, "top (x-y)"),
         (0, 2, "front (x-z)"),
