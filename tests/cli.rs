@@ -76,6 +76,16 @@ fn fk_links_match_the_urdf_names_and_the_jacobian_matches_fk() {
     let links = v["links"].as_object().unwrap();
     let (_, urdf, _) = mrr(&["urdf", "--assembly", "puma"]);
     let robot = urdf_rs::read_from_string(&urdf).unwrap();
+    assert_eq!(robot.name, "puma");
+    let (_, by_id, _) = mrr(&["urdf", "--assembly", "thesis:AA-RR-AR"]);
+    let by_id = urdf_rs::read_from_string(&by_id).unwrap();
+    assert_eq!(by_id.name, mrr_urdf::ros_name("thesis:AA-RR-AR"));
+    assert!(
+        by_id
+            .name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    );
     let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
     names.sort();
     let mut keys: Vec<&str> = links.keys().map(String::as_str).collect();

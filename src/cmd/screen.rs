@@ -367,7 +367,7 @@ fn write_report(
         let urdf = format!("urdf/{}.urdf", r.index);
         write(
             &urdf,
-            &mrr_urdf::to_string(&model, &r.id).map_err(Failure::internal)?,
+            &mrr_urdf::to_string(&model, &mrr_urdf::ros_name(&r.id)).map_err(Failure::internal)?,
         )?;
         let page = mrr_report::screening::assembly_page(&mrr_report::screening::PageInput {
             result: r,

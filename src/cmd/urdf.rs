@@ -19,7 +19,10 @@ pub struct Args {
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     only_native(g.format, "urdf", "URDF XML")?;
     let (asm, model) = a.assembly.model(cat)?;
-    let name = asm.name.clone().unwrap_or_else(|| asm.id.clone());
+    // The robot name is a valid ROS name: a named assembly keeps its name
+    // (`puma`), an id is made one (`thesis:AA-RR-RR` ->
+    // `thesis_aa_rr_rr_1643980d`), as `mrr ros2` names its package.
+    let name = mrr_urdf::ros_name(asm.name.as_deref().unwrap_or(&asm.id));
     let xml = mrr_urdf::to_string(&model, &name).map_err(Failure::internal)?;
     to_file_or_stdout(a.output.as_deref(), &xml)
 }
