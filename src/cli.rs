@@ -75,6 +75,9 @@ pub enum Command {
     Drive(cmd::drive::Args),
     /// The CANopen controller node.
     Control(cmd::control::Args),
+    /// Every distinct joint solution for a tool pose or position, within
+    /// the limits and free of collision (exit 5 when there is none).
+    Ik(cmd::ik::Args),
     /// Write an assembly's URDF.
     Urdf(cmd::urdf::Args),
     /// Write a ROS 2 description package for an assembly: URDF with
@@ -104,6 +107,7 @@ impl Cli {
             Command::Bus(a) => cmd::bus::run(g, a),
             Command::Drive(a) => cmd::drive::run(g, cat, a),
             Command::Control(a) => cmd::control::run(g, a),
+            Command::Ik(a) => cmd::ik::run(g, cat, a),
             Command::Urdf(a) => cmd::urdf::run(g, cat, a),
             Command::Ros2(a) => cmd::ros2::run(g, cat, a),
         }

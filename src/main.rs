@@ -28,6 +28,9 @@ pub enum Failure {
     Reaction(anyhow::Error),
     /// A run could not start (a failed boot, no drive answering): exit 4.
     NotStarted(anyhow::Error),
+    /// A search found nothing (`mrr ik` with no solution); its report was
+    /// printed: exit 5.
+    NotFound(anyhow::Error),
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
                 Failure::Internal(e) => (1, e),
                 Failure::Reaction(e) => (3, e),
                 Failure::NotStarted(e) => (4, e),
+                Failure::NotFound(e) => (5, e),
             };
             eprintln!("error: {err}");
             for cause in err.chain().skip(1) {

@@ -522,3 +522,66 @@ fn demo_stops_on_the_tracking_error_limit_and_the_following_error_window() {
         assert!(err.contains(flag), "{err}");
     }
 }
+
+/// `mrr ik`: the documented JSON, a solution that reproduces the target,
+/// and exit 5 with the report printed when nothing reaches it.
+#[test]
+fn ik_prints_its_solutions_and_exits_5_when_there_is_none() {
+    let fk = json(&[
+        "fk",
+        "--assembly",
+        "puma6",
+        "--q",
+        "0.3,0.2,-0.4,0.5,0.3,1.0",
+    ]);
+    let v = json(&[
+        "ik",
+        "--assembly",
+        "puma6",
+        "--target",
+        &fk["tool"].to_string(),
+    ]);
+    for key in ["assembly", "target", "solutions"] {
+        assert!(v.get(key).is_some(), "{key}");
+    }
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    // The joint values the target came from are among the solutions.
+    let want = [0.3, 0.2, -0.4, 0.5, 0.3, 1.0];
+    assert!(sols.iter().any(|s| {
+        s["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(want)
+            .all(|(a, b)| (a.as_f64().unwrap() - b).abs() < 1e-7)
+    }));
+    for s in sols {
+        assert!(s["position_error_m"].as_f64().unwrap() < 1e-9);
+        assert!(s["orientation_error_rad"].as_f64().unwrap() < 1e-9);
+    }
+    // The same seed, the same answer; a pose out of reach exits 5.
+    assert_eq!(
+        v,
+        json(&[
+            "ik",
+            "--assembly",
+            "puma6",
+            "--target",
+            &fk["tool"].to_string()
+        ])
+    );
+    let (code, out, err) = mrr(&[
+        "ik",
+        "--assembly",
+        "puma6",
+        "--pose",
+        "9,0,0,0,0,0",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains("no solution"), "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(doc["solutions"], serde_json::json!([]));
+}

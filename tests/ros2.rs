@@ -245,3 +245,55 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
         std::fs::remove_dir_all(d).ok();
     }
 }
+
+/// `mrr ik` solutions put pinocchio's `tcp` frame on the target, from the
+/// URDF `mrr urdf` writes: full poses of puma6 and scara and a
+/// position of the thesis arm, each target the FK of joint values inside
+/// the limits.
+#[test]
+fn ik_solutions_are_confirmed_by_pinocchios_fk() {
+    if !have_pinocchio() {
+        return;
+    }
+    let root = temp("ik");
+    std::fs::create_dir_all(&root).unwrap();
+    for (a, q, kind) in [
+        ("puma6", "0.3,0.2,-0.4,0.5,0.3,1.0", "pose"),
+        ("scara", "0.4,0.3,0.5", "pose"),
+        ("puma", "-1.2,0.4,-0.6", "position"),
+    ] {
+        let urdf = root.join(format!("{a}.urdf"));
+        let (code, text, err) = mrr(&["urdf", "--assembly", a, "-o", urdf.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}{text}");
+        let fk = crate::common::json(&["fk", "--assembly", a, "--q", q]);
+        let t = &fk["tool"];
+        let target = match kind {
+            "pose" => vec!["--target".to_owned(), t.to_string()],
+            _ => vec![
+                "--position".to_owned(),
+                format!("{},{},{}", t[0][3], t[1][3], t[2][3]),
+            ],
+        };
+        let mut args = vec!["ik", "--assembly", a, "--format", "json"];
+        args.extend(target.iter().map(String::as_str));
+        let (code, out, err) = mrr(&args);
+        assert_eq!(code, 0, "{a}: {err}");
+        let doc = root.join(format!("{a}.json"));
+        std::fs::write(&doc, &out).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(!v["solutions"].as_array().unwrap().is_empty(), "{a}");
+        let check = Command::new("python3")
+            .arg("tests/ros2/check_ik.py")
+            .args([&urdf, &doc])
+            .arg("1e-9")
+            .output()
+            .unwrap();
+        assert!(
+            check.status.success(),
+            "{a}: {}{}",
+            String::from_utf8_lossy(&check.stdout),
+            String::from_utf8_lossy(&check.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&root).ok();
+}

@@ -12,6 +12,7 @@ pub mod dynamics;
 pub mod enumerate;
 pub mod experiment;
 pub mod fk;
+pub mod ik;
 pub mod jacobian;
 pub mod ros2;
 pub mod screen;

@@ -132,3 +132,267 @@ impl Model {
         }
     }
 }
+
+/// The rotation vector (axis times angle, rad) of `r`, by the matrix
+/// logarithm; accurate near 0 and near pi.
+pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
+    // sin(theta) * axis from the skew part and cos(theta) from the trace:
+    // atan2 of the two keeps full precision at small angles, where acos of
+    // the trace alone would lose half the digits.
+    let w = 0.5
+        * Vector3::new(
+            r[(2, 1)] - r[(1, 2)],
+            r[(0, 2)] - r[(2, 0)],
+            r[(1, 0)] - r[(0, 1)],
+        );
+    let c = 0.5 * (r.trace() - 1.0);
+    let s = w.norm();
+    if c > -0.99 {
+        let theta = s.atan2(c);
+        // theta / sin(theta) -> 1 as theta -> 0.
+        if s < 1e-300 { w } else { w * (theta / s) }
+    } else {
+        // Near pi the skew part vanishes: the axis from the symmetric part,
+        // (R + R^T)/2 - c I = (1 - c) a a^T, its sign from the skew part.
+        let theta = s.atan2(c);
+        let b = 0.5 * (r + r.transpose()) - Matrix3::identity() * c;
+        let k = b.diagonal().imax();
+        let mut a = b.column(k) / (b[(k, k)] * (1.0 - c)).sqrt();
+        if a.dot(&w) < 0.0 {
+            a = -a;
+        }
+        a * theta
+    }
+}
+
+/// Position error (m) and orientation error (rad, the angle of the
+/// rotation between them) of `pose` against `target`.
+pub fn pose_errors(pose: &crate::Pose, target: &crate::Pose) -> (f64, f64) {
+    (
+        (pose.pos - target.pos).norm(),
+        rotation_vector(&(target.rot * pose.rot.transpose())).norm(),
+    )
+}
+
+/// Options of [`Model::ik_pose`] and [`Model::ik_solutions`].
+#[derive(Debug, Clone, Copy)]
+pub struct PoseIkOptions {
+    /// Stop when both errors are below this (m and rad).
+    pub tolerance: f64,
+    /// Iteration budget per start.
+    pub max_iterations: usize,
+    /// Damping of the least-squares step far from the target; it shrinks
+    /// with the error, so the last steps are Gauss-Newton steps.
+    pub damping: f64,
+    /// Starts of the multi-start search.
+    pub starts: usize,
+    /// Seed of the starts: the Halton sequence from index `seed * starts`.
+    pub seed: u64,
+    /// Two solutions are one when no joint differs by more than this, rad.
+    pub distinct: f64,
+}
+
+impl Default for PoseIkOptions {
+    fn default() -> Self {
+        PoseIkOptions {
+            tolerance: 1e-12,
+            max_iterations: 300,
+            // 0.1 solved 20 of 20 reachable puma6 poses from 32 starts where
+            // 0.01 solved 18 (Halton targets; 0.3 also 20).
+            damping: 0.1,
+            starts: 64,
+            seed: 0,
+            distinct: 1e-6,
+        }
+    }
+}
+
+/// What an IK target asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IkTarget {
+    /// The whole tool pose.
+    Pose(crate::Pose),
+    /// The tool centre point's position only.
+    Position(Vector3<f64>),
+}
+
+/// One solution of [`Model::ik_solutions`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolution {
+    /// Joint values within the limits, rad.
+    pub q: Vec<f64>,
+    /// Distance of the tool centre point from the target, m.
+    pub position_error_m: f64,
+    /// Angle between the tool orientation and the target's, rad (0 for a
+    /// position target).
+    pub orientation_error_rad: f64,
+}
+
+impl Model {
+    /// Move `q` from `seed` toward joint values within limits whose tool
+    /// pose is `target` (position and orientation), by damped least squares
+    /// on the 6-row error `[p_t - p; log(R_t R^T)]`. Returns the position
+    /// and orientation errors left. Allocates nothing.
+    pub fn ik_pose(
+        &self,
+        target: &crate::Pose,
+        seed: &[f64],
+        q: &mut [f64],
+        jac: &mut Matrix6xX<f64>,
+        opts: &PoseIkOptions,
+    ) -> (f64, f64) {
+        self.solve(&target.pos, Some(&target.rot), seed, q, jac, opts);
+        crate::ik::pose_errors(&self.tool_pose(q), target)
+    }
+
+    /// The position-only form of [`Model::ik_pose`], with the same
+    /// vanishing damping; returns the position error left.
+    pub fn ik_point(
+        &self,
+        target: &Vector3<f64>,
+        seed: &[f64],
+        q: &mut [f64],
+        jac: &mut Matrix6xX<f64>,
+        opts: &PoseIkOptions,
+    ) -> f64 {
+        self.solve(target, None, seed, q, jac, opts);
+        (self.tool_pose(q).pos - target).norm()
+    }
+
+    fn solve(
+        &self,
+        pos: &Vector3<f64>,
+        rot: Option<&Matrix3<f64>>,
+        seed: &[f64],
+        q: &mut [f64],
+        jac: &mut Matrix6xX<f64>,
+        opts: &PoseIkOptions,
+    ) {
+        q.copy_from_slice(seed);
+        let (mut best, mut since) = (f64::INFINITY, 0);
+        for _ in 0..opts.max_iterations {
+            let tool = self.jacobian(q, jac);
+            let ep = pos - tool.pos;
+            let eo = rot.map_or_else(Vector3::zeros, |r| {
+                rotation_vector(&(r * tool.rot.transpose()))
+            });
+            let err = ep.norm().max(eo.norm());
+            if err < opts.tolerance {
+                return;
+            }
+            if err < 0.99 * best {
+                (best, since) = (err, 0);
+            } else {
+                since += 1;
+                if since >= 20 {
+                    return;
+                }
+            }
+            // Damping that vanishes with the error: robust far away,
+            // quadratic convergence near a solution.
+            let lambda = opts.damping * err.min(1.0);
+            let d = lambda * lambda + 1e-300;
+            let dq = if rot.is_some() {
+                let e = nalgebra::Vector6::new(ep.x, ep.y, ep.z, eo.x, eo.y, eo.z);
+                let jjt = &*jac * jac.transpose() + nalgebra::Matrix6::identity() * d;
+                let Some(chol) = nalgebra::Cholesky::new(jjt) else {
+                    return;
+                };
+                jac.transpose() * chol.solve(&e)
+            } else {
+                let jv = jac.fixed_rows::<3>(0);
+                let jjt: Matrix3<f64> = jv * jv.transpose() + Matrix3::identity() * d;
+                let Some(chol) = nalgebra::Cholesky::new(jjt) else {
+                    return;
+                };
+                jv.transpose() * chol.solve(&ep)
+            };
+            for (i, (qi, j)) in q.iter_mut().zip(&self.joints).enumerate() {
+                *qi = (*qi + dq[i]).clamp(j.lower, j.upper);
+            }
+        }
+    }
+
+    /// Every distinct solution a seeded multi-start search finds for
+    /// `target`, within the limits, with its errors; those that `accept`
+    /// refuses (a collision check, say) are left out; `accept` is asked once
+    /// per distinct solution. Starts are Halton
+    /// samples of the joint box; a start's result is a solution when both
+    /// errors are below `tolerance`. Sorted by the joint values.
+    pub fn ik_solutions(
+        &self,
+        target: &IkTarget,
+        opts: &PoseIkOptions,
+        tolerance: f64,
+        accept: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> Vec<IkSolution> {
+        let n = self.dof();
+        let limits: Vec<(f64, f64)> = self.limits().collect();
+        let mut jac = Matrix6xX::zeros(n);
+        let (mut start, mut q) = (vec![0.0; n], vec![0.0; n]);
+        let (mut found, mut refused): (Vec<IkSolution>, Vec<IkSolution>) = (Vec::new(), Vec::new());
+        let first = (opts.seed as usize).saturating_mul(opts.starts);
+        for k in 0..opts.starts {
+            crate::sample::joint_sample(first + k, &limits, &mut start);
+            let (pe, oe) = match target {
+                IkTarget::Pose(t) => self.ik_pose(t, &start, &mut q, &mut jac, opts),
+                IkTarget::Position(p) => (self.ik_point(p, &start, &mut q, &mut jac, opts), 0.0),
+            };
+            if !(pe < tolerance && oe < tolerance) {
+                continue;
+            }
+            let same = |s: &IkSolution| {
+                s.q.iter()
+                    .zip(&q)
+                    .all(|(a, b)| (a - b).abs() <= opts.distinct)
+            };
+            if found.iter().any(same) || refused.iter().any(same) {
+                continue;
+            }
+            let sol = IkSolution {
+                q: q.clone(),
+                position_error_m: pe,
+                orientation_error_rad: oe,
+            };
+            if !accept(&q) {
+                // Asked once per distinct solution.
+                refused.push(sol);
+                continue;
+            }
+            found.push(sol);
+        }
+        found.sort_by(|a, b| {
+            a.q.iter()
+                .zip(&b.q)
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        found
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotation_vector;
+    use nalgebra::{Rotation3, Vector3};
+
+    #[test]
+    fn the_rotation_vector_inverts_the_exponential_at_every_angle() {
+        for (axis, angle) in [
+            (Vector3::new(1.0, 2.0, -0.5), 1e-10),
+            (Vector3::new(0.3, -1.0, 0.2), 1e-5),
+            (Vector3::new(0.0, 0.0, 1.0), 1.0),
+            (Vector3::new(1.0, 1.0, 1.0), 3.0),
+            (Vector3::new(-1.0, 0.5, 2.0), std::f64::consts::PI - 1e-7),
+        ] {
+            let v = axis.normalize() * angle;
+            let r = Rotation3::from_scaled_axis(v);
+            let back = rotation_vector(r.matrix());
+            assert!(
+                (back - v).norm() < 1e-15_f64.max(angle * 1e-12),
+                "{angle}: {back} vs {v}"
+            );
+        }
+    }
+}

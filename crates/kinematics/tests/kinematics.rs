@@ -325,3 +325,54 @@ fn ik_out_of_reach_is_missed_with_its_residual() {
         "{o:?} vs {left}"
     );
 }
+
+#[test]
+fn full_pose_ik_finds_solutions_whose_fk_reproduces_random_reachable_targets() {
+    use mrr_kinematics::{IkTarget, PoseIkOptions, pose_errors};
+    let cat = mrr_catalog::embedded().unwrap();
+    for id in ["puma6", "thesis:AA-RR-RR", "esi-config1"] {
+        let m = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+        let limits: Vec<(f64, f64)> = m.limits().collect();
+        let mut q = vec![0.0; m.dof()];
+        let opts = PoseIkOptions {
+            starts: 32,
+            ..PoseIkOptions::default()
+        };
+        let mut solved = 0;
+        for k in 0..6 {
+            // A target the arm reaches: the FK of joint values well inside
+            // the limits (a Halton sample far from the IK's own starts).
+            mrr_kinematics::sample::joint_sample(10_000 + 37 * k, &limits, &mut q);
+            for (x, (lo, hi)) in q.iter_mut().zip(&limits) {
+                *x = 0.5 * (lo + hi) + 0.8 * (*x - 0.5 * (lo + hi));
+            }
+            let target = m.tool_pose(&q);
+            let sols = m.ik_solutions(&IkTarget::Pose(target), &opts, 1e-9, &mut |_| true);
+            for s in &sols {
+                let (pe, oe) = pose_errors(&m.tool_pose(&s.q), &target);
+                assert!(
+                    pe < 1e-9 && oe < 1e-9,
+                    "{id}: FK of a solution misses by {pe} m, {oe} rad"
+                );
+                assert!(
+                    (pe - s.position_error_m).abs() < 1e-15
+                        && (oe - s.orientation_error_rad).abs() < 1e-15
+                );
+                for (v, (lo, hi)) in s.q.iter().zip(&limits) {
+                    assert!(lo <= v && v <= hi, "{id}: outside the limits");
+                }
+            }
+            // Distinct: no two solutions are the same joint vector.
+            for (i, a) in sols.iter().enumerate() {
+                for b in &sols[i + 1..] {
+                    assert!(a.q.iter().zip(&b.q).any(|(x, y)| (x - y).abs() > 1e-6));
+                }
+            }
+            solved += usize::from(!sols.is_empty());
+        }
+        assert!(
+            solved >= 5,
+            "{id}: only {solved} of 6 reachable targets solved"
+        );
+    }
+}
