@@ -197,8 +197,9 @@ impl Default for PoseIkOptions {
         PoseIkOptions {
             tolerance: 1e-12,
             max_iterations: 300,
-            // 0.1 solved 20 of 20 reachable puma6 poses from 32 starts where
-            // 0.01 solved 18 (Halton targets; 0.3 also 20).
+            // 0.1 solves every one of the 20 reachable puma6 poses of
+            // `full_pose_ik_finds_solutions_...` (crates/kinematics/tests)
+            // from 32 starts; 0.01 left 2 of them unsolved.
             damping: 0.1,
             starts: 64,
             seed: 0,

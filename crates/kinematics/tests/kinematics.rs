@@ -338,8 +338,11 @@ fn full_pose_ik_finds_solutions_whose_fk_reproduces_random_reachable_targets() {
             starts: 32,
             ..PoseIkOptions::default()
         };
+        // puma6 on 20 targets, every one solved from 32 starts (the
+        // default damping's reason); the others on 6.
+        let targets = if id == "puma6" { 20 } else { 6 };
         let mut solved = 0;
-        for k in 0..6 {
+        for k in 0..targets {
             // A target the arm reaches: the FK of joint values well inside
             // the limits (a Halton sample far from the IK's own starts).
             mrr_kinematics::sample::joint_sample(10_000 + 37 * k, &limits, &mut q);
@@ -371,8 +374,8 @@ fn full_pose_ik_finds_solutions_whose_fk_reproduces_random_reachable_targets() {
             solved += usize::from(!sols.is_empty());
         }
         assert!(
-            solved >= 5,
-            "{id}: only {solved} of 6 reachable targets solved"
+            solved >= if id == "puma6" { 20 } else { 5 },
+            "{id}: only {solved} of {targets} reachable targets solved"
         );
     }
 }
