@@ -213,12 +213,15 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
         "0",
         "--maintainer",
         "nobody",
+        "--nodes",
+        "1,2",
     ]);
     assert_eq!(code, 2, "{err}");
     for want in [
         "--samples 0",
         "--maintainer `nobody`",
         "--hardware canopen needs --bounds",
+        "--nodes: 2 ids given",
     ] {
         assert!(err.contains(want), "{want}: {err}");
     }

@@ -93,6 +93,14 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         .nodes
         .clone()
         .unwrap_or_else(|| (1..=n).map(|i| i as u8).collect());
+    if let Some(ids) = &a.nodes
+        && ids.len() != n
+    {
+        problems.push(format!(
+            "--nodes: {} ids given, the assembly has {n} joints",
+            ids.len()
+        ));
+    }
     if a.hardware == HardwareArg::Canopen && a.bounds.is_none() {
         problems.push(
             "--hardware canopen needs --bounds FILE (from `mrr bounds`): the SYNC period, the heartbeat timeout and the trajectory controller's gains come from it".into(),
