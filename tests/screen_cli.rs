@@ -309,3 +309,36 @@ fn screen_payload_warns_of_the_thesis_shoulder_torque() {
     assert_eq!(code, 0, "{err}");
     assert!(table.contains("warning: torque: j2"), "{table}");
 }
+
+/// Without the collision check there is no collision figure: the three
+/// fractions are `null`, the table prints `-`, and nothing is rejected
+/// for a contact no one looked for.
+#[test]
+fn no_collision_reports_no_collision_figures() {
+    let (code, out, err) = mrr(&[
+        "screen",
+        "--samples",
+        "64",
+        "--no-collision",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for a in v["assemblies"].as_array().unwrap() {
+        for f in [
+            "collision_free_fraction",
+            "floor_contact_fraction",
+            "self_collision_fraction",
+        ] {
+            assert!(a[f].is_null(), "{}: {f} = {}", a["id"], a[f]);
+        }
+        assert!(
+            !a["reasons"].to_string().contains("floor"),
+            "{}",
+            a["reasons"]
+        );
+    }
+    let checked = common::json(&["screen", "--samples", "64"]);
+    assert!(checked["assemblies"][0]["collision_free_fraction"].is_f64());
+}

@@ -122,7 +122,7 @@ impl Table for ScreenDoc {
         for r in &self.assemblies {
             let _ = writeln!(
                 s,
-                "{:>5}  {:<30} {:<9} {:>4} {:>10.4} {:>8.3} {:>7.3} {:>5.0}% {:>4.0}%  {}",
+                "{:>5}  {:<30} {:<9} {:>4} {:>10.4} {:>8.3} {:>7.3} {:>6} {:>4.0}%  {}",
                 r.index,
                 r.id,
                 r.verdict,
@@ -130,7 +130,8 @@ impl Table for ScreenDoc {
                 r.manipulability.manipulability.median,
                 r.reach,
                 r.workspace_volume,
-                100.0 * r.collision_free_fraction,
+                r.collision_free_fraction
+                    .map_or("-".to_owned(), |f| format!("{:.0}%", 100.0 * f)),
                 100.0 * r.task.reachable_fraction,
                 r.reasons_and_warnings()
             );

@@ -72,7 +72,7 @@ pub fn summary(
     for r in results {
         let _ = writeln!(
             b,
-            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{:.0} %</td><td>{:.0} %</td><td class=\"l\">{}</td></tr>",
+            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{:.0} %</td><td class=\"l\">{}</td></tr>",
             r.index,
             page_path(r),
             esc(&r.id),
@@ -83,7 +83,8 @@ pub fn summary(
             r.manipulability.inverse_condition.median,
             r.reach,
             r.workspace_volume,
-            100.0 * r.collision_free_fraction,
+            r.collision_free_fraction
+                .map_or("not checked".to_owned(), |f| format!("{:.0} %", 100.0 * f)),
             100.0 * r.task.reachable_fraction,
             esc(&r.reasons_and_warnings())
         );
@@ -362,7 +363,7 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
     let m = &r.manipulability;
     let _ = writeln!(
         b,
-        "<p>Task ({}) rank {} of {}; {} independent tool motions. Manipulability min/median/max {:.4} / {:.4} / {:.4}; inverse condition {:.4} / {:.4} / {:.4}; near-singular (below {}) {:.1} % of samples. Reach {:.3} m; workspace {:.3} m^3 at {} m voxels; collision-free {:.1} %.</p>",
+        "<p>Task ({}) rank {} of {}; {} independent tool motions. Manipulability min/median/max {:.4} / {:.4} / {:.4}; inverse condition {:.4} / {:.4} / {:.4}; near-singular (below {}) {:.1} % of samples. Reach {:.3} m; workspace {:.3} m^3 at {} m voxels; collision-free {}.</p>",
         r.task_rows,
         r.task_rank,
         r.dh.len().min(r.task_rows.rows()),
@@ -378,7 +379,8 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         r.reach,
         r.workspace_volume,
         r.voxel,
-        100.0 * r.collision_free_fraction
+        r.collision_free_fraction
+            .map_or("not checked".to_owned(), |f| format!("{:.1} %", 100.0 * f))
     );
     match (&r.home_parts, &r.home_floor) {
         (None, None) => {

@@ -324,14 +324,15 @@ pub struct AssemblyResult {
     /// Voxel edge, m.
     pub voxel: f64,
     /// Fraction of samples without contact, with the floor or between
-    /// parts (1 when not checked).
-    pub collision_free_fraction: f64,
-    /// Fraction of samples with a part below the floor (0 when not checked).
+    /// parts; `null` when collision was not checked (`--no-collision`).
+    pub collision_free_fraction: Option<f64>,
+    /// Fraction of samples with a part below the floor; `null` when not
+    /// checked.
     #[serde(default)]
-    pub floor_contact_fraction: f64,
-    /// Fraction of samples where two parts meet (0 when not checked).
+    pub floor_contact_fraction: Option<f64>,
+    /// Fraction of samples where two parts meet; `null` when not checked.
     #[serde(default)]
-    pub self_collision_fraction: f64,
+    pub self_collision_fraction: Option<f64>,
     /// Whether the home pose collides (with the floor or itself).
     pub home_collides: bool,
     /// At home, the part deepest below the floor and how deep.
@@ -742,9 +743,10 @@ pub fn screen_assembly(
         reach: sw.reach,
         workspace_volume: sw.voxels.len() as f64 * cfg.voxel.powi(3),
         voxel: cfg.voxel,
-        collision_free_fraction: sw.free as f64 / samples,
-        floor_contact_fraction: sw.floor as f64 / samples,
-        self_collision_fraction: sw.parts as f64 / samples,
+        // Not checked is not "free": no figure without the check.
+        collision_free_fraction: cfg.collision.then(|| sw.free as f64 / samples),
+        floor_contact_fraction: cfg.collision.then(|| sw.floor as f64 / samples),
+        self_collision_fraction: cfg.collision.then(|| sw.parts as f64 / samples),
         home_collides,
         home_floor,
         home_parts,
@@ -990,16 +992,16 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
             }
         }
         r.warnings = warnings;
-        if r.floor_contact_fraction > 0.5 {
+        if let Some(f) = r.floor_contact_fraction.filter(|&f| f > 0.5) {
             reasons.push(format!(
                 "hits the floor in {:.0} % of joint space",
-                100.0 * r.floor_contact_fraction
+                100.0 * f
             ));
         }
-        if r.self_collision_fraction > 0.5 {
+        if let Some(f) = r.self_collision_fraction.filter(|&f| f > 0.5) {
             reasons.push(format!(
                 "self-collides in {:.0} % of joint space",
-                100.0 * r.self_collision_fraction
+                100.0 * f
             ));
         }
         let duplicate = r.equivalence_class != r.id;

@@ -325,7 +325,7 @@ fn floor_contact_is_its_own_reason_and_no_thesis_parts_meet() {
     let mut r = screen_range(&e, 0..e.len(), &cfg(128), &|| {}).unwrap();
     classify(&mut r);
     for a in &r {
-        assert_eq!(a.self_collision_fraction, 0.0, "{}", a.id);
+        assert_eq!(a.self_collision_fraction, Some(0.0), "{}", a.id);
         assert!(a.home_parts.is_none(), "{}", a.id);
         assert!(
             !a.reasons.iter().any(|x| x.contains("self-coll")),
@@ -334,8 +334,12 @@ fn floor_contact_is_its_own_reason_and_no_thesis_parts_meet() {
             a.reasons
         );
         assert_eq!(a.home_collides, a.home_floor.is_some());
-        let free = 1.0 - a.floor_contact_fraction;
-        assert!((a.collision_free_fraction - free).abs() < 1e-12, "{}", a.id);
+        let free = 1.0 - a.floor_contact_fraction.unwrap();
+        assert!(
+            (a.collision_free_fraction.unwrap() - free).abs() < 1e-12,
+            "{}",
+            a.id
+        );
     }
     for a in r.iter().filter(|a| a.id.starts_with("thesis:AR-AR-")) {
         let f = a.home_floor.as_ref().expect("below the floor at home");
