@@ -221,7 +221,7 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
     // screenshot of each page goes to target/test-artefacts/view3d.
     let shots = Path::new(env!("CARGO_TARGET_TMPDIR")).join("../test-artefacts/view3d");
     std::fs::create_dir_all(&shots).unwrap();
-    for page in [5, 20, 40, 63] {
+    for page in [5, 15, 20, 40, 63] {
         let url = format!(
             "file://{}#selftest",
             dir.join(format!("assemblies/{page}.html")).display()
@@ -269,6 +269,15 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
             v["fk_error"].as_f64().unwrap() < 1e-9,
             "page {page}: the view's pose differs from the model's: {v}"
         );
+        // Page 15 is the accepted thesis:AA-RR-RR: its task buttons put
+        // the tool on each screw (the screening's IK stops at 1e-5 m).
+        if page == 15 {
+            let e = v["task_error"].as_f64().unwrap_or(f64::INFINITY);
+            assert!(
+                e < 1e-5,
+                "page 15: a task button misses its point by {e} m: {v}"
+            );
+        }
         let png = shots.join(format!("{page}.png"));
         let shot = run(&[
             "--window-size=1300,1500".into(),

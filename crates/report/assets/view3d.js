@@ -113,6 +113,8 @@
   var box = new THREE.Box3();
   pose();
   meshes.forEach(function (m) { if (m) { m.updateMatrixWorld(true); box.expandByObject(m); } });
+  // The task points are in view too.
+  S.tasks.forEach(function (t) { box.expandByPoint(new THREE.Vector3(t.position[0], t.position[1], t.position[2])); });
   var centre = box.getCenter(new THREE.Vector3());
   var radius = Math.max(0.3, box.getSize(new THREE.Vector3()).length());
   var camera = new THREE.PerspectiveCamera(40, canvas.width / canvas.height, 0.01, 100);
@@ -168,6 +170,27 @@
     row.appendChild(label);
     sliders.appendChild(row);
   });
+  // A button per reached task point: the sliders go to the screening's
+  // solution for it.
+  var setQ = function (values) {
+    values.forEach(function (v, i) {
+      var s = document.getElementById("joint-" + i);
+      s.value = v;
+      s.dispatchEvent(new Event("input"));
+    });
+  };
+  var taskButtons = document.getElementById("view3d-tasks");
+  S.tasks.forEach(function (t) {
+    if (!t.q) return;
+    var b = document.createElement("button");
+    b.textContent = "pose at " + t.name;
+    b.addEventListener("click", function () { setQ(t.q); });
+    taskButtons.appendChild(b);
+  });
+  var home = document.createElement("button");
+  home.textContent = "home";
+  home.addEventListener("click", function () { setQ(S.joints.map(function () { return 0; })); });
+  taskButtons.appendChild(home);
   document.getElementById("show-cloud").addEventListener("change", function (e) {
     if (cloud) cloud.visible = e.target.checked;
     render();
@@ -191,11 +214,7 @@
     gl.readPixels(0, 0, canvas.width, canvas.height, gl.RGBA, gl.UNSIGNED_BYTE, a);
     var drawn = 0;
     for (var i = 0; i < n; i++) if (a[4 * i] < 250 || a[4 * i + 1] < 250 || a[4 * i + 2] < 250) drawn++;
-    S.check_q.forEach(function (v, i) {
-      var s = document.getElementById("joint-" + i);
-      s.value = v;
-      s.dispatchEvent(new Event("input"));
-    });
+    setQ(S.check_q);
     gl.readPixels(0, 0, canvas.width, canvas.height, gl.RGBA, gl.UNSIGNED_BYTE, b);
     var changed = 0;
     for (var k = 0; k < n; k++) {
@@ -210,6 +229,16 @@
         }
       }
     });
-    out.textContent = JSON.stringify({ pixels: n, drawn: drawn, changed: changed, fk_error: err, q: q });
+    // Each task button puts the tool centre point (the last part) on its
+    // point, to the screening's IK tolerance.
+    var taskErr = null;
+    S.tasks.forEach(function (t) {
+      if (!t.q) return;
+      setQ(t.q);
+      var e = world[S.parts.length - 1].elements;
+      var d = Math.hypot(e[12] - t.position[0], e[13] - t.position[1], e[14] - t.position[2]);
+      taskErr = Math.max(taskErr === null ? 0 : taskErr, d);
+    });
+    out.textContent = JSON.stringify({ pixels: n, drawn: drawn, changed: changed, fk_error: err, task_error: taskErr, q: q });
   }
 })();

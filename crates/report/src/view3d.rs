@@ -51,6 +51,8 @@ struct TaskData {
     name: String,
     position: [f64; 3],
     reachable: bool,
+    /// The screening's solution for the point, if reached.
+    q: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Serialize)]
@@ -171,10 +173,14 @@ fn scene(model: &Model, r: &AssemblyResult, tasks: &[(String, [f64; 3])]) -> Sce
         manipulability_max,
         tasks: tasks
             .iter()
-            .map(|(name, position)| TaskData {
-                name: name.clone(),
-                position: *position,
-                reachable: r.task.points.iter().any(|p| p.name == *name && p.reachable),
+            .map(|(name, position)| {
+                let found = r.task.points.iter().find(|p| p.name == *name);
+                TaskData {
+                    name: name.clone(),
+                    position: *position,
+                    reachable: found.is_some_and(|p| p.reachable),
+                    q: found.filter(|p| p.reachable).and_then(|p| p.q.clone()),
+                }
             })
             .collect(),
         colliding,
@@ -201,6 +207,7 @@ pub fn html(
 <label><input type="checkbox" id="show-tasks" checked> task points (green reached, red not)</label><br>
 <label><input type="checkbox" id="show-colliding" checked> parts meeting at home (red)</label>
 <div id="view3d-bar"><span>manipulability (m^3)</span><div class="bar"></div><span id="bar-lo">0</span><span id="bar-hi"></span></div>
+<div id="view3d-tasks"></div>
 <p>Drag to turn, wheel to zoom.</p></div></div>
 <pre id="view3d-selftest"></pre>
 <script src="{three}"></script>
