@@ -351,3 +351,51 @@ fn no_collision_reports_no_collision_figures() {
     let checked = common::json(&["screen", "--samples", "64"]);
     assert!(checked["assemblies"][0]["collision_free_fraction"].is_f64());
 }
+
+/// `--shard auto` under a Slurm array and a Kubernetes Indexed Job writes
+/// exactly the shard `K/N` would: same header, same lines.
+#[test]
+fn shard_auto_takes_its_index_from_slurm_or_kubernetes() {
+    let run = |env: &[(&str, &str)], args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_mrr"))
+            .args(["screen", "--samples", "32"])
+            .args(args)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .envs(env.iter().copied())
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, fixed, err) = run(&[], &["--shard", "2/4"]);
+    assert_eq!(code, 0, "{err}");
+    let slurm = [
+        ("SLURM_ARRAY_TASK_ID", "2"),
+        ("SLURM_ARRAY_TASK_MIN", "1"),
+        ("SLURM_ARRAY_TASK_MAX", "4"),
+        ("SLURM_ARRAY_TASK_COUNT", "4"),
+    ];
+    let (code, auto, err) = run(&slurm, &["--shard", "auto"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(auto, fixed, "Slurm task 2 of 1-4 is shard 2/4");
+    let (code, k8s, err) = run(
+        &[("JOB_COMPLETION_INDEX", "1")],
+        &["--shard", "auto", "--shards", "4"],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(k8s, fixed, "Kubernetes index 1 of 4 is shard 2/4");
+    // No index, or an index without its count: exit 2, the variable named.
+    let (code, _, err) = run(&[], &["--shard", "auto"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX"),
+        "{err}"
+    );
+    let (code, _, err) = run(&[("JOB_COMPLETION_INDEX", "1")], &["--shard", "auto"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--shards"), "{err}");
+}

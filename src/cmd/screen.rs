@@ -9,6 +9,7 @@ use clap::{Subcommand, ValueEnum};
 use mrr_assembly::Enumeration;
 use mrr_catalog::Catalog;
 use mrr_kinematics::Model;
+use mrr_screening::shard::ShardSpec;
 use mrr_screening::shard::{Header, ShardFile};
 use mrr_screening::{AssemblyResult, Class, Config, Settings, Shard, Task, Verdict};
 use serde::Serialize;
@@ -60,8 +61,15 @@ pub struct ScreenOpts {
     )]
     pub payload: f64,
     /// Process only the K-th of N index ranges and write JSON lines.
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<Shard>,
+    /// `auto` takes K and N from a Slurm job array (SLURM_ARRAY_TASK_ID,
+    /// _MIN, _MAX or _COUNT) or a Kubernetes Indexed Job
+    /// (JOB_COMPLETION_INDEX, with --shards N).
+    #[arg(long, value_name = "K/N|auto")]
+    pub shard: Option<ShardSpec>,
+    /// The number of shards for `--shard auto` (a Kubernetes Job's
+    /// completions; with Slurm, checked against the array).
+    #[arg(long, value_name = "N", requires = "shard")]
+    pub shards: Option<u64>,
     /// Write a static HTML report to this folder (not with --shard: a
     /// report needs every assembly; write it from `screen merge`'s result
     /// by running the whole layout).
@@ -226,7 +234,24 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let o = &a.opts;
     let e = Enumeration::new(cat, &o.layout)?;
     let cfg = config(cat, o, o.report.is_some())?;
-    let range = o.shard.map_or(0..e.len(), |s| s.range(e.len()));
+    // The scheduler's environment is read here, in the CLI; the library
+    // takes it as a lookup.
+    let shard: Option<Shard> = match o.shard {
+        None => {
+            if o.shards.is_some() {
+                return Err(anyhow!("--shards N goes with --shard auto").into());
+            }
+            None
+        }
+        Some(ShardSpec::Fixed(s)) => {
+            if o.shards.is_some() {
+                return Err(anyhow!("--shards N goes with --shard auto, not with K/N").into());
+            }
+            Some(s)
+        }
+        Some(ShardSpec::Auto) => Some(Shard::from_scheduler(&|k| std::env::var(k).ok(), o.shards)?),
+    };
+    let range = shard.map_or(0..e.len(), |s| s.range(e.len()));
     let bar = progress(range.end - range.start);
     let tick = || {
         if let Some(b) = &bar {
@@ -238,7 +263,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         b.finish_and_clear();
     }
     let st = settings(o, e.len());
-    if let Some(s) = &o.shard {
+    if let Some(s) = &shard {
         return write_shard(s, st, &results);
     }
     finish(g, st, results, |results, classes| match &o.report {

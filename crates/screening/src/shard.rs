@@ -77,6 +77,107 @@ impl Shard {
     }
 }
 
+/// What `--shard` names: a fixed `K/N`, or `auto`, the index a job
+/// scheduler gives each task of an array.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardSpec {
+    /// `K/N`.
+    Fixed(Shard),
+    /// `auto`: see [`Shard::from_scheduler`].
+    Auto,
+}
+
+impl FromStr for ShardSpec {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<ShardSpec, Error> {
+        if s.trim() == "auto" {
+            Ok(ShardSpec::Auto)
+        } else {
+            s.parse().map(ShardSpec::Fixed)
+        }
+    }
+}
+
+impl Shard {
+    /// This task's shard from a job scheduler's environment, read through
+    /// `var` (the caller passes `std::env::var`, tests a table):
+    /// - **Slurm job arrays**: `SLURM_ARRAY_TASK_ID` among
+    ///   `SLURM_ARRAY_TASK_MIN..=SLURM_ARRAY_TASK_MAX` (or
+    ///   `SLURM_ARRAY_TASK_COUNT` tasks from the minimum, 0 without one):
+    ///   K = id - min + 1, N = the count. A stepped array
+    ///   (`SLURM_ARRAY_TASK_STEP` other than 1) is refused: its ids do not
+    ///   number the shards.
+    /// - **Kubernetes Indexed Jobs**: `JOB_COMPLETION_INDEX` (from 0), with
+    ///   N from `shards` (`--shards`, the Job's `completions`).
+    ///
+    /// `shards`, when given with Slurm, must equal the array's count.
+    pub fn from_scheduler(
+        var: &dyn Fn(&str) -> Option<String>,
+        shards: Option<u64>,
+    ) -> Result<Shard, Error> {
+        let bad = |why: String| Error::Config { name: "shard", why };
+        let num = |name: &str| -> Result<Option<u64>, Error> {
+            var(name)
+                .map(|v| {
+                    v.trim()
+                        .parse::<u64>()
+                        .map_err(|_| bad(format!("auto: {name}=`{v}` is not a whole number")))
+                })
+                .transpose()
+        };
+        if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            if let Some(step) = num("SLURM_ARRAY_TASK_STEP")?
+                && step != 1
+            {
+                return Err(bad(format!(
+                    "auto: SLURM_ARRAY_TASK_STEP={step}; shards need a contiguous array (--array=1-N)"
+                )));
+            }
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let count = match (num("SLURM_ARRAY_TASK_COUNT")?, num("SLURM_ARRAY_TASK_MAX")?) {
+                (Some(c), _) => c,
+                (None, Some(max)) if max >= min => max - min + 1,
+                _ => {
+                    return Err(bad(
+                        "auto: SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor SLURM_ARRAY_TASK_MAX".into(),
+                    ));
+                }
+            };
+            if id < min || id - min >= count {
+                return Err(bad(format!(
+                    "auto: SLURM_ARRAY_TASK_ID={id} is outside the array's {count} tasks from {min}"
+                )));
+            }
+            if let Some(n) = shards
+                && n != count
+            {
+                return Err(bad(format!(
+                    "auto: --shards {n}, but the Slurm array has {count} tasks"
+                )));
+            }
+            return Shard::new(id - min + 1, count);
+        }
+        if let Some(index) = num("JOB_COMPLETION_INDEX")? {
+            let Some(n) = shards else {
+                return Err(bad(
+                    "auto: JOB_COMPLETION_INDEX is set; give the Job's completions as --shards N"
+                        .into(),
+                ));
+            };
+            if index >= n {
+                return Err(bad(format!(
+                    "auto: JOB_COMPLETION_INDEX={index} with --shards {n}: the index must be below N"
+                )));
+            }
+            return Shard::new(index + 1, n);
+        }
+        Err(bad(
+            "auto: no scheduler index (SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX) in the environment"
+                .into(),
+        ))
+    }
+}
+
 impl FromStr for Shard {
     type Err = Error;
     fn from_str(s: &str) -> Result<Shard, Error> {
@@ -234,6 +335,91 @@ mod tests {
         assert_eq!(s.range(64), 42..64);
         for bad in ["0/3", "3/0", "x/2", "1", "1/2/3"] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod scheduler_tests {
+    use super::Shard;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| {
+            vars.iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| (*v).to_owned())
+        }
+    }
+
+    #[test]
+    fn slurm_and_kubernetes_indices_become_shards() {
+        let one = |v: &[(&str, &str)], n| Shard::from_scheduler(&env(v), n);
+        // --array=1-8, task 3.
+        let s = one(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_MAX", "8"),
+                ("SLURM_ARRAY_TASK_COUNT", "8"),
+            ],
+            None,
+        )
+        .unwrap();
+        assert_eq!((s.k, s.n), (3, 8));
+        // --array=0-3, task 0, counted from MIN/MAX alone.
+        let s = one(
+            &[
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_MAX", "3"),
+            ],
+            Some(4),
+        )
+        .unwrap();
+        assert_eq!((s.k, s.n), (1, 4));
+        // An Indexed Job of 5 completions, index 4.
+        let s = one(&[("JOB_COMPLETION_INDEX", "4")], Some(5)).unwrap();
+        assert_eq!((s.k, s.n), (5, 5));
+        // Refused, each with the variable named.
+        for (vars, n, want) in [
+            (&[][..], None, "no scheduler index"),
+            (&[("JOB_COMPLETION_INDEX", "2")][..], None, "--shards"),
+            (&[("JOB_COMPLETION_INDEX", "5")][..], Some(5), "below N"),
+            (
+                &[("JOB_COMPLETION_INDEX", "x")][..],
+                Some(5),
+                "JOB_COMPLETION_INDEX=`x`",
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "2"),
+                    ("SLURM_ARRAY_TASK_MAX", "3"),
+                    ("SLURM_ARRAY_TASK_STEP", "2"),
+                ][..],
+                None,
+                "STEP=2",
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "9"),
+                    ("SLURM_ARRAY_TASK_MIN", "1"),
+                    ("SLURM_ARRAY_TASK_COUNT", "8"),
+                ][..],
+                None,
+                "outside",
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "2"),
+                    ("SLURM_ARRAY_TASK_COUNT", "8"),
+                ][..],
+                Some(4),
+                "8 tasks",
+            ),
+            (&[("SLURM_ARRAY_TASK_ID", "2")][..], None, "neither"),
+        ] {
+            let e = one(vars, n).unwrap_err().to_string();
+            assert!(e.contains(want), "{vars:?}: {e}");
         }
     }
 }
