@@ -244,6 +244,23 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("it is for"), "{err}");
+    // An unreadable bounds file is reported with the other problems.
+    let (code, _, err) = mrr(&[
+        "ros2",
+        "--assembly",
+        "puma",
+        "-o",
+        out,
+        "--bounds",
+        "/nonexistent/bounds.yaml",
+        "--samples",
+        "0",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--samples 0") && err.contains("/nonexistent/bounds.yaml"),
+        "{err}"
+    );
     for d in [a, b] {
         std::fs::remove_dir_all(d).ok();
     }

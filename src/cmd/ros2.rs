@@ -106,9 +106,22 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             "--hardware canopen needs --bounds FILE (from `mrr bounds`): the SYNC period, the heartbeat timeout and the trajectory controller's gains come from it".into(),
         );
     }
-    let file = match &a.bounds {
-        Some(p) => {
-            let f = read_bounds(p)?;
+    // An unreadable bounds file is one more problem, reported with the rest.
+    let file = match a.bounds.as_ref().map(|p| (p, read_bounds(p))) {
+        Some((
+            _,
+            Err(
+                Failure::Input(e)
+                | Failure::Internal(e)
+                | Failure::Reaction(e)
+                | Failure::NotStarted(e)
+                | Failure::NotFound(e),
+            ),
+        )) => {
+            problems.push(e.to_string());
+            None
+        }
+        Some((p, Ok(f))) => {
             let mut bad = f.problems();
             if f.assembly != asm.id {
                 bad.push(format!("it is for `{}`, not `{}`", f.assembly, asm.id));
