@@ -113,6 +113,24 @@ fn local_refs(html: &str) -> Vec<String> {
     out
 }
 
+/// Headless Chromium with the flags this machine's closed network needs
+/// and a fresh profile.
+fn headless(browser: &str, profile: &Path) -> Command {
+    let mut c = Command::new(browser);
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+    ])
+    .arg(format!("--user-data-dir={}", profile.display()));
+    c
+}
+
 fn chromium() -> Option<&'static str> {
     ["chromium", "chromium-browser", "google-chrome"]
         .into_iter()
@@ -191,19 +209,8 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
         return;
     };
     let profile = tmp("chromium-profile");
-    let out = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            &format!("--user-data-dir={}", profile.display()),
-            "--dump-dom",
-        ])
+    let out = headless(browser, &profile)
+        .arg("--dump-dom")
         .arg(format!("file://{}", dir.join("index.html").display()))
         .output()
         .expect("run chromium");
@@ -227,20 +234,11 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
             dir.join(format!("assemblies/{page}.html")).display()
         );
         let run = |extra: &[String]| {
-            Command::new(browser)
+            headless(browser, &profile)
                 .args([
-                    "--headless",
-                    "--no-sandbox",
-                    "--disable-gpu",
-                    "--disable-quic",
-                    "--no-first-run",
-                    "--disable-background-networking",
-                    "--disable-component-update",
-                    "--disable-sync",
                     "--use-angle=swiftshader",
                     "--enable-unsafe-swiftshader",
                     "--virtual-time-budget=5000",
-                    &format!("--user-data-dir={}", profile.display()),
                 ])
                 .args(extra)
                 .arg(&url)
