@@ -264,6 +264,23 @@ fn bounds_json_carries_every_joint_and_refuses_bad_trajectories() {
         let (code, _, err) = mrr(&["bounds", "--assembly", "puma", "--trajectory", bad]);
         assert_eq!(code, 2, "{bad}: {err}");
     }
+    // Every setting out of range at once, each by name, before any work.
+    let (code, out, err) = mrr(&[
+        "bounds",
+        "--assembly",
+        "puma",
+        "--rate",
+        "0",
+        "--work",
+        "0",
+        "--payload",
+        "-1",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty(), "{out}");
+    for field in ["payload_kg: ", "work: ", "rate_hz: "] {
+        assert!(err.contains(field), "{field} in {err}");
+    }
 }
 
 /// A step RK4 cannot take is refused up front (exit 2) with the lowest

@@ -5,7 +5,6 @@ use crate::Failure;
 use crate::cli::Global;
 use crate::input::{AssemblyArg, LawArg, ParamsArg};
 use crate::output::{Table, emit};
-use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_control::{BoundsFile, DeltaF, SineSpec};
 use std::fmt::Write as _;
@@ -107,56 +106,19 @@ impl Table for BoundsFile {
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let (asm, model) = a.assembly.model(cat)?;
-    if a.work == 0 || !(a.link_gain.is_finite() && a.link_gain > 0.0) {
-        return Err(anyhow!("--work and --link-gain must be positive").into());
-    }
-    if !(a.tolerance.is_finite() && a.tolerance >= 0.0) {
-        return Err(anyhow!(
-            "--tolerance {}: must be a finite fraction >= 0",
-            a.tolerance
-        )
-        .into());
-    }
-    let motion = a.trajectory.motion();
-    let cfg = mrr_control::Config {
-        payload_max: a.payload,
-        motion: vec![motion; model.dof()],
+    let request = mrr_nodes::BoundsRequest {
+        payload_kg: a.payload,
+        trajectory: a.trajectory,
         link_gain: a.link_gain,
         tolerance: a.tolerance,
         work: a.work,
+        rate_hz: a.rate,
+        law: a.law.kind(),
+        thesis_5_7: a.params == ParamsArg::Thesis57,
+        delta_f: a.delta_f,
     };
-    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= mrr_nodes::MAX_RATE_HZ) {
-        return Err(anyhow!(
-            "--rate {}: a control rate is positive and at most {} Hz",
-            a.rate,
-            mrr_nodes::MAX_RATE_HZ
-        )
-        .into());
-    }
-    let joints = mrr_control::joint_bounds(&model, cat, &cfg)?;
-    let preset = match a.params {
-        ParamsArg::Bounds => None,
-        ParamsArg::Thesis57 => Some(mrr_control::RobustParams::thesis_5_7(joints.len())),
-    };
-    let controller = mrr_nodes::default_settings(
-        &joints,
-        a.rate,
-        a.law.kind(),
-        a.delta_f,
-        a.link_gain,
-        preset.as_deref(),
-    );
     emit(
         g.format,
-        &BoundsFile {
-            assembly: asm.id,
-            payload_max_kg: a.payload,
-            trajectory: a.trajectory.to_string(),
-            motion,
-            tolerance: a.tolerance,
-            work: a.work,
-            joints,
-            controller,
-        },
+        &mrr_nodes::bounds_file(&asm.id, &model, cat, &request)?,
     )
 }

@@ -8,7 +8,7 @@ use crate::output::{Matrix4, Table, emit};
 use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_kinematics::{IkTarget, PoseIkOptions};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::Vector3;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -116,37 +116,17 @@ fn target(a: &Args) -> Result<IkTarget, Failure> {
             )
             .into());
         };
-        let r = Rotation3::from_euler_angles(roll, pitch, yaw);
-        return Ok(IkTarget::Pose(mrr_kinematics::Pose::new(
-            *r.matrix(),
-            Vector3::new(x, y, z),
+        return Ok(IkTarget::Pose(mrr_kinematics::Pose::from_xyz_rpy(
+            [x, y, z],
+            [roll, pitch, yaw],
         )));
     }
     let text = a.target.as_deref().unwrap_or_default();
     let m: Matrix4 = serde_json::from_str(text)
         .map_err(|e| anyhow!("--target: not a 4x4 matrix of numbers in JSON ({e})"))?;
-    let mut problems = Vec::new();
-    if m.iter().flatten().any(|x| !x.is_finite()) {
-        problems.push("an entry is not finite".to_owned());
-    }
-    if m[3] != [0.0, 0.0, 0.0, 1.0] {
-        problems.push(format!("row 4 is {:?}, not [0, 0, 0, 1]", m[3]));
-    }
-    let r = Matrix3::from_fn(|i, j| m[i][j]);
-    let off = (r.transpose() * r - Matrix3::identity()).abs().max();
-    if off.is_nan() || off >= 1e-9 || r.determinant() < 0.0 {
-        problems.push(format!(
-            "the rotation block is not a rotation (|R^T R - I| = {off:.1e}, det {:.3})",
-            r.determinant()
-        ));
-    }
-    if !problems.is_empty() {
-        return Err(anyhow!("--target: {}", problems.join("; ")).into());
-    }
-    Ok(IkTarget::Pose(mrr_kinematics::Pose::new(
-        r,
-        Vector3::new(m[0][3], m[1][3], m[2][3]),
-    )))
+    let pose = mrr_kinematics::Pose::try_from_rows(&m)
+        .map_err(|problems| anyhow!("--target: {}", problems.join("; ")))?;
+    Ok(IkTarget::Pose(pose))
 }
 
 /// Starts above which the search is refused (each start is up to 300
@@ -167,14 +147,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         seed: a.seed,
         ..PoseIkOptions::default()
     };
-    let mut collider = mrr_screening::Collider::new(&model, mrr_screening::DEFAULT_MARGIN);
-    let mut colliding = 0;
-    let mut free = |q: &[f64]| {
-        let ok = a.no_collision || collider.check(&model, q).is_none();
-        colliding += usize::from(!ok);
-        ok
-    };
-    let sols = model.ik_solutions(&t, &opts, a.tolerance, &mut free);
+    let (sols, colliding) = mrr_screening::ik_free(&model, &t, &opts, a.tolerance, !a.no_collision);
     let (kind, target) = match t {
         IkTarget::Pose(p) => ("pose", serde_json::json!(p.to_rows())),
         IkTarget::Position(p) => ("position", serde_json::json!([p.x, p.y, p.z])),

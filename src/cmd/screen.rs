@@ -11,8 +11,7 @@ use mrr_catalog::Catalog;
 use mrr_kinematics::Model;
 use mrr_screening::shard::ShardSpec;
 use mrr_screening::shard::{Header, ShardFile};
-use mrr_screening::{AssemblyResult, Class, Config, Settings, Shard, Task, Verdict};
-use serde::Serialize;
+use mrr_screening::{AssemblyResult, Class, Screening, Settings, Shard, Task, Verdict};
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -104,14 +103,8 @@ pub enum ScreenSub {
     },
 }
 
-#[derive(Debug, Serialize)]
-pub struct ScreenDoc {
-    pub layout: String,
-    pub samples: usize,
-    pub settings: Settings,
-    pub assemblies: Vec<AssemblyResult>,
-    pub classes: Vec<Class>,
-}
+/// `mrr screen`'s document: the library's [`Screening`].
+pub type ScreenDoc = Screening;
 
 impl Table for ScreenDoc {
     fn table(&self) -> String {
@@ -163,43 +156,8 @@ impl Table for ScreenDoc {
     }
 }
 
-fn config(cat: &Catalog, o: &ScreenOpts, keep_samples: bool) -> Result<Config, Failure> {
-    if o.samples == 0 {
-        return Err(anyhow!("--samples: at least 1").into());
-    }
-    if !(o.voxel.is_finite() && o.voxel > 0.0) {
-        return Err(anyhow!("--voxel: {} must be a positive length", o.voxel).into());
-    }
-    let task_points = match o.task_points.as_str() {
-        "none" => Vec::new(),
-        name => cat
-            .tasks
-            .get(name)
-            .ok_or_else(|| {
-                anyhow!(
-                    "--task-points: the catalog has no task `{name}` (tasks: {})",
-                    cat.tasks.keys().cloned().collect::<Vec<_>>().join(", ")
-                )
-            })?
-            .points
-            .iter()
-            .map(|p| (p.name.clone(), p.position))
-            .collect(),
-    };
-    Ok(Config {
-        samples: o.samples,
-        task: o.task.map(TaskRows::task),
-        near_singular: o.near_singular,
-        voxel: o.voxel,
-        collision: !o.no_collision,
-        task_points,
-        keep_samples,
-        payload_kg: o.payload,
-        ..Config::default()
-    })
-}
-
-fn settings(o: &ScreenOpts, count: u64) -> Settings {
+/// The settings the options ask for; the library checks them.
+fn settings(o: &ScreenOpts) -> Settings {
     Settings {
         layout: o.layout.clone(),
         samples: o.samples,
@@ -209,7 +167,7 @@ fn settings(o: &ScreenOpts, count: u64) -> Settings {
         voxel: o.voxel,
         near_singular: o.near_singular,
         payload_kg: o.payload,
-        count,
+        count: 0,
     }
 }
 
@@ -233,7 +191,9 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     }
     let o = &a.opts;
     let e = Enumeration::new(cat, &o.layout)?;
-    let cfg = config(cat, o, o.report.is_some())?;
+    let mut st = settings(o);
+    st.count = e.len();
+    let cfg = st.config(cat, o.report.is_some())?;
     // The scheduler's environment is read here, in the CLI; the library
     // takes it as a lookup.
     let shard: Option<Shard> = match o.shard {
@@ -262,7 +222,6 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let st = settings(o, e.len());
     if let Some(s) = &shard {
         return write_shard(s, st, &results);
     }
@@ -300,24 +259,13 @@ fn write_shard(s: &Shard, settings: Settings, results: &[AssemblyResult]) -> Res
 fn finish(
     g: &Global,
     st: Settings,
-    mut results: Vec<AssemblyResult>,
+    results: Vec<AssemblyResult>,
     before: impl FnOnce(&[AssemblyResult], &[Class]) -> Result<(), Failure>,
 ) -> Result<(), Failure> {
-    let classes = mrr_screening::classify(&mut results);
-    before(&results, &classes)?;
-    for r in &mut results {
-        r.samples.clear();
-    }
-    emit(
-        g.format,
-        &ScreenDoc {
-            layout: st.layout.clone(),
-            samples: st.samples,
-            settings: st,
-            assemblies: results,
-            classes,
-        },
-    )
+    let mut doc = Screening::new(st, results);
+    before(&doc.assemblies, &doc.classes)?;
+    doc.drop_samples();
+    emit(g.format, &doc)
 }
 
 /// Read one shard file: its header line and one result per line.

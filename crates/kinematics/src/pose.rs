@@ -117,6 +117,40 @@ impl Pose {
         r
     }
 
+    /// From row-major nested arrays (a homogeneous 4x4), with every
+    /// problem at once: an entry that is not finite, a last row other
+    /// than `[0, 0, 0, 1]`, a rotation block that is not a rotation
+    /// (`|R^T R - I| >= 1e-9` or a reflection).
+    pub fn try_from_rows(m: &[[f64; 4]; 4]) -> Result<Pose, Vec<String>> {
+        let mut problems = Vec::new();
+        if m.iter().flatten().any(|x| !x.is_finite()) {
+            problems.push("an entry is not finite".to_owned());
+        }
+        if m[3] != [0.0, 0.0, 0.0, 1.0] {
+            problems.push(format!("row 4 is {:?}, not [0, 0, 0, 1]", m[3]));
+        }
+        let r = Matrix3::from_fn(|i, j| m[i][j]);
+        let off = (r.transpose() * r - Matrix3::identity()).abs().max();
+        if off.is_nan() || off >= 1e-9 || r.determinant() < 0.0 {
+            problems.push(format!(
+                "the rotation block is not a rotation (|R^T R - I| = {off:.1e}, det {:.3})",
+                r.determinant()
+            ));
+        }
+        if problems.is_empty() {
+            Ok(Pose::new(r, Vector3::new(m[0][3], m[1][3], m[2][3])))
+        } else {
+            Err(problems)
+        }
+    }
+
+    /// From a position (m) and URDF's roll, pitch, yaw (rad):
+    /// `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
+        let r = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        Pose::new(*r.matrix(), Vector3::new(xyz[0], xyz[1], xyz[2]))
+    }
+
     /// From an isometry.
     #[inline]
     pub fn from_isometry(iso: &Isometry3<f64>) -> Pose {

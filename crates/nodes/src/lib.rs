@@ -13,6 +13,7 @@
 //! assert!(r.cycles > 0 && r.reaction.is_none());
 //! ```
 
+mod bounds;
 mod controller;
 mod demo;
 mod drive;
@@ -20,6 +21,7 @@ mod fault;
 mod load;
 pub mod realtime;
 
+pub use bounds::{BoundsRequest, bounds_file};
 pub use controller::{
     BootFailure, ControlledJoint, Controller, ControllerConfig, MAX_RATE_HZ, Reaction,
     ReactionKind, SOFT_LIMIT_DEG, WALL_SDO_TIMEOUT_S, default_settings,

@@ -22,12 +22,14 @@
 //! ```
 
 mod collide;
+mod run;
 pub mod shard;
 mod singular;
 
 pub use collide::{
     Collider, CollisionMatrix, Contacts, DEFAULT_MARGIN, Hit, PairReason, collision_matrix,
 };
+pub use run::{Screening, screen};
 pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 
@@ -896,6 +898,28 @@ fn dh_key(r: &AssemblyResult) -> Vec<i64> {
         .chain(&r.dh_tool)
         .map(|x| q(*x))
         .collect()
+}
+
+/// Every distinct IK solution of `target` that a seeded multi-start
+/// search finds ([`Model::ik_solutions`]), without those whose parts meet
+/// or go below the floor when `collision` is set, and how many of the
+/// distinct solutions found collide.
+pub fn ik_free(
+    model: &Model,
+    target: &mrr_kinematics::IkTarget,
+    opts: &mrr_kinematics::PoseIkOptions,
+    tolerance: f64,
+    collision: bool,
+) -> (Vec<mrr_kinematics::IkSolution>, usize) {
+    let mut collider = Collider::new(model, DEFAULT_MARGIN);
+    let mut colliding = 0;
+    let mut free = |q: &[f64]| {
+        let ok = !collision || collider.check(model, q).is_none();
+        colliding += usize::from(!ok);
+        ok
+    };
+    let sols = model.ik_solutions(target, opts, tolerance, &mut free);
+    (sols, colliding)
 }
 
 /// An equivalence class: assemblies with the same DH table, base and tool.

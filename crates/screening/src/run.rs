@@ -1,0 +1,190 @@
+//! A whole screening run from its [`Settings`]: the request the CLI and the
+//! Python bindings share, checked once here, and the [`Screening`] document
+//! both of them emit.
+
+use crate::{AssemblyResult, Class, Config, Error, Settings, Task, classify, screen_range};
+use mrr_assembly::Enumeration;
+use mrr_catalog::Catalog;
+use serde::{Deserialize, Serialize};
+
+impl Settings {
+    /// The default settings for screening every port assembly of `layout`
+    /// (`mrr screen`'s defaults: 2048 samples, the task rows by joint
+    /// count, the `back-seat` task points, collision checked, 5 cm voxels,
+    /// near-singular below 0.01, no payload). `count` is 0 until
+    /// [`screen`] fills it in.
+    pub fn for_layout(layout: &str) -> Settings {
+        let d = Config::default();
+        Settings {
+            layout: layout.to_owned(),
+            samples: d.samples,
+            task: None,
+            task_points: "back-seat".to_owned(),
+            collision: d.collision,
+            voxel: d.voxel,
+            near_singular: d.near_singular,
+            payload_kg: d.payload_kg,
+            count: 0,
+        }
+    }
+
+    /// The screening configuration these settings ask for, with the task
+    /// points looked up in `cat`; `keep_samples` keeps per-sample data for
+    /// a report's plots. The first setting out of range is the error, by
+    /// its field name.
+    pub fn config(&self, cat: &Catalog, keep_samples: bool) -> Result<Config, Error> {
+        let bad = |name: &'static str, why: String| Err(Error::Config { name, why });
+        if self.samples == 0 {
+            return bad("samples", "at least 1".into());
+        }
+        if !(self.voxel.is_finite() && self.voxel > 0.0) {
+            return bad("voxel", format!("{} must be a positive length", self.voxel));
+        }
+        if !(self.near_singular.is_finite() && (0.0..=1.0).contains(&self.near_singular)) {
+            return bad(
+                "near_singular",
+                format!(
+                    "{} must be an inverse condition number in [0, 1]",
+                    self.near_singular
+                ),
+            );
+        }
+        let task = match self.task.as_deref() {
+            None => None,
+            Some("position") => Some(Task::Position),
+            Some("pose") => Some(Task::Pose),
+            Some(other) => {
+                return bad("task", format!("`{other}` is not `position` or `pose`"));
+            }
+        };
+        let task_points = match self.task_points.as_str() {
+            "none" => Vec::new(),
+            name => match cat.tasks.get(name) {
+                Some(t) => t
+                    .points
+                    .iter()
+                    .map(|p| (p.name.clone(), p.position))
+                    .collect(),
+                None => {
+                    return bad(
+                        "task_points",
+                        format!(
+                            "the catalog has no task `{name}` (tasks: {}; or `none`)",
+                            cat.tasks.keys().cloned().collect::<Vec<_>>().join(", ")
+                        ),
+                    );
+                }
+            },
+        };
+        Ok(Config {
+            samples: self.samples,
+            task,
+            near_singular: self.near_singular,
+            voxel: self.voxel,
+            collision: self.collision,
+            task_points,
+            keep_samples,
+            payload_kg: self.payload_kg,
+            ..Config::default()
+        })
+    }
+}
+
+/// The result of screening a whole layout: `mrr screen --format json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Screening {
+    /// Layout name.
+    pub layout: String,
+    /// Joint-space samples per assembly.
+    pub samples: usize,
+    /// What was asked for.
+    pub settings: Settings,
+    /// One per port assembly, in index order, classified.
+    pub assemblies: Vec<AssemblyResult>,
+    /// The kinematic equivalence classes.
+    pub classes: Vec<Class>,
+}
+
+impl Screening {
+    /// Classify complete results (every index of the layout, in order;
+    /// one run's, or merged shards'). Kept samples stay until
+    /// [`Screening::drop_samples`].
+    pub fn new(settings: Settings, mut assemblies: Vec<AssemblyResult>) -> Screening {
+        let classes = classify(&mut assemblies);
+        Screening {
+            layout: settings.layout.clone(),
+            samples: settings.samples,
+            settings,
+            assemblies,
+            classes,
+        }
+    }
+
+    /// Drop the per-sample data a report's plots used.
+    pub fn drop_samples(&mut self) {
+        for r in &mut self.assemblies {
+            r.samples.clear();
+        }
+    }
+}
+
+/// Screen every port assembly of `settings.layout` in `cat`
+/// (`settings.count` is set to the layout's size); `progress` is called
+/// once per assembly, from the worker threads.
+pub fn screen(
+    cat: &Catalog,
+    mut settings: Settings,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Screening, Error> {
+    let e = Enumeration::new(cat, &settings.layout)?;
+    let cfg = settings.config(cat, false)?;
+    settings.count = e.len();
+    let results = screen_range(&e, 0..e.len(), &cfg, progress)?;
+    Ok(Screening::new(settings, results))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_setting_out_of_range_is_named() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let base = Settings::for_layout("thesis");
+        type Spoil = fn(&mut Settings);
+        let cases: [(&str, Spoil); 5] = [
+            ("samples", |s| s.samples = 0),
+            ("voxel", |s| s.voxel = f64::NAN),
+            ("near_singular", |s| s.near_singular = 2.0),
+            ("task", |s| s.task = Some("twist".into())),
+            ("task_points", |s| s.task_points = "moon".into()),
+        ];
+        for (field, spoil) in cases {
+            let mut s = base.clone();
+            spoil(&mut s);
+            match s.config(&cat, false) {
+                Err(Error::Config { name, .. }) => assert_eq!(name, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        assert!(base.config(&cat, false).is_ok());
+    }
+
+    #[test]
+    fn a_whole_run_equals_the_classified_range() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let mut s = Settings::for_layout("thesis");
+        s.samples = 16;
+        s.collision = false;
+        s.task_points = "none".into();
+        let whole = screen(&cat, s.clone(), &|| {}).unwrap();
+        assert_eq!(whole.settings.count, 64);
+        let e = Enumeration::new(&cat, "thesis").unwrap();
+        let mut parts = screen_range(&e, 0..64, &s.config(&cat, false).unwrap(), &|| {}).unwrap();
+        let classes = classify(&mut parts);
+        assert_eq!(whole.classes.len(), classes.len());
+        for (a, b) in whole.assemblies.iter().zip(&parts) {
+            assert_eq!((a.index, &a.id, a.verdict), (b.index, &b.id, b.verdict));
+        }
+    }
+}
