@@ -1,7 +1,7 @@
 //! The end-to-end tests of the `mrr` binary, built as one test binary
 //! (`autotests = false`): each module runs the real binary on fixtures.
 //! Tools a test needs beyond Rust (check_urdf, Chromium, python-can,
-//! python-canopen and pinocchio) are installed by `.ci/run`; a test whose tool is missing
+//! python-canopen, pinocchio, maturin and pytest) are installed by `.ci/run`; a test whose tool is missing
 //! says so and skips that part, except under CI.
 //!
 //! The tests that run nodes in wall-clock time across processes are a
@@ -15,5 +15,6 @@ mod dynamics_cli;
 mod examples;
 mod experiment_cli;
 mod pipeline_fuzz;
+mod python;
 mod ros2;
 mod screen_cli;

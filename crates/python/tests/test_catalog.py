@@ -1,0 +1,81 @@
+"""The catalog and enumeration: the same names and ids as the CLI, and
+every mistake in a catalog file raised as a CatalogError with the CLI's
+located message."""
+
+from pathlib import Path
+
+import pytest
+
+import mrr
+
+
+def test_the_embedded_catalog_has_the_thesis_layout_and_named_assemblies(catalog, cli_json):
+    assert "thesis" in catalog.layouts and "puma6" in catalog.assemblies
+    assert {"small", "medium", "large"} <= set(catalog.modules)
+    listed = cli_json("catalog", "list")
+    for key in ["modules", "layouts", "assemblies"]:
+        assert sorted(r["name"] for r in listed[key]) == getattr(catalog, key), key
+    assert sorted(t["name"] for t in listed["tasks"]) == sorted(catalog.tasks)
+    tasks = catalog.tasks
+    assert "back-seat" in tasks and len(tasks["back-seat"]["points"]) == 4
+
+
+def test_enumerate_gives_the_clis_ids_in_index_order(catalog, cli_json):
+    ids = catalog.enumerate("thesis")
+    assert len(ids) == 4**3 == len(set(ids))
+    doc = cli_json("enumerate", "--layout", "thesis")
+    assert ids == [a["id"] for a in doc["assemblies"]]
+    # LAYOUT#INDEX names the same assembly.
+    assert mrr.Model(catalog, "thesis#5").id == ids[5]
+
+
+def test_an_unknown_layout_is_an_assembly_error(catalog):
+    with pytest.raises(mrr.AssemblyError) as e:
+        catalog.enumerate("nonesuch")
+    assert "nonesuch" in str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+BAD = sorted(p.stem for p in (Path(__file__).resolve().parents[3] / "tests/fixtures/bad").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", BAD)
+def test_each_bad_fixture_raises_the_clis_located_message(name, cli, root):
+    path = f"tests/fixtures/bad/{name}.yaml"
+    code, _, err = cli("--catalog", path, "catalog", "validate")
+    assert code == 2
+    with pytest.raises(mrr.CatalogError) as e:
+        mrr.Catalog.load(root / path)
+    # The message is the CLI's (which names the path as given).
+    message = str(e.value).replace(str(root / path), path)
+    assert err.startswith("error: ")
+    assert message == err[len("error: "):].rstrip("\n"), name
+    problems = e.value.problems
+    assert problems, name
+    for p in problems:
+        assert p["file"].endswith(f"{name}.yaml") and p["line"] >= 1, p
+        assert p["message"]
+
+
+def test_every_problem_of_several_files_is_one_exception(tmp_path, root):
+    mini = (root / "tests/fixtures/good/mini.yaml").read_text()
+    two = mini.replace("    mass_kg: 1.5\n", "    mass_kg: -1.5\n").replace(
+        "      ratio: 100\n", "      ratio: -100\n"
+    )
+    (tmp_path / "a.yaml").write_text(two)
+    (tmp_path / "b.yaml").write_text("tasks: [unclosed\n")
+    with pytest.raises(mrr.CatalogError) as e:
+        mrr.Catalog.load(tmp_path)
+    fields = {p["field"] for p in e.value.problems}
+    assert {"links.tube.mass_kg", "joints.j.harmonic_drive.ratio"} <= fields
+    assert len(e.value.problems) == 3
+    assert str(e.value).startswith("3 problems in the catalog")
+    files = {p["file"].rsplit("/", 1)[-1] for p in e.value.problems}
+    assert files == {"a.yaml", "b.yaml"}
+
+
+def test_a_missing_path_is_a_catalog_error(tmp_path):
+    with pytest.raises(mrr.CatalogError) as e:
+        mrr.Catalog.load(tmp_path / "nope.yaml")
+    assert "nope.yaml" in str(e.value)
+    assert e.value.problems[0]["line"] is None
