@@ -12,9 +12,10 @@
 
 use mrr_kinematics::{IkTarget, Pose, PoseIkOptions};
 use nalgebra::{Matrix6xX, Vector3};
-use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::ndarray::{Array1, Array2};
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2,
+    PyArrayMethods,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -346,49 +347,82 @@ fn values_ok(
     Ok(())
 }
 
-/// Rows of an N x n array-like as one row-major buffer and N, checked
-/// like [`values_ok`] row by row. (A model has at least one joint.)
-fn joint_rows(
+/// `per_row` applied to every row of the N x n array-like `q`, each
+/// writing one `shape` block of the N x shape result; rows are checked as
+/// [`values_ok`] checks one (finite, within the ranges unless
+/// `ignore_limits`) in the same pass, without the GIL. A contiguous float64
+/// input is read in place. (A model has at least one joint.)
+fn batch<'py>(
+    py: Python<'py>,
     model: &mrr_kinematics::Model,
-    q: &Bound<'_, PyAny>,
+    q: &Bound<'py, PyAny>,
     ignore_limits: bool,
-) -> PyResult<(Vec<f64>, usize)> {
+    shape: (usize, usize),
+    mut per_row: impl FnMut(&[f64], &mut [f64]) + Send,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
     let q: PyArrayLike2<'_, f64, AllowTypeChange> = q
         .extract()
         .map_err(|e| input_error("Q", format!("an N x n array of numbers is needed ({e})")))?;
     let a = q.as_array();
-    let n = model.dof();
+    let (rows, n) = (a.nrows(), model.dof());
     if a.ncols() != n {
         return Err(input_error(
             "Q",
-            format!(
-                "an N x {n} array is needed, {} x {} given",
-                a.nrows(),
-                a.ncols()
-            ),
+            format!("an N x {n} array is needed, {rows} x {} given", a.ncols()),
         ));
     }
-    let flat: Vec<f64> = match a.as_slice() {
-        Some(s) => s.to_vec(),
-        None => a.iter().copied().collect(),
-    };
-    if let Some(k) = flat.iter().position(|x| !x.is_finite()) {
-        return Err(input_error(
-            "Q",
-            format!("row {}, value {} is not finite", k / n, k % n + 1),
-        ));
-    }
-    if !ignore_limits {
-        for (r, row) in flat.chunks_exact(n).enumerate() {
-            model.check_limits(row).map_err(|e| {
-                input_error(
-                    "Q",
-                    format!("row {r}: {e}; pass ignore_limits=True to accept"),
-                )
-            })?;
+    let owned: Vec<f64>;
+    let flat: &[f64] = match a.as_slice() {
+        Some(s) => s,
+        None => {
+            owned = a.iter().copied().collect();
+            &owned
         }
-    }
-    Ok((flat, a.nrows()))
+    };
+    let limits: Vec<(f64, f64)> = model.limits().collect();
+    let w = shape.0 * shape.1;
+    // numpy allocates the result (with its huge-page advice for large
+    // arrays: a third faster for 1e6 poses than a Rust Vec handed over).
+    let result = PyArray3::<f64>::zeros(py, (rows, shape.0, shape.1), false);
+    let mut view = result.readwrite();
+    let out = view
+        .as_slice_mut()
+        .map_err(|e| input_error("Q", e.to_string()))?;
+    let done = py.detach(|| {
+        for (k, (q, t)) in flat
+            .chunks_exact(n)
+            .zip(out.chunks_exact_mut(w))
+            .enumerate()
+        {
+            let ok = q
+                .iter()
+                .zip(&limits)
+                .all(|(x, (lo, hi))| x.is_finite() && (ignore_limits || (lo <= x && x <= hi)));
+            if !ok {
+                return Err(k);
+            }
+            per_row(q, t);
+        }
+        Ok(())
+    });
+    drop(view);
+    done.map_err(|k| {
+        let row = &flat[k * n..(k + 1) * n];
+        match row.iter().position(|x| !x.is_finite()) {
+            Some(i) => input_error("Q", format!("row {k}, value {} is not finite", i + 1)),
+            None => input_error(
+                "Q",
+                format!(
+                    "row {k}: {}; pass ignore_limits=True to accept",
+                    model
+                        .check_limits(row)
+                        .err()
+                        .map_or_else(|| "out of range".to_owned(), |e| e.to_string())
+                ),
+            ),
+        }
+    })?;
+    Ok(result)
 }
 
 fn pose_array<'py>(py: Python<'py>, p: &Pose) -> Bound<'py, PyArray2<f64>> {
@@ -491,26 +525,17 @@ impl Model {
         Q: Bound<'py, PyAny>,
         ignore_limits: bool,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let (flat, rows) = joint_rows(&self.inner, &Q, ignore_limits)?;
-        let n = self.inner.dof();
         let model = &*self.inner;
-        let out = py.detach(|| {
-            let mut out = vec![0.0; rows * 16];
-            for (q, t) in flat.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
-                let p = model.tool_pose(q);
-                for i in 0..3 {
-                    for j in 0..3 {
-                        t[4 * i + j] = p.rot[(i, j)];
-                    }
-                    t[4 * i + 3] = p.pos[i];
+        batch(py, model, &Q, ignore_limits, (4, 4), |q, t| {
+            let p = model.tool_pose(q);
+            for i in 0..3 {
+                for j in 0..3 {
+                    t[4 * i + j] = p.rot[(i, j)];
                 }
-                t[15] = 1.0;
+                t[4 * i + 3] = p.pos[i];
             }
-            out
-        });
-        let a = Array3::from_shape_vec((rows, 4, 4), out)
-            .map_err(|e| input_error("Q", e.to_string()))?;
-        Ok(a.into_pyarray(py))
+            t[15] = 1.0;
+        })
     }
 
     /// Jacobians at every row of the N x n array `Q`: an N x 6 x n array.
@@ -523,25 +548,21 @@ impl Model {
         Q: Bound<'py, PyAny>,
         ignore_limits: bool,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let (flat, rows) = joint_rows(&self.inner, &Q, ignore_limits)?;
-        let n = self.inner.dof();
         let model = &*self.inner;
-        let out = py.detach(|| {
-            let mut out = vec![0.0; rows * 6 * n];
-            let mut jac = Matrix6xX::zeros(n);
-            for (q, t) in flat.chunks_exact(n).zip(out.chunks_exact_mut(6 * n)) {
-                model.jacobian(q, &mut jac);
-                for i in 0..6 {
-                    for j in 0..n {
-                        t[n * i + j] = jac[(i, j)];
-                    }
+        let n = model.dof();
+        // One Jacobian buffer per call; the rows are written one by one.
+        let jac = std::sync::Mutex::new(Matrix6xX::zeros(n));
+        batch(py, model, &Q, ignore_limits, (6, n), |q, t| {
+            let mut jac = jac
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            model.jacobian(q, &mut jac);
+            for i in 0..6 {
+                for j in 0..n {
+                    t[n * i + j] = jac[(i, j)];
                 }
             }
-            out
-        });
-        let a = Array3::from_shape_vec((rows, 6, n), out)
-            .map_err(|e| input_error("Q", e.to_string()))?;
-        Ok(a.into_pyarray(py))
+        })
     }
 
     /// The DH table (standard, or modified/Craig with `modified=True`):
