@@ -88,8 +88,8 @@ impl BoundsRequest {
 
 /// The bounds file of assembly `id` (whose model is `model`) for
 /// `request`: the proven joint bounds and the controller configured on
-/// them. A request out of range is refused with every problem, one
-/// [`Error::Config`] naming the first field and listing all.
+/// them. A request out of range is refused with every problem
+/// ([`Error::Request`]) before any work.
 pub fn bounds_file(
     id: &str,
     model: &Model,
@@ -97,15 +97,8 @@ pub fn bounds_file(
     request: &BoundsRequest,
 ) -> Result<BoundsFile, Error> {
     let problems = request.problems();
-    if let Some((name, _)) = problems.first() {
-        return Err(Error::Config {
-            name,
-            why: problems
-                .iter()
-                .map(|(n, w)| format!("{n}: {w}"))
-                .collect::<Vec<_>>()
-                .join("; "),
-        });
+    if !problems.is_empty() {
+        return Err(Error::Request { problems });
     }
     let motion = request.trajectory.motion();
     let cfg = mrr_control::Config {
@@ -163,10 +156,10 @@ mod tests {
         let asm = mrr_assembly::resolve(&cat, "puma").unwrap();
         let model = Model::new(&asm).unwrap();
         match bounds_file("puma", &model, &cat, &r) {
-            Err(Error::Config { name, why }) => {
-                assert_eq!(name, "payload_kg");
+            Err(e @ Error::Request { .. }) => {
+                let text = e.to_string();
                 for n in names {
-                    assert!(why.contains(&format!("{n}: ")), "{n} in {why}");
+                    assert!(text.contains(&format!("{n}: ")), "{n} in {text}");
                 }
             }
             other => panic!("{other:?}"),

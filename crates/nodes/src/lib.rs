@@ -54,6 +54,12 @@ pub enum Error {
     /// The CAN transport failed (the connection is gone).
     #[error("CAN transport")]
     Transport(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// A bounds request with values out of range: every one, by field.
+    #[error("bounds request: {}", render_problems(problems))]
+    Request {
+        /// (field, what is wrong), in field order.
+        problems: Vec<(&'static str, String)>,
+    },
     /// A setting.
     #[error("setting `{name}`: {why}")]
     Config {
@@ -62,6 +68,13 @@ pub enum Error {
         /// Why.
         why: String,
     },
+}
+
+fn render_problems(p: &[(&'static str, String)]) -> String {
+    p.iter()
+        .map(|(n, w)| format!("{n}: {w}"))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The plant of an assembly with one emulated drive's data per joint.

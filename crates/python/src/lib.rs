@@ -206,7 +206,14 @@ fn screen_error(e: &mrr_screening::Error) -> PyErr {
 
 fn bounds_error(e: &mrr_nodes::Error) -> PyErr {
     let m = error_chain(e);
-    raise::<BoundsError>(m.clone(), vec![Problem::at(None, m)])
+    let problems = match e {
+        mrr_nodes::Error::Request { problems } => problems
+            .iter()
+            .map(|(n, w)| Problem::at(Some(n), w.clone()))
+            .collect(),
+        _ => vec![Problem::at(None, m.clone())],
+    };
+    raise::<BoundsError>(m, problems)
 }
 
 /// A module catalog: joint modules, link tubes and flanges, layouts, named
