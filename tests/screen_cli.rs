@@ -21,6 +21,7 @@ fn screen_json_has_the_documented_shape() {
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["layout"], "thesis");
     assert_eq!(v["samples"], 64);
+    assert!(v.get("ranking").is_none(), "no ranking unless --rank");
     let list = v["assemblies"].as_array().unwrap();
     assert_eq!(list.len(), 64);
     for key in [
@@ -36,6 +37,9 @@ fn screen_json_has_the_documented_shape() {
         "task",
         "verdict",
         "reasons",
+        "mass_kg",
+        "modules",
+        "reach_margin_m",
     ] {
         assert!(list[0].get(key).is_some(), "field {key}");
     }
@@ -97,6 +101,7 @@ fn merged_shards_equal_one_unsharded_run_byte_for_byte() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// The distinct local targets of a page's links and sources, in order.
 fn local_refs(html: &str) -> Vec<String> {
     let mut out = Vec::new();
     for attr in ["href=\"", "src=\""] {
@@ -105,7 +110,11 @@ fn local_refs(html: &str) -> Vec<String> {
             rest = &rest[i + attr.len()..];
             let end = rest.find('"').unwrap_or(0);
             let target = &rest[..end];
-            if !target.starts_with("http") && !target.starts_with('#') && !target.is_empty() {
+            if !target.starts_with("http")
+                && !target.starts_with('#')
+                && !target.is_empty()
+                && !out.iter().any(|o| o == target)
+            {
                 out.push(target.to_owned());
             }
         }
@@ -149,12 +158,20 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
         "screen",
         "--samples",
         "64",
+        "--rank",
         "--report",
         dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     // Every local link of every page resolves; nothing points off the machine.
     let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    // The top ranks side by side: the one accepted assembly, linked.
+    assert!(
+        index.contains("<h2>Top ranks</h2>")
+            && index.contains("<table id=\"ranking\">")
+            && index.contains("1 <a href=\"assemblies/"),
+        "ranking table"
+    );
     let mut pages = vec![(dir.join("index.html"), index.clone())];
     for r in local_refs(&index) {
         let p = dir.join(&r);
@@ -220,8 +237,17 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
         "chromium failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(dom.contains("id=\"summary\""), "the summary table rendered");
-    assert_eq!(dom.matches("<tr>").count(), 65, "a header and 64 rows");
+    let at = dom
+        .find("id=\"summary\"")
+        .expect("the summary table rendered");
+    let summary = &dom[at..at + dom[at..].find("</table>").unwrap()];
+    assert_eq!(summary.matches("<tr>").count(), 65, "a header and 64 rows");
+    // The ranking: a header row and one row per term and the cost.
+    let at = dom
+        .find("id=\"ranking\"")
+        .expect("the ranking table rendered");
+    let ranking = &dom[at..at + dom[at..].find("</table>").unwrap()];
+    assert_eq!(ranking.matches("<tr>").count(), 7, "{ranking}");
     assert!(dom.contains("thesis:AA-RR-RR"));
     // The 3-D view in software WebGL: it draws, the sliders move it, and its
     // composition of the exported transforms equals the model's FK. A
@@ -396,4 +422,113 @@ fn shard_auto_takes_its_index_from_slurm_or_kubernetes() {
     let (code, _, err) = run(&[("JOB_COMPLETION_INDEX", "1")], &["--shard", "auto"]);
     assert_eq!(code, 2);
     assert!(err.contains("--shards"), "{err}");
+}
+
+/// The worst torque margin of a record as the ranking defines it,
+/// recomputed from the record's own figures: the least `1 - |tau| / rated`
+/// over the joints at the task solutions.
+fn torque_margin(r: &Value) -> f64 {
+    let rated: Vec<f64> = r["torque"]["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["rated_nm"].as_f64().unwrap())
+        .collect();
+    r["task"]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|p| {
+            let tau: Vec<f64> = p["torque_nm"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|t| t.as_f64().unwrap())
+                .collect();
+            tau.into_iter()
+                .zip(rated.clone())
+                .map(|(t, rt)| 1.0 - t.abs() / rt)
+                .collect::<Vec<_>>()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn rank_orders_the_accepted_assemblies_by_the_weighted_cost() {
+    let args = [
+        "screen",
+        "--layout",
+        "thesis-wrist",
+        "--samples",
+        "32",
+        "--no-collision",
+        "--payload",
+        "13.6",
+        "--format",
+        "json",
+    ];
+    let mut ranked_args = args.to_vec();
+    ranked_args.push("--rank");
+    let (code, out, err) = mrr(&ranked_args);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&out).unwrap();
+    let accepted: Vec<&Value> = doc["assemblies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["verdict"] == "accept")
+        .collect();
+    assert!(accepted.len() > 10, "{}", accepted.len());
+    let ranked = doc["ranking"]["ranked"].as_array().unwrap();
+    let mut ids: Vec<&str> = ranked.iter().map(|e| e["id"].as_str().unwrap()).collect();
+    ids.sort_unstable();
+    let mut want: Vec<&str> = accepted.iter().map(|r| r["id"].as_str().unwrap()).collect();
+    want.sort_unstable();
+    assert_eq!(ids, want, "exactly the accepted assemblies");
+    let mut last = f64::NEG_INFINITY;
+    for (k, e) in ranked.iter().enumerate() {
+        assert_eq!(e["rank"].as_u64().unwrap(), k as u64 + 1);
+        let cost = e["cost"].as_f64().unwrap();
+        assert!(cost >= last, "costs ascend");
+        last = cost;
+        // The cost is the mean of the terms' costs (all weights 1).
+        let terms: f64 = ["mass", "modules", "torque", "manipulability", "reach"]
+            .iter()
+            .map(|t| e[t]["cost"].as_f64().unwrap())
+            .sum();
+        assert!((cost - terms / 5.0).abs() < 1e-12, "{e}");
+        // Every accepted assembly reached its task points: the reach
+        // extends at least to the farthest.
+        assert!(e["reach"]["value"].as_f64().unwrap() >= 0.0, "{e}");
+    }
+    // Torque alone: the order of the worst margins recomputed from the
+    // records, largest margin first.
+    ranked_args.extend(["--weights", "mass=0,modules=0,manipulability=0,reach=0"]);
+    let (code, out, err) = mrr(&ranked_args);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&out).unwrap();
+    let by_index: std::collections::HashMap<u64, &Value> = accepted
+        .iter()
+        .map(|r| (r["index"].as_u64().unwrap(), *r))
+        .collect();
+    let margins: Vec<f64> = doc["ranking"]["ranked"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            let m = torque_margin(by_index[&e["index"].as_u64().unwrap()]);
+            assert!((m - e["torque"]["value"].as_f64().unwrap()).abs() < 1e-12);
+            m
+        })
+        .collect();
+    assert!(margins.windows(2).all(|w| w[0] >= w[1]), "{margins:?}");
+    // Bad weights, all at once; weights without --rank.
+    let (code, _, err) = mrr(&["screen", "--rank", "--weights", "mass=-1,speed=2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("not a finite weight") && err.contains("`speed` is not a term"),
+        "{err}"
+    );
+    let (code, _, err) = mrr(&["screen", "--weights", "mass=1"]);
+    assert_eq!(code, 2, "{err}");
 }

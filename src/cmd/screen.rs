@@ -11,7 +11,7 @@ use mrr_catalog::Catalog;
 use mrr_kinematics::Model;
 use mrr_screening::shard::ShardSpec;
 use mrr_screening::shard::{Header, ShardFile};
-use mrr_screening::{AssemblyResult, Class, Screening, Settings, Shard, Task, Verdict};
+use mrr_screening::{AssemblyResult, Screening, Settings, Shard, Task, Verdict, Weights};
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -69,6 +69,15 @@ pub struct ScreenOpts {
     /// completions; with Slurm, checked against the array).
     #[arg(long, value_name = "N", requires = "shard")]
     pub shards: Option<u64>,
+    /// Rank the accepted assemblies by a weighted cost of mass, module
+    /// count, worst torque margin, manipulability at the task and reach
+    /// margin (docs/cli.md, "Ranking").
+    #[arg(long)]
+    pub rank: bool,
+    /// The ranking's weights: NAME=W,... with names mass, modules, torque,
+    /// manipulability, reach (unnamed terms weigh 1).
+    #[arg(long, value_name = "NAME=W,...", requires = "rank")]
+    pub weights: Option<Weights>,
     /// Write a static HTML report to this folder (not with --shard: a
     /// report needs every assembly; write it from `screen merge`'s result
     /// by running the whole layout).
@@ -152,6 +161,20 @@ impl Table for ScreenDoc {
                 accepted.join(", ")
             }
         );
+        if let Some(r) = &self.ranking {
+            let _ = writeln!(
+                s,
+                "ranking ({}; cost the weighted mean of the terms' costs in parentheses, lower is better):",
+                r.weights
+            );
+            for e in &r.ranked {
+                let _ = writeln!(
+                    s,
+                    "{:>4}  {:<30} cost {:.3}  {}",
+                    e.rank, e.id, e.cost, e.why
+                );
+            }
+        }
         s
     }
 }
@@ -187,7 +210,7 @@ fn progress(len: u64) -> Option<indicatif::ProgressBar> {
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if let Some(ScreenSub::Merge { files }) = &a.sub {
-        return merge(g, files);
+        return merge(g, &a.opts, files);
     }
     let o = &a.opts;
     let e = Enumeration::new(cat, &o.layout)?;
@@ -225,16 +248,8 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     if let Some(s) = &shard {
         return write_shard(s, st, &results);
     }
-    finish(g, st, results, |results, classes| match &o.report {
-        Some(dir) => write_report(
-            &e,
-            dir,
-            &o.layout,
-            o.samples,
-            &cfg.task_points,
-            results,
-            classes,
-        ),
+    finish(g, st, results, ranking(o), |doc| match &o.report {
+        Some(dir) => write_report(&e, dir, &cfg.task_points, doc),
         None => Ok(()),
     })
 }
@@ -254,16 +269,21 @@ fn write_shard(s: &Shard, settings: Settings, results: &[AssemblyResult]) -> Res
     stdout(&out)
 }
 
-/// Classify, let `before` use the complete results (the report), drop the
-/// kept samples, and emit: the one path for whole runs and merged shards.
+/// Classify, rank when asked, let `before` use the complete document (the
+/// report), drop the kept samples, and emit: the one path for whole runs
+/// and merged shards.
 fn finish(
     g: &Global,
     st: Settings,
     results: Vec<AssemblyResult>,
-    before: impl FnOnce(&[AssemblyResult], &[Class]) -> Result<(), Failure>,
+    rank: Option<Weights>,
+    before: impl FnOnce(&Screening) -> Result<(), Failure>,
 ) -> Result<(), Failure> {
     let mut doc = Screening::new(st, results);
-    before(&doc.assemblies, &doc.classes)?;
+    if let Some(w) = rank {
+        doc.rank(&w);
+    }
+    before(&doc)?;
     doc.drop_samples();
     emit(g.format, &doc)
 }
@@ -295,24 +315,27 @@ fn read_shard(f: &Path) -> Result<ShardFile, Failure> {
     })
 }
 
-fn merge(g: &Global, files: &[PathBuf]) -> Result<(), Failure> {
+/// The weights to rank by, when `--rank` asks.
+fn ranking(o: &ScreenOpts) -> Option<Weights> {
+    o.rank.then(|| o.weights.unwrap_or_default())
+}
+
+fn merge(g: &Global, o: &ScreenOpts, files: &[PathBuf]) -> Result<(), Failure> {
     let shards = files
         .iter()
         .map(|f| read_shard(f))
         .collect::<Result<Vec<_>, _>>()?;
     let (st, results) = mrr_screening::shard::merge(shards)?;
-    finish(g, st, results, |_, _| Ok(()))
+    finish(g, st, results, ranking(o), |_| Ok(()))
 }
 
 fn write_report(
     e: &Enumeration<'_>,
     dir: &Path,
-    layout: &str,
-    samples: usize,
     task_points: &[(String, nalgebra::Vector3<f64>)],
-    results: &[AssemblyResult],
-    classes: &[Class],
+    doc: &Screening,
 ) -> Result<(), Failure> {
+    let results = &doc.assemblies;
     let write = |rel: &str, text: &str| -> Result<(), Failure> {
         let path = dir.join(rel);
         if let Some(parent) = path.parent() {
@@ -333,7 +356,13 @@ fn write_report(
         .collect();
     write(
         "index.html",
-        &mrr_report::screening::summary(layout, samples, results, classes),
+        &mrr_report::screening::summary(
+            &doc.layout,
+            doc.samples,
+            results,
+            &doc.classes,
+            doc.ranking.as_ref(),
+        ),
     )?;
     for r in results {
         let model = Model::new(&e.get(r.index)?)?;

@@ -968,11 +968,12 @@ fn bounds<'py>(
     json_to_py(py, &file)
 }
 
-/// Screen every port assembly of `layout`: the JSON text of `mrr screen
+/// Screen every port assembly of `layout`, ranking the accepted ones when
+/// `rank` (by `weights`, `NAME=W,...`): the JSON text of `mrr screen
 /// --format json` (the Python wrapper `mrr.screen` parses it). Releases
 /// the GIL while it screens.
 #[pyfunction]
-#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload))]
+#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload, rank, weights))]
 #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
 fn screen_json(
     py: Python<'_>,
@@ -985,7 +986,27 @@ fn screen_json(
     voxel: f64,
     near_singular: f64,
     payload: f64,
+    rank: bool,
+    weights: Option<&str>,
 ) -> PyResult<String> {
+    let weights = match weights {
+        None => None,
+        Some(w) => Some(w.parse::<mrr_screening::Weights>().map_err(|e| {
+            raise::<ScreenError>(
+                e.to_string(),
+                e.problems
+                    .iter()
+                    .map(|p| Problem::at(Some("weights"), p.clone()))
+                    .collect(),
+            )
+        })?),
+    };
+    if weights.is_some() && !rank {
+        return Err(raise::<ScreenError>(
+            "weights: given without rank=True".to_owned(),
+            vec![Problem::at(Some("weights"), "given without rank=True")],
+        ));
+    }
     let samples = usize::try_from(samples).map_err(|_| {
         raise::<ScreenError>(
             format!("screening setting `samples`: {samples} is not a count"),
@@ -1007,9 +1028,12 @@ fn screen_json(
         count: 0,
     };
     let cat = &*catalog.inner;
-    let doc = py
+    let mut doc = py
         .detach(|| mrr_screening::screen(cat, settings, &|| {}))
         .map_err(|e| screen_error(&e))?;
+    if rank {
+        doc.rank(&weights.unwrap_or_default());
+    }
     serde_json::to_string(&doc).map_err(|e| PyErr::new::<Error, _>(format!("internal: {e}")))
 }
 

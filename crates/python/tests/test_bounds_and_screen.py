@@ -56,6 +56,27 @@ def test_screen_gives_the_clis_records(catalog, cli_json):
     assert ours.to_dict() == doc
 
 
+def test_the_ranking_equals_the_clis(catalog, cli_json):
+    ours = mrr.screen(catalog, "thesis", samples=64, payload=13.6, rank=True,
+                      weights="torque=2,reach=0")
+    doc = cli_screen(cli_json, "--samples", "64", "--payload", "13.6", "--rank",
+                     "--weights", "torque=2,reach=0")
+    assert ours.to_dict() == doc
+    assert [e["id"] for e in ours.ranking["ranked"]] == ours.accepted()
+    assert mrr.screen(catalog, "bench", samples=8).ranking is None
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"rank": True, "weights": "speed=1"}, {"rank": True, "weights": "mass=-1"},
+     {"weights": "mass=1"}],
+)
+def test_bad_ranking_weights_raise_screen_error(catalog, kwargs):
+    with pytest.raises(mrr.ScreenError) as e:
+        mrr.screen(catalog, "bench", samples=8, **kwargs)
+    assert e.value.problems[0]["field"] == "weights"
+
+
 def test_to_pandas_has_one_row_per_assembly(catalog):
     pd = pytest.importorskip("pandas")
     s = mrr.screen(catalog, "thesis", samples=32, collision=False, task_points="none")

@@ -42,10 +42,10 @@ def test_the_stub_matches_the_module():
         if inspect.isclass(obj) and not issubclass(obj, BaseException):
             want = public(obj)
             if name == "Screening":
-                want -= {"layout", "samples", "settings", "assemblies", "classes"}
+                want -= {"layout", "samples", "settings", "assemblies", "classes", "ranking"}
             have = members[name] - {"__init__"}
             assert want <= have, (name, want - have)
-            assert have - {"layout", "samples", "settings", "assemblies", "classes"} <= want, (name, have - want)
+            assert have - {"layout", "samples", "settings", "assemblies", "classes", "ranking"} <= want, (name, have - want)
 
 
 def test_every_public_object_has_a_docstring():
@@ -56,6 +56,6 @@ def test_every_public_object_has_a_docstring():
         assert (obj.__doc__ or "").strip(), name
         if inspect.isclass(obj) and not issubclass(obj, BaseException):
             for m in public(obj):
-                if name == "Screening" and m in {"layout", "samples", "settings", "assemblies", "classes"}:
+                if name == "Screening" and m in {"layout", "samples", "settings", "assemblies", "classes", "ranking"}:
                     continue
                 assert (getattr(obj, m).__doc__ or "").strip(), f"{name}.{m}"

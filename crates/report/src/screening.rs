@@ -3,7 +3,8 @@
 //! Returns the files; the caller writes them.
 
 use crate::{Chart, Error, Series, equalise, esc, svg};
-use mrr_screening::{AssemblyResult, Class, Verdict};
+use mrr_screening::rank::{Ranked, Term};
+use mrr_screening::{AssemblyResult, Class, Ranking, Verdict};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 
@@ -53,6 +54,7 @@ pub fn summary(
     samples: usize,
     results: &[AssemblyResult],
     classes: &[Class],
+    ranking: Option<&Ranking>,
 ) -> String {
     let mut b = format!(
         "<h1>Screening of layout <code>{}</code></h1>\n<p>{} port assemblies, {samples} joint-space samples each, {} kinematic classes. ",
@@ -68,6 +70,9 @@ pub fn summary(
         count(Verdict::Duplicate),
         count(Verdict::Reject)
     );
+    if let Some(r) = ranking {
+        top_ranks(&mut b, r, results);
+    }
     b.push_str("<table id=\"summary\">\n<tr><th>index</th><th class=\"l\">id</th><th class=\"l\">verdict</th><th>task rank</th><th>manipulability (median)</th><th>inverse condition (median)</th><th>reach (m)</th><th>workspace (m^3)</th><th>collision-free</th><th>task reached</th><th class=\"l\">reasons</th></tr>\n");
     for r in results {
         let _ = writeln!(
@@ -126,6 +131,66 @@ pub fn summary(
         );
     }
     page(&format!("mrr screening: {layout}"), &b)
+}
+
+/// A ranking term's value (or `-`) and its cost in parentheses.
+fn term_cell(t: &Term, value: impl Fn(f64) -> String) -> String {
+    format!(
+        "{} ({:.2})",
+        t.value.map_or_else(|| "-".to_owned(), value),
+        t.cost
+    )
+}
+
+/// How many ranked assemblies the summary shows side by side.
+pub const TOP_RANKS: usize = 5;
+
+/// The best ranks side by side: one column each, one row per term (its
+/// value and, in parentheses, its cost).
+fn top_ranks(b: &mut String, r: &Ranking, results: &[AssemblyResult]) {
+    let top: Vec<&Ranked> = r.ranked.iter().take(TOP_RANKS).collect();
+    let _ = writeln!(
+        b,
+        "<h2>Top ranks</h2>\n<p>{} accepted assemblies ranked by the weighted mean cost of their terms (weights {}; lower is better; each term's cost in parentheses).</p>",
+        r.ranked.len(),
+        esc(&r.weights.to_string())
+    );
+    if top.is_empty() {
+        b.push_str("<p>No assembly was accepted, so none is ranked.</p>\n");
+        return;
+    }
+    b.push_str("<table id=\"ranking\">\n<tr><th class=\"l\">rank</th>");
+    for e in &top {
+        let link = results.iter().find(|x| x.index == e.index).map_or_else(
+            || esc(&e.id),
+            |x| format!("<a href=\"{}\">{}</a>", page_path(x), esc(&e.id)),
+        );
+        let _ = write!(b, "<th class=\"l\">{} {link}</th>", e.rank);
+    }
+    b.push_str("</tr>\n");
+    type Cell = fn(&Ranked) -> String;
+    let rows: [(&str, Cell); 6] = [
+        ("cost", |e| format!("{:.3}", e.cost)),
+        ("mass", |e| term_cell(&e.mass, |v| format!("{v:.1} kg"))),
+        ("modules", |e| term_cell(&e.modules, |v| format!("{v:.0}"))),
+        ("worst torque margin", |e| {
+            term_cell(&e.torque, |v| format!("{v:.2}"))
+        }),
+        ("manipulability at the task", |e| {
+            term_cell(&e.manipulability, |v| format!("{v:.4}"))
+        }),
+        ("reach margin", |e| {
+            term_cell(&e.reach, |v| format!("{v:.3} m"))
+        }),
+    ];
+    for (name, cell) in rows {
+        let _ = write!(b, "<tr><td class=\"l\">{name}</td>");
+        for e in &top {
+            let _ = write!(b, "<td>{}</td>", cell(e));
+        }
+        b.push_str("</tr>\n");
+    }
+    b.push_str("</table>\n");
 }
 
 fn err(title: &str, e: impl std::fmt::Display) -> Error {

@@ -22,6 +22,7 @@
 //! ```
 
 mod collide;
+pub mod rank;
 mod run;
 pub mod shard;
 mod singular;
@@ -29,6 +30,7 @@ mod singular;
 pub use collide::{
     Collider, CollisionMatrix, Contacts, DEFAULT_MARGIN, Hit, PairReason, collision_matrix,
 };
+pub use rank::{Ranking, Weights, rank_accepted};
 pub use run::{Screening, screen};
 pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
@@ -318,8 +320,19 @@ pub struct AssemblyResult {
     pub equivalence_class: String,
     /// Singular-value statistics.
     pub manipulability: Manipulability,
-    /// Largest tool distance from the first joint axis, m.
+    /// Largest tool distance from the first joint axis over the sample and
+    /// the task points reached, m (a reach found, not a bound).
     pub reach: f64,
+    /// The reach beyond the farthest task point, both measured from the
+    /// first joint axis, m; `null` without task points.
+    #[serde(default)]
+    pub reach_margin_m: Option<f64>,
+    /// Total mass of the modules, kg.
+    #[serde(default)]
+    pub mass_kg: f64,
+    /// Module instances (joints, tubes, flanges).
+    #[serde(default)]
+    pub modules: usize,
     /// Workspace volume by voxel occupancy of the sampled tool positions, m^3
     /// (a lower bound that grows with the samples).
     pub workspace_volume: f64,
@@ -727,6 +740,28 @@ pub fn screen_assembly(
     );
     let dh = DhTable::standard(&model);
     let samples = cfg.samples as f64;
+    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
+    model.axes(&zero, &mut axes);
+    let (o1, u1) = axes[0];
+    let dist: Vec<f64> = cfg
+        .task_points
+        .iter()
+        .map(|(_, p)| line_distance(p, &o1, &u1))
+        .collect();
+    // A task point reached is a tool position too: the reach is at least
+    // its distance, which the sample may have missed.
+    let reach = task_result
+        .points
+        .iter()
+        .zip(&dist)
+        .filter(|(p, _)| p.reachable)
+        .fold(sw.reach, |r, (_, d)| r.max(*d));
+    let reach_margin_m = dist.iter().copied().reduce(f64::max).map(|far| reach - far);
+    let mass_kg = model
+        .parts
+        .iter()
+        .filter_map(|p| p.inertial.as_ref().map(|m| m.mass))
+        .sum();
     Ok(AssemblyResult {
         id: asm.id.clone(),
         index,
@@ -742,7 +777,10 @@ pub fn screen_assembly(
             near_singular_fraction: sw.near as f64 / samples,
             near_singular_threshold: cfg.near_singular,
         },
-        reach: sw.reach,
+        reach,
+        reach_margin_m,
+        mass_kg,
+        modules: asm.len(),
         workspace_volume: sw.voxels.len() as f64 * cfg.voxel.powi(3),
         voxel: cfg.voxel,
         // Not checked is not "free": no figure without the check.

@@ -2,7 +2,10 @@
 //! Python bindings share, checked once here, and the [`Screening`] document
 //! both of them emit.
 
-use crate::{AssemblyResult, Class, Config, Error, Settings, Task, classify, screen_range};
+use crate::{
+    AssemblyResult, Class, Config, Error, Ranking, Settings, Task, Weights, classify,
+    rank_accepted, screen_range,
+};
 use mrr_assembly::Enumeration;
 use mrr_catalog::Catalog;
 use serde::{Deserialize, Serialize};
@@ -103,6 +106,9 @@ pub struct Screening {
     pub assemblies: Vec<AssemblyResult>,
     /// The kinematic equivalence classes.
     pub classes: Vec<Class>,
+    /// The accepted assemblies ranked, when asked for ([`Screening::rank`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranking: Option<Ranking>,
 }
 
 impl Screening {
@@ -117,7 +123,13 @@ impl Screening {
             settings,
             assemblies,
             classes,
+            ranking: None,
         }
+    }
+
+    /// Rank the accepted assemblies by `weights` ([`mod@crate::rank`]).
+    pub fn rank(&mut self, weights: &Weights) {
+        self.ranking = Some(rank_accepted(&self.assemblies, weights));
     }
 
     /// Drop the per-sample data a report's plots used.

@@ -64,7 +64,9 @@ class Screening:
 
     `assemblies` holds one record (a dict) per port assembly, in index
     order, with its verdict, reasons, warnings and every figure; `classes`
-    the kinematic equivalence classes (assemblies with equal DH tables).
+    the kinematic equivalence classes (assemblies with equal DH tables);
+    `ranking`, with `rank=True`, the accepted assemblies best first, each
+    with its cost and its five terms (`mrr screen --rank`).
     """
 
     layout: str
@@ -72,16 +74,20 @@ class Screening:
     settings: Dict[str, Any]
     assemblies: List[Dict[str, Any]] = field(default_factory=list)
     classes: List[Dict[str, Any]] = field(default_factory=list)
+    ranking: Optional[Dict[str, Any]] = None
 
     def to_dict(self) -> Dict[str, Any]:
         """The document as `mrr screen --format json` prints it."""
-        return {
+        doc = {
             "layout": self.layout,
             "samples": self.samples,
             "settings": self.settings,
             "assemblies": self.assemblies,
             "classes": self.classes,
         }
+        if self.ranking is not None:
+            doc["ranking"] = self.ranking
+        return doc
 
     def accepted(self) -> List[str]:
         """The ids of the accepted assemblies, in index order."""
@@ -111,6 +117,8 @@ def screen(
     voxel: float = 0.05,
     near_singular: float = 0.01,
     payload: float = 0.0,
+    rank: bool = False,
+    weights: Optional[str] = None,
 ) -> Screening:
     """Screen every port assembly of `layout` over `samples` joint-space
     samples each: the same records as `mrr screen --format json` with the
@@ -119,7 +127,9 @@ def screen(
     `task` is `"position"` or `"pose"` (default: position for up to 3
     joints, pose otherwise); `task_points` names a catalog task or is
     `"none"`; `collision=False` skips the self-collision checks;
-    `payload` (kg) is the point mass of the torque check. Raises
+    `payload` (kg) is the point mass of the torque check; `rank=True`
+    ranks the accepted assemblies by the weighted cost of docs/cli.md
+    ("Ranking"), `weights` as `"mass=1,torque=2"` (unnamed terms weigh 1). Raises
     `ScreenError` for a setting out of range and `AssemblyError` for an
     unknown layout. Releases the GIL while it screens.
     """
@@ -133,6 +143,8 @@ def screen(
         voxel,
         near_singular,
         payload,
+        rank,
+        weights,
     )
     doc = json.loads(text)
     return Screening(
@@ -141,4 +153,5 @@ def screen(
         settings=doc["settings"],
         assemblies=doc["assemblies"],
         classes=doc["classes"],
+        ranking=doc.get("ranking"),
     )

@@ -169,6 +169,7 @@ class Screening:
     settings: Dict[str, Any]
     assemblies: List[Dict[str, Any]]
     classes: List[Dict[str, Any]]
+    ranking: Optional[Dict[str, Any]]
     def to_dict(self) -> Dict[str, Any]: ...
     def accepted(self) -> List[str]: ...
     def to_pandas(self) -> Any:
@@ -185,5 +186,7 @@ def screen(
     voxel: float = 0.05,
     near_singular: float = 0.01,
     payload: float = 0.0,
+    rank: bool = False,
+    weights: Optional[str] = None,
 ) -> Screening:
     """Screen every port assembly of `layout`: the records of `mrr screen --format json`."""
