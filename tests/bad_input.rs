@@ -91,6 +91,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "1 ranges for 2 joints: one per joint",
     ),
     (
+        "negative_task_payload",
+        91,
+        "tasks.reach.payload_kg",
+        "must not be negative, is -2",
+    ),
+    (
         "cycle",
         89,
         "assemblies.graph.mates[4]",

@@ -532,3 +532,81 @@ fn rank_orders_the_accepted_assemblies_by_the_weighted_cost() {
     let (code, _, err) = mrr(&["screen", "--weights", "mass=1"]);
     assert_eq!(code, 2, "{err}");
 }
+
+/// A task as data: points 700 mm above the back-seat's, a 13.6 kg payload
+/// and two candidate bases, the floor and a 700 mm pedestal. The thesis
+/// arm is accepted on the pedestal with the same joint solutions as on
+/// the back-seat task from the floor (the same points in its root frame),
+/// and checks torques with the task's payload unless --payload says
+/// otherwise.
+#[test]
+fn a_tasks_bases_and_payload_are_screened() {
+    let dir = tmp("task-bases");
+    std::fs::create_dir_all(&dir).unwrap();
+    for e in std::fs::read_dir("modules-catalog").unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    std::fs::write(
+        dir.join("raised.yaml"),
+        "tasks:\n  raised:\n    payload_kg: 13.6\n    bases:\n      - {name: floor, position_mm: [0, 0, 0]}\n      - {name: pedestal, position_mm: [0, 0, 700]}\n    points:\n      - {name: screw-1, position_mm: [720, -220, 1850]}\n      - {name: screw-2, position_mm: [720, 220, 1850]}\n      - {name: screw-3, position_mm: [820, -220, 1850]}\n      - {name: screw-4, position_mm: [820, 220, 1850]}\n",
+    )
+    .unwrap();
+    let cat = dir.to_str().unwrap();
+    let run = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            "--catalog",
+            cat,
+            "screen",
+            "--samples",
+            "64",
+            "--format",
+            "json",
+        ];
+        args.extend(extra);
+        let (code, out, err) = mrr(&args);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let find = |doc: &Value, id: &str| -> Value {
+        doc["assemblies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["id"] == id)
+            .unwrap()
+            .clone()
+    };
+    let raised = run(&["--task-points", "raised"]);
+    assert!(raised["settings"]["payload_kg"].is_null());
+    let arm = find(&raised, "thesis:AA-RR-RR");
+    assert_eq!(arm["verdict"], "accept", "{}", arm["reasons"]);
+    assert_eq!(arm["base"], "pedestal");
+    assert_eq!(arm["torque"]["payload_kg"], 13.6);
+    let plain = find(&run(&["--payload", "13.6"]), "thesis:AA-RR-RR");
+    assert!(plain["base"].is_null());
+    for (a, b) in arm["task"]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(plain["task"]["points"].as_array().unwrap())
+    {
+        for (x, y) in a["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(b["q"].as_array().unwrap())
+        {
+            assert!(
+                (x.as_f64().unwrap() - y.as_f64().unwrap()).abs() < 1e-9,
+                "{a} {b}"
+            );
+        }
+    }
+    let light = find(
+        &run(&["--task-points", "raised", "--payload", "0"]),
+        "thesis:AA-RR-RR",
+    );
+    assert_eq!(light["torque"]["payload_kg"], 0.0);
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -49,16 +49,12 @@ pub struct ScreenOpts {
     #[arg(long, default_value_t = 0.01)]
     pub near_singular: f64,
     /// Point-mass payload at the tool centre point for the torque check,
-    /// kg: a task point whose every solution found needs more than a
-    /// joint's rated torque rejects the assembly; a joint over its rating
-    /// elsewhere in the workspace is a warning.
-    #[arg(
-        long,
-        value_name = "KG",
-        default_value_t = 0.0,
-        allow_negative_numbers = true
-    )]
-    pub payload: f64,
+    /// kg (default: the task's `payload_kg`, else 0): a task point whose
+    /// every solution found needs more than a joint's rated torque rejects
+    /// the assembly; a joint over its rating elsewhere in the workspace is
+    /// a warning.
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub payload: Option<f64>,
     /// Process only the K-th of N index ranges and write JSON lines.
     /// `auto` takes K and N from a Slurm job array (SLURM_ARRAY_TASK_ID,
     /// _MIN, _MAX or _COUNT) or a Kubernetes Indexed Job

@@ -796,9 +796,43 @@ impl Ctx<'_> {
                 position: self.vec3(&format!("{f}.points[{i}].position_mm"), p.position_mm, MM),
             })
             .collect();
+        let payload_kg = t
+            .payload_kg
+            .map(|kg| self.non_negative(&format!("{f}.payload_kg"), kg, 1.0));
+        let mut seen: Vec<&str> = Vec::new();
+        let bases = t
+            .bases
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let g = format!("{f}.bases[{i}]");
+                if let Some(first) = seen.iter().position(|n| *n == b.name) {
+                    self.err(
+                        &format!("{g}.name"),
+                        Problem::Duplicate {
+                            kind: "base",
+                            name: b.name.clone(),
+                            first: format!("{f}.bases[{first}]"),
+                        },
+                    );
+                }
+                seen.push(&b.name);
+                let pos = self.vec3(&format!("{g}.position_mm"), b.position_mm, MM);
+                let rpy = self.vec3(&format!("{g}.rpy_deg"), b.rpy_deg, 1.0_f64.to_radians());
+                TaskBase {
+                    name: b.name.clone(),
+                    pose: Isometry3::from_parts(
+                        nalgebra::Translation3::from(pos),
+                        nalgebra::UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
+                    ),
+                }
+            })
+            .collect();
         Task {
             name: name.to_owned(),
             description: t.description.clone(),
+            payload_kg,
+            bases,
             points,
         }
     }

@@ -485,17 +485,34 @@ pub struct AssemblyDef {
 pub struct TaskPoint {
     /// Name.
     pub name: String,
-    /// Position in the robot's root frame, m.
+    /// Position in the task's frame (the robot's root frame when the task
+    /// names no bases), m.
     pub position: Vector3<f64>,
 }
 
-/// A set of points a robot must reach.
+/// A place the robot's base flange may be mounted: its frame in the
+/// task's frame, whose z = 0 is the floor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskBase {
+    /// Name.
+    pub name: String,
+    /// The base flange's frame (the robot's root frame) in the task's frame.
+    pub pose: Isometry3<f64>,
+}
+
+/// A set of points a robot must reach, what it carries there, and where
+/// it may stand.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Task {
     /// Name.
     pub name: String,
     /// Free text.
     pub description: String,
+    /// The load at the tool centre point, kg, if the task names one.
+    pub payload_kg: Option<f64>,
+    /// Candidate base mountings, in order of preference; empty: the robot
+    /// stands at the task frame's origin on its floor.
+    pub bases: Vec<TaskBase>,
     /// The points.
     pub points: Vec<TaskPoint>,
 }

@@ -225,7 +225,20 @@ pub struct Mate {
 pub struct Task {
     #[serde(default)]
     pub description: String,
+    #[serde(default)]
+    pub payload_kg: Option<f64>,
+    #[serde(default)]
+    pub bases: Vec<TaskBase>,
     pub points: Vec<TaskPoint>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskBase {
+    pub name: String,
+    pub position_mm: [f64; 3],
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
 }
 
 #[derive(Debug, Deserialize)]

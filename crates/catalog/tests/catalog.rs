@@ -254,3 +254,46 @@ proptest! {
         let _ = load_sources(&[("edit.yaml".into(), edited)]);
     }
 }
+
+/// A task's payload and base mountings: millimetres and degrees in, SI
+/// and a rigid frame out (URDF's roll-pitch-yaw); a repeated base name and
+/// a non-finite angle reported together, each at its line.
+#[test]
+fn task_payloads_and_bases_are_read_and_checked() {
+    let mini = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/good/mini.yaml"),
+    )
+    .unwrap();
+    let task = "tasks:\n  reach:\n    payload_kg: 4.5\n    bases:\n      - {name: floor, position_mm: [0, 0, 0]}\n      - {name: wall, position_mm: [100, 0, 500], rpy_deg: [90, 0, 0]}\n    points:\n      - {name: p, position_mm: [300, 0, 200]}\n";
+    let cat = mrr_catalog::load_sources(&[
+        ("mini.yaml".into(), mini.clone()),
+        ("tasks.yaml".into(), task.into()),
+    ])
+    .unwrap();
+    let t = &cat.tasks["reach"];
+    assert_eq!(t.payload_kg, Some(4.5));
+    assert_eq!(t.bases.len(), 2);
+    let wall = &t.bases[1].pose;
+    assert!((wall.translation.vector - nalgebra::Vector3::new(0.1, 0.0, 0.5)).norm() < 1e-15);
+    // Roll 90 deg: the base's z axis lies along the task frame's -y.
+    let z = wall.rotation * nalgebra::Vector3::z();
+    assert!(
+        (z - nalgebra::Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-15,
+        "{z}"
+    );
+    let bad = task
+        .replace("name: wall", "name: floor")
+        .replace("rpy_deg: [90, 0, 0]", "rpy_deg: [90, .inf, 0]");
+    let err = mrr_catalog::load_sources(&[("mini.yaml".into(), mini), ("tasks.yaml".into(), bad)])
+        .unwrap_err();
+    let d = err.diagnostics();
+    assert_eq!(d.len(), 2, "{err}");
+    assert!(
+        d.iter()
+            .any(|x| x.source.field == "tasks.reach.bases[1].name" && x.source.line == 6)
+    );
+    assert!(
+        d.iter()
+            .any(|x| x.source.field == "tasks.reach.bases[1].rpy_deg[1]" && x.source.line == 6)
+    );
+}

@@ -985,7 +985,7 @@ fn screen_json(
     collision: bool,
     voxel: f64,
     near_singular: f64,
-    payload: f64,
+    payload: Option<f64>,
     rank: bool,
     weights: Option<&str>,
 ) -> PyResult<String> {

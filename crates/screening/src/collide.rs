@@ -99,6 +99,9 @@ pub struct Collider {
     frames: Vec<Pose>,
     parts: Vec<Pose>,
     world: Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)>,
+    /// The floor in the root frame: points `x` with `n . x + h = 0`, above
+    /// it where positive.
+    floor: (Vector3<f64>, f64),
 }
 
 /// The contacts at one pose, each kind checked.
@@ -198,7 +201,16 @@ impl Collider {
             pairs,
             frames: vec![Pose::IDENTITY; model.dof()],
             parts: vec![Pose::IDENTITY; model.parts.len()],
+            floor: (Vector3::z(), 0.0),
         }
+    }
+
+    /// The same model with the robot's base flange at `base` in a world
+    /// whose floor is z = 0 (by default the base stands on it: the floor
+    /// is the root frame's z = 0).
+    pub fn with_base(mut self, base: &Pose) -> Self {
+        self.floor = (base.rot.row(2).transpose(), base.pos.z);
+        self
     }
 
     /// Number of part pairs that can collide.
@@ -239,15 +251,17 @@ impl Collider {
         }
     }
 
-    /// How far shape `k`'s lowest point is below the floor z = 0 (m;
-    /// negative above it, and never for the base's parts).
+    /// How far shape `k`'s lowest point is below the floor (m; negative
+    /// above it, and never for the base's parts).
     fn below_floor(&self, k: usize) -> f64 {
         let it = &self.items[k];
         if it.body == 0 {
             return f64::NEG_INFINITY;
         }
         let (c, r) = &self.world[k];
-        let z = r.row(2);
+        let (n, h) = &self.floor;
+        // The floor's normal in the shape's axes.
+        let z = r.transpose() * n;
         let depth = match &it.geom {
             // Lowest point: the axis ends, pushed down by the rim.
             Geom::Cylinder { radius, half, .. } => {
@@ -258,7 +272,7 @@ impl Collider {
                 half.x * z[0].abs() + half.y * z[1].abs() + half.z * z[2].abs()
             }
         };
-        depth - c.z
+        depth - (n.dot(c) + h)
     }
 
     /// The first pair of parts (indices into `Model::parts`) that meet.

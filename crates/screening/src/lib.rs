@@ -83,8 +83,13 @@ pub struct Config {
     pub margin: f64,
     /// Step of the interference-range sweep, rad.
     pub range_step: f64,
-    /// Task points (name, position in the root frame).
+    /// Task points (name, position in the task's frame: the root frame
+    /// when there are no bases).
     pub task_points: Vec<(String, Vector3<f64>)>,
+    /// Candidate base mountings (name, the root frame in the task's frame,
+    /// whose z = 0 is the floor), in order of preference; empty: the root
+    /// frame is the task's frame.
+    pub bases: Vec<(String, mrr_kinematics::Pose)>,
     /// Keep per-sample data for plots.
     pub keep_samples: bool,
     /// Point mass at the tool centre point for the torque check, kg.
@@ -103,6 +108,7 @@ impl Default for Config {
             margin: DEFAULT_MARGIN,
             range_step: 2f64.to_radians(),
             task_points: Vec::new(),
+            bases: Vec::new(),
             keep_samples: false,
             payload_kg: 0.0,
         }
@@ -305,6 +311,11 @@ pub struct AssemblyResult {
     pub id: String,
     /// Enumeration index.
     pub index: u64,
+    /// The task's base mounting the figures are for (the first under which
+    /// the assembly is not rejected, else the first); `null` when the task
+    /// names no bases.
+    #[serde(default)]
+    pub base: Option<String>,
     /// Joint kinds.
     pub joint_kinds: Vec<JointKind>,
     /// `position` or `pose`.
@@ -713,12 +724,51 @@ pub fn screen_assembly(
             ),
         });
     }
+    if cfg.bases.is_empty() {
+        return Ok(screen_at(asm, index, &model, cfg, None));
+    }
+    // The first base under which the assembly is not rejected, else the
+    // first base's record.
+    let mut first = None;
+    for (name, base) in &cfg.bases {
+        let r = screen_at(asm, index, &model, cfg, Some((name, base)));
+        if !judge(&r).0 {
+            return Ok(r);
+        }
+        first.get_or_insert(r);
+    }
+    first.ok_or(Error::Config {
+        name: "bases",
+        why: "no base to screen at".into(),
+    })
+}
+
+/// Screen one assembly with its base flange at `base` (name, its frame in
+/// the task's frame, whose z = 0 is the floor) or, without one, standing
+/// on the floor at the task frame's origin.
+fn screen_at(
+    asm: &Assembly<'_>,
+    index: u64,
+    model: &Model,
+    cfg: &Config,
+    base: Option<(&String, &mrr_kinematics::Pose)>,
+) -> AssemblyResult {
+    let n = model.dof();
+    let pose = base.map_or(mrr_kinematics::Pose::IDENTITY, |b| *b.1);
+    // The task points in the root frame.
+    let task_points: Vec<(String, Vector3<f64>)> = cfg
+        .task_points
+        .iter()
+        .map(|(name, p)| (name.clone(), pose.rot.transpose() * (p - pose.pos)))
+        .collect();
     let task = cfg.task.unwrap_or(Task::default_for(n));
     let k = task.rows().min(n);
-    let mut collider = cfg.collision.then(|| Collider::new(&model, cfg.margin));
-    let mut sw = sample_sweep(&model, task, cfg, collider.as_mut());
+    let mut collider = cfg
+        .collision
+        .then(|| Collider::new(model, cfg.margin).with_base(&pose));
+    let mut sw = sample_sweep(model, task, cfg, collider.as_mut());
     let zero = vec![0.0; n];
-    let home = collider.as_mut().map(|c| c.contacts(&model, &zero));
+    let home = collider.as_mut().map(|c| c.contacts(model, &zero));
     let home_floor = home.and_then(|h| h.floor).map(|(p, depth)| FloorContact {
         part: model.parts[p].name.clone(),
         depth_m: depth,
@@ -727,24 +777,20 @@ pub fn screen_assembly(
         .and_then(|h| h.parts)
         .map(|(a, b)| [model.parts[a].name.clone(), model.parts[b].name.clone()]);
     let home_collides = home_floor.is_some() || home_parts.is_some();
-    let joint_ranges = joint_ranges(&model, collider.as_mut(), home_collides, cfg.range_step);
+    let joint_ranges = joint_ranges(model, collider.as_mut(), home_collides, cfg.range_step);
     let payload = (cfg.payload_kg > 0.0).then(|| Payload::point(cfg.payload_kg));
-    let mut rigid = Rigid::new(&model, payload.as_ref());
-    let torque = torque_sweep(&model, &mut rigid, cfg);
-    let task_result = reach_task(
-        &model,
-        collider.as_mut(),
-        &mut rigid,
-        &cfg.task_points,
-        task,
-    );
-    let dh = DhTable::standard(&model);
+    let mut rigid = Rigid::new(model, payload.as_ref());
+    // Gravity is the task frame's -z, in the root frame.
+    let g = rigid.gravity();
+    rigid.set_gravity(pose.rot.transpose() * g);
+    let torque = torque_sweep(model, &mut rigid, cfg);
+    let task_result = reach_task(model, collider.as_mut(), &mut rigid, &task_points, task);
+    let dh = DhTable::standard(model);
     let samples = cfg.samples as f64;
     let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
     model.axes(&zero, &mut axes);
     let (o1, u1) = axes[0];
-    let dist: Vec<f64> = cfg
-        .task_points
+    let dist: Vec<f64> = task_points
         .iter()
         .map(|(_, p)| line_distance(p, &o1, &u1))
         .collect();
@@ -762,8 +808,9 @@ pub fn screen_assembly(
         .iter()
         .filter_map(|p| p.inertial.as_ref().map(|m| m.mass))
         .sum();
-    Ok(AssemblyResult {
+    AssemblyResult {
         id: asm.id.clone(),
+        base: base.map(|b| b.0.clone()),
         index,
         joint_kinds: asm.joint_kinds(),
         task_rows: task,
@@ -804,7 +851,7 @@ pub fn screen_assembly(
         warnings: Vec::new(),
         torque,
         samples: sw.kept,
-    })
+    }
 }
 
 /// From q = 0 toward `end` (one joint moving), the last collision-free
@@ -969,6 +1016,91 @@ pub struct Class {
     pub members: Vec<String>,
 }
 
+/// Whether `r` is rejected, why, and its warnings: everything of the
+/// verdict but the equivalence class.
+fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
+    let mut reasons = Vec::new();
+    let mut reject = false;
+    let k = r.task_rows.rows().min(r.dh.len());
+    if r.structurally_singular {
+        reject = true;
+        reasons.push(format!(
+            "structurally singular: task rank {} < {k} ({} independent tool motions)",
+            r.task_rank, r.generic_rank
+        ));
+    }
+    if let Some(f) = &r.home_floor {
+        reject = true;
+        reasons.push(format!(
+            "hits the floor at the home pose: {} reaches {:.0} mm below it",
+            f.part,
+            1e3 * f.depth_m
+        ));
+    }
+    if let Some([a, b]) = &r.home_parts {
+        reject = true;
+        reasons.push(format!("self-collision at the home pose: {a} meets {b}"));
+    }
+    let missed: Vec<&str> = r
+        .task
+        .points
+        .iter()
+        .filter(|p| !p.reachable)
+        .map(|p| p.name.as_str())
+        .collect();
+    if !missed.is_empty() {
+        reject = true;
+        reasons.push(format!("task points unreachable: {}", missed.join(", ")));
+    }
+    let over: Vec<&str> = r
+        .task
+        .points
+        .iter()
+        .filter(|p| p.within_rated == Some(false))
+        .map(|p| p.name.as_str())
+        .collect();
+    if !over.is_empty() {
+        reject = true;
+        reasons.push(format!(
+            "torque: no solution found for {} holds the {} kg payload within every joint's rated torque",
+            over.join(", "),
+            r.torque.payload_kg
+        ));
+    }
+    let mut warnings = Vec::new();
+    for j in &r.torque.joints {
+        if j.max_found_nm > j.rated_nm {
+            let limit = if j.max_found_nm > j.peak_nm {
+                format!("its peak {} N m", j.peak_nm)
+            } else {
+                format!("its rated {} N m", j.rated_nm)
+            };
+            let q: Vec<String> = j.q.iter().map(|x| format!("{x:.4}")).collect();
+            warnings.push(format!(
+                "torque: {} needs up to {:.1} N m to hold the {} kg payload, over {limit}, at q = ({}); some joint is over its rating in {:.1} % of the sampled joint space",
+                j.joint,
+                j.max_found_nm,
+                r.torque.payload_kg,
+                q.join(", "),
+                100.0 * r.torque.over_rated_fraction
+            ));
+        }
+    }
+    if let Some(f) = r.floor_contact_fraction.filter(|&f| f > 0.5) {
+        reasons.push(format!(
+            "hits the floor in {:.0} % of joint space",
+            100.0 * f
+        ));
+    }
+    if let Some(f) = r.self_collision_fraction.filter(|&f| f > 0.5) {
+        reasons.push(format!(
+            "self-collides in {:.0} % of joint space",
+            100.0 * f
+        ));
+    }
+    (reject, reasons, warnings)
+}
+
 /// Complete results: equivalence classes, verdicts and reasons. Results
 /// must be in index order; the outcome depends on nothing else, so merged
 /// shards classify exactly as one run.
@@ -986,86 +1118,8 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
         });
         classes[c].members.push(r.id.clone());
         r.equivalence_class = classes[c].name.clone();
-        let mut reasons = Vec::new();
-        let mut reject = false;
-        let k = r.task_rows.rows().min(r.dh.len());
-        if r.structurally_singular {
-            reject = true;
-            reasons.push(format!(
-                "structurally singular: task rank {} < {k} ({} independent tool motions)",
-                r.task_rank, r.generic_rank
-            ));
-        }
-        if let Some(f) = &r.home_floor {
-            reject = true;
-            reasons.push(format!(
-                "hits the floor at the home pose: {} reaches {:.0} mm below it",
-                f.part,
-                1e3 * f.depth_m
-            ));
-        }
-        if let Some([a, b]) = &r.home_parts {
-            reject = true;
-            reasons.push(format!("self-collision at the home pose: {a} meets {b}"));
-        }
-        let missed: Vec<&str> = r
-            .task
-            .points
-            .iter()
-            .filter(|p| !p.reachable)
-            .map(|p| p.name.as_str())
-            .collect();
-        if !missed.is_empty() {
-            reject = true;
-            reasons.push(format!("task points unreachable: {}", missed.join(", ")));
-        }
-        let over: Vec<&str> = r
-            .task
-            .points
-            .iter()
-            .filter(|p| p.within_rated == Some(false))
-            .map(|p| p.name.as_str())
-            .collect();
-        if !over.is_empty() {
-            reject = true;
-            reasons.push(format!(
-                "torque: no solution found for {} holds the {} kg payload within every joint's rated torque",
-                over.join(", "),
-                r.torque.payload_kg
-            ));
-        }
-        let mut warnings = Vec::new();
-        for j in &r.torque.joints {
-            if j.max_found_nm > j.rated_nm {
-                let limit = if j.max_found_nm > j.peak_nm {
-                    format!("its peak {} N m", j.peak_nm)
-                } else {
-                    format!("its rated {} N m", j.rated_nm)
-                };
-                let q: Vec<String> = j.q.iter().map(|x| format!("{x:.4}")).collect();
-                warnings.push(format!(
-                    "torque: {} needs up to {:.1} N m to hold the {} kg payload, over {limit}, at q = ({}); some joint is over its rating in {:.1} % of the sampled joint space",
-                    j.joint,
-                    j.max_found_nm,
-                    r.torque.payload_kg,
-                    q.join(", "),
-                    100.0 * r.torque.over_rated_fraction
-                ));
-            }
-        }
+        let (reject, mut reasons, warnings) = judge(r);
         r.warnings = warnings;
-        if let Some(f) = r.floor_contact_fraction.filter(|&f| f > 0.5) {
-            reasons.push(format!(
-                "hits the floor in {:.0} % of joint space",
-                100.0 * f
-            ));
-        }
-        if let Some(f) = r.self_collision_fraction.filter(|&f| f > 0.5) {
-            reasons.push(format!(
-                "self-collides in {:.0} % of joint space",
-                100.0 * f
-            ));
-        }
         let duplicate = r.equivalence_class != r.id;
         if duplicate {
             reasons.push(format!("same kinematics as {}", r.equivalence_class));

@@ -8,6 +8,7 @@ use crate::{
 };
 use mrr_assembly::Enumeration;
 use mrr_catalog::Catalog;
+use mrr_kinematics::Pose;
 use serde::{Deserialize, Serialize};
 
 impl Settings {
@@ -26,15 +27,16 @@ impl Settings {
             collision: d.collision,
             voxel: d.voxel,
             near_singular: d.near_singular,
-            payload_kg: d.payload_kg,
+            payload_kg: None,
             count: 0,
         }
     }
 
     /// The screening configuration these settings ask for, with the task
-    /// points looked up in `cat`; `keep_samples` keeps per-sample data for
-    /// a report's plots. The first setting out of range is the error, by
-    /// its field name.
+    /// (its points, its base mountings, and its payload unless the
+    /// settings name one) looked up in `cat`; `keep_samples` keeps
+    /// per-sample data for a report's plots. The first setting out of
+    /// range is the error, by its field name.
     pub fn config(&self, cat: &Catalog, keep_samples: bool) -> Result<Config, Error> {
         let bad = |name: &'static str, why: String| Err(Error::Config { name, why });
         if self.samples == 0 {
@@ -60,14 +62,10 @@ impl Settings {
                 return bad("task", format!("`{other}` is not `position` or `pose`"));
             }
         };
-        let task_points = match self.task_points.as_str() {
-            "none" => Vec::new(),
+        let found = match self.task_points.as_str() {
+            "none" => None,
             name => match cat.tasks.get(name) {
-                Some(t) => t
-                    .points
-                    .iter()
-                    .map(|p| (p.name.clone(), p.position))
-                    .collect(),
+                Some(t) => Some(t),
                 None => {
                     return bad(
                         "task_points",
@@ -79,6 +77,22 @@ impl Settings {
                 }
             },
         };
+        let task_points = found.map_or_else(Vec::new, |t| {
+            t.points
+                .iter()
+                .map(|p| (p.name.clone(), p.position))
+                .collect()
+        });
+        let bases = found.map_or_else(Vec::new, |t| {
+            t.bases
+                .iter()
+                .map(|b| (b.name.clone(), Pose::from_isometry(&b.pose)))
+                .collect()
+        });
+        let payload_kg = self
+            .payload_kg
+            .or_else(|| found.and_then(|t| t.payload_kg))
+            .unwrap_or(0.0);
         Ok(Config {
             samples: self.samples,
             task,
@@ -86,8 +100,9 @@ impl Settings {
             voxel: self.voxel,
             collision: self.collision,
             task_points,
+            bases,
             keep_samples,
-            payload_kg: self.payload_kg,
+            payload_kg,
             ..Config::default()
         })
     }

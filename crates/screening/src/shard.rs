@@ -28,9 +28,10 @@ pub struct Settings {
     pub voxel: f64,
     /// Near-singular threshold of the inverse condition number.
     pub near_singular: f64,
-    /// Payload of the torque check, kg.
+    /// Payload of the torque check, kg; `None`: the task's payload, or
+    /// none when the task names none.
     #[serde(default)]
-    pub payload_kg: f64,
+    pub payload_kg: Option<f64>,
     /// Port assemblies of the layout.
     pub count: u64,
 }

@@ -4,8 +4,8 @@
 
 use mrr_assembly::{Enumeration, resolve};
 use mrr_catalog::Catalog;
-use mrr_kinematics::Model;
 use mrr_kinematics::sample::joint_sample;
+use mrr_kinematics::{Model, Pose};
 use mrr_screening::{
     Collider, Config, DEFAULT_MARGIN, Task, classify, rank, screen_assembly, screen_range,
     singular_values,
@@ -400,4 +400,123 @@ fn the_collision_matrix_is_seeded_adjacent_along_the_tree_and_never_pairs_stay_a
         c.meeting_pairs(&model, &q, &check, &mut met);
         assert!(!met.iter().any(|&m| m), "a never-pair meets at {q:?}");
     }
+}
+
+/// A pedestal lifts the floor by its height: the arm whose tool hangs
+/// `d` below the floor at home clears it on a pedestal of `d + 1 cm` and
+/// still reaches `1 cm` below it on one of `d - 1 cm`, the depth shrinking
+/// by exactly the height.
+#[test]
+fn a_pedestal_lowers_the_floor_by_its_height() {
+    let asm = resolve(catalog(), "thesis:AR-AR-AA").unwrap();
+    let plain = screen_assembly(&asm, 0, &cfg(16)).unwrap();
+    let d = plain
+        .home_floor
+        .as_ref()
+        .expect("the tool hangs below the floor")
+        .depth_m;
+    assert!(d > 0.3, "{d}");
+    let on = |h: f64| Config {
+        bases: vec![("pedestal".into(), Pose::translation(0.0, 0.0, h))],
+        ..cfg(16)
+    };
+    let high = screen_assembly(&asm, 0, &on(d + 0.01)).unwrap();
+    assert!(high.home_floor.is_none(), "{:?}", high.home_floor);
+    assert_eq!(high.base.as_deref(), Some("pedestal"));
+    let low = screen_assembly(&asm, 0, &on(d - 0.01)).unwrap();
+    let left = low.home_floor.expect("still below the floor").depth_m;
+    assert!((left - 0.01).abs() < 1e-12, "{left}");
+    assert!(
+        low.floor_contact_fraction.unwrap() >= high.floor_contact_fraction.unwrap(),
+        "a lower pedestal touches the floor at least as often"
+    );
+}
+
+/// Task points are in the task's frame: with the base moved by t, points
+/// moved by t give the same IK solutions; with the base turned upside
+/// down (a ceiling mount) gravity turns with it and every static torque
+/// flips sign, so the largest magnitudes found are the same.
+#[test]
+fn a_base_moves_the_task_frame_and_turns_gravity() {
+    let cat = catalog();
+    let asm = resolve(cat, "puma").unwrap();
+    let points: Vec<(String, Vector3<f64>)> = cat.tasks["back-seat"]
+        .points
+        .iter()
+        .map(|p| (p.name.clone(), p.position))
+        .collect();
+    let base = Config {
+        task_points: points.clone(),
+        collision: false,
+        payload_kg: 5.0,
+        ..cfg(64)
+    };
+    let here = screen_assembly(&asm, 0, &base).unwrap();
+    let t = Vector3::new(0.3, -0.2, 0.5);
+    let moved = Config {
+        task_points: points.iter().map(|(n, p)| (n.clone(), p + t)).collect(),
+        bases: vec![("moved".into(), Pose::translation(t.x, t.y, t.z))],
+        ..base.clone()
+    };
+    let there = screen_assembly(&asm, 0, &moved).unwrap();
+    assert_eq!(here.task.reachable_fraction, 1.0);
+    for (a, b) in here.task.points.iter().zip(&there.task.points) {
+        let (qa, qb) = (a.q.as_ref().unwrap(), b.q.as_ref().unwrap());
+        let diff = qa
+            .iter()
+            .zip(qb)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-9, "{} {qa:?} {qb:?}", a.name);
+    }
+    let flip = nalgebra::Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+    let ceiling = Config {
+        task_points: Vec::new(),
+        bases: vec![(
+            "ceiling".into(),
+            Pose::new(*flip.matrix(), Vector3::new(0.0, 0.0, 3.0)),
+        )],
+        ..base.clone()
+    };
+    let floor = Config {
+        task_points: Vec::new(),
+        ..base
+    };
+    let up = screen_assembly(&asm, 0, &floor).unwrap();
+    let down = screen_assembly(&asm, 0, &ceiling).unwrap();
+    for (a, b) in up.torque.joints.iter().zip(&down.torque.joints) {
+        assert!(
+            (a.max_found_nm - b.max_found_nm).abs() <= 1e-9 * (1.0 + a.max_found_nm),
+            "{}: {} vs {}",
+            a.joint,
+            a.max_found_nm,
+            b.max_found_nm
+        );
+    }
+}
+
+/// With candidate bases, the first under which the assembly is not
+/// rejected is the one reported (AR-AR-RR's tool hangs 483 mm below the
+/// floor at home; it is otherwise a working arm).
+#[test]
+fn the_first_base_that_works_is_chosen() {
+    let asm = resolve(catalog(), "thesis:AR-AR-RR").unwrap();
+    let c = Config {
+        bases: vec![
+            ("floor".into(), Pose::IDENTITY),
+            ("pedestal".into(), Pose::translation(0.0, 0.0, 0.8)),
+            ("higher".into(), Pose::translation(0.0, 0.0, 1.0)),
+        ],
+        ..cfg(16)
+    };
+    let r = screen_assembly(&asm, 0, &c).unwrap();
+    assert_eq!(r.base.as_deref(), Some("pedestal"));
+    assert!(r.home_floor.is_none());
+    let none_works = Config {
+        bases: vec![("floor".into(), Pose::IDENTITY)],
+        ..cfg(16)
+    };
+    let r = screen_assembly(&asm, 0, &none_works).unwrap();
+    assert_eq!(r.base.as_deref(), Some("floor"));
+    assert!(r.home_floor.is_some());
 }

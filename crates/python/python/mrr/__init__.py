@@ -116,7 +116,7 @@ def screen(
     collision: bool = True,
     voxel: float = 0.05,
     near_singular: float = 0.01,
-    payload: float = 0.0,
+    payload: Optional[float] = None,
     rank: bool = False,
     weights: Optional[str] = None,
 ) -> Screening:
@@ -127,7 +127,8 @@ def screen(
     `task` is `"position"` or `"pose"` (default: position for up to 3
     joints, pose otherwise); `task_points` names a catalog task or is
     `"none"`; `collision=False` skips the self-collision checks;
-    `payload` (kg) is the point mass of the torque check; `rank=True`
+    `payload` (kg) is the point mass of the torque check (by default the
+    task's `payload_kg`, else none); `rank=True`
     ranks the accepted assemblies by the weighted cost of docs/cli.md
     ("Ranking"), `weights` as `"mass=1,torque=2"` (unnamed terms weigh 1). Raises
     `ScreenError` for a setting out of range and `AssemblyError` for an

@@ -185,7 +185,7 @@ def screen(
     collision: bool = True,
     voxel: float = 0.05,
     near_singular: float = 0.01,
-    payload: float = 0.0,
+    payload: Optional[float] = None,
     rank: bool = False,
     weights: Optional[str] = None,
 ) -> Screening:
