@@ -363,6 +363,7 @@ fn no_collision_reports_no_collision_figures() {
             "collision_free_fraction",
             "floor_contact_fraction",
             "self_collision_fraction",
+            "home_collides",
         ] {
             assert!(a[f].is_null(), "{}: {f} = {}", a["id"], a[f]);
         }
@@ -372,8 +373,30 @@ fn no_collision_reports_no_collision_figures() {
             a["reasons"]
         );
     }
+    // Checked: a figure for every assembly the full stage screened (the
+    // coarse stage stops the structurally singular before any collision
+    // check, and says so; `--coarse 0` checks them all).
     let checked = common::json(&["screen", "--samples", "64"]);
-    assert!(checked["assemblies"][0]["collision_free_fraction"].is_f64());
+    for a in checked["assemblies"].as_array().unwrap() {
+        let full = a["stage"] == "full";
+        assert_eq!(a["collision_free_fraction"].is_f64(), full, "{}", a["id"]);
+        assert_eq!(a["home_collides"].is_boolean(), full, "{}", a["id"]);
+        if !full {
+            assert_eq!(a["stage"], "coarse");
+            assert!(a["task"].is_null() && a["torque"].is_null(), "{}", a["id"]);
+            assert!(
+                a["reasons"][0]
+                    .as_str()
+                    .unwrap()
+                    .contains("coarse stage, 16 random samples"),
+                "{}",
+                a["reasons"]
+            );
+        }
+    }
+    let all = common::json(&["screen", "--samples", "64", "--coarse", "0"]);
+    assert!(all["assemblies"][0]["collision_free_fraction"].is_f64());
+    assert_eq!(all["assemblies"][0]["stage"], "full");
 }
 
 /// `--shard auto` under a Slurm array and a Kubernetes Indexed Job writes

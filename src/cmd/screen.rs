@@ -65,6 +65,12 @@ pub struct ScreenOpts {
     /// completions; with Slurm, checked against the array).
     #[arg(long, value_name = "N", requires = "shard")]
     pub shards: Option<u64>,
+    /// Random samples of the coarse stage, which decides each assembly's
+    /// generic task rank first; only those that reach it get the full
+    /// sample, collision, task and torque treatment (0: all of them; off
+    /// with --report, which plots every assembly).
+    #[arg(long, value_name = "N", default_value_t = mrr_screening::COARSE_SAMPLES)]
+    pub coarse: usize,
     /// Rank the accepted assemblies by a weighted cost of mass, module
     /// count, worst torque margin, manipulability at the task and reach
     /// margin (docs/cli.md, "Ranking").
@@ -128,7 +134,7 @@ impl Table for ScreenDoc {
         for r in &self.assemblies {
             let _ = writeln!(
                 s,
-                "{:>5}  {:<30} {:<9} {:>4} {:>10.4} {:>8.3} {:>7.3} {:>6} {:>4.0}%  {}",
+                "{:>5}  {:<30} {:<9} {:>4} {:>10.4} {:>8.3} {:>7.3} {:>6} {:>5}  {}",
                 r.index,
                 r.id,
                 r.verdict,
@@ -138,7 +144,10 @@ impl Table for ScreenDoc {
                 r.workspace_volume,
                 r.collision_free_fraction
                     .map_or("-".to_owned(), |f| format!("{:.0}%", 100.0 * f)),
-                100.0 * r.task.reachable_fraction,
+                r.task.as_ref().map_or("-".to_owned(), |t| format!(
+                    "{:.0}%",
+                    100.0 * t.reachable_fraction
+                )),
                 r.reasons_and_warnings()
             );
         }
@@ -186,6 +195,7 @@ fn settings(o: &ScreenOpts) -> Settings {
         voxel: o.voxel,
         near_singular: o.near_singular,
         payload_kg: o.payload,
+        coarse: o.coarse,
         count: 0,
     }
 }

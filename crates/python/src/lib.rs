@@ -973,7 +973,7 @@ fn bounds<'py>(
 /// --format json` (the Python wrapper `mrr.screen` parses it). Releases
 /// the GIL while it screens.
 #[pyfunction]
-#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload, rank, weights))]
+#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload, coarse, rank, weights))]
 #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
 fn screen_json(
     py: Python<'_>,
@@ -986,6 +986,7 @@ fn screen_json(
     voxel: f64,
     near_singular: f64,
     payload: Option<f64>,
+    coarse: i64,
     rank: bool,
     weights: Option<&str>,
 ) -> PyResult<String> {
@@ -1016,6 +1017,15 @@ fn screen_json(
             )],
         )
     })?;
+    let coarse = usize::try_from(coarse).map_err(|_| {
+        raise::<ScreenError>(
+            format!("screening setting `coarse`: {coarse} is not a count"),
+            vec![Problem::at(
+                Some("coarse"),
+                format!("{coarse} is not a count"),
+            )],
+        )
+    })?;
     let settings = mrr_screening::Settings {
         layout: layout.to_owned(),
         samples,
@@ -1025,6 +1035,7 @@ fn screen_json(
         voxel,
         near_singular,
         payload_kg: payload,
+        coarse,
         count: 0,
     };
     let cat = &*catalog.inner;

@@ -56,6 +56,15 @@ def test_screen_gives_the_clis_records(catalog, cli_json):
     assert ours.to_dict() == doc
 
 
+def test_the_coarse_stage_is_the_clis(catalog, cli_json):
+    ours = mrr.screen(catalog, "thesis", samples=64, coarse=0)
+    assert ours.to_dict() == cli_screen(cli_json, "--samples", "64", "--coarse", "0")
+    assert all(r["stage"] == "full" for r in ours.assemblies)
+    fast = mrr.screen(catalog, "thesis", samples=64)
+    assert any(r["stage"] == "coarse" for r in fast.assemblies)
+    assert [r["verdict"] for r in fast.assemblies] == [r["verdict"] for r in ours.assemblies]
+
+
 def test_the_ranking_equals_the_clis(catalog, cli_json):
     ours = mrr.screen(catalog, "thesis", samples=64, payload=13.6, rank=True,
                       weights="torque=2,reach=0")
@@ -99,6 +108,7 @@ def test_to_pandas_without_pandas_says_what_to_install(catalog, monkeypatch):
     [
         ({"samples": 0}, "samples"),
         ({"samples": -5}, "samples"),
+        ({"coarse": -1}, "coarse"),
         ({"voxel": 0.0}, "voxel"),
         ({"near_singular": 3.0}, "near_singular"),
         ({"task": "twist"}, "task"),

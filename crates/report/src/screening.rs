@@ -77,7 +77,7 @@ pub fn summary(
     for r in results {
         let _ = writeln!(
             b,
-            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{:.0} %</td><td class=\"l\">{}</td></tr>",
+            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
             r.index,
             page_path(r),
             esc(&r.id),
@@ -90,7 +90,12 @@ pub fn summary(
             r.workspace_volume,
             r.collision_free_fraction
                 .map_or("not checked".to_owned(), |f| format!("{:.0} %", 100.0 * f)),
-            100.0 * r.task.reachable_fraction,
+            r.task
+                .as_ref()
+                .map_or("not computed".to_owned(), |t| format!(
+                    "{:.0} %",
+                    100.0 * t.reachable_fraction
+                )),
             esc(&r.reasons_and_warnings())
         );
     }
@@ -480,7 +485,7 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         );
     }
     b.push_str("</table>\n<h2>Joint ranges</h2>\n<table><tr><th class=\"l\">joint</th><th>catalog (deg)</th><th>interference-limited (deg)</th></tr>\n");
-    for j in &r.joint_ranges {
+    for j in r.joint_ranges.iter().flatten() {
         let lim = j.interference.map_or("home collides".to_owned(), |i| {
             format!("{:.1} .. {:.1}", i[0].to_degrees(), i[1].to_degrees())
         });
@@ -493,7 +498,7 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         );
     }
     b.push_str("</table>\n<h2>Task points</h2>\n<table><tr><th class=\"l\">point</th><th class=\"l\">reachable</th><th>manipulability</th></tr>\n");
-    for t in &r.task.points {
+    for t in r.task.iter().flat_map(|t| &t.points) {
         let _ = writeln!(
             b,
             "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td></tr>",

@@ -174,7 +174,11 @@ fn scene(model: &Model, r: &AssemblyResult, tasks: &[(String, [f64; 3])]) -> Sce
         tasks: tasks
             .iter()
             .map(|(name, position)| {
-                let found = r.task.points.iter().find(|p| p.name == *name);
+                let found = r
+                    .task
+                    .iter()
+                    .flat_map(|t| &t.points)
+                    .find(|p| p.name == *name);
                 TaskData {
                     name: name.clone(),
                     position: *position,

@@ -42,6 +42,57 @@ fn screening(c: &mut Criterion) {
             b.iter(|| screen_range(&wrist, 0..256, &light, &|| {}).unwrap().len());
         },
     );
+    // The coarse stage: what a structurally singular assembly costs (its
+    // model, 16 random Jacobians and the coarse record), over every such
+    // assembly of thesis-wrist, on both cores as `screen` runs it.
+    let singular: Vec<u64> = screen_range(
+        &wrist,
+        0..wrist.len(),
+        &Config {
+            coarse: mrr_screening::COARSE_SAMPLES,
+            ..light.clone()
+        },
+        &|| {},
+    )
+    .unwrap()
+    .into_iter()
+    .filter(|r| r.stage == mrr_screening::Stage::Coarse)
+    .map(|r| r.index)
+    .collect();
+    let coarse = Config {
+        coarse: mrr_screening::COARSE_SAMPLES,
+        ..full.clone()
+    };
+    g.throughput(Throughput::Elements(singular.len() as u64));
+    g.bench_function("thesis_wrist_coarse_rejections", |b| {
+        use rayon::prelude::*;
+        b.iter(|| {
+            singular
+                .par_iter()
+                .map(|&i| {
+                    let asm = wrist.get(i).unwrap();
+                    mrr_screening::screen_assembly(&asm, i, &coarse)
+                        .unwrap()
+                        .task_rank
+                })
+                .sum::<usize>()
+        });
+    });
+    // The whole layout with collision and task, with the coarse stage
+    // and without it.
+    g.throughput(Throughput::Elements(wrist.len()));
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("thesis_wrist_4096_512_samples_collision_task_coarse", |b| {
+        let cfg = Config {
+            samples: 512,
+            ..coarse.clone()
+        };
+        b.iter(|| {
+            screen_range(&wrist, 0..wrist.len(), &cfg, &|| {})
+                .unwrap()
+                .len()
+        });
+    });
     g.finish();
 }
 

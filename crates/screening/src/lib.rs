@@ -94,7 +94,24 @@ pub struct Config {
     pub keep_samples: bool,
     /// Point mass at the tool centre point for the torque check, kg.
     pub payload_kg: f64,
+    /// Random samples of the coarse stage, which decides the generic task
+    /// rank first and gives only assemblies that reach it the full
+    /// treatment ([`COARSE_SAMPLES`] is a good choice); 0: every assembly
+    /// gets the full treatment.
+    pub coarse: usize,
 }
+
+/// The coarse stage's default sample count. The task Jacobian's entries
+/// are trigonometric polynomials in q, so the configurations where its rank
+/// falls below the generic rank r form a proper analytic subset of the
+/// joint box, of measure zero: one uniformly random sample has rank r with
+/// probability 1. In floating point a sample is misjudged only within
+/// the rank tolerance (1e-6 relative) of that subset; if a fraction f of
+/// the box is that close, all of `coarse` samples are misjudged with
+/// probability f^coarse. Since the rank taken is the largest over the
+/// samples, the stage can only call a non-singular assembly singular in
+/// that event; 16 samples make it vanish for any f below 0.1 (1e-16).
+pub const COARSE_SAMPLES: usize = 16;
 
 impl Default for Config {
     fn default() -> Self {
@@ -111,6 +128,7 @@ impl Default for Config {
             bases: Vec::new(),
             keep_samples: false,
             payload_kg: 0.0,
+            coarse: 0,
         }
     }
 }
@@ -271,6 +289,20 @@ pub struct SamplePoint {
     pub free: bool,
 }
 
+/// How far one assembly's screening went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Every figure over the full sample, with collision, task and torque.
+    #[default]
+    Full,
+    /// Structurally singular after the coarse stage's random samples:
+    /// ranks, manipulability, reach and workspace over those samples, the
+    /// DH table, mass and modules; no collision, task, torque or joint
+    /// ranges.
+    Coarse,
+}
+
 /// The verdict on one assembly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -311,6 +343,14 @@ pub struct AssemblyResult {
     pub id: String,
     /// Enumeration index.
     pub index: u64,
+    /// How far the screening went: `full`, or `coarse` for an assembly
+    /// the coarse stage found structurally singular, whose record holds
+    /// only what that stage computed.
+    #[serde(default)]
+    pub stage: Stage,
+    /// The joint-space samples its sampled figures are over.
+    #[serde(default)]
+    pub samples_used: usize,
     /// The task's base mounting the figures are for (the first under which
     /// the assembly is not rejected, else the first); `null` when the task
     /// names no bases.
@@ -359,21 +399,23 @@ pub struct AssemblyResult {
     /// Fraction of samples where two parts meet; `null` when not checked.
     #[serde(default)]
     pub self_collision_fraction: Option<f64>,
-    /// Whether the home pose collides (with the floor or itself).
-    pub home_collides: bool,
+    /// Whether the home pose collides (with the floor or itself); `null`
+    /// when collision was not checked.
+    pub home_collides: Option<bool>,
     /// At home, the part deepest below the floor and how deep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home_floor: Option<FloorContact>,
     /// At home, the first two parts that meet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home_parts: Option<[String; 2]>,
-    /// Per-joint ranges.
-    pub joint_ranges: Vec<JointRange>,
-    /// Task reachability.
-    pub task: TaskResult,
-    /// Static torque feasibility.
+    /// Per-joint ranges; `null` when not computed (a coarse record).
+    pub joint_ranges: Option<Vec<JointRange>>,
+    /// Task reachability; `null` when not computed (a coarse record).
+    pub task: Option<TaskResult>,
+    /// Static torque feasibility; `null` when not computed (a coarse
+    /// record).
     #[serde(default)]
-    pub torque: TorqueResult,
+    pub torque: Option<TorqueResult>,
     /// Standard DH table: `[a, alpha, d, theta_offset]` per joint.
     pub dh: Vec<[f64; 4]>,
     /// DH base and tool, row-major 3 x 4 each.
@@ -404,6 +446,23 @@ impl AssemblyResult {
             .collect::<Vec<_>>()
             .join("; ")
     }
+}
+
+/// The total mass of a model's parts, kg.
+fn total_mass(model: &Model) -> f64 {
+    model
+        .parts
+        .iter()
+        .filter_map(|p| p.inertial.as_ref().map(|m| m.mass))
+        .sum()
+}
+
+/// A DH table's rows as `[a, alpha, d, theta_offset]`.
+fn dh_rows(dh: &DhTable) -> Vec<[f64; 4]> {
+    dh.rows
+        .iter()
+        .map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+        .collect()
 }
 
 fn rows34(p: &mrr_kinematics::Pose) -> [f64; 12] {
@@ -724,6 +783,11 @@ pub fn screen_assembly(
             ),
         });
     }
+    if cfg.coarse > 0
+        && let Some(r) = coarse(asm, index, &model, cfg)
+    {
+        return Ok(r);
+    }
     if cfg.bases.is_empty() {
         return Ok(screen_at(asm, index, &model, cfg, None));
     }
@@ -740,6 +804,91 @@ pub fn screen_assembly(
     first.ok_or(Error::Config {
         name: "bases",
         why: "no base to screen at".into(),
+    })
+}
+
+/// The coarse stage ([`COARSE_SAMPLES`]): the task rank over `cfg.coarse`
+/// uniformly random samples of the joint box (ChaCha8 seeded by the
+/// index), stopping as soon as it reaches min(n, task rows). `None` when
+/// it does (the assembly goes on to the full treatment); otherwise the
+/// coarse record of a structurally singular assembly.
+fn coarse(asm: &Assembly<'_>, index: u64, model: &Model, cfg: &Config) -> Option<AssemblyResult> {
+    use rand::{RngExt, SeedableRng};
+    let n = model.dof();
+    let task = cfg.task.unwrap_or(Task::default_for(n));
+    let k = task.rows().min(n);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(index);
+    let mut q = vec![0.0; n];
+    let mut jac = Matrix6xX::zeros(n);
+    let mut sv = vec![0.0; k];
+    let mut sv6 = vec![0.0; n.min(6)];
+    let (mut task_rank, mut generic_rank) = (0, 0);
+    let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
+    model.axes(&q, &mut axes);
+    let (o1, u1) = axes[0];
+    let (mut manip, mut invc) = (Vec::new(), Vec::new());
+    let (mut reach, mut near) = (0.0_f64, 0);
+    let mut voxels = HashSet::new();
+    for _ in 0..cfg.coarse {
+        for (qi, j) in q.iter_mut().zip(&model.joints) {
+            *qi = rng.random_range(j.lower..=j.upper);
+        }
+        let tool = model.jacobian(&q, &mut jac);
+        singular_values(&jac, task, &mut sv);
+        task_rank = task_rank.max(rank(&sv, cfg.rank_tolerance));
+        if task_rank >= k {
+            return None;
+        }
+        singular_values(&jac, Task::Pose, &mut sv6);
+        generic_rank = generic_rank.max(rank(&sv6, cfg.rank_tolerance));
+        let ic = if sv[0] > 0.0 { sv[k - 1] / sv[0] } else { 0.0 };
+        near += usize::from(ic < cfg.near_singular);
+        manip.push(sv.iter().product::<f64>());
+        invc.push(ic);
+        reach = reach.max(line_distance(&tool.pos, &o1, &u1));
+        voxels.insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
+    }
+    let dh = DhTable::standard(model);
+    Some(AssemblyResult {
+        id: asm.id.clone(),
+        index,
+        stage: Stage::Coarse,
+        samples_used: cfg.coarse,
+        base: None,
+        joint_kinds: asm.joint_kinds(),
+        task_rows: task,
+        generic_rank,
+        task_rank,
+        structurally_singular: true,
+        equivalence_class: String::new(),
+        manipulability: Manipulability {
+            manipulability: Stats::of(&mut manip),
+            inverse_condition: Stats::of(&mut invc),
+            near_singular_fraction: near as f64 / cfg.coarse as f64,
+            near_singular_threshold: cfg.near_singular,
+        },
+        reach,
+        reach_margin_m: None,
+        mass_kg: total_mass(model),
+        modules: asm.len(),
+        workspace_volume: voxels.len() as f64 * cfg.voxel.powi(3),
+        voxel: cfg.voxel,
+        collision_free_fraction: None,
+        floor_contact_fraction: None,
+        self_collision_fraction: None,
+        home_collides: None,
+        home_floor: None,
+        home_parts: None,
+        joint_ranges: None,
+        task: None,
+        torque: None,
+        dh: dh_rows(&dh),
+        dh_base: rows34(&dh.base),
+        dh_tool: rows34(&dh.tool),
+        verdict: Verdict::Pending,
+        reasons: Vec::new(),
+        warnings: Vec::new(),
+        samples: Vec::new(),
     })
 }
 
@@ -803,13 +952,11 @@ fn screen_at(
         .filter(|(p, _)| p.reachable)
         .fold(sw.reach, |r, (_, d)| r.max(*d));
     let reach_margin_m = dist.iter().copied().reduce(f64::max).map(|far| reach - far);
-    let mass_kg = model
-        .parts
-        .iter()
-        .filter_map(|p| p.inertial.as_ref().map(|m| m.mass))
-        .sum();
+    let mass_kg = total_mass(model);
     AssemblyResult {
         id: asm.id.clone(),
+        stage: Stage::Full,
+        samples_used: cfg.samples,
         base: base.map(|b| b.0.clone()),
         index,
         joint_kinds: asm.joint_kinds(),
@@ -834,22 +981,18 @@ fn screen_at(
         collision_free_fraction: cfg.collision.then(|| sw.free as f64 / samples),
         floor_contact_fraction: cfg.collision.then(|| sw.floor as f64 / samples),
         self_collision_fraction: cfg.collision.then(|| sw.parts as f64 / samples),
-        home_collides,
+        home_collides: cfg.collision.then_some(home_collides),
         home_floor,
         home_parts,
-        joint_ranges,
-        task: task_result,
-        dh: dh
-            .rows
-            .iter()
-            .map(|r| [r.a, r.alpha, r.d, r.theta_offset])
-            .collect(),
+        joint_ranges: Some(joint_ranges),
+        task: Some(task_result),
+        dh: dh_rows(&dh),
         dh_base: rows34(&dh.base),
         dh_tool: rows34(&dh.tool),
         verdict: Verdict::Pending,
         reasons: Vec::new(),
         warnings: Vec::new(),
-        torque,
+        torque: Some(torque),
         samples: sw.kept,
     }
 }
@@ -1024,8 +1167,13 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
     let k = r.task_rows.rows().min(r.dh.len());
     if r.structurally_singular {
         reject = true;
+        let stage = if r.stage == Stage::Coarse {
+            format!("; coarse stage, {} random samples", r.samples_used)
+        } else {
+            String::new()
+        };
         reasons.push(format!(
-            "structurally singular: task rank {} < {k} ({} independent tool motions)",
+            "structurally singular: task rank {} < {k} ({} independent tool motions{stage})",
             r.task_rank, r.generic_rank
         ));
     }
@@ -1041,9 +1189,8 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
         reject = true;
         reasons.push(format!("self-collision at the home pose: {a} meets {b}"));
     }
-    let missed: Vec<&str> = r
-        .task
-        .points
+    let points = r.task.as_ref().map_or(&[][..], |t| &t.points[..]);
+    let missed: Vec<&str> = points
         .iter()
         .filter(|p| !p.reachable)
         .map(|p| p.name.as_str())
@@ -1052,9 +1199,7 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
         reject = true;
         reasons.push(format!("task points unreachable: {}", missed.join(", ")));
     }
-    let over: Vec<&str> = r
-        .task
-        .points
+    let over: Vec<&str> = points
         .iter()
         .filter(|p| p.within_rated == Some(false))
         .map(|p| p.name.as_str())
@@ -1064,11 +1209,13 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
         reasons.push(format!(
             "torque: no solution found for {} holds the {} kg payload within every joint's rated torque",
             over.join(", "),
-            r.torque.payload_kg
+            r.torque.as_ref().map_or(0.0, |t| t.payload_kg)
         ));
     }
     let mut warnings = Vec::new();
-    for j in &r.torque.joints {
+    let no_torque = TorqueResult::default();
+    let torque = r.torque.as_ref().unwrap_or(&no_torque);
+    for j in &torque.joints {
         if j.max_found_nm > j.rated_nm {
             let limit = if j.max_found_nm > j.peak_nm {
                 format!("its peak {} N m", j.peak_nm)
@@ -1080,9 +1227,9 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
                 "torque: {} needs up to {:.1} N m to hold the {} kg payload, over {limit}, at q = ({}); some joint is over its rating in {:.1} % of the sampled joint space",
                 j.joint,
                 j.max_found_nm,
-                r.torque.payload_kg,
+                torque.payload_kg,
                 q.join(", "),
-                100.0 * r.torque.over_rated_fraction
+                100.0 * torque.over_rated_fraction
             ));
         }
     }

@@ -175,7 +175,8 @@ pub struct Ranking {
 /// The worst torque margin over the joints: at the task solutions when
 /// there are task points, over the sampled workspace otherwise.
 fn torque_margin(r: &AssemblyResult) -> Option<f64> {
-    let rated: Vec<f64> = r.torque.joints.iter().map(|j| j.rated_nm).collect();
+    let torque = r.torque.as_ref()?;
+    let rated: Vec<f64> = torque.joints.iter().map(|j| j.rated_nm).collect();
     if rated.is_empty() {
         return None;
     }
@@ -185,24 +186,23 @@ fn torque_margin(r: &AssemblyResult) -> Option<f64> {
             .map(|(t, rt)| 1.0 - t.abs() / rt)
             .fold(f64::INFINITY, f64::min)
     };
-    if !r.task.points.is_empty() {
-        return r
-            .task
-            .points
+    let points = r.task.as_ref().map_or(&[][..], |t| &t.points[..]);
+    if !points.is_empty() {
+        return points
             .iter()
             .filter_map(|p| p.torque_nm.as_deref().map(margin))
             .reduce(f64::min);
     }
-    let found: Vec<f64> = r.torque.joints.iter().map(|j| j.max_found_nm).collect();
+    let found: Vec<f64> = torque.joints.iter().map(|j| j.max_found_nm).collect();
     Some(margin(&found))
 }
 
 fn manipulability(r: &AssemblyResult) -> f64 {
-    if r.task.points.is_empty() {
+    let points = r.task.as_ref().map_or(&[][..], |t| &t.points[..]);
+    if points.is_empty() {
         return r.manipulability.manipulability.median;
     }
-    r.task
-        .points
+    points
         .iter()
         .filter_map(|p| p.manipulability)
         .fold(f64::INFINITY, f64::min)
@@ -306,7 +306,7 @@ mod tests {
             ..Config::default()
         };
         let base = screen_assembly(&asm, 0, &cfg).unwrap();
-        let rated = base.torque.joints[1].rated_nm;
+        let rated = base.torque.as_ref().unwrap().joints[1].rated_nm;
         let mk = |index: u64, mass: f64, modules: usize, tau1: f64, manip: f64, reach: f64| {
             let mut r = base.clone();
             r.index = index;
@@ -314,7 +314,7 @@ mod tests {
             r.verdict = Verdict::Accept;
             r.mass_kg = mass;
             r.modules = modules;
-            let p = &mut r.task.points[0];
+            let p = &mut r.task.as_mut().unwrap().points[0];
             p.torque_nm = Some(vec![0.0, tau1, 0.0]);
             p.manipulability = Some(manip);
             r.reach_margin_m = Some(reach);

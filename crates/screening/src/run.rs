@@ -15,7 +15,7 @@ impl Settings {
     /// The default settings for screening every port assembly of `layout`
     /// (`mrr screen`'s defaults: 2048 samples, the task rows by joint
     /// count, the `back-seat` task points, collision checked, 5 cm voxels,
-    /// near-singular below 0.01, no payload). `count` is 0 until
+    /// near-singular below 0.01, the task's payload, the coarse stage on). `count` is 0 until
     /// [`screen`] fills it in.
     pub fn for_layout(layout: &str) -> Settings {
         let d = Config::default();
@@ -28,6 +28,7 @@ impl Settings {
             voxel: d.voxel,
             near_singular: d.near_singular,
             payload_kg: None,
+            coarse: crate::COARSE_SAMPLES,
             count: 0,
         }
     }
@@ -35,8 +36,9 @@ impl Settings {
     /// The screening configuration these settings ask for, with the task
     /// (its points, its base mountings, and its payload unless the
     /// settings name one) looked up in `cat`; `keep_samples` keeps
-    /// per-sample data for a report's plots. The first setting out of
-    /// range is the error, by its field name.
+    /// per-sample data for a report's plots, and turns the coarse stage off
+    /// (a report plots every assembly's full sample). The first setting out
+    /// of range is the error, by its field name.
     pub fn config(&self, cat: &Catalog, keep_samples: bool) -> Result<Config, Error> {
         let bad = |name: &'static str, why: String| Err(Error::Config { name, why });
         if self.samples == 0 {
@@ -103,6 +105,7 @@ impl Settings {
             bases,
             keep_samples,
             payload_kg,
+            coarse: if keep_samples { 0 } else { self.coarse },
             ..Config::default()
         })
     }

@@ -32,6 +32,9 @@ pub struct Settings {
     /// none when the task names none.
     #[serde(default)]
     pub payload_kg: Option<f64>,
+    /// Random samples of the coarse rank stage (0: off).
+    #[serde(default)]
+    pub coarse: usize,
     /// Port assemblies of the layout.
     pub count: u64,
 }

@@ -131,7 +131,7 @@ fn interference_ranges_never_exceed_the_catalog_and_shrink_where_bodies_meet() {
     let results = screen_range(&e, 0..64, &cfg(64), &|| {}).unwrap();
     let mut shrunk = 0;
     for r in &results {
-        for j in &r.joint_ranges {
+        for j in r.joint_ranges.as_ref().unwrap() {
             if let Some([lo, hi]) = j.interference {
                 assert!(
                     lo >= j.catalog[0] - 1e-12
@@ -155,13 +155,13 @@ fn interference_ranges_never_exceed_the_catalog_and_shrink_where_bodies_meet() {
     // PUMA's pivotal ranges (+-65 deg) clear its own yokes: nothing meets.
     let puma = &results[15];
     assert_eq!(puma.id, "thesis:AA-RR-RR");
-    for j in &puma.joint_ranges {
+    for j in puma.joint_ranges.as_ref().unwrap() {
         assert_eq!(j.interference, Some(j.catalog), "{}", j.joint);
     }
     // The waist of RA-AA-RA: the sideways-mounted largest joint swings its
     // payload into the floor long before its catalog range.
     let ra = results.iter().find(|r| r.id == "thesis:RA-AA-RA").unwrap();
-    let [lo, hi] = ra.joint_ranges[0].interference.unwrap();
+    let [lo, hi] = ra.joint_ranges.as_ref().unwrap()[0].interference.unwrap();
     assert!(hi < 0.5 && lo > -0.5, "waist limited to [{lo}, {hi}] rad");
 }
 
@@ -207,11 +207,11 @@ fn task_points_of_the_back_seat_are_reached_only_by_arms_that_can() {
         ..cfg(64)
     };
     let puma = screen_assembly(&resolve(cat, "puma").unwrap(), 15, &config).unwrap();
-    assert_eq!(puma.task.reachable_fraction, 1.0);
-    let m = puma_model_q(&puma.task.points[0].q.clone().unwrap());
+    assert_eq!(puma.task.as_ref().unwrap().reachable_fraction, 1.0);
+    let m = puma_model_q(&puma.task.as_ref().unwrap().points[0].q.clone().unwrap());
     assert!((m - cat.tasks["back-seat"].points[0].position).norm() < 1e-4);
     let rot = screen_assembly(&resolve(cat, "thesis:AA-AA-AA").unwrap(), 0, &config).unwrap();
-    assert_eq!(rot.task.reachable_fraction, 0.0);
+    assert_eq!(rot.task.as_ref().unwrap().reachable_fraction, 0.0);
 }
 
 fn back_seat(payload_kg: f64) -> Config {
@@ -246,7 +246,7 @@ fn the_thesis_arm_with_its_wrist_is_accepted_and_warned_of_its_shoulder_torque()
     classify(&mut r);
     let r = &r[0];
     assert_eq!(r.verdict, mrr_screening::Verdict::Accept, "{:?}", r.reasons);
-    for p in &r.task.points {
+    for p in &r.task.as_ref().unwrap().points {
         assert_eq!(p.within_rated, Some(true), "{}", p.name);
         let t = p.torque_nm.as_ref().unwrap();
         // The torques reported are the dynamics' at the solution reported.
@@ -254,7 +254,7 @@ fn the_thesis_arm_with_its_wrist_is_accepted_and_warned_of_its_shoulder_torque()
         assert!(t.iter().zip(&g).all(|(a, b)| (a - b).abs() < 1e-9));
         assert!((159.0..=185.0).contains(&t[1].abs()), "{}: {t:?}", p.name);
     }
-    let j2 = &r.torque.joints[1];
+    let j2 = &r.torque.as_ref().unwrap().joints[1];
     assert_eq!((j2.joint.as_str(), j2.rated_nm), ("j2", 196.0));
     // The search reaches at least the known point's torque, and what it
     // reports is the torque at the q it reports.
@@ -272,7 +272,10 @@ fn the_thesis_arm_with_its_wrist_is_accepted_and_warned_of_its_shoulder_torque()
             .zip(&j2.q)
             .all(|((lo, hi), q)| (lo..=hi).contains(q))
     );
-    assert!(r.torque.over_rated_fraction > 0.0 && r.torque.over_rated_fraction < 0.1);
+    assert!(
+        r.torque.as_ref().unwrap().over_rated_fraction > 0.0
+            && r.torque.as_ref().unwrap().over_rated_fraction < 0.1
+    );
     assert_eq!(r.warnings.len(), 1, "{:?}", r.warnings);
     assert!(
         r.warnings[0].contains("torque") && r.warnings[0].contains("j2"),
@@ -298,7 +301,14 @@ fn a_payload_over_the_shoulders_rating_at_every_task_solution_rejects_for_torque
         "{:?}",
         r.reasons
     );
-    assert!(r.task.points.iter().all(|p| p.within_rated == Some(false)));
+    assert!(
+        r.task
+            .as_ref()
+            .unwrap()
+            .points
+            .iter()
+            .all(|p| p.within_rated == Some(false))
+    );
     for bad in [-1.0, f64::NAN, 1e6] {
         let e = screen_assembly(&asm, 0, &back_seat(bad)).unwrap_err();
         assert!(e.to_string().contains("payload"), "{e}");
@@ -333,7 +343,7 @@ fn floor_contact_is_its_own_reason_and_no_thesis_parts_meet() {
             a.id,
             a.reasons
         );
-        assert_eq!(a.home_collides, a.home_floor.is_some());
+        assert_eq!(a.home_collides, Some(a.home_floor.is_some()));
         let free = 1.0 - a.floor_contact_fraction.unwrap();
         assert!(
             (a.collision_free_fraction.unwrap() - free).abs() < 1e-12,
@@ -459,8 +469,15 @@ fn a_base_moves_the_task_frame_and_turns_gravity() {
         ..base.clone()
     };
     let there = screen_assembly(&asm, 0, &moved).unwrap();
-    assert_eq!(here.task.reachable_fraction, 1.0);
-    for (a, b) in here.task.points.iter().zip(&there.task.points) {
+    assert_eq!(here.task.as_ref().unwrap().reachable_fraction, 1.0);
+    for (a, b) in here
+        .task
+        .as_ref()
+        .unwrap()
+        .points
+        .iter()
+        .zip(&there.task.as_ref().unwrap().points)
+    {
         let (qa, qb) = (a.q.as_ref().unwrap(), b.q.as_ref().unwrap());
         let diff = qa
             .iter()
@@ -484,7 +501,14 @@ fn a_base_moves_the_task_frame_and_turns_gravity() {
     };
     let up = screen_assembly(&asm, 0, &floor).unwrap();
     let down = screen_assembly(&asm, 0, &ceiling).unwrap();
-    for (a, b) in up.torque.joints.iter().zip(&down.torque.joints) {
+    for (a, b) in up
+        .torque
+        .as_ref()
+        .unwrap()
+        .joints
+        .iter()
+        .zip(&down.torque.as_ref().unwrap().joints)
+    {
         assert!(
             (a.max_found_nm - b.max_found_nm).abs() <= 1e-9 * (1.0 + a.max_found_nm),
             "{}: {} vs {}",
@@ -519,4 +543,61 @@ fn the_first_base_that_works_is_chosen() {
     let r = screen_assembly(&asm, 0, &none_works).unwrap();
     assert_eq!(r.base.as_deref(), Some("floor"));
     assert!(r.home_floor.is_some());
+}
+
+/// The coarse stage changes no verdict: on the thesis layout and on every
+/// 8th assembly of thesis-wrist, each assembly it stops is structurally
+/// singular by the full sample too, each it passes gets the full record,
+/// and the verdicts and reasons but the stage's note are the same.
+#[test]
+fn the_coarse_stage_rejects_exactly_the_structurally_singular() {
+    for (layout, step) in [("thesis", 1), ("thesis-wrist", 8)] {
+        let e = Enumeration::new(catalog(), layout).unwrap();
+        let full_cfg = Config {
+            collision: false,
+            ..cfg(128)
+        };
+        let coarse_cfg = Config {
+            coarse: mrr_screening::COARSE_SAMPLES,
+            ..full_cfg.clone()
+        };
+        let (mut full, mut fast) = (Vec::new(), Vec::new());
+        for i in (0..e.len()).step_by(step) {
+            let asm = e.get(i).unwrap();
+            full.push(screen_assembly(&asm, i, &full_cfg).unwrap());
+            fast.push(screen_assembly(&asm, i, &coarse_cfg).unwrap());
+        }
+        let mut stopped = 0;
+        for (a, b) in full.iter().zip(&fast) {
+            assert_eq!(a.structurally_singular, b.structurally_singular, "{}", a.id);
+            if b.stage == mrr_screening::Stage::Coarse {
+                stopped += 1;
+                assert!(b.task.is_none() && b.torque.is_none() && b.joint_ranges.is_none());
+                assert_eq!(b.samples_used, mrr_screening::COARSE_SAMPLES);
+                assert_eq!(b.task_rank, a.task_rank, "{}", a.id);
+                assert_eq!(b.dh, a.dh);
+            } else {
+                assert_eq!(a, b, "a full record is the same with the stage");
+            }
+        }
+        assert!(stopped > 0, "{layout}");
+        classify(&mut full);
+        classify(&mut fast);
+        for (a, b) in full.iter().zip(&fast) {
+            assert_eq!(a.verdict, b.verdict, "{}", a.id);
+            let strip = |r: &[String]| -> Vec<String> {
+                r.iter()
+                    .map(|x| x.replace("; coarse stage, 16 random samples", ""))
+                    .collect()
+            };
+            // The coarse record does not know the floor or task reasons the
+            // full one adds; its first reason is the same.
+            assert_eq!(
+                strip(&a.reasons).first(),
+                strip(&b.reasons).first(),
+                "{}",
+                a.id
+            );
+        }
+    }
 }

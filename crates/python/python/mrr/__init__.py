@@ -117,6 +117,7 @@ def screen(
     voxel: float = 0.05,
     near_singular: float = 0.01,
     payload: Optional[float] = None,
+    coarse: int = 16,
     rank: bool = False,
     weights: Optional[str] = None,
 ) -> Screening:
@@ -128,7 +129,10 @@ def screen(
     joints, pose otherwise); `task_points` names a catalog task or is
     `"none"`; `collision=False` skips the self-collision checks;
     `payload` (kg) is the point mass of the torque check (by default the
-    task's `payload_kg`, else none); `rank=True`
+    task's `payload_kg`, else none); `coarse` is the coarse stage's random
+    samples (0: every assembly gets the full treatment; a structurally
+    singular one is otherwise stopped there, its record `stage: coarse`);
+    `rank=True`
     ranks the accepted assemblies by the weighted cost of docs/cli.md
     ("Ranking"), `weights` as `"mass=1,torque=2"` (unnamed terms weigh 1). Raises
     `ScreenError` for a setting out of range and `AssemblyError` for an
@@ -144,6 +148,7 @@ def screen(
         voxel,
         near_singular,
         payload,
+        coarse,
         rank,
         weights,
     )

@@ -186,6 +186,7 @@ def screen(
     voxel: float = 0.05,
     near_singular: float = 0.01,
     payload: Optional[float] = None,
+    coarse: int = 16,
     rank: bool = False,
     weights: Optional[str] = None,
 ) -> Screening:
