@@ -639,7 +639,13 @@ fn sample_sweep(
         sw.task_rank = sw.task_rank.max(rank(&sv, cfg.rank_tolerance));
         // The chain's mobility is generic after a few samples.
         if s < 32 {
-            singular_values(&jac, Task::Pose, &mut sv6);
+            // For the pose task the task rows are all six: the same values.
+            if task != Task::Pose {
+                singular_values(&jac, Task::Pose, &mut sv6);
+            } else {
+                let m = sv6.len();
+                sv6.copy_from_slice(&sv[..m]);
+            }
             sw.generic_rank = sw.generic_rank.max(rank(&sv6, cfg.rank_tolerance));
         }
         let w: f64 = sv.iter().product();
@@ -839,7 +845,13 @@ fn coarse(asm: &Assembly<'_>, index: u64, model: &Model, cfg: &Config) -> Option
         if task_rank >= k {
             return None;
         }
-        singular_values(&jac, Task::Pose, &mut sv6);
+        // For the pose task the task rows are all six: the same values.
+        if task != Task::Pose {
+            singular_values(&jac, Task::Pose, &mut sv6);
+        } else {
+            let m = sv6.len();
+            sv6.copy_from_slice(&sv[..m]);
+        }
         generic_rank = generic_rank.max(rank(&sv6, cfg.rank_tolerance));
         let ic = if sv[0] > 0.0 { sv[k - 1] / sv[0] } else { 0.0 };
         near += usize::from(ic < cfg.near_singular);
