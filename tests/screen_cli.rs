@@ -576,6 +576,16 @@ fn a_tasks_bases_and_payload_are_screened() {
     )
     .unwrap();
     let cat = dir.to_str().unwrap();
+    let listed = common::json(&["--catalog", cat, "catalog", "list"]);
+    let raised = listed["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == "raised")
+        .unwrap()
+        .clone();
+    assert_eq!(raised["payload_kg"], 13.6);
+    assert_eq!(raised["bases"], serde_json::json!(["floor", "pedestal"]));
     let run = |extra: &[&str]| -> Value {
         let mut args = vec![
             "--catalog",

@@ -96,6 +96,10 @@ pub struct AssemblyEntry {
 pub struct TaskEntry {
     pub name: String,
     pub points: usize,
+    /// The task's payload, kg; `null` when it names none.
+    pub payload_kg: Option<f64>,
+    /// Its candidate base mountings, in order.
+    pub bases: Vec<String>,
     pub description: String,
 }
 
@@ -137,7 +141,14 @@ impl Table for CatalogDoc {
         }
         s.push_str("tasks:\n");
         for t in &self.tasks {
-            let _ = writeln!(s, "  {:<14} {} points", t.name, t.points);
+            let _ = write!(s, "  {:<14} {} points", t.name, t.points);
+            if let Some(kg) = t.payload_kg {
+                let _ = write!(s, ", payload {kg} kg");
+            }
+            if !t.bases.is_empty() {
+                let _ = write!(s, ", bases {}", t.bases.join(", "));
+            }
+            s.push('\n');
         }
         s
     }
@@ -188,6 +199,8 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
         .map(|t| TaskEntry {
             name: t.name.clone(),
             points: t.points.len(),
+            payload_kg: t.payload_kg,
+            bases: t.bases.iter().map(|b| b.name.clone()).collect(),
             description: t.description.clone(),
         })
         .collect();

@@ -268,8 +268,10 @@ impl Catalog {
         self.inner.assemblies.keys().cloned().collect()
     }
 
-    /// The tasks: name -> {"description": str, "points": {name: (x, y, z)}},
-    /// positions in metres in the robot's root frame.
+    /// The tasks: name -> {"description": str, "payload_kg": float or
+    /// None, "points": {name: (x, y, z)}, "bases": {name: 4 x 4 array}};
+    /// positions in metres in the task's frame (whose z = 0 is the floor),
+    /// bases the robot's root frame in it.
     #[getter]
     fn tasks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
@@ -281,6 +283,12 @@ impl Catalog {
                 points.set_item(&p.name, (p.position.x, p.position.y, p.position.z))?;
             }
             d.set_item("points", points)?;
+            d.set_item("payload_kg", t.payload_kg)?;
+            let bases = PyDict::new(py);
+            for b in &t.bases {
+                bases.set_item(&b.name, pose_array(py, &Pose::from_isometry(&b.pose)))?;
+            }
+            d.set_item("bases", bases)?;
             out.set_item(name, d)?;
         }
         Ok(out)

@@ -29,6 +29,27 @@ def test_enumerate_gives_the_clis_ids_in_index_order(catalog, cli_json):
     assert mrr.Model(catalog, "thesis#5").id == ids[5]
 
 
+def test_a_tasks_payload_and_bases_come_through(tmp_path, root):
+    import shutil
+
+    import numpy as np
+
+    for f in (root / "modules-catalog").glob("*.yaml"):
+        shutil.copy(f, tmp_path)
+    (tmp_path / "raised.yaml").write_text(
+        "tasks:\n  raised:\n    payload_kg: 2.5\n    bases:\n"
+        "      - {name: wall, position_mm: [0, 0, 1000], rpy_deg: [90, 0, 0]}\n"
+        "    points:\n      - {name: p, position_mm: [500, 0, 1200]}\n"
+    )
+    t = mrr.Catalog.load(tmp_path).tasks["raised"]
+    assert t["payload_kg"] == 2.5 and t["points"]["p"] == pytest.approx((0.5, 0.0, 1.2))
+    wall = t["bases"]["wall"]
+    assert np.allclose(wall[:3, 3], [0.0, 0.0, 1.0])
+    # Roll 90 deg: the base's z axis along the task frame's -y.
+    assert np.allclose(wall[:3, 2], [0.0, -1.0, 0.0])
+    assert mrr.Catalog.embedded().tasks["back-seat"]["bases"] == {}
+
+
 def test_an_unknown_layout_is_an_assembly_error(catalog):
     with pytest.raises(mrr.AssemblyError) as e:
         catalog.enumerate("nonesuch")

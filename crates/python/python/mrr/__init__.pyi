@@ -47,7 +47,9 @@ class ScreenError(Error):
 
 class TaskDict(TypedDict):
     description: str
+    payload_kg: Optional[float]
     points: Dict[str, Tuple[float, float, float]]
+    bases: Dict[str, F64Array]
 
 class Catalog:
     """A module catalog: joint modules, link tubes and flanges, layouts, named assemblies and tasks."""
