@@ -27,6 +27,20 @@ fn screening(c: &mut Criterion) {
             classify(&mut r).len()
         });
     });
+    // The same with the coarse stage, as `mrr screen` runs it.
+    let full_coarse = Config {
+        coarse: mrr_screening::COARSE_SAMPLES,
+        ..full.clone()
+    };
+    g.bench_function(
+        "thesis_64_assemblies_2048_samples_collision_task_coarse",
+        |b| {
+            b.iter(|| {
+                let mut r = screen_range(&thesis, 0..64, &full_coarse, &|| {}).unwrap();
+                classify(&mut r).len()
+            });
+        },
+    );
     // The 6-module layout has 4096 assemblies; a 256-assembly slice of it
     // gives the throughput without a minute per iteration.
     let wrist = Enumeration::new(&cat, "thesis-wrist").unwrap();
