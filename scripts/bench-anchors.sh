@@ -2,10 +2,16 @@
 # mrr's kernels beside pinocchio's (C++, -O3 -march=native), measured back
 # to back on the same URDF and joint values, and the ratio mrr / pinocchio.
 # usage: scripts/bench-anchors.sh [ASSEMBLY ...]   (default: puma6 puma)
-#        ROUNDS=N (default 3): rounds of pinocchio then mrr; each figure is
-#        the fastest of its rounds, since a shared machine only ever adds
-#        time (pinocchio's: the median of 15 batches of 200,000 calls;
-#        mrr's: criterion's median over 3 s).
+#        ROUNDS=N (default 6): rounds of pinocchio's timer then mrr's
+#        (crates/dynamics/examples/pin_timer.rs), each the median of 15
+#        batches of 200,000 calls, so the two run seconds apart; each
+#        figure is the fastest of its rounds, since a shared machine only
+#        ever adds time.
+#        NATIVE=1 (the default) builds mrr's timer with
+#        `-C target-cpu=native`, as pinocchio's is built with
+#        `-march=native`, in target/native (the first run builds it, a few
+#        minutes); NATIVE=0 times the portable default build (x86-64
+#        baseline: SSE2, no FMA).
 #
 # Not part of .ci/run: it takes a few minutes, and its first run needs the
 # network for pinocchio's venv (PyPI) and g++/Eigen (Debian); see
@@ -14,37 +20,42 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 assemblies=("$@")
 [ ${#assemblies[@]} -gt 0 ] || assemblies=(puma6 puma)
-rounds=${ROUNDS:-3}
+rounds=${ROUNDS:-6}
 cargo build --release --quiet
-quick=(--warm-up-time 1 --measurement-time 3 --noplot)
-median() { python3 -c "import json,sys; print('%.1f' % json.load(open(sys.argv[1]))['median']['point_estimate'])" "target/criterion/${1//\//_}/new/estimates.json"; }
-kernels=("fk tool_fk" "jacobian jacobian" "rnea rnea" "crba crba" "aba forward_dynamics")
-echo "$(date -u +%F), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $rounds rounds"
+mrr=$PWD/target/release/mrr
+if [ "${NATIVE:-1}" = 1 ]; then
+  export RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=$PWD/target/native
+  build="mrr: -C target-cpu=native"
+else
+  build="mrr: the default target"
+fi
+cargo build --release --quiet -p mrr-dynamics --example pin_timer
+timer=${CARGO_TARGET_DIR:-target}/release/examples/pin_timer
+kernels=(fk jacobian rnea crba aba)
+min() { python3 -c "import sys; print(min(float(x) for x in sys.argv[1:]))" "$@"; }
+echo "$(date -u +%F), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $rounds rounds, $build, pinocchio: -O3 -march=native"
 echo
 echo "| assembly | kernel | pinocchio (ns) | mrr (ns) | mrr / pinocchio |"
 echo "|---|---|---|---|---|"
 for a in "${assemblies[@]}"; do
-  n=$(target/release/mrr dh --assembly "$a" --format json | python3 -c "import json,sys; print(len(json.load(sys.stdin)['rows']))")
-  # The benches cover puma (3 joints) and puma6 (6), labelled by their joints.
-  label="${n}dof"
   declare -A pin=() ours=()
   for ((r = 1; r <= rounds; r++)); do
-    out=$(scripts/pin/pin-bench.sh target/release/mrr "$a")
-    cargo bench --quiet -p mrr-kinematics --bench kinematics -- "^(tool_fk|jacobian)/$label\$" "${quick[@]}" >/dev/null 2>&1
-    cargo bench --quiet -p mrr-dynamics --bench dynamics -- "^(rnea|crba|forward_dynamics)/$label\$" "${quick[@]}" >/dev/null 2>&1
+    p=$(scripts/pin/pin-bench.sh "$mrr" "$a")
+    m=$("$timer" "$a")
     for k in "${kernels[@]}"; do
-      set -- $k
-      p=$(echo "$out" | awk -v k="$1" '$1 == k { print $2 }')
-      m=$(median "$2/$label")
-      pin[$1]=$(python3 -c "import sys; a=sys.argv[1]; print(min(float(a), float(sys.argv[2])) if a else sys.argv[2])" "${pin[$1]:-}" "$p")
-      ours[$1]=$(python3 -c "import sys; a=sys.argv[1]; print(min(float(a), float(sys.argv[2])) if a else sys.argv[2])" "${ours[$1]:-}" "$m")
+      pin[$k]="${pin[$k]:-} $(echo "$p" | awk -v k="$k" '$1 == k { print $2 }')"
+      ours[$k]="${ours[$k]:-} $(echo "$m" | awk -v k="$k" '$1 == k { print $2 }')"
     done
   done
   for k in "${kernels[@]}"; do
-    set -- $k
-    r=$(python3 -c "import sys; print('%.2f' % (float(sys.argv[1]) / float(sys.argv[2])))" "${ours[$1]}" "${pin[$1]}")
-    name=$1; [ "$1" = aba ] && name="forward dynamics (ABA)"
-    echo "| $a | $name | ${pin[$1]} | ${ours[$1]} | $r |"
+    pk=$(min ${pin[$k]}); mk=$(min ${ours[$k]})
+    r=$(python3 -c "import sys; print('%.2f' % (float(sys.argv[1]) / float(sys.argv[2])))" "$mk" "$pk")
+    name=$k
+    case $k in
+      fk) name="tool FK" ;; jacobian) name="Jacobian" ;; rnea) name="RNEA" ;;
+      crba) name="CRBA" ;; aba) name="forward dynamics (ABA)" ;;
+    esac
+    echo "| $a | $name | $pk | $mk | $r |"
   done
   unset pin ours
 done

@@ -356,16 +356,21 @@ impl Rigid {
                 let p = o.pose.pos;
                 let hr = o.rotate(&h, s, c);
                 // About the parent's origin: R J R^T + m (|p|^2 1 - p p^T)
-                // + 2 (p . h) 1 - h p^T - p h^T, with h = R h.
-                let mut jp = o.rotate_tensor(&j, s, c);
-                let d = m * p.norm_squared() + 2.0 * p.dot(&hr);
+                // + 2 (p . h) 1 - h p^T - p h^T, with h = R h; with
+                // u = m p + h the shift is (p . (u + h)) 1 - u p^T - p h^T,
+                // symmetric, so six entries are formed.
+                let mut jp = o.rotate_symmetric(&j, s, c);
+                let u = p * m + hr;
+                let d = p.dot(&(u + hr));
                 for r in 0..3 {
-                    jp[(r, r)] += d;
-                    for q in 0..3 {
-                        jp[(r, q)] -= m * p[r] * p[q] + hr[r] * p[q] + p[r] * hr[q];
+                    jp[(r, r)] += d - (u[r] + hr[r]) * p[r];
+                    for q in r + 1..3 {
+                        let e = jp[(r, q)] - u[r] * p[q] - p[r] * hr[q];
+                        jp[(r, q)] = e;
+                        jp[(q, r)] = e;
                     }
                 }
-                h = hr + p * m + self.h_body[i - 1];
+                h = u + self.h_body[i - 1];
                 j = jp + self.j_body[i - 1];
                 m += self.mass[i - 1];
             }
@@ -421,29 +426,105 @@ impl Rigid {
             let Some(parent) = head.last_mut() else {
                 break;
             };
-            let (ia, ib, ic) = (
-                b.a - un * (un.transpose() / d),
-                b.b - un * (uf.transpose() / d),
-                b.c - uf * (uf.transpose() / d),
+            // The articulated inertia seen through the joint,
+            // I^a = I^A - U U^T / D: since U = I^A S and D = S^T U, its
+            // z row and column vanish (S^T I^a = 0) and are not formed;
+            // and so does S^T p^a, the z entry of the bias moment (it is
+            // tau, see below).
+            let kd = 1.0 / d;
+            let (a, bb, cc) = (&b.a, &b.b, &b.c);
+            let (kx, ky) = (un.x * kd, un.y * kd);
+            let (axx, axy, ayy) = (
+                a[(0, 0)] - kx * un.x,
+                a[(0, 1)] - kx * un.y,
+                a[(1, 1)] - ky * un.y,
             );
-            let ud = u / d;
-            let pn = b.pn + ia * b.cw + ib * b.cv + un * ud;
-            let pf = b.pf + ib.tr_mul(&b.cw) + ic * b.cv + uf * ud;
-            // To the parent's frame: rotate, then shift by p (P = [p]x):
-            // c' = c, b' = b + P c, a' = a - b P + P b^T - P c P.
-            let o = &self.origins[i];
+            // b's x and y rows (its z row is S^T of I^a).
+            let bx = Vector3::new(bb[(0, 0)], bb[(0, 1)], bb[(0, 2)]) - uf * kx;
+            let by = Vector3::new(bb[(1, 0)], bb[(1, 1)], bb[(1, 2)]) - uf * ky;
+            let kf = uf * kd;
+            let (cxx, cxy, cxz) = (
+                cc[(0, 0)] - kf.x * uf.x,
+                cc[(0, 1)] - kf.x * uf.y,
+                cc[(0, 2)] - kf.x * uf.z,
+            );
+            let (cyy, cyz, czz) = (
+                cc[(1, 1)] - kf.y * uf.y,
+                cc[(1, 2)] - kf.y * uf.z,
+                cc[(2, 2)] - kf.z * uf.z,
+            );
+            // p^a = p^A + I^a c + U D^-1 u, with c = (cw, cv) free of z;
+            // its moment's z entry is p_z + u = tau.
+            let ud = u * kd;
+            let (cwx, cwy, cvx, cvy) = (b.cw.x, b.cw.y, b.cv.x, b.cv.y);
+            let pnx = b.pn.x + axx * cwx + axy * cwy + bx.x * cvx + bx.y * cvy + un.x * ud;
+            let pny = b.pn.y + axy * cwx + ayy * cwy + by.x * cvx + by.y * cvy + un.y * ud;
+            let pf = b.pf
+                + bx * cwx
+                + by * cwy
+                + Vector3::new(
+                    cxx * cvx + cxy * cvy,
+                    cxy * cvx + cyy * cvy,
+                    cxz * cvx + cyz * cvy,
+                )
+                + uf * ud;
+            // The joint's turn Rz(q), on the reduced blocks: R a R^T
+            // mixes a's x-y block alone; R b R^T its two rows, then its
+            // x and y columns; R c R^T all of c's x and y entries.
             let (s, c) = self.sc[i];
+            let (c2, s2, cs) = (c * c, s * s, c * s);
+            let za = Matrix3::new(
+                c2 * axx - 2.0 * cs * axy + s2 * ayy,
+                cs * (axx - ayy) + (c2 - s2) * axy,
+                0.0,
+                cs * (axx - ayy) + (c2 - s2) * axy,
+                s2 * axx + 2.0 * cs * axy + c2 * ayy,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            );
+            let (rx, ry) = (bx * c - by * s, bx * s + by * c);
+            let zb = Matrix3::new(
+                c * rx.x - s * rx.y,
+                s * rx.x + c * rx.y,
+                rx.z,
+                c * ry.x - s * ry.y,
+                s * ry.x + c * ry.y,
+                ry.z,
+                0.0,
+                0.0,
+                0.0,
+            );
+            let zcxy = cs * (cxx - cyy) + (c2 - s2) * cxy;
+            let (zcxz, zcyz) = (c * cxz - s * cyz, s * cxz + c * cyz);
+            let zc = Matrix3::new(
+                c2 * cxx - 2.0 * cs * cxy + s2 * cyy,
+                zcxy,
+                zcxz,
+                zcxy,
+                s2 * cxx + 2.0 * cs * cxy + c2 * cyy,
+                zcyz,
+                zcxz,
+                zcyz,
+                czz,
+            );
+            let zn = Vector3::new(c * pnx - s * pny, s * pnx + c * pny, tau[i]);
+            let zf = Vector3::new(c * pf.x - s * pf.y, s * pf.x + c * pf.y, pf.z);
+            // Then the origin's fixed rotation, and the shift by p
+            // (P = [p]x): c' = c, b' = b + P c, a' = a - b P + P b^T - P c P.
+            let o = &self.origins[i];
             let p = o.pose.pos;
             let (ra, rb, rc) = (
-                o.rotate_symmetric(&ia, s, c),
-                o.rotate_tensor(&ib, s, c),
-                o.rotate_symmetric(&ic, s, c),
+                o.origin_tensor(&za),
+                o.origin_tensor(&zb),
+                o.origin_tensor(&zc),
             );
             let pc = skew_mul(&p, &rc);
             let bp = mul_skew(&rb, &p);
             let pcp = mul_skew(&pc, &p);
-            let fp = o.rotate(&pf, s, c);
-            let np = o.rotate(&pn, s, c) + p.cross(&fp);
+            let fp = o.origin_vector(&zf);
+            let np = o.origin_vector(&zn) + p.cross(&fp);
             parent.a += ra - bp - bp.transpose() - pcp;
             parent.b += rb + pc;
             parent.c += rc;

@@ -201,6 +201,20 @@ impl Mul<&Pose> for &Pose {
     }
 }
 
+/// A rotation that is a signed permutation: column j is `col_sign[j]
+/// e_{col[j]}`, equivalently row k is `row_sign[k] e_{row[k]}^T`. Every
+/// product with it gathers (each result entry reads the one entry it
+/// needs) rather than scatters: entries stored one by one at run-time
+/// indices and then read back as a vector stall the CPU's store
+/// forwarding, which cost CRBA a third of its time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SignedPerm {
+    col: [usize; 3],
+    col_sign: [f64; 3],
+    row: [usize; 3],
+    row_sign: [f64; 3],
+}
+
 /// A constant joint origin with the fast path that modular assemblies earn:
 /// key twists are quarter turns, so most joint origins rotate by a signed
 /// permutation of the axes, and composing with one is a column shuffle.
@@ -208,8 +222,8 @@ impl Mul<&Pose> for &Pose {
 pub struct JointOrigin {
     /// The constant transform.
     pub pose: Pose,
-    /// `rot` column j is `sign[j] * e_{perm[j]}`, when it is.
-    perm: Option<([usize; 3], [f64; 3])>,
+    /// The rotation as a signed permutation, when it is one.
+    perm: Option<SignedPerm>,
 }
 
 impl JointOrigin {
@@ -229,6 +243,16 @@ impl JointOrigin {
             perm[j] = k;
             sign[j] = col[k].signum();
         }
+        let mut row = [0usize; 3];
+        let mut row_sign = [0.0; 3];
+        for j in 0..3 {
+            row[perm[j]] = j;
+            row_sign[perm[j]] = sign[j];
+        }
+        if (0..3).any(|k| !perm.contains(&k)) {
+            // Two columns on one axis: not a rotation; the general path.
+            return JointOrigin { pose, perm: None };
+        }
         // Snap the rotation to the exact permutation it is.
         let mut rot = Matrix3::zeros();
         for j in 0..3 {
@@ -236,7 +260,12 @@ impl JointOrigin {
         }
         JointOrigin {
             pose: Pose { rot, pos: pose.pos },
-            perm: Some((perm, sign)),
+            perm: Some(SignedPerm {
+                col: perm,
+                col_sign: sign,
+                row,
+                row_sign,
+            }),
         }
     }
 
@@ -244,7 +273,8 @@ impl JointOrigin {
     #[inline(always)]
     pub fn step(&self, t: &Pose, s: f64, c: f64) -> Pose {
         match self.perm {
-            Some((p, g)) => {
+            Some(sp) => {
+                let (p, g) = (sp.col, sp.col_sign);
                 let a = t.rot.column(p[0]);
                 let b = t.rot.column(p[1]);
                 let (ac, as_, bc, bs) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
@@ -267,17 +297,7 @@ impl JointOrigin {
     /// nothing but the z turn).
     #[inline(always)]
     pub fn rotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
-        let w = Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
-        match self.perm {
-            Some((p, g)) => {
-                let mut r = Vector3::zeros();
-                for j in 0..3 {
-                    r[p[j]] = g[j] * w[j];
-                }
-                r
-            }
-            None => self.pose.rot * w,
-        }
+        self.origin_vector(&Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z))
     }
 
     /// `rotation(s, c)^T * v`: a vector of the parent's axes in the joint's
@@ -285,7 +305,10 @@ impl JointOrigin {
     #[inline(always)]
     pub fn unrotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
         let w = match self.perm {
-            Some((p, g)) => Vector3::new(g[0] * v[p[0]], g[1] * v[p[1]], g[2] * v[p[2]]),
+            Some(sp) => {
+                let (p, g) = (sp.col, sp.col_sign);
+                Vector3::new(g[0] * v[p[0]], g[1] * v[p[1]], g[2] * v[p[2]])
+            }
             None => self.pose.rot.tr_mul(v),
         };
         Vector3::new(c * w.x + s * w.y, c * w.y - s * w.x, w.z)
@@ -300,32 +323,42 @@ impl JointOrigin {
         // Rz a Rz^T first: it mixes x and y only.
         let (cc, ss, cs) = (c * c, s * s, c * s);
         let (xx, xy, yx, yy) = (a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]);
-        let mut b = Matrix3::zeros();
-        b[(0, 0)] = cc * xx - cs * (xy + yx) + ss * yy;
-        b[(1, 1)] = ss * xx + cs * (xy + yx) + cc * yy;
-        b[(0, 1)] = cs * (xx - yy) + cc * xy - ss * yx;
-        b[(1, 0)] = cs * (xx - yy) + cc * yx - ss * xy;
-        b[(0, 2)] = c * a[(0, 2)] - s * a[(1, 2)];
-        b[(1, 2)] = s * a[(0, 2)] + c * a[(1, 2)];
-        b[(2, 0)] = c * a[(2, 0)] - s * a[(2, 1)];
-        b[(2, 1)] = s * a[(2, 0)] + c * a[(2, 1)];
-        b[(2, 2)] = a[(2, 2)];
+        let b = Matrix3::new(
+            cc * xx - cs * (xy + yx) + ss * yy,
+            cs * (xx - yy) + cc * xy - ss * yx,
+            c * a[(0, 2)] - s * a[(1, 2)],
+            cs * (xx - yy) + cc * yx - ss * xy,
+            ss * xx + cs * (xy + yx) + cc * yy,
+            s * a[(0, 2)] + c * a[(1, 2)],
+            c * a[(2, 0)] - s * a[(2, 1)],
+            s * a[(2, 0)] + c * a[(2, 1)],
+            a[(2, 2)],
+        );
         self.origin_tensor(&b)
     }
 
-    /// `R0 b R0^T` for the origin's constant rotation `R0`: for a signed
-    /// permutation, the entries moved and signed, no arithmetic.
+    /// `R0 v` for the origin's constant rotation `R0` (the joint's turn
+    /// left out): for a signed permutation, the entries moved and signed.
     #[inline(always)]
-    fn origin_tensor(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
+    pub fn origin_vector(&self, v: &Vector3<f64>) -> Vector3<f64> {
         match self.perm {
-            Some((p, g)) => {
-                let mut r = Matrix3::zeros();
-                for j in 0..3 {
-                    for k in 0..3 {
-                        r[(p[j], p[k])] = g[j] * g[k] * b[(j, k)];
-                    }
-                }
-                r
+            Some(sp) => {
+                let (q, g) = (sp.row, sp.row_sign);
+                Vector3::new(g[0] * v[q[0]], g[1] * v[q[1]], g[2] * v[q[2]])
+            }
+            None => self.pose.rot * v,
+        }
+    }
+
+    /// `R0 b R0^T` for the origin's constant rotation `R0` (the joint's
+    /// turn left out): for a signed permutation, the entries moved and
+    /// signed, no arithmetic.
+    #[inline(always)]
+    pub fn origin_tensor(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
+        match self.perm {
+            Some(sp) => {
+                let (q, g) = (sp.row, sp.row_sign);
+                Matrix3::from_fn(|r, k| g[r] * g[k] * b[(q[r], q[k])])
             }
             None => self.pose.rot * b * self.pose.rot.transpose(),
         }
@@ -357,15 +390,11 @@ impl JointOrigin {
     #[inline(always)]
     pub fn rotation(&self, s: f64, c: f64) -> Matrix3<f64> {
         match self.perm {
-            Some((p, g)) => {
-                let mut r = Matrix3::zeros();
-                // Column j of the permutation is g[j] e_{p[j]}.
-                r[(p[0], 0)] = g[0] * c;
-                r[(p[1], 0)] = g[1] * s;
-                r[(p[0], 1)] = -g[0] * s;
-                r[(p[1], 1)] = g[1] * c;
-                r[(p[2], 2)] = g[2];
-                r
+            // Row k is row_sign[k] times row row[k] of Rz(q).
+            Some(sp) => {
+                let (q, g) = (sp.row, sp.row_sign);
+                let rz = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+                Matrix3::from_fn(|r, k| g[r] * rz[q[r]][k])
             }
             None => self.pose.then_rot_z(s, c).rot,
         }
@@ -376,25 +405,51 @@ impl JointOrigin {
 mod tests {
     use super::*;
 
-    /// The turns without a rotation matrix equal the products with one,
-    /// for a signed-permutation origin (the catalog's ports) and a general
-    /// one.
+    /// The turns without a rotation matrix equal the products with one
+    /// (`pose.rot * Rz(q)` by matrix multiplication), for every one of the
+    /// 24 quarter-turn rotations (the catalog's ports: six axis orders,
+    /// four sign patterns each) and for a general origin.
     #[test]
     fn joint_origin_turns_equal_the_rotation_products() {
+        use std::f64::consts::FRAC_PI_2;
         let general = Pose::rot_x(0.3) * Pose::rot_z(-1.1) * Pose::translation(0.1, -0.2, 0.3);
-        let perm = Pose::rot_x(std::f64::consts::FRAC_PI_2) * Pose::translation(0.0, 0.05, 0.2);
+        let mut origins = vec![(JointOrigin::new(general), false)];
+        let mut seen: Vec<Matrix3<f64>> = Vec::new();
+        for (i, j, k) in
+            (0..4).flat_map(|i| (0..4).flat_map(move |j| (0..4).map(move |k| (i, j, k))))
+        {
+            let turn = |n: i32| n as f64 * FRAC_PI_2;
+            let pose = Pose::rot_z(turn(i))
+                * Pose::rot_x(turn(j))
+                * Pose::rot_z(turn(k))
+                * Pose::translation(0.1, 0.05, 0.2);
+            let o = JointOrigin::new(pose);
+            if !seen.iter().any(|r| (r - o.pose.rot).abs().max() < 1e-9) {
+                seen.push(o.pose.rot);
+                origins.push((o, true));
+            }
+        }
+        assert_eq!(seen.len(), 24, "the quarter-turn rotations");
         let v = Vector3::new(0.3, -1.7, 2.2);
         let a = Matrix3::new(1.0, 0.2, -0.3, 0.4, 2.0, 0.5, -0.6, 0.7, 3.0);
-        for (origin, is_perm) in [
-            (JointOrigin::new(general), false),
-            (JointOrigin::new(perm), true),
-        ] {
+        let t = Pose::rot_z(0.4) * Pose::rot_x(-0.8) * Pose::translation(0.3, -0.1, 0.7);
+        for (origin, is_perm) in origins {
             assert_eq!(origin.perm.is_some(), is_perm);
+            assert!((origin.pose.rot.determinant() - 1.0).abs() < 1e-12);
             for q in [0.0, 0.7, -2.9] {
                 let (s, c) = f64::sin_cos(q);
-                let r = origin.rotation(s, c);
+                let r = origin.pose.rot * Pose::rot_z(q).rot;
+                assert!((origin.rotation(s, c) - r).abs().max() < 1e-15);
                 assert!((origin.rotate(&v, s, c) - r * v).abs().max() < 1e-15);
                 assert!((origin.unrotate(&v, s, c) - r.transpose() * v).abs().max() < 1e-15);
+                let r0 = origin.pose.rot;
+                assert!((origin.origin_vector(&v) - r0 * v).abs().max() < 1e-15);
+                assert!(
+                    (origin.origin_tensor(&a) - r0 * a * r0.transpose())
+                        .abs()
+                        .max()
+                        < 1e-14
+                );
                 let want = r * a * r.transpose();
                 assert!((origin.rotate_tensor(&a, s, c) - want).abs().max() < 1e-14);
                 let sym = a + a.transpose();
@@ -402,6 +457,10 @@ mod tests {
                 let got = origin.rotate_symmetric(&sym, s, c);
                 assert!((got - want).abs().max() < 1e-14);
                 assert_eq!(got, got.transpose());
+                let want = t * origin.pose * Pose::rot_z(q);
+                let got = origin.step(&t, s, c);
+                assert!((got.rot - want.rot).abs().max() < 1e-15);
+                assert!((got.pos - want.pos).abs().max() < 1e-15);
             }
         }
     }

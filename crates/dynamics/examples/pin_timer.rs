@@ -1,0 +1,84 @@
+//! mrr's side of `scripts/bench-anchors.sh`: the five kernels timed by the
+//! protocol of pinocchio's timer (`scripts/pin/pin_bench.cpp`), so the two
+//! processes can alternate seconds apart: each figure is the median of 15
+//! batches of 200,000 calls, on the same joint values (q_i = 0.1 + 0.2 i,
+//! qd_i = qdd_i = 0.3 - 0.1 i) and the same model (mrr's URDF, no payload).
+//! The criterion benches (`cargo bench`) remain the targets' measure.
+//!
+//! usage: pin_timer ASSEMBLY   prints "fk|jacobian|rnea|crba|aba NS" lines.
+
+use mrr_dynamics::Rigid;
+use mrr_kinematics::Model;
+use nalgebra::Matrix6xX;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn time_ns(mut f: impl FnMut()) -> f64 {
+    const CALLS: u32 = 200_000;
+    let mut v: Vec<f64> = (0..15)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..CALLS {
+                f();
+            }
+            t.elapsed().as_nanos() as f64 / f64::from(CALLS)
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let [_, assembly] = &args[..] else {
+        eprintln!("usage: pin_timer ASSEMBLY");
+        std::process::exit(2);
+    };
+    let cat = mrr_catalog::embedded().expect("the embedded catalog");
+    let asm = match mrr_assembly::resolve(&cat, assembly) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let m = Model::new(&asm).expect("a model");
+    let n = m.dof();
+    let q: Vec<f64> = (0..n).map(|i| 0.1 + 0.2 * i as f64).collect();
+    let qd: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
+    let mut d = Rigid::new(&m, None);
+    let mut j = Matrix6xX::zeros(n);
+    let mut out = vec![0.0; n];
+    println!(
+        "fk {:.1}",
+        time_ns(|| {
+            black_box(black_box(&m).tool_pose(black_box(&q)));
+        })
+    );
+    println!(
+        "jacobian {:.1}",
+        time_ns(|| {
+            black_box(black_box(&m).jacobian(black_box(&q), &mut j));
+        })
+    );
+    println!(
+        "rnea {:.1}",
+        time_ns(|| {
+            d.rnea(black_box(&q), &qd, &qd, &mut out);
+            black_box(&out);
+        })
+    );
+    println!(
+        "crba {:.1}",
+        time_ns(|| {
+            black_box(d.mass_matrix(black_box(&q))[(0, 0)]);
+        })
+    );
+    println!(
+        "aba {:.1}",
+        time_ns(|| {
+            d.forward(black_box(&q), &qd, &qd, &mut out);
+            black_box(&out);
+        })
+    );
+}
