@@ -97,6 +97,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "must not be negative, is -2",
     ),
     (
+        "task_obstacle_zero_size",
+        97,
+        "tasks.reach.obstacles[0].shape.box.size_mm[1]",
+        "must be positive, is 0",
+    ),
+    (
         "cycle",
         89,
         "assemblies.graph.mates[4]",

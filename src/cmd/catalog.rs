@@ -100,6 +100,8 @@ pub struct TaskEntry {
     pub payload_kg: Option<f64>,
     /// Its candidate base mountings, in order.
     pub bases: Vec<String>,
+    /// Its obstacles' names.
+    pub obstacles: Vec<String>,
     pub description: String,
 }
 
@@ -147,6 +149,9 @@ impl Table for CatalogDoc {
             }
             if !t.bases.is_empty() {
                 let _ = write!(s, ", bases {}", t.bases.join(", "));
+            }
+            if !t.obstacles.is_empty() {
+                let _ = write!(s, ", obstacles {}", t.obstacles.join(", "));
             }
             s.push('\n');
         }
@@ -201,6 +206,7 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             points: t.points.len(),
             payload_kg: t.payload_kg,
             bases: t.bases.iter().map(|b| b.name.clone()).collect(),
+            obstacles: t.obstacles.iter().map(|o| o.name.clone()).collect(),
             description: t.description.clone(),
         })
         .collect();

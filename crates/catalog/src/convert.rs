@@ -817,14 +817,36 @@ impl Ctx<'_> {
                     );
                 }
                 seen.push(&b.name);
-                let pos = self.vec3(&format!("{g}.position_mm"), b.position_mm, MM);
-                let rpy = self.vec3(&format!("{g}.rpy_deg"), b.rpy_deg, 1.0_f64.to_radians());
                 TaskBase {
                     name: b.name.clone(),
-                    pose: Isometry3::from_parts(
-                        nalgebra::Translation3::from(pos),
-                        nalgebra::UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
-                    ),
+                    pose: self.pose_mm_deg(&g, b.position_mm, b.rpy_deg),
+                }
+            })
+            .collect();
+        let mut seen: Vec<&str> = Vec::new();
+        let obstacles = t
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let g = format!("{f}.obstacles[{i}]");
+                if let Some(first) = seen.iter().position(|n| *n == o.name) {
+                    self.err(
+                        &format!("{g}.name"),
+                        Problem::Duplicate {
+                            kind: "obstacle",
+                            name: o.name.clone(),
+                            first: format!("{f}.obstacles[{first}]"),
+                        },
+                    );
+                }
+                seen.push(&o.name);
+                let shape = self.shape(&format!("{g}.shape"), &o.shape);
+                let pose = self.pose_mm_deg(&g, o.position_mm, o.rpy_deg);
+                TaskObstacle {
+                    name: o.name.clone(),
+                    shape,
+                    pose,
                 }
             })
             .collect();
@@ -833,8 +855,20 @@ impl Ctx<'_> {
             description: t.description.clone(),
             payload_kg,
             bases,
+            obstacles,
             points,
         }
+    }
+
+    /// A frame from `{g}.position_mm` and `{g}.rpy_deg` (URDF's roll, pitch,
+    /// yaw: R = Rz(yaw) Ry(pitch) Rx(roll)).
+    fn pose_mm_deg(&mut self, g: &str, position_mm: [f64; 3], rpy_deg: [f64; 3]) -> Isometry3<f64> {
+        let pos = self.vec3(&format!("{g}.position_mm"), position_mm, MM);
+        let rpy = self.vec3(&format!("{g}.rpy_deg"), rpy_deg, 1.0_f64.to_radians());
+        Isometry3::from_parts(
+            nalgebra::Translation3::from(pos),
+            nalgebra::UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
+        )
     }
 }
 

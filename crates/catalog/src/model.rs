@@ -500,8 +500,20 @@ pub struct TaskBase {
     pub pose: Isometry3<f64>,
 }
 
-/// A set of points a robot must reach, what it carries there, and where
-/// it may stand.
+/// A fixed body in the task's world that no part of the robot may meet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskObstacle {
+    /// Name.
+    pub name: String,
+    /// Its envelope (a tube counts as its outer cylinder), centred on its
+    /// frame, cylinders along its z axis.
+    pub shape: Shape,
+    /// Its frame in the task's frame.
+    pub pose: Isometry3<f64>,
+}
+
+/// A set of points a robot must reach, what it carries there, where it
+/// may stand, and what stands in its way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Task {
     /// Name.
@@ -513,6 +525,8 @@ pub struct Task {
     /// Candidate base mountings, in order of preference; empty: the robot
     /// stands at the task frame's origin on its floor.
     pub bases: Vec<TaskBase>,
+    /// Fixed bodies in the task's frame that the robot must not meet.
+    pub obstacles: Vec<TaskObstacle>,
     /// The points.
     pub points: Vec<TaskPoint>,
 }

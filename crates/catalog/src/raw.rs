@@ -229,7 +229,20 @@ pub struct Task {
     pub payload_kg: Option<f64>,
     #[serde(default)]
     pub bases: Vec<TaskBase>,
+    #[serde(default)]
+    pub obstacles: Vec<TaskObstacle>,
     pub points: Vec<TaskPoint>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskObstacle {
+    pub name: String,
+    #[serde(with = "serde_yaml::with::singleton_map")]
+    pub shape: Shape,
+    pub position_mm: [f64; 3],
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
 }
 
 #[derive(Debug, Deserialize)]

@@ -10,7 +10,8 @@
 //! upper arm across one joint, is prefiltered by bounding spheres, then
 //! tested by `intersection_test`. The
 //! ground is the plane z = 0 of the root frame: a moving part whose lowest
-//! point is below it collides.
+//! point is below it collides. A task's obstacles are fixed shapes in the
+//! world, tested against every moving part the same way.
 
 use mrr_kinematics::{Model, Pose, Shape};
 use nalgebra::Vector3;
@@ -34,8 +35,13 @@ enum Geom {
     },
 }
 
+/// The `body` of an obstacle's item: fixed in the world, not a robot body.
+const WORLD: usize = usize::MAX;
+
 #[derive(Debug, Clone)]
 struct Item {
+    /// The part (an index into `Model::parts`), or for an obstacle its
+    /// index among the obstacles.
     part: usize,
     body: usize,
     /// Shape centre (axes of the part) in the part frame.
@@ -48,6 +54,58 @@ struct Item {
     /// Bounding-sphere radius.
     sphere: f64,
     geom: Geom,
+}
+
+impl Item {
+    /// Part `part` of body `body`: `shape` centred at `center` (in the
+    /// part's frame), shrunk by `margin`.
+    fn of(part: usize, body: usize, center: Vector3<f64>, shape: &Shape, margin: f64) -> Item {
+        let geom = match *shape {
+            Shape::Cylinder { radius, length }
+            | Shape::Tube {
+                outer_radius: radius,
+                length,
+                ..
+            } => {
+                let (r, h) = (
+                    (radius - margin).max(1e-4),
+                    (length / 2.0 - margin).max(1e-4),
+                );
+                Geom::Cylinder {
+                    radius: r,
+                    half: h,
+                    shape: Cylinder::new(h, r),
+                }
+            }
+            Shape::Box { size } => {
+                let half = (size / 2.0).map(|x| (x - margin).max(1e-4));
+                Geom::Cuboid {
+                    half,
+                    shape: Cuboid::new(Vec3::new(half.x, half.y, half.z)),
+                }
+            }
+        };
+        // Capsule bound: the cylinder's axis, or the box's longest axis.
+        let (axis, half, radius) = match &geom {
+            Geom::Cylinder { radius, half, .. } => (Vector3::z(), *half, *radius),
+            Geom::Cuboid { half, .. } => {
+                let k = half.imax();
+                let mut rest = *half;
+                rest[k] = 0.0;
+                (Vector3::ith(k, 1.0), half[k], rest.norm())
+            }
+        };
+        Item {
+            part,
+            body,
+            center,
+            axis,
+            half,
+            radius,
+            sphere: radius.hypot(half),
+            geom,
+        }
+    }
 }
 
 /// Distance between segments `p0 + s d0` and `p1 + t d1`, s, t in [-1, 1].
@@ -102,6 +160,8 @@ pub struct Collider {
     /// The floor in the root frame: points `x` with `n . x + h = 0`, above
     /// it where positive.
     floor: (Vector3<f64>, f64),
+    /// Pairs of a moving part's item and an obstacle's item.
+    obstacle_pairs: Vec<(usize, usize)>,
 }
 
 /// The contacts at one pose, each kind checked.
@@ -112,6 +172,9 @@ pub struct Contacts {
     pub floor: Option<(usize, f64)>,
     /// The first pair of parts that meet.
     pub parts: Option<(usize, usize)>,
+    /// The first part (an index into `Model::parts`) that meets an
+    /// obstacle, and the obstacle (an index into the task's obstacles).
+    pub obstacle: Option<(usize, usize)>,
 }
 
 /// What collided.
@@ -121,6 +184,8 @@ pub enum Hit {
     Parts(usize, usize),
     /// A part and the ground.
     Ground(usize),
+    /// A part and an obstacle (its index among the task's obstacles).
+    Obstacle(usize, usize),
 }
 
 impl Collider {
@@ -141,51 +206,7 @@ impl Collider {
         let mut items = Vec::new();
         for (k, p) in model.parts.iter().enumerate() {
             let Some(g) = &p.geometry else { continue };
-            let geom = match g.shape {
-                Shape::Cylinder { radius, length }
-                | Shape::Tube {
-                    outer_radius: radius,
-                    length,
-                    ..
-                } => {
-                    let (r, h) = (
-                        (radius - margin).max(1e-4),
-                        (length / 2.0 - margin).max(1e-4),
-                    );
-                    Geom::Cylinder {
-                        radius: r,
-                        half: h,
-                        shape: Cylinder::new(h, r),
-                    }
-                }
-                Shape::Box { size } => {
-                    let half = (size / 2.0).map(|x| (x - margin).max(1e-4));
-                    Geom::Cuboid {
-                        half,
-                        shape: Cuboid::new(Vec3::new(half.x, half.y, half.z)),
-                    }
-                }
-            };
-            // Capsule bound: the cylinder's axis, or the box's longest axis.
-            let (axis, half, radius) = match &geom {
-                Geom::Cylinder { radius, half, .. } => (Vector3::z(), *half, *radius),
-                Geom::Cuboid { half, .. } => {
-                    let k = half.imax();
-                    let mut rest = *half;
-                    rest[k] = 0.0;
-                    (Vector3::ith(k, 1.0), half[k], rest.norm())
-                }
-            };
-            items.push(Item {
-                part: k,
-                body: p.body,
-                center: g.center,
-                axis,
-                half,
-                radius,
-                sphere: radius.hypot(half),
-                geom,
-            });
+            items.push(Item::of(k, p.body, g.center, &g.shape, margin));
         }
         let mut pairs = Vec::new();
         for a in 0..items.len() {
@@ -202,7 +223,31 @@ impl Collider {
             frames: vec![Pose::IDENTITY; model.dof()],
             parts: vec![Pose::IDENTITY; model.parts.len()],
             floor: (Vector3::z(), 0.0),
+            obstacle_pairs: Vec::new(),
         }
+    }
+
+    /// The same model with fixed obstacles: each a shape (centred on its
+    /// frame, cylinders along z; a tube counts as its outer cylinder) and
+    /// its frame in the root frame. Shapes shrink by the model's margin
+    /// too. Every moving part is tested against each; the base's parts
+    /// are not (they stand where the task puts them).
+    pub fn with_obstacles(mut self, obstacles: &[(Shape, Pose)], margin: f64) -> Self {
+        let robot = self.items.len();
+        for (k, (shape, pose)) in obstacles.iter().enumerate() {
+            let item = Item::of(k, WORLD, Vector3::zeros(), shape, margin);
+            self.world.push((pose.pos, pose.rot));
+            self.items.push(item);
+        }
+        for a in 0..robot {
+            if self.items[a].body == 0 {
+                continue;
+            }
+            for b in robot..self.items.len() {
+                self.obstacle_pairs.push((a, b));
+            }
+        }
+        self
     }
 
     /// The same model with the robot's base flange at `base` in a world
@@ -225,6 +270,9 @@ impl Collider {
         if let Some(k) = (0..self.items.len()).find(|&k| self.below_floor(k) > 0.0) {
             return Some(Hit::Ground(self.items[k].part));
         }
+        if let Some((part, obstacle)) = self.meeting_obstacle() {
+            return Some(Hit::Obstacle(part, obstacle));
+        }
         self.meeting_parts().map(|(a, b)| Hit::Parts(a, b))
     }
 
@@ -239,13 +287,18 @@ impl Collider {
         Contacts {
             floor,
             parts: self.meeting_parts(),
+            obstacle: self.meeting_obstacle(),
         }
     }
 
     /// Every shape's centre and axes in the root frame at `q`.
     fn place(&mut self, model: &Model, q: &[f64]) {
         model.part_poses(q, &mut self.frames, &mut self.parts);
+        // Obstacles (last, fixed in the world) keep their frames.
         for (w, it) in self.world.iter_mut().zip(&self.items) {
+            if it.body == WORLD {
+                break;
+            }
             let p = &self.parts[it.part];
             *w = (p.transform_point(&it.center), p.rot);
         }
@@ -255,7 +308,7 @@ impl Collider {
     /// above it, and never for the base's parts).
     fn below_floor(&self, k: usize) -> f64 {
         let it = &self.items[k];
-        if it.body == 0 {
+        if it.body == 0 || it.body == WORLD {
             return f64::NEG_INFINITY;
         }
         let (c, r) = &self.world[k];
@@ -278,6 +331,14 @@ impl Collider {
     /// The first pair of parts (indices into `Model::parts`) that meet.
     fn meeting_parts(&self) -> Option<(usize, usize)> {
         self.pairs
+            .iter()
+            .find(|&&(a, b)| self.meet(a, b))
+            .map(|&(a, b)| (self.items[a].part, self.items[b].part))
+    }
+
+    /// The first moving part that meets an obstacle, and the obstacle.
+    fn meeting_obstacle(&self) -> Option<(usize, usize)> {
+        self.obstacle_pairs
             .iter()
             .find(|&&(a, b)| self.meet(a, b))
             .map(|&(a, b)| (self.items[a].part, self.items[b].part))

@@ -90,6 +90,10 @@ pub struct Config {
     /// whose z = 0 is the floor), in order of preference; empty: the root
     /// frame is the task's frame.
     pub bases: Vec<(String, mrr_kinematics::Pose)>,
+    /// The task's obstacles (name, envelope, frame in the task's frame),
+    /// checked with the collision model: a task solution that meets one
+    /// does not count, and contact is counted over the sample.
+    pub obstacles: Vec<(String, mrr_kinematics::Shape, mrr_kinematics::Pose)>,
     /// Keep per-sample data for plots.
     pub keep_samples: bool,
     /// Point mass at the tool centre point for the torque check, kg.
@@ -126,6 +130,7 @@ impl Default for Config {
             range_step: 2f64.to_radians(),
             task_points: Vec::new(),
             bases: Vec::new(),
+            obstacles: Vec::new(),
             keep_samples: false,
             payload_kg: 0.0,
             coarse: 0,
@@ -224,6 +229,15 @@ impl PointResult {
             within_rated: None,
         }
     }
+}
+
+/// A part that meets one of the task's obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleContact {
+    /// The part.
+    pub part: String,
+    /// The obstacle's name.
+    pub obstacle: String,
 }
 
 /// A part below the floor.
@@ -396,6 +410,11 @@ pub struct AssemblyResult {
     /// checked.
     #[serde(default)]
     pub floor_contact_fraction: Option<f64>,
+    /// Fraction of samples with a part meeting one of the task's
+    /// obstacles; `null` when collision is not checked or the task has no
+    /// obstacles.
+    #[serde(default)]
+    pub obstacle_contact_fraction: Option<f64>,
     /// Fraction of samples where two parts meet; `null` when not checked.
     #[serde(default)]
     pub self_collision_fraction: Option<f64>,
@@ -405,6 +424,9 @@ pub struct AssemblyResult {
     /// At home, the part deepest below the floor and how deep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home_floor: Option<FloorContact>,
+    /// At home, the first part that meets an obstacle, and the obstacle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub home_obstacle: Option<ObstacleContact>,
     /// At home, the first two parts that meet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home_parts: Option<[String; 2]>,
@@ -594,6 +616,7 @@ struct SampleSweep {
     near: usize,
     free: usize,
     floor: usize,
+    obstacle: usize,
     parts: usize,
     reach: f64,
     voxels: HashSet<[i64; 3]>,
@@ -627,6 +650,7 @@ fn sample_sweep(
         near: 0,
         free: 0,
         floor: 0,
+        obstacle: 0,
         parts: 0,
         reach: 0.0,
         voxels: HashSet::with_capacity(cfg.samples),
@@ -659,11 +683,13 @@ fn sample_sweep(
         sw.voxels
             .insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
         let contacts = collider.as_deref_mut().map(|c| c.contacts(model, &q));
-        let (floor, parts) =
-            contacts.map_or((false, false), |c| (c.floor.is_some(), c.parts.is_some()));
+        let (floor, parts, obstacle) = contacts.map_or((false, false, false), |c| {
+            (c.floor.is_some(), c.parts.is_some(), c.obstacle.is_some())
+        });
         sw.floor += usize::from(floor);
         sw.parts += usize::from(parts);
-        let is_free = !(floor || parts);
+        sw.obstacle += usize::from(obstacle);
+        let is_free = !(floor || parts || obstacle);
         sw.free += usize::from(is_free);
         if cfg.keep_samples {
             sw.kept.push(SamplePoint {
@@ -860,48 +886,93 @@ fn coarse(asm: &Assembly<'_>, index: u64, model: &Model, cfg: &Config) -> Option
         reach = reach.max(line_distance(&tool.pos, &o1, &u1));
         voxels.insert([0, 1, 2].map(|i| (tool.pos[i] / cfg.voxel).floor() as i64));
     }
-    let dh = DhTable::standard(model);
-    Some(AssemblyResult {
-        id: asm.id.clone(),
-        index,
-        stage: Stage::Coarse,
-        samples_used: cfg.coarse,
-        base: None,
-        joint_kinds: asm.joint_kinds(),
-        task_rows: task,
+    let manipulability = Manipulability {
+        manipulability: Stats::of(&mut manip),
+        inverse_condition: Stats::of(&mut invc),
+        near_singular_fraction: near as f64 / cfg.coarse as f64,
+        near_singular_threshold: cfg.near_singular,
+    };
+    let sweep = SweepFigures {
         generic_rank,
         task_rank,
-        structurally_singular: true,
-        equivalence_class: String::new(),
-        manipulability: Manipulability {
-            manipulability: Stats::of(&mut manip),
-            inverse_condition: Stats::of(&mut invc),
-            near_singular_fraction: near as f64 / cfg.coarse as f64,
-            near_singular_threshold: cfg.near_singular,
-        },
+        manipulability,
         reach,
-        reach_margin_m: None,
-        mass_kg: total_mass(model),
-        modules: asm.len(),
-        workspace_volume: voxels.len() as f64 * cfg.voxel.powi(3),
+        voxels: voxels.len(),
         voxel: cfg.voxel,
-        collision_free_fraction: None,
-        floor_contact_fraction: None,
-        self_collision_fraction: None,
-        home_collides: None,
-        home_floor: None,
-        home_parts: None,
-        joint_ranges: None,
-        task: None,
-        torque: None,
-        dh: dh_rows(&dh),
-        dh_base: rows34(&dh.base),
-        dh_tool: rows34(&dh.tool),
-        verdict: Verdict::Pending,
-        reasons: Vec::new(),
-        warnings: Vec::new(),
-        samples: Vec::new(),
-    })
+    };
+    Some(AssemblyResult::pending(
+        asm,
+        index,
+        model,
+        (Stage::Coarse, cfg.coarse),
+        task,
+        sweep,
+    ))
+}
+
+/// What a joint-space sweep (coarse or full) found.
+struct SweepFigures {
+    generic_rank: usize,
+    task_rank: usize,
+    manipulability: Manipulability,
+    reach: f64,
+    /// Voxels the tool visited, of edge `voxel`.
+    voxels: usize,
+    voxel: f64,
+}
+
+impl AssemblyResult {
+    /// A record of what every stage knows: the assembly, its DH table, mass
+    /// and module count, and its sweep's figures; none of a check not yet
+    /// made (every other `Option` is `None`, the verdict pending).
+    fn pending(
+        asm: &Assembly<'_>,
+        index: u64,
+        model: &Model,
+        (stage, samples_used): (Stage, usize),
+        task: Task,
+        sweep: SweepFigures,
+    ) -> AssemblyResult {
+        let dh = DhTable::standard(model);
+        AssemblyResult {
+            id: asm.id.clone(),
+            index,
+            stage,
+            samples_used,
+            base: None,
+            joint_kinds: asm.joint_kinds(),
+            task_rows: task,
+            generic_rank: sweep.generic_rank,
+            task_rank: sweep.task_rank,
+            structurally_singular: sweep.task_rank < task.rows().min(model.dof()),
+            equivalence_class: String::new(),
+            manipulability: sweep.manipulability,
+            reach: sweep.reach,
+            reach_margin_m: None,
+            mass_kg: total_mass(model),
+            modules: asm.len(),
+            workspace_volume: sweep.voxels as f64 * sweep.voxel.powi(3),
+            voxel: sweep.voxel,
+            collision_free_fraction: None,
+            floor_contact_fraction: None,
+            obstacle_contact_fraction: None,
+            self_collision_fraction: None,
+            home_collides: None,
+            home_floor: None,
+            home_obstacle: None,
+            home_parts: None,
+            joint_ranges: None,
+            task: None,
+            torque: None,
+            dh: dh_rows(&dh),
+            dh_base: rows34(&dh.base),
+            dh_tool: rows34(&dh.tool),
+            verdict: Verdict::Pending,
+            reasons: Vec::new(),
+            warnings: Vec::new(),
+            samples: Vec::new(),
+        }
+    }
 }
 
 /// Screen one assembly with its base flange at `base` (name, its frame in
@@ -923,10 +994,18 @@ fn screen_at(
         .map(|(name, p)| (name.clone(), pose.rot.transpose() * (p - pose.pos)))
         .collect();
     let task = cfg.task.unwrap_or(Task::default_for(n));
-    let k = task.rows().min(n);
-    let mut collider = cfg
-        .collision
-        .then(|| Collider::new(model, cfg.margin).with_base(&pose));
+    // The obstacles in the root frame.
+    let to_root = pose.inverse();
+    let obstacles: Vec<(mrr_kinematics::Shape, mrr_kinematics::Pose)> = cfg
+        .obstacles
+        .iter()
+        .map(|(_, shape, frame)| (*shape, to_root * *frame))
+        .collect();
+    let mut collider = cfg.collision.then(|| {
+        Collider::new(model, cfg.margin)
+            .with_base(&pose)
+            .with_obstacles(&obstacles, cfg.margin)
+    });
     let mut sw = sample_sweep(model, task, cfg, collider.as_mut());
     let zero = vec![0.0; n];
     let home = collider.as_mut().map(|c| c.contacts(model, &zero));
@@ -937,7 +1016,11 @@ fn screen_at(
     let home_parts = home
         .and_then(|h| h.parts)
         .map(|(a, b)| [model.parts[a].name.clone(), model.parts[b].name.clone()]);
-    let home_collides = home_floor.is_some() || home_parts.is_some();
+    let home_obstacle = home.and_then(|h| h.obstacle).map(|(p, o)| ObstacleContact {
+        part: model.parts[p].name.clone(),
+        obstacle: cfg.obstacles[o].0.clone(),
+    });
+    let home_collides = home_floor.is_some() || home_parts.is_some() || home_obstacle.is_some();
     let joint_ranges = joint_ranges(model, collider.as_mut(), home_collides, cfg.range_step);
     let payload = (cfg.payload_kg > 0.0).then(|| Payload::point(cfg.payload_kg));
     let mut rigid = Rigid::new(model, payload.as_ref());
@@ -946,7 +1029,6 @@ fn screen_at(
     rigid.set_gravity(pose.rot.transpose() * g);
     let torque = torque_sweep(model, &mut rigid, cfg);
     let task_result = reach_task(model, collider.as_mut(), &mut rigid, &task_points, task);
-    let dh = DhTable::standard(model);
     let samples = cfg.samples as f64;
     let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
     model.axes(&zero, &mut axes);
@@ -964,48 +1046,44 @@ fn screen_at(
         .filter(|(p, _)| p.reachable)
         .fold(sw.reach, |r, (_, d)| r.max(*d));
     let reach_margin_m = dist.iter().copied().reduce(f64::max).map(|far| reach - far);
-    let mass_kg = total_mass(model);
+    let manipulability = Manipulability {
+        manipulability: Stats::of(&mut sw.manip),
+        inverse_condition: Stats::of(&mut sw.invc),
+        near_singular_fraction: sw.near as f64 / samples,
+        near_singular_threshold: cfg.near_singular,
+    };
     AssemblyResult {
-        id: asm.id.clone(),
-        stage: Stage::Full,
-        samples_used: cfg.samples,
         base: base.map(|b| b.0.clone()),
-        index,
-        joint_kinds: asm.joint_kinds(),
-        task_rows: task,
-        generic_rank: sw.generic_rank,
-        task_rank: sw.task_rank,
-        structurally_singular: sw.task_rank < k,
-        equivalence_class: String::new(),
-        manipulability: Manipulability {
-            manipulability: Stats::of(&mut sw.manip),
-            inverse_condition: Stats::of(&mut sw.invc),
-            near_singular_fraction: sw.near as f64 / samples,
-            near_singular_threshold: cfg.near_singular,
-        },
-        reach,
         reach_margin_m,
-        mass_kg,
-        modules: asm.len(),
-        workspace_volume: sw.voxels.len() as f64 * cfg.voxel.powi(3),
-        voxel: cfg.voxel,
         // Not checked is not "free": no figure without the check.
         collision_free_fraction: cfg.collision.then(|| sw.free as f64 / samples),
         floor_contact_fraction: cfg.collision.then(|| sw.floor as f64 / samples),
+        obstacle_contact_fraction: (cfg.collision && !cfg.obstacles.is_empty())
+            .then(|| sw.obstacle as f64 / samples),
         self_collision_fraction: cfg.collision.then(|| sw.parts as f64 / samples),
         home_collides: cfg.collision.then_some(home_collides),
         home_floor,
+        home_obstacle,
         home_parts,
         joint_ranges: Some(joint_ranges),
         task: Some(task_result),
-        dh: dh_rows(&dh),
-        dh_base: rows34(&dh.base),
-        dh_tool: rows34(&dh.tool),
-        verdict: Verdict::Pending,
-        reasons: Vec::new(),
-        warnings: Vec::new(),
         torque: Some(torque),
-        samples: sw.kept,
+        samples: std::mem::take(&mut sw.kept),
+        ..AssemblyResult::pending(
+            asm,
+            index,
+            model,
+            (Stage::Full, cfg.samples),
+            task,
+            SweepFigures {
+                generic_rank: sw.generic_rank,
+                task_rank: sw.task_rank,
+                manipulability,
+                reach,
+                voxels: sw.voxels.len(),
+                voxel: cfg.voxel,
+            },
+        )
     }
 }
 
@@ -1197,6 +1275,13 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
             1e3 * f.depth_m
         ));
     }
+    if let Some(o) = &r.home_obstacle {
+        reject = true;
+        reasons.push(format!(
+            "meets obstacle {} at the home pose: {}",
+            o.obstacle, o.part
+        ));
+    }
     if let Some([a, b]) = &r.home_parts {
         reject = true;
         reasons.push(format!("self-collision at the home pose: {a} meets {b}"));
@@ -1248,6 +1333,12 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
     if let Some(f) = r.floor_contact_fraction.filter(|&f| f > 0.5) {
         reasons.push(format!(
             "hits the floor in {:.0} % of joint space",
+            100.0 * f
+        ));
+    }
+    if let Some(f) = r.obstacle_contact_fraction.filter(|&f| f > 0.5) {
+        reasons.push(format!(
+            "meets an obstacle in {:.0} % of joint space",
             100.0 * f
         ));
     }

@@ -227,6 +227,9 @@ pub fn rank_accepted(results: &[AssemblyResult], w: &Weights) -> Ranking {
         })
         .collect();
     let best = |k: usize| values.iter().filter_map(|v| v[k]).fold(0.0_f64, f64::max);
+    // Each term's scale is the largest value among the accepted, except
+    // the torque margin's (slot 2): it is a fraction of the rating already,
+    // its cost `1 - margin` unscaled, so its slot is never read.
     let scale = [best(0), best(1), 0.0, best(3), best(4)];
     let ratio = |x: f64, s: f64| if s > 0.0 { x / s } else { 0.0 };
     let mut ranked: Vec<Ranked> = acc

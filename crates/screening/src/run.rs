@@ -91,6 +91,12 @@ impl Settings {
                 .map(|b| (b.name.clone(), Pose::from_isometry(&b.pose)))
                 .collect()
         });
+        let obstacles = found.map_or_else(Vec::new, |t| {
+            t.obstacles
+                .iter()
+                .map(|o| (o.name.clone(), o.shape, Pose::from_isometry(&o.pose)))
+                .collect()
+        });
         let payload_kg = self
             .payload_kg
             .or_else(|| found.and_then(|t| t.payload_kg))
@@ -103,6 +109,7 @@ impl Settings {
             collision: self.collision,
             task_points,
             bases,
+            obstacles,
             keep_samples,
             payload_kg,
             coarse: if keep_samples { 0 } else { self.coarse },

@@ -601,3 +601,113 @@ fn the_coarse_stage_rejects_exactly_the_structurally_singular() {
         }
     }
 }
+
+/// An obstacle is met where a part is and only there: a box around the
+/// last part's centre at a clear pose is met by a part beyond the elbow;
+/// the same box a metre to the side is not met; the base's parts never
+/// count.
+#[test]
+fn an_obstacle_is_met_by_the_part_inside_it_and_by_nothing_beside_it() {
+    use mrr_catalog::Shape;
+    use mrr_screening::Hit;
+    let p = puma();
+    let q = [0.5, 0.6, -0.6];
+    let centres = p.part_centres(&q);
+    let k = (0..p.parts.len())
+        .rev()
+        .find(|&k| p.parts[k].geometry.is_some())
+        .expect("parts with geometry");
+    let tool = Vector3::from(centres[k]);
+    let cube = Shape::Box {
+        size: Vector3::new(0.1, 0.1, 0.1),
+    };
+    let around = Pose::translation(tool.x, tool.y, tool.z);
+    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, around)], DEFAULT_MARGIN);
+    match c.check(&p, &q) {
+        Some(Hit::Obstacle(part, 0)) => {
+            assert!(
+                p.parts[part].body >= 2,
+                "{} is beyond the elbow",
+                p.parts[part].name
+            )
+        }
+        other => panic!("the box around the last part: {other:?}"),
+    }
+    let beside = Pose::translation(tool.x + 1.0, tool.y, tool.z);
+    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, beside)], DEFAULT_MARGIN);
+    assert_eq!(c.check(&p, &q), None);
+    // A thin plate through the base flange, below every moving part at home.
+    let plate = Shape::Box {
+        size: Vector3::new(0.3, 0.3, 0.004),
+    };
+    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(
+        &[(plate, Pose::translation(0.0, 0.0, 0.004))],
+        DEFAULT_MARGIN,
+    );
+    assert_eq!(
+        c.check(&p, &[0.0; 3]),
+        None,
+        "the base's parts do not count"
+    );
+}
+
+/// A task's obstacle over two screws makes them unreachable and rejects
+/// the arm, naming them; one far away changes nothing but its own contact
+/// figure (0). The cover is a 0.8 m cube centred on screw-1: screw-3 is
+/// 0.1 m from its centre, and the tool's parts are within 0.27 m of the
+/// tool centre point, so every solution for either puts a part inside.
+#[test]
+fn an_obstacle_over_screws_makes_them_unreachable_and_one_far_away_changes_nothing() {
+    use mrr_catalog::Shape;
+    let asm = resolve(catalog(), "thesis:AA-RR-RR").unwrap();
+    let plain = back_seat(0.0);
+    let cube = Shape::Box {
+        size: Vector3::new(0.8, 0.8, 0.8),
+    };
+    let screw = plain.task_points[0].1;
+    let with = |at: Vector3<f64>| Config {
+        obstacles: vec![("cover".into(), cube, Pose::translation(at.x, at.y, at.z))],
+        ..back_seat(0.0)
+    };
+    let mut base = vec![screen_assembly(&asm, 0, &plain).unwrap()];
+    let mut far = vec![screen_assembly(&asm, 0, &with(Vector3::new(10.0, 10.0, 0.5))).unwrap()];
+    let mut over = vec![screen_assembly(&asm, 0, &with(screw)).unwrap()];
+    for r in [&mut base, &mut far, &mut over] {
+        classify(r);
+    }
+    let (base, far, over) = (&base[0], &far[0], &over[0]);
+    assert_eq!(
+        base.verdict,
+        mrr_screening::Verdict::Accept,
+        "{:?}",
+        base.reasons
+    );
+    assert_eq!(
+        base.obstacle_contact_fraction, None,
+        "no obstacles: no figure"
+    );
+    assert_eq!(far.obstacle_contact_fraction, Some(0.0));
+    assert_eq!(far.task, base.task);
+    assert_eq!(far.collision_free_fraction, base.collision_free_fraction);
+    assert_eq!(far.verdict, base.verdict);
+    let points = &over.task.as_ref().unwrap().points;
+    for k in [0, 2] {
+        assert_eq!(points[k].name, format!("screw-{}", k + 1));
+        assert!(
+            !points[k].reachable,
+            "{} is under the cover",
+            points[k].name
+        );
+    }
+    assert_eq!(over.verdict, mrr_screening::Verdict::Reject);
+    let reason = over
+        .reasons
+        .iter()
+        .find(|r| r.starts_with("task points unreachable: "))
+        .unwrap_or_else(|| panic!("{:?}", over.reasons));
+    assert!(
+        reason.contains("screw-1") && reason.contains("screw-3"),
+        "{reason}"
+    );
+    assert!(over.obstacle_contact_fraction.unwrap() > 0.0);
+}
