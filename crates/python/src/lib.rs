@@ -269,9 +269,12 @@ impl Catalog {
     }
 
     /// The tasks: name -> {"description": str, "payload_kg": float or
-    /// None, "points": {name: (x, y, z)}, "bases": {name: 4 x 4 array}};
-    /// positions in metres in the task's frame (whose z = 0 is the floor),
-    /// bases the robot's root frame in it.
+    /// None, "points": {name: (x, y, z)}, "bases": {name: 4 x 4 array},
+    /// "obstacles": {name: {"shape": {"box": (x, y, z)} or {"cylinder":
+    /// (radius, length)} or {"tube": (outer radius, inner radius,
+    /// length)}, "pose": 4 x 4 array}}}; metres, in the task's frame
+    /// (whose z = 0 is the floor): bases the robot's root frame in it,
+    /// obstacles their centred frames (cylinders along z).
     #[getter]
     fn tasks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
@@ -289,6 +292,28 @@ impl Catalog {
                 bases.set_item(&b.name, pose_array(py, &Pose::from_isometry(&b.pose)))?;
             }
             d.set_item("bases", bases)?;
+            let obstacles = PyDict::new(py);
+            for o in &t.obstacles {
+                let shape = PyDict::new(py);
+                match o.shape {
+                    mrr_catalog::Shape::Box { size } => {
+                        shape.set_item("box", (size.x, size.y, size.z))?
+                    }
+                    mrr_catalog::Shape::Cylinder { radius, length } => {
+                        shape.set_item("cylinder", (radius, length))?
+                    }
+                    mrr_catalog::Shape::Tube {
+                        outer_radius,
+                        inner_radius,
+                        length,
+                    } => shape.set_item("tube", (outer_radius, inner_radius, length))?,
+                }
+                let entry = PyDict::new(py);
+                entry.set_item("shape", shape)?;
+                entry.set_item("pose", pose_array(py, &Pose::from_isometry(&o.pose)))?;
+                obstacles.set_item(&o.name, entry)?;
+            }
+            d.set_item("obstacles", obstacles)?;
             out.set_item(name, d)?;
         }
         Ok(out)

@@ -29,7 +29,7 @@ def test_enumerate_gives_the_clis_ids_in_index_order(catalog, cli_json):
     assert mrr.Model(catalog, "thesis#5").id == ids[5]
 
 
-def test_a_tasks_payload_and_bases_come_through(tmp_path, root):
+def test_a_tasks_payload_bases_and_obstacles_come_through(tmp_path, root):
     import shutil
 
     import numpy as np
@@ -39,6 +39,9 @@ def test_a_tasks_payload_and_bases_come_through(tmp_path, root):
     (tmp_path / "raised.yaml").write_text(
         "tasks:\n  raised:\n    payload_kg: 2.5\n    bases:\n"
         "      - {name: wall, position_mm: [0, 0, 1000], rpy_deg: [90, 0, 0]}\n"
+        "    obstacles:\n"
+        "      - {name: post, shape: {cylinder: {diameter_mm: 100, length_mm: 800}},"
+        " position_mm: [300, 200, 400], rpy_deg: [0, 90, 0]}\n"
         "    points:\n      - {name: p, position_mm: [500, 0, 1200]}\n"
     )
     t = mrr.Catalog.load(tmp_path).tasks["raised"]
@@ -48,6 +51,12 @@ def test_a_tasks_payload_and_bases_come_through(tmp_path, root):
     # Roll 90 deg: the base's z axis along the task frame's -y.
     assert np.allclose(wall[:3, 2], [0.0, -1.0, 0.0])
     assert mrr.Catalog.embedded().tasks["back-seat"]["bases"] == {}
+    post = t["obstacles"]["post"]
+    assert post["shape"] == {"cylinder": pytest.approx((0.05, 0.8))}
+    assert np.allclose(post["pose"][:3, 3], [0.3, 0.2, 0.4])
+    # Pitch 90 deg: the post's axis (its z) along the task frame's x.
+    assert np.allclose(post["pose"][:3, 2], [1.0, 0.0, 0.0])
+    assert mrr.Catalog.embedded().tasks["back-seat"]["obstacles"] == {}
 
 
 def test_an_unknown_layout_is_an_assembly_error(catalog):

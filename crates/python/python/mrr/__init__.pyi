@@ -45,11 +45,16 @@ class BoundsError(Error):
 class ScreenError(Error):
     """A screening setting out of range, or an assembly that cannot be screened."""
 
+class ObstacleDict(TypedDict):
+    shape: Dict[str, Tuple[float, ...]]
+    pose: F64Array
+
 class TaskDict(TypedDict):
     description: str
     payload_kg: Optional[float]
     points: Dict[str, Tuple[float, float, float]]
     bases: Dict[str, F64Array]
+    obstacles: Dict[str, ObstacleDict]
 
 class Catalog:
     """A module catalog: joint modules, link tubes and flanges, layouts, named assemblies and tasks."""
