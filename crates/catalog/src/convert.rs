@@ -799,54 +799,35 @@ impl Ctx<'_> {
         let payload_kg = t
             .payload_kg
             .map(|kg| self.non_negative(&format!("{f}.payload_kg"), kg, 1.0));
-        let mut seen: Vec<&str> = Vec::new();
+        self.unique_names(
+            &format!("{f}.bases"),
+            "base",
+            t.bases.iter().map(|b| &b.name),
+        );
         let bases = t
             .bases
             .iter()
             .enumerate()
-            .map(|(i, b)| {
-                let g = format!("{f}.bases[{i}]");
-                if let Some(first) = seen.iter().position(|n| *n == b.name) {
-                    self.err(
-                        &format!("{g}.name"),
-                        Problem::Duplicate {
-                            kind: "base",
-                            name: b.name.clone(),
-                            first: format!("{f}.bases[{first}]"),
-                        },
-                    );
-                }
-                seen.push(&b.name);
-                TaskBase {
-                    name: b.name.clone(),
-                    pose: self.pose_mm_deg(&g, b.position_mm, b.rpy_deg),
-                }
+            .map(|(i, b)| TaskBase {
+                name: b.name.clone(),
+                pose: self.pose_mm_deg(&format!("{f}.bases[{i}]"), b.position_mm, b.rpy_deg),
             })
             .collect();
-        let mut seen: Vec<&str> = Vec::new();
+        self.unique_names(
+            &format!("{f}.obstacles"),
+            "obstacle",
+            t.obstacles.iter().map(|o| &o.name),
+        );
         let obstacles = t
             .obstacles
             .iter()
             .enumerate()
             .map(|(i, o)| {
                 let g = format!("{f}.obstacles[{i}]");
-                if let Some(first) = seen.iter().position(|n| *n == o.name) {
-                    self.err(
-                        &format!("{g}.name"),
-                        Problem::Duplicate {
-                            kind: "obstacle",
-                            name: o.name.clone(),
-                            first: format!("{f}.obstacles[{first}]"),
-                        },
-                    );
-                }
-                seen.push(&o.name);
-                let shape = self.shape(&format!("{g}.shape"), &o.shape);
-                let pose = self.pose_mm_deg(&g, o.position_mm, o.rpy_deg);
                 TaskObstacle {
                     name: o.name.clone(),
-                    shape,
-                    pose,
+                    shape: self.shape(&format!("{g}.shape"), &o.shape),
+                    pose: self.pose_mm_deg(&g, o.position_mm, o.rpy_deg),
                 }
             })
             .collect();
@@ -857,6 +838,29 @@ impl Ctx<'_> {
             bases,
             obstacles,
             points,
+        }
+    }
+
+    /// Reports each entry of list `{list}` whose name an earlier entry has.
+    fn unique_names<'a>(
+        &mut self,
+        list: &str,
+        kind: &'static str,
+        names: impl Iterator<Item = &'a String>,
+    ) {
+        let mut seen: Vec<&str> = Vec::new();
+        for (i, name) in names.enumerate() {
+            if let Some(first) = seen.iter().position(|n| n == name) {
+                self.err(
+                    &format!("{list}[{i}].name"),
+                    Problem::Duplicate {
+                        kind,
+                        name: name.clone(),
+                        first: format!("{list}[{first}]"),
+                    },
+                );
+            }
+            seen.push(name);
         }
     }
 

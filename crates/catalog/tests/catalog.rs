@@ -297,3 +297,48 @@ fn task_payloads_and_bases_are_read_and_checked() {
             .any(|x| x.source.field == "tasks.reach.bases[1].rpy_deg[1]" && x.source.line == 6)
     );
 }
+
+/// A task's obstacles: a shape and a frame in millimetres and degrees in,
+/// SI out; a repeated obstacle name and a bad size reported together, each
+/// at its line.
+#[test]
+fn task_obstacles_are_read_and_checked() {
+    let mini = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/good/mini.yaml"),
+    )
+    .unwrap();
+    let task = "tasks:\n  reach:\n    obstacles:\n      - {name: post, shape: {cylinder: {diameter_mm: 100, length_mm: 800}}, position_mm: [300, 200, 400], rpy_deg: [0, 90, 0]}\n      - {name: shelf, shape: {box: {size_mm: [400, 800, 30]}}, position_mm: [700, 0, 1300]}\n    points:\n      - {name: p, position_mm: [300, 0, 200]}\n";
+    let cat = mrr_catalog::load_sources(&[
+        ("mini.yaml".into(), mini.clone()),
+        ("tasks.yaml".into(), task.into()),
+    ])
+    .unwrap();
+    let o = &cat.tasks["reach"].obstacles;
+    assert_eq!(o.len(), 2);
+    assert_eq!(
+        o[0].shape,
+        mrr_catalog::Shape::Cylinder {
+            radius: 0.05,
+            length: 0.8
+        }
+    );
+    // Pitch 90 deg: the post's axis (its z) along the task frame's x.
+    let z = o[0].pose.rotation * nalgebra::Vector3::z();
+    assert!((z - nalgebra::Vector3::x()).norm() < 1e-15, "{z}");
+    assert!((o[1].pose.translation.vector - nalgebra::Vector3::new(0.7, 0.0, 1.3)).norm() < 1e-15);
+    let bad = task
+        .replace("name: shelf", "name: post")
+        .replace("diameter_mm: 100", "diameter_mm: -100");
+    let err = mrr_catalog::load_sources(&[("mini.yaml".into(), mini), ("tasks.yaml".into(), bad)])
+        .unwrap_err();
+    let d = err.diagnostics();
+    assert_eq!(d.len(), 2, "{err}");
+    assert!(
+        d.iter()
+            .any(|x| x.source.field == "tasks.reach.obstacles[1].name" && x.source.line == 5)
+    );
+    assert!(d.iter().any(|x| {
+        x.source.field == "tasks.reach.obstacles[0].shape.cylinder.diameter_mm"
+            && x.source.line == 4
+    }));
+}
