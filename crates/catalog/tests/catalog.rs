@@ -255,21 +255,25 @@ proptest! {
     }
 }
 
+/// The minimal good fixture with `tasks` (a file's text) beside it.
+fn with_tasks(tasks: &str) -> Result<mrr_catalog::Catalog, mrr_catalog::Error> {
+    let mini = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/good/mini.yaml"),
+    )
+    .unwrap();
+    mrr_catalog::load_sources(&[
+        ("mini.yaml".into(), mini),
+        ("tasks.yaml".into(), tasks.into()),
+    ])
+}
+
 /// A task's payload and base mountings: millimetres and degrees in, SI
 /// and a rigid frame out (URDF's roll-pitch-yaw); a repeated base name and
 /// a non-finite angle reported together, each at its line.
 #[test]
 fn task_payloads_and_bases_are_read_and_checked() {
-    let mini = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/good/mini.yaml"),
-    )
-    .unwrap();
     let task = "tasks:\n  reach:\n    payload_kg: 4.5\n    bases:\n      - {name: floor, position_mm: [0, 0, 0]}\n      - {name: wall, position_mm: [100, 0, 500], rpy_deg: [90, 0, 0]}\n    points:\n      - {name: p, position_mm: [300, 0, 200]}\n";
-    let cat = mrr_catalog::load_sources(&[
-        ("mini.yaml".into(), mini.clone()),
-        ("tasks.yaml".into(), task.into()),
-    ])
-    .unwrap();
+    let cat = with_tasks(task).unwrap();
     let t = &cat.tasks["reach"];
     assert_eq!(t.payload_kg, Some(4.5));
     assert_eq!(t.bases.len(), 2);
@@ -284,8 +288,7 @@ fn task_payloads_and_bases_are_read_and_checked() {
     let bad = task
         .replace("name: wall", "name: floor")
         .replace("rpy_deg: [90, 0, 0]", "rpy_deg: [90, .inf, 0]");
-    let err = mrr_catalog::load_sources(&[("mini.yaml".into(), mini), ("tasks.yaml".into(), bad)])
-        .unwrap_err();
+    let err = with_tasks(&bad).unwrap_err();
     let d = err.diagnostics();
     assert_eq!(d.len(), 2, "{err}");
     assert!(
@@ -303,16 +306,8 @@ fn task_payloads_and_bases_are_read_and_checked() {
 /// at its line.
 #[test]
 fn task_obstacles_are_read_and_checked() {
-    let mini = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/good/mini.yaml"),
-    )
-    .unwrap();
     let task = "tasks:\n  reach:\n    obstacles:\n      - {name: post, shape: {cylinder: {diameter_mm: 100, length_mm: 800}}, position_mm: [300, 200, 400], rpy_deg: [0, 90, 0]}\n      - {name: shelf, shape: {box: {size_mm: [400, 800, 30]}}, position_mm: [700, 0, 1300]}\n    points:\n      - {name: p, position_mm: [300, 0, 200]}\n";
-    let cat = mrr_catalog::load_sources(&[
-        ("mini.yaml".into(), mini.clone()),
-        ("tasks.yaml".into(), task.into()),
-    ])
-    .unwrap();
+    let cat = with_tasks(task).unwrap();
     let o = &cat.tasks["reach"].obstacles;
     assert_eq!(o.len(), 2);
     assert_eq!(
@@ -329,8 +324,7 @@ fn task_obstacles_are_read_and_checked() {
     let bad = task
         .replace("name: shelf", "name: post")
         .replace("diameter_mm: 100", "diameter_mm: -100");
-    let err = mrr_catalog::load_sources(&[("mini.yaml".into(), mini), ("tasks.yaml".into(), bad)])
-        .unwrap_err();
+    let err = with_tasks(&bad).unwrap_err();
     let d = err.diagnostics();
     assert_eq!(d.len(), 2, "{err}");
     assert!(
