@@ -232,18 +232,21 @@ impl Collider {
     /// its frame in the root frame. Shapes shrink by the model's margin
     /// too. Every moving part is tested against each; the base's parts
     /// are not (they stand where the task puts them).
+    /// A second call adds its obstacles after the first's (their indices
+    /// continue).
     pub fn with_obstacles(mut self, obstacles: &[(Shape, Pose)], margin: f64) -> Self {
-        let robot = self.items.len();
+        let start = self.items.len();
+        let before = self.items.iter().filter(|it| it.body == WORLD).count();
         for (k, (shape, pose)) in obstacles.iter().enumerate() {
-            let item = Item::of(k, WORLD, Vector3::zeros(), shape, margin);
+            let item = Item::of(before + k, WORLD, Vector3::zeros(), shape, margin);
             self.world.push((pose.pos, pose.rot));
             self.items.push(item);
         }
-        for a in 0..robot {
-            if self.items[a].body == 0 {
+        for a in 0..start {
+            if self.items[a].body == 0 || self.items[a].body == WORLD {
                 continue;
             }
-            for b in robot..self.items.len() {
+            for b in start..self.items.len() {
                 self.obstacle_pairs.push((a, b));
             }
         }

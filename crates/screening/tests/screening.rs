@@ -636,6 +636,9 @@ fn an_obstacle_is_met_by_the_part_inside_it_and_by_nothing_beside_it() {
     let beside = Pose::translation(tool.x + 1.0, tool.y, tool.z);
     let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, beside)], DEFAULT_MARGIN);
     assert_eq!(c.check(&p, &q), None);
+    // Added in two calls, the box around the part is the second obstacle.
+    let mut c = c.with_obstacles(&[(cube, around)], DEFAULT_MARGIN);
+    assert!(matches!(c.check(&p, &q), Some(Hit::Obstacle(_, 1))));
     // A thin plate through the base flange, below every moving part at home.
     let plate = Shape::Box {
         size: Vector3::new(0.3, 0.3, 0.004),
