@@ -428,9 +428,9 @@ impl Rigid {
             };
             // The articulated inertia seen through the joint,
             // I^a = I^A - U U^T / D: since U = I^A S and D = S^T U, its
-            // z row and column vanish (S^T I^a = 0) and are not formed;
-            // and so does S^T p^a, the z entry of the bias moment (it is
-            // tau, see below).
+            // z row and column vanish (S^T I^a = 0) and are not formed.
+            // The bias moment's z entry S^T p^a needs no arithmetic
+            // either: it is tau (see below).
             let kd = 1.0 / d;
             let (a, bb, cc) = (&b.a, &b.b, &b.c);
             let (kx, ky) = (un.x * kd, un.y * kd);
