@@ -3,6 +3,12 @@
 # element is the key twist of the mate with the element before it (a
 # multiple of 90 deg, thesis section 2.2), 0 when omitted.
 #
+# A layout may choose its modules too: `base`, then `joints.count` joints,
+# each any of `joints.from`, then `tool`. Two neighbours mate directly when
+# their ports fit (the same interface), or through one of `tubes` whose two
+# ends fit them; every choice of every mate must fit, as in a fixed layout.
+# Ids name the modules between the flanges: `arm6/large.tube_lm.medium...:AA-...`.
+#
 # Named assemblies fix every port choice of a layout: `ports` gives one
 # IN/OUT pair per joint, A for axial and R for radial, in layout order.
 # `twists_deg`, where given, overrides the layout's twists (one per mate).
@@ -30,6 +36,21 @@ layouts:
       - module: small
       - module: small
       - module: tool_flange
+  arm6:
+    description: >-
+      six joints of any size in any order. The base flange's port fits
+      only the largest joint, the tool flange's only the smallest; the
+      shipped tubes join largest to medium and medium to smallest, and two
+      joints of one size mate directly. So every sequence is a run of
+      largest, then medium, then smallest joints with at least one medium
+      (no tube joins largest to smallest), tube_lm on the base when there is
+      no largest joint and tube_ms at the tool when there is no smallest:
+      21 sequences of 4^6 port assemblies, 86,016 in all (of the
+      3^6 x 4^6 = 2,985,984 that ignore interfaces).
+    base: base_flange
+    joints: {count: 6, from: [large, medium, small]}
+    tubes: [tube_lm, tube_ms]
+    tool: tool_flange
   bench:
     description: one smallest joint on a test stand with the tool flange (section 5.1; 4 port assemblies)
     sequence:

@@ -103,6 +103,24 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "must be positive, is 0",
     ),
     (
+        "rule_chooses_a_tube_as_joint",
+        73,
+        "layouts.two.joints.from[1]",
+        "`tube` is not a joint",
+    ),
+    (
+        "rule_zero_joints",
+        74,
+        "layouts.two.joints.count",
+        "a rule chooses 1 to 12 joints",
+    ),
+    (
+        "rule_without_tool",
+        71,
+        "layouts.two",
+        "missing field `tool`",
+    ),
+    (
         "cycle",
         89,
         "assemblies.graph.mates[4]",

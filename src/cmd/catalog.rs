@@ -185,7 +185,19 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
     for l in cat.layouts.values() {
         layouts.push(LayoutEntry {
             name: l.name.clone(),
-            modules: l.elements.iter().map(|e| e.module.clone()).collect(),
+            modules: match &l.rule {
+                None => l.elements.iter().map(|e| e.module.clone()).collect(),
+                Some(r) => vec![
+                    r.base.module.clone(),
+                    format!(
+                        "{} of {{{}}}, joined directly or by {{{}}}",
+                        r.count,
+                        names(&r.joints),
+                        names(&r.tubes)
+                    ),
+                    r.tool.module.clone(),
+                ],
+            },
             port_assemblies: Enumeration::new(cat, &l.name)?.len(),
             description: l.description.clone(),
         });
@@ -219,4 +231,9 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             tasks,
         },
     )
+}
+
+fn names(list: &[mrr_catalog::Element]) -> String {
+    let v: Vec<&str> = list.iter().map(|e| e.module.as_str()).collect();
+    v.join(", ")
 }

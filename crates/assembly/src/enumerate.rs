@@ -9,13 +9,39 @@
 
 use crate::error::{Diagnostic, Error, Problem};
 use crate::graph::{Assembly, Draft, DraftMate, twist_allowed};
-use mrr_catalog::{Catalog, Layout, Module, Port, PortKind, Role, Side};
+use mrr_catalog::{Catalog, Element, Layout, Module, Port, PortKind, Role, SequenceRule, Side};
 use std::ops::Range;
 
-/// All port assemblies of one layout.
+/// The most module sequences a rule may expand to before enumeration is
+/// refused: each costs a few hundred bytes, and a million sequences of six
+/// joints already hold 4e9 port assemblies.
+pub const MAX_SEQUENCES: usize = 1_000_000;
+
+/// All port assemblies of one layout: of its one module sequence, or, for
+/// a layout with a [`SequenceRule`], of every sequence the rule allows, one
+/// after another.
+///
+/// A rule's sequences come in the lexical order of (joint 1, what joins it
+/// to the base, joint 2, what joins it to joint 1, ..., what joins the
+/// tool), each choice numbered in catalog order: the rule's joints as
+/// listed, a direct mate before the listed tubes. Assembly `index` is the
+/// sequence's first index plus its port index, so ids and indices are as
+/// stable as the catalog.
 #[derive(Debug, Clone)]
 pub struct Enumeration<'c> {
     layout: &'c Layout,
+    seqs: Vec<Sequence<'c>>,
+    /// First index of each sequence, then the count.
+    starts: Vec<u64>,
+}
+
+/// One module sequence of a layout and its port choices.
+#[derive(Debug, Clone)]
+struct Sequence<'c> {
+    /// Its part of an id: the modules between the flanges joined by `.`;
+    /// empty for a fixed layout, whose ids need none.
+    code: String,
+    elements: Vec<&'c Element>,
     modules: Vec<&'c Module>,
     /// Element index of each joint.
     joints: Vec<usize>,
@@ -30,43 +56,14 @@ fn fixed_port(m: &Module, side: Side) -> Option<&Port> {
     m.ports_on(side).next()
 }
 
-impl<'c> Enumeration<'c> {
-    /// The port assemblies of `layout` with its own twists.
-    pub fn new(catalog: &'c Catalog, layout: &str) -> Result<Self, Error> {
-        Self::with_twists(catalog, layout, None)
-    }
-
-    /// The port assemblies of `layout`, with `twists` (one per mate, rad)
-    /// replacing the layout's where given. Checks that every port choice of
-    /// every mate fits, so that every index is a valid assembly.
-    pub fn with_twists(
-        catalog: &'c Catalog,
-        layout: &str,
-        twists: Option<&[f64]>,
+impl<'c> Sequence<'c> {
+    fn new(
+        code: String,
+        elements: Vec<&'c Element>,
+        modules: Vec<&'c Module>,
+        twists: Vec<f64>,
+        name: &str,
     ) -> Result<Self, Error> {
-        let layout = catalog
-            .layouts
-            .get(layout)
-            .ok_or_else(|| Error::UnknownLayout {
-                name: layout.to_owned(),
-            })?;
-        let modules = layout_modules(catalog, layout)?;
-        let mates = modules.len() - 1;
-        let given = twists.is_some();
-        let twists: Vec<f64> = match twists {
-            Some(t) if t.len() == mates => t.to_vec(),
-            Some(t) => {
-                return Err(Error::BadId {
-                    id: layout.name.clone(),
-                    reason: format!("{} twists given, the layout has {mates} mates", t.len()),
-                });
-            }
-            None => layout.elements[1..].iter().map(|e| e.twist).collect(),
-        };
-        let diags = mate_mismatches(layout, &modules, &twists, given);
-        if !diags.is_empty() {
-            return Err(Error::Invalid { diagnostics: diags });
-        }
         let joints: Vec<usize> = (0..modules.len())
             .filter(|&i| modules[i].role == Role::Joint)
             .collect();
@@ -84,12 +81,10 @@ impl<'c> Enumeration<'c> {
             .try_fold(1u64, |acc, (i, o)| {
                 acc.checked_mul((i.len() * o.len()) as u64)
             })
-            .ok_or_else(|| Error::BadId {
-                id: layout.name.clone(),
-                reason: "more port assemblies than fit in 64 bits".into(),
-            })?;
-        Ok(Enumeration {
-            layout,
+            .ok_or_else(|| too_many(name))?;
+        Ok(Sequence {
+            code,
+            elements,
             modules,
             joints,
             options,
@@ -97,78 +92,190 @@ impl<'c> Enumeration<'c> {
             count,
         })
     }
+}
+
+fn too_many(layout: &str) -> Error {
+    Error::BadId {
+        id: layout.to_owned(),
+        reason: "more port assemblies than fit in 64 bits".into(),
+    }
+}
+
+impl<'c> Enumeration<'c> {
+    /// The port assemblies of `layout` with its own twists.
+    pub fn new(catalog: &'c Catalog, layout: &str) -> Result<Self, Error> {
+        Self::with_twists(catalog, layout, None)
+    }
+
+    /// The port assemblies of `layout`, with `twists` (one per mate, rad)
+    /// replacing the layout's where given. Checks that every port choice of
+    /// every mate fits, so that every index is a valid assembly. A layout
+    /// that chooses its modules takes twists only for one of its sequences
+    /// ([`Enumeration::of_sequence`]).
+    pub fn with_twists(
+        catalog: &'c Catalog,
+        layout: &str,
+        twists: Option<&[f64]>,
+    ) -> Result<Self, Error> {
+        let l = find_layout(catalog, layout)?;
+        match &l.rule {
+            None => {
+                let modules = layout_modules(catalog, l)?;
+                let seq = fixed_sequence(l, modules, twists)?;
+                Ok(Self::of(l, vec![seq]))
+            }
+            Some(_) if twists.is_some() => Err(Error::BadId {
+                id: l.name.clone(),
+                reason: format!(
+                    "layout `{}` chooses its modules: twists go with one of its sequences (`{}/MODULES:PORTS@TWISTS`)",
+                    l.name, l.name
+                ),
+            }),
+            Some(rule) => Ok(Self::of(l, rule_sequences(catalog, l, rule, None, None)?)),
+        }
+    }
+
+    /// The port assemblies of one module sequence of a layout that chooses
+    /// its modules: `code` names the modules between the flanges, joined by
+    /// `.` (`large.tube_lm.medium`), as in the sequence's ids.
+    pub fn of_sequence(
+        catalog: &'c Catalog,
+        layout: &str,
+        code: &str,
+        twists: Option<&[f64]>,
+    ) -> Result<Self, Error> {
+        let l = find_layout(catalog, layout)?;
+        let Some(rule) = &l.rule else {
+            return Err(Error::BadId {
+                id: format!("{layout}/{code}"),
+                reason: format!("layout `{layout}` has a fixed sequence; its ids name no modules"),
+            });
+        };
+        Ok(Self::of(
+            l,
+            rule_sequences(catalog, l, rule, Some(code), twists)?,
+        ))
+    }
+
+    fn of(layout: &'c Layout, seqs: Vec<Sequence<'c>>) -> Self {
+        let mut starts = Vec::with_capacity(seqs.len() + 1);
+        let mut at = 0u64;
+        for s in &seqs {
+            starts.push(at);
+            at += s.count;
+        }
+        starts.push(at);
+        Enumeration {
+            layout,
+            seqs,
+            starts,
+        }
+    }
 
     /// The layout.
     pub fn layout(&self) -> &'c Layout {
         self.layout
     }
 
-    /// Number of port assemblies (4^n for the thesis's joints).
+    /// Number of port assemblies (4^n for the thesis's joints), over every
+    /// module sequence.
     pub fn len(&self) -> u64 {
-        self.count
+        self.starts[self.seqs.len()]
     }
 
     /// Whether there are none (never, for a valid layout).
     pub fn is_empty(&self) -> bool {
-        self.count == 0
+        self.len() == 0
     }
 
-    /// Number of joints.
+    /// Number of joints (the same in every sequence).
     pub fn joint_count(&self) -> usize {
-        self.joints.len()
+        self.seqs[0].joints.len()
     }
 
-    /// Per-joint `(input index, output index)` of assembly `index`.
-    pub fn choices(&self, index: u64) -> Result<Vec<(usize, usize)>, Error> {
-        if index >= self.count {
+    /// Number of module sequences: 1 for a fixed layout.
+    pub fn sequences(&self) -> usize {
+        self.seqs.len()
+    }
+
+    /// Sequence `s`'s part of an id (empty for a fixed layout).
+    pub fn sequence_code(&self, s: usize) -> &str {
+        &self.seqs[s].code
+    }
+
+    /// Sequence `s`'s modules, base flange first.
+    pub fn sequence_modules(&self, s: usize) -> impl Iterator<Item = &'c Module> + '_ {
+        self.seqs[s].modules.iter().copied()
+    }
+
+    /// Sequence `s`'s index range.
+    pub fn sequence_range(&self, s: usize) -> Range<u64> {
+        self.starts[s]..self.starts[s + 1]
+    }
+
+    /// The module sequence of assembly `index` and its per-joint `(input
+    /// index, output index)`.
+    pub fn locate(&self, index: u64) -> Result<(usize, Vec<(usize, usize)>), Error> {
+        if index >= self.len() {
             return Err(Error::IndexOutOfRange {
                 layout: self.layout.name.clone(),
                 index,
-                count: self.count,
+                count: self.len(),
             });
         }
-        let mut rest = index;
-        let mut out = vec![(0, 0); self.joints.len()];
-        for (j, (ins, outs)) in self.options.iter().enumerate().rev() {
+        let s = self.starts.partition_point(|&st| st <= index) - 1;
+        let seq = &self.seqs[s];
+        let mut rest = index - self.starts[s];
+        let mut out = vec![(0, 0); seq.joints.len()];
+        for (j, (ins, outs)) in seq.options.iter().enumerate().rev() {
             let r = (ins.len() * outs.len()) as u64;
             let c = (rest % r) as usize;
             rest /= r;
             out[j] = (c / outs.len(), c % outs.len());
         }
-        Ok(out)
+        Ok((s, out))
     }
 
-    /// The index of a choice vector; `None` if a choice is out of range.
-    pub fn index_of(&self, choices: &[(usize, usize)]) -> Option<u64> {
-        if choices.len() != self.joints.len() {
+    /// Per-joint `(input index, output index)` of assembly `index`.
+    pub fn choices(&self, index: u64) -> Result<Vec<(usize, usize)>, Error> {
+        Ok(self.locate(index)?.1)
+    }
+
+    /// The index of a choice vector of sequence `s`; `None` if a choice is
+    /// out of range.
+    pub fn index_of(&self, s: usize, choices: &[(usize, usize)]) -> Option<u64> {
+        let seq = self.seqs.get(s)?;
+        if choices.len() != seq.joints.len() {
             return None;
         }
         let mut index = 0u64;
-        for ((i, o), (ins, outs)) in choices.iter().zip(&self.options) {
+        for ((i, o), (ins, outs)) in choices.iter().zip(&seq.options) {
             if *i >= ins.len() || *o >= outs.len() {
                 return None;
             }
             index = index * (ins.len() * outs.len()) as u64 + (i * outs.len() + o) as u64;
         }
-        Some(index)
+        Some(self.starts[s] + index)
     }
 
-    /// Choices from port kinds, `(input, output)` per joint.
+    /// Choices of sequence `s` from port kinds, `(input, output)` per joint.
     pub fn choices_of_kinds(
         &self,
+        s: usize,
         kinds: &[(PortKind, PortKind)],
     ) -> Result<Vec<(usize, usize)>, String> {
-        if kinds.len() != self.joints.len() {
+        let seq = &self.seqs[s];
+        if kinds.len() != seq.joints.len() {
             return Err(format!(
                 "{} port choices given, layout `{}` has {} joints",
                 kinds.len(),
                 self.layout.name,
-                self.joints.len()
+                seq.joints.len()
             ));
         }
         kinds
             .iter()
-            .zip(&self.options)
+            .zip(&seq.options)
             .enumerate()
             .map(|(j, ((ki, ko), (ins, outs)))| {
                 let i = ins.iter().position(|p| p.kind == *ki);
@@ -177,7 +284,7 @@ impl<'c> Enumeration<'c> {
                     format!(
                         "joint {} (`{}`) has no {} input and {} output",
                         j + 1,
-                        self.modules[self.joints[j]].name,
+                        seq.modules[seq.joints[j]].name,
                         ki.letter(),
                         ko.letter()
                     )
@@ -188,55 +295,64 @@ impl<'c> Enumeration<'c> {
 
     /// The readable id of assembly `index`: `LAYOUT:XY-XY-...`, one input and
     /// output kind letter (A axial, R radial) per joint, and `@t1,t2,...`
-    /// (twists in degrees) where the twists are not the layout's own.
+    /// (twists in degrees) where the twists are not the layout's own. A
+    /// layout that chooses its modules names them: `LAYOUT/MODULES:XY-...`,
+    /// the modules between the flanges joined by `.`.
     pub fn id(&self, index: u64) -> Result<String, Error> {
-        let choices = self.choices(index)?;
-        Ok(self.id_of(&choices))
+        let (s, choices) = self.locate(index)?;
+        Ok(self.id_of(s, &choices))
     }
 
-    fn id_of(&self, choices: &[(usize, usize)]) -> String {
-        let mut s = format!("{}:", self.layout.name);
+    fn id_of(&self, s: usize, choices: &[(usize, usize)]) -> String {
+        let seq = &self.seqs[s];
+        let mut id = if seq.code.is_empty() {
+            format!("{}:", self.layout.name)
+        } else {
+            format!("{}/{}:", self.layout.name, seq.code)
+        };
         for (j, (i, o)) in choices.iter().enumerate() {
             if j > 0 {
-                s.push('-');
+                id.push('-');
             }
-            s.push(self.options[j].0[*i].kind.letter());
-            s.push(self.options[j].1[*o].kind.letter());
+            id.push(seq.options[j].0[*i].kind.letter());
+            id.push(seq.options[j].1[*o].kind.letter());
         }
-        let own: Vec<f64> = self.layout.elements[1..].iter().map(|e| e.twist).collect();
-        let differs = own
+        let differs = seq.elements[1..]
             .iter()
-            .zip(&self.twists)
-            .any(|(a, b)| (a - b).abs() > 1e-12);
+            .zip(&seq.twists)
+            .any(|(a, b)| (a.twist - b).abs() > 1e-12);
         if differs {
-            let t: Vec<String> = self
+            let t: Vec<String> = seq
                 .twists
                 .iter()
                 .map(|t| format!("{}", t.to_degrees().round() as i64))
                 .collect();
-            s.push('@');
-            s.push_str(&t.join(","));
+            id.push('@');
+            id.push_str(&t.join(","));
         }
-        s
+        id
     }
 
     /// Port assembly `index`.
     pub fn get(&self, index: u64) -> Result<Assembly<'c>, Error> {
-        let choices = self.choices(index)?;
-        self.build(&choices, None)
+        let (s, choices) = self.locate(index)?;
+        self.build(s, &choices, None)
     }
 
-    /// The assembly of the given choices, named `name` if it is a named assembly.
+    /// The assembly of sequence `s` with the given choices, named `name` if
+    /// it is a named assembly.
     pub fn build(
         &self,
+        s: usize,
         choices: &[(usize, usize)],
         name: Option<String>,
     ) -> Result<Assembly<'c>, Error> {
-        let id = self.id_of(choices);
-        let n = self.modules.len();
+        let id = self.id_of(s, choices);
+        let seq = &self.seqs[s];
+        let n = seq.modules.len();
         let mut names = Vec::with_capacity(n);
         let (mut nj, mut nl) = (0, 0);
-        for m in &self.modules {
+        for m in &seq.modules {
             names.push(match m.role {
                 Role::Base => "base".to_owned(),
                 Role::Tool => "tool".to_owned(),
@@ -250,26 +366,26 @@ impl<'c> Enumeration<'c> {
                 }
             });
         }
-        let mut out_port: Vec<Option<&Port>> = self
+        let mut out_port: Vec<Option<&Port>> = seq
             .modules
             .iter()
             .map(|m| fixed_port(m, Side::Output))
             .collect();
-        let mut in_port: Vec<Option<&Port>> = self
+        let mut in_port: Vec<Option<&Port>> = seq
             .modules
             .iter()
             .map(|m| fixed_port(m, Side::Input))
             .collect();
-        for (j, &e) in self.joints.iter().enumerate() {
+        for (j, &e) in seq.joints.iter().enumerate() {
             let (i, o) = choices[j];
-            in_port[e] = Some(self.options[j].0[i]);
-            out_port[e] = Some(self.options[j].1[o]);
+            in_port[e] = Some(seq.options[j].0[i]);
+            out_port[e] = Some(seq.options[j].1[o]);
         }
         let drafts = (0..n)
             .map(|k| Draft {
                 name: names[k].clone(),
-                module: Some(self.modules[k]),
-                source: Some(&self.layout.elements[k].source),
+                module: Some(seq.modules[k]),
+                source: Some(&seq.elements[k].source),
             })
             .collect();
         let mates = (0..n - 1)
@@ -282,8 +398,8 @@ impl<'c> Enumeration<'c> {
                     names[k + 1].clone(),
                     in_port[k + 1].map(|p| p.name.clone()).unwrap_or_default(),
                 ),
-                twist: self.twists[k],
-                source: Some(&self.layout.elements[k + 1].source),
+                twist: seq.twists[k],
+                source: Some(&seq.elements[k + 1].source),
             })
             .collect();
         Assembly::build(id, name, drafts, mates)
@@ -291,13 +407,13 @@ impl<'c> Enumeration<'c> {
 
     /// All port assemblies, lazily, in index order.
     pub fn iter(&self) -> impl Iterator<Item = Result<Assembly<'c>, Error>> + '_ {
-        self.range(0..self.count)
+        self.range(0..self.len())
     }
 
     /// The port assemblies of an index range, lazily (clamped to the count),
     /// so that a range can be processed on its own.
     pub fn range(&self, r: Range<u64>) -> impl Iterator<Item = Result<Assembly<'c>, Error>> + '_ {
-        (r.start.min(self.count)..r.end.min(self.count)).map(move |i| self.get(i))
+        (r.start.min(self.len())..r.end.min(self.len())).map(move |i| self.get(i))
     }
 }
 
@@ -309,6 +425,247 @@ fn side_options(m: &Module, side: Side) -> Vec<&Port> {
     } else {
         fixed_port(m, side).into_iter().collect()
     }
+}
+
+fn find_layout<'c>(catalog: &'c Catalog, layout: &str) -> Result<&'c Layout, Error> {
+    catalog
+        .layouts
+        .get(layout)
+        .ok_or_else(|| Error::UnknownLayout {
+            name: layout.to_owned(),
+        })
+}
+
+/// The one sequence of a fixed layout, with `twists` (from an id) in place
+/// of its own where given.
+fn fixed_sequence<'c>(
+    layout: &'c Layout,
+    modules: Vec<&'c Module>,
+    twists: Option<&[f64]>,
+) -> Result<Sequence<'c>, Error> {
+    let elements: Vec<&Element> = layout.elements.iter().collect();
+    let twists = given_twists(&layout.name, &elements, twists)?;
+    let diags = mate_mismatches(&elements, &modules, &twists.0, twists.1);
+    if !diags.is_empty() {
+        return Err(Error::Invalid { diagnostics: diags });
+    }
+    Sequence::new(
+        String::new(),
+        layout.elements.iter().collect(),
+        modules,
+        twists.0,
+        &layout.name,
+    )
+}
+
+/// The twists of a sequence: `given` (one per mate) or its elements' own;
+/// and whether they were given.
+fn given_twists(
+    name: &str,
+    elements: &[&Element],
+    given: Option<&[f64]>,
+) -> Result<(Vec<f64>, bool), Error> {
+    let mates = elements.len().saturating_sub(1);
+    match given {
+        Some(t) if t.len() == mates => Ok((t.to_vec(), true)),
+        Some(t) => Err(Error::BadId {
+            id: name.to_owned(),
+            reason: format!("{} twists given, the layout has {mates} mates", t.len()),
+        }),
+        None => Ok((elements.iter().skip(1).map(|e| e.twist).collect(), false)),
+    }
+}
+
+/// Whether every port `a` offers on its output fits every port `b` offers
+/// on its input at twist 0: the same interface and a pair of keyways.
+fn mate_fits(a: &Module, b: &Module) -> bool {
+    side_options(a, Side::Output).iter().all(|pp| {
+        side_options(b, Side::Input)
+            .iter()
+            .all(|cp| pp.interface == cp.interface && twist_allowed(pp, cp, 0.0))
+    })
+}
+
+/// A module of a sequence and the element that names it.
+type Part<'c> = (&'c Module, &'c Element);
+
+/// Every sequence `rule` allows (only the one named `only`, when given),
+/// in the order [`Enumeration`] states; a rule that allows none, or more
+/// than [`MAX_SEQUENCES`], is an error.
+fn rule_sequences<'c>(
+    catalog: &'c Catalog,
+    layout: &'c Layout,
+    rule: &'c SequenceRule,
+    only: Option<&str>,
+    twists: Option<&[f64]>,
+) -> Result<Vec<Sequence<'c>>, Error> {
+    let module = |e: &'c Element| -> Result<Part<'c>, Error> {
+        catalog
+            .module(&e.module)
+            .map(|m| (m, e))
+            .ok_or_else(|| Error::Invalid {
+                diagnostics: vec![Diagnostic {
+                    source: Some(e.source.clone()),
+                    problem: Problem::UnknownModule {
+                        instance: e.module.clone(),
+                        module: e.module.clone(),
+                    },
+                }],
+            })
+    };
+    let base = module(&rule.base)?;
+    let tool = module(&rule.tool)?;
+    let joints = rule
+        .joints
+        .iter()
+        .map(module)
+        .collect::<Result<Vec<_>, _>>()?;
+    let tubes = rule
+        .tubes
+        .iter()
+        .map(module)
+        .collect::<Result<Vec<_>, _>>()?;
+    // What may join `a` to `b`: nothing (a direct mate), then each tube.
+    let links = |a: &Module, b: &Module| -> Vec<Option<Part<'c>>> {
+        let direct = mate_fits(a, b).then_some(None);
+        direct
+            .into_iter()
+            .chain(
+                tubes
+                    .iter()
+                    .filter(|(t, _)| mate_fits(a, t) && mate_fits(t, b))
+                    .map(|&t| Some(t)),
+            )
+            .collect()
+    };
+    // Depth-first, in the stated order; `path` holds (module, element).
+    let mut found: Vec<Vec<Part<'c>>> = Vec::new();
+    let mut too_many_seqs = false;
+    fn walk<'c>(
+        path: &mut Vec<Part<'c>>,
+        left: usize,
+        ctx: &Walk<'_, 'c>,
+        found: &mut Vec<Vec<Part<'c>>>,
+        overflow: &mut bool,
+    ) {
+        if *overflow {
+            return;
+        }
+        let last = path.last().expect("the base is first").0;
+        let next: &[Part<'c>] = if left == 0 {
+            std::slice::from_ref(ctx.tool)
+        } else {
+            ctx.joints
+        };
+        for &(m, e) in next {
+            for link in (ctx.links)(last, m) {
+                let mark = path.len();
+                path.extend(link);
+                path.push((m, e));
+                if left == 0 {
+                    if found.len() == MAX_SEQUENCES {
+                        *overflow = true;
+                        return;
+                    }
+                    found.push(path.clone());
+                } else {
+                    walk(path, left - 1, ctx, found, overflow);
+                }
+                path.truncate(mark);
+            }
+        }
+    }
+    struct Walk<'a, 'c> {
+        joints: &'a [Part<'c>],
+        tool: &'a Part<'c>,
+        links: &'a dyn Fn(&Module, &Module) -> Vec<Option<Part<'c>>>,
+    }
+    let ctx = Walk {
+        joints: &joints,
+        tool: &tool,
+        links: &links,
+    };
+    walk(
+        &mut vec![base],
+        rule.count,
+        &ctx,
+        &mut found,
+        &mut too_many_seqs,
+    );
+    if too_many_seqs {
+        return Err(Error::BadId {
+            id: layout.name.clone(),
+            reason: format!(
+                "its rule allows more than {MAX_SEQUENCES} module sequences; choose fewer joints or fewer modules"
+            ),
+        });
+    }
+    let code_of = |path: &[(&Module, &Element)]| -> String {
+        let names: Vec<&str> = path[1..path.len() - 1]
+            .iter()
+            .map(|(m, _)| m.name.as_str())
+            .collect();
+        names.join(".")
+    };
+    if let Some(code) = only {
+        found.retain(|p| code_of(p) == code);
+        if found.is_empty() {
+            return Err(Error::BadId {
+                id: format!("{}/{code}", layout.name),
+                reason: format!(
+                    "`{code}` is not a module sequence of layout `{}`: {} joints from {}, joined directly or by {}, between `{}` and `{}`",
+                    layout.name,
+                    rule.count,
+                    names(&rule.joints),
+                    if rule.tubes.is_empty() {
+                        "no tube".to_owned()
+                    } else {
+                        names(&rule.tubes)
+                    },
+                    rule.base.module,
+                    rule.tool.module
+                ),
+            });
+        }
+    }
+    if found.is_empty() {
+        return Err(Error::Invalid {
+            diagnostics: vec![Diagnostic {
+                source: Some(rule.source.clone()),
+                problem: Problem::LayoutMismatch {
+                    element: 0,
+                    message: format!(
+                        "no sequence of {} joints from {} fits between `{}` and `{}`: no interface chain joins them with the tubes listed",
+                        rule.count,
+                        names(&rule.joints),
+                        rule.base.module,
+                        rule.tool.module
+                    ),
+                },
+            }],
+        });
+    }
+    found
+        .into_iter()
+        .map(|path| {
+            let elements: Vec<&'c Element> = path.iter().map(|(_, e)| *e).collect();
+            let modules = path.iter().map(|(m, _)| *m).collect();
+            let (twists, given) = given_twists(&layout.name, &elements, twists)?;
+            if given {
+                let modules: Vec<&Module> = path.iter().map(|(m, _)| *m).collect();
+                let diags = mate_mismatches(&elements, &modules, &twists, true);
+                if !diags.is_empty() {
+                    return Err(Error::Invalid { diagnostics: diags });
+                }
+            }
+            Sequence::new(code_of(&path), elements, modules, twists, &layout.name)
+        })
+        .collect()
+}
+
+fn names(list: &[Element]) -> String {
+    let v: Vec<String> = list.iter().map(|e| format!("`{}`", e.module)).collect();
+    v.join(", ")
 }
 
 /// A layout's modules, every unknown one and an empty layout reported.
@@ -345,7 +702,7 @@ fn layout_modules<'c>(catalog: &'c Catalog, layout: &'c Layout) -> Result<Vec<&'
 /// caller (an id's `@` list) is blamed on the id, not on the layout's file;
 /// each problem is reported once, however many port pairs share it.
 fn mate_mismatches(
-    layout: &Layout,
+    elements: &[&Element],
     modules: &[&Module],
     twists: &[f64],
     given: bool,
@@ -375,7 +732,7 @@ fn mate_mismatches(
                 };
                 let d = Diagnostic {
                     source: (!given || pp.interface != cp.interface)
-                        .then(|| layout.elements[k + 1].source.clone()),
+                        .then(|| elements[k + 1].source.clone()),
                     problem: Problem::LayoutMismatch {
                         element: k + 1,
                         message,

@@ -1,5 +1,6 @@
-//! Resolving what a user names: a named assembly, `LAYOUT:PORTS[@TWISTS]`,
-//! or `LAYOUT#INDEX`.
+//! Resolving what a user names: a named assembly, `LAYOUT:PORTS[@TWISTS]`
+//! (`LAYOUT/MODULES:PORTS[@TWISTS]` for a layout that chooses its
+//! modules), or `LAYOUT#INDEX`.
 
 use crate::enumerate::Enumeration;
 use crate::error::{Diagnostic, Error, Problem};
@@ -43,12 +44,25 @@ pub fn resolve<'c>(catalog: &'c Catalog, id: &str) -> Result<Assembly<'c>, Error
         id: id.into(),
         reason,
     })?;
-    let e = Enumeration::with_twists(catalog, layout, twists.as_deref())?;
-    let choices = e.choices_of_kinds(&kinds).map_err(|reason| Error::BadId {
-        id: id.into(),
-        reason,
-    })?;
-    e.build(&choices, None)
+    let e = match layout.split_once('/') {
+        Some((layout, code)) => Enumeration::of_sequence(catalog, layout, code, twists.as_deref())?,
+        None => Enumeration::with_twists(catalog, layout, twists.as_deref())?,
+    };
+    if e.sequences() != 1 {
+        return Err(Error::BadId {
+            id: id.into(),
+            reason: format!(
+                "layout `{layout}` chooses its modules: name them, `{layout}/MODULES:PORTS` (see `mrr enumerate --layout {layout}`)"
+            ),
+        });
+    }
+    let choices = e
+        .choices_of_kinds(0, &kinds)
+        .map_err(|reason| Error::BadId {
+            id: id.into(),
+            reason,
+        })?;
+    e.build(0, &choices, None)
 }
 
 /// `AA-RR-RA` to kind pairs.
@@ -85,7 +99,7 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &'c AssemblyDef) -> Result<Assemb
             let e = Enumeration::with_twists(catalog, layout, twists.as_deref())?;
             let kinds: Vec<_> = ports.iter().map(|c| (c.input, c.output)).collect();
             let choices = e
-                .choices_of_kinds(&kinds)
+                .choices_of_kinds(0, &kinds)
                 .map_err(|reason| Error::Invalid {
                     diagnostics: vec![Diagnostic {
                         source: Some(def.source.clone()),
@@ -95,7 +109,7 @@ pub fn from_def<'c>(catalog: &'c Catalog, def: &'c AssemblyDef) -> Result<Assemb
                         },
                     }],
                 })?;
-            Ok(e.build(&choices, Some(def.name.clone()))?
+            Ok(e.build(0, &choices, Some(def.name.clone()))?
                 .with_ranges(ranges.clone()))
         }
         AssemblyForm::Graph { instances, mates } => {

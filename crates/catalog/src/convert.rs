@@ -604,7 +604,8 @@ impl Ctx<'_> {
 
     pub fn layout(&mut self, name: &str, l: &raw::Layout) -> Layout {
         let f = format!("layouts.{name}");
-        if l.sequence.is_empty() {
+        let rule = self.sequence_rule(&f, l);
+        if l.sequence.is_empty() && rule.is_none() && l.joints.is_none() {
             self.err(&format!("{f}.sequence"), Problem::EmptyLayout);
         }
         let elements = l
@@ -625,8 +626,88 @@ impl Ctx<'_> {
             name: name.to_owned(),
             description: l.description.clone(),
             elements,
+            rule,
             source: self.at(&f),
         }
+    }
+
+    /// The sequence rule of a layout that gives `joints` (with `base`,
+    /// `tool` and optional `tubes`), every missing or misplaced field
+    /// reported; `None` for a fixed sequence.
+    fn sequence_rule(&mut self, f: &str, l: &raw::Layout) -> Option<SequenceRule> {
+        /// The most joints a rule may choose: 3 sizes give 3^12 x 4^12
+        /// (8.9e12) assemblies, past any run, still well inside 64 bits.
+        const MAX_JOINTS: usize = 12;
+        let rule_fields =
+            l.joints.is_some() || l.base.is_some() || l.tool.is_some() || !l.tubes.is_empty();
+        if !rule_fields {
+            return None;
+        }
+        if !l.sequence.is_empty() {
+            self.err(
+                &format!("{f}.sequence"),
+                Problem::Structure {
+                    message: "a layout gives either a fixed `sequence`, or `base`, `joints` (count and from), `tubes` and `tool`, not both".into(),
+                },
+            );
+            return None;
+        }
+        let mut missing = |name: &str| {
+            self.err(
+                f,
+                Problem::Parse {
+                    message: format!("missing field `{name}` (a layout that chooses its joints names its base flange, joints and tool flange)"),
+                },
+            )
+        };
+        let (Some(base), Some(joints), Some(tool)) = (&l.base, &l.joints, &l.tool) else {
+            for (given, name) in [
+                (l.base.is_some(), "base"),
+                (l.joints.is_some(), "joints"),
+                (l.tool.is_some(), "tool"),
+            ] {
+                if !given {
+                    missing(name);
+                }
+            }
+            return None;
+        };
+        if joints.count == 0 || joints.count > MAX_JOINTS {
+            self.err(
+                &format!("{f}.joints.count"),
+                Problem::Structure {
+                    message: format!("{}: a rule chooses 1 to {MAX_JOINTS} joints", joints.count),
+                },
+            );
+        }
+        if joints.from.is_empty() {
+            self.err(
+                &format!("{f}.joints.from"),
+                Problem::Structure {
+                    message: "names no joint module to choose from".into(),
+                },
+            );
+        }
+        let element = |c: &Self, module: &str, field: String| Element {
+            module: module.to_owned(),
+            twist: 0.0,
+            source: c.at(&field),
+        };
+        let list = |c: &Self, names: &[String], field: &str| -> Vec<Element> {
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, m)| element(c, m, format!("{f}.{field}[{i}]")))
+                .collect()
+        };
+        Some(SequenceRule {
+            base: element(self, base, format!("{f}.base")),
+            count: joints.count,
+            joints: list(self, &joints.from, "joints.from"),
+            tubes: list(self, &l.tubes, "tubes"),
+            tool: element(self, tool, format!("{f}.tool")),
+            source: self.at(&format!("{f}.joints")),
+        })
     }
 
     fn twist(&mut self, field: &str, deg: f64) -> f64 {
@@ -1017,8 +1098,42 @@ fn check_interfaces(cat: &Catalog, diags: &mut Vec<Diagnostic>) {
     }
 }
 
-/// A layout: known modules, a base flange first and a tool flange last, a joint.
+/// A layout: known modules, a base flange first and a tool flange last, a
+/// joint; for a rule, each named module in the role its field gives it.
 fn check_layout(cat: &Catalog, l: &Layout, diags: &mut Vec<Diagnostic>) {
+    if let Some(r) = &l.rule {
+        let roles = [
+            (&r.base, Role::Base, "a base flange"),
+            (&r.tool, Role::Tool, "a tool flange"),
+        ];
+        let listed = r
+            .joints
+            .iter()
+            .map(|e| (e, Role::Joint, "a joint"))
+            .chain(r.tubes.iter().map(|e| (e, Role::Tube, "a tube")));
+        for (e, role, what) in roles.into_iter().chain(listed) {
+            match cat.modules.get(&e.module) {
+                None => push(
+                    diags,
+                    &e.source,
+                    None,
+                    Problem::UnknownModule {
+                        name: e.module.clone(),
+                    },
+                ),
+                Some(m) if m.role != role => push(
+                    diags,
+                    &e.source,
+                    None,
+                    Problem::Structure {
+                        message: format!("`{}` is not {what}", e.module),
+                    },
+                ),
+                Some(_) => {}
+            }
+        }
+        return;
+    }
     let n = l.elements.len();
     let mut joints = 0;
     for (i, e) in l.elements.iter().enumerate() {
@@ -1088,6 +1203,19 @@ fn check_layout_assembly(
         );
         return;
     };
+    if l.rule.is_some() {
+        push(
+            diags,
+            &a.source,
+            Some(&format!("{}.layout", a.source.field)),
+            Problem::Structure {
+                message: format!(
+                    "layout `{layout}` chooses its modules; a named assembly needs a layout with a fixed `sequence`"
+                ),
+            },
+        );
+        return;
+    }
     let joints: Vec<&Module> = l
         .elements
         .iter()

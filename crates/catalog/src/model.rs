@@ -394,16 +394,40 @@ pub struct Element {
     pub source: Source,
 }
 
-/// A module sequence with its port choices open.
+/// A module sequence with its port choices open, or a rule that chooses
+/// the sequence too.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     /// Name.
     pub name: String,
     /// Free text.
     pub description: String,
-    /// Base flange first, tool flange last.
+    /// Base flange first, tool flange last; empty when `rule` chooses them.
     pub elements: Vec<Element>,
+    /// The modules chosen, not fixed: `n` joints from a set, in any order.
+    pub rule: Option<SequenceRule>,
     /// Where it is defined.
+    pub source: Source,
+}
+
+/// A layout that chooses its module sequence: the base flange, then
+/// `count` joints, each any of `joints`, with each pair of neighbours
+/// joined directly when their interfaces fit or by one of `tubes` whose
+/// ends fit them, then the tool flange. Every element's twist is 0; key
+/// twists are searched, not enumerated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequenceRule {
+    /// The base flange.
+    pub base: Element,
+    /// Number of joints.
+    pub count: usize,
+    /// The joint modules to choose from, in the order that numbers them.
+    pub joints: Vec<Element>,
+    /// The tubes that may join two neighbours, in order.
+    pub tubes: Vec<Element>,
+    /// The tool flange.
+    pub tool: Element,
+    /// Where `joints` is written.
     pub source: Source,
 }
 

@@ -179,7 +179,26 @@ pub struct Link {
 pub struct Layout {
     #[serde(default)]
     pub description: String,
+    #[serde(default)]
     pub sequence: Vec<Element>,
+    /// A sequence rule instead of a fixed `sequence`: the base flange,
+    /// `joints.count` joints chosen from `joints.from`, the tubes that may
+    /// join them, and the tool flange.
+    #[serde(default)]
+    pub base: Option<String>,
+    #[serde(default)]
+    pub joints: Option<JointChoice>,
+    #[serde(default)]
+    pub tubes: Vec<String>,
+    #[serde(default)]
+    pub tool: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointChoice {
+    pub count: usize,
+    pub from: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
