@@ -107,6 +107,60 @@ fn screening(c: &mut Criterion) {
                 .len()
         });
     });
+    // The 6-joint sequence layout `arm6` (86,016 assemblies in 21 module
+    // sequences): every 67th assembly, 1,284 spread over every sequence
+    // and, 67 being prime to 4, over every joint's port choices.
+    let arm6 = Enumeration::new(&cat, "arm6").unwrap();
+    let spread: Vec<u64> = (0..arm6.len()).step_by(67).collect();
+    let screen_all = |e: &Enumeration<'_>, indices: &[u64], cfg: &Config| -> usize {
+        use rayon::prelude::*;
+        indices
+            .par_iter()
+            .map(|&i| {
+                let asm = e.get(i).unwrap();
+                mrr_screening::screen_assembly(&asm, i, cfg)
+                    .unwrap()
+                    .task_rank
+            })
+            .sum::<usize>()
+    };
+    let arm6_singular: Vec<u64> = spread
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let asm = arm6.get(i).unwrap();
+            let r = mrr_screening::screen_assembly(
+                &asm,
+                i,
+                &Config {
+                    coarse: mrr_screening::COARSE_SAMPLES,
+                    ..light.clone()
+                },
+            )
+            .unwrap();
+            r.stage == mrr_screening::Stage::Coarse
+        })
+        .collect();
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    g.throughput(Throughput::Elements(arm6_singular.len() as u64));
+    g.bench_function("arm6_coarse_rejections", |b| {
+        b.iter(|| screen_all(&arm6, &arm6_singular, &coarse));
+    });
+    let arm6_cfg = |coarse: usize| Config {
+        samples: 512,
+        coarse,
+        ..full.clone()
+    };
+    g.throughput(Throughput::Elements(spread.len() as u64));
+    g.bench_function("arm6_every_67th_512_samples_collision_task_coarse", |b| {
+        let cfg = arm6_cfg(mrr_screening::COARSE_SAMPLES);
+        b.iter(|| screen_all(&arm6, &spread, &cfg));
+    });
+    g.measurement_time(Duration::from_secs(60));
+    g.bench_function("arm6_every_67th_512_samples_collision_task", |b| {
+        let cfg = arm6_cfg(0);
+        b.iter(|| screen_all(&arm6, &spread, &cfg));
+    });
     g.finish();
 }
 

@@ -714,3 +714,96 @@ fn an_obstacle_over_screws_makes_them_unreachable_and_one_far_away_changes_nothi
     );
     assert!(over.obstacle_contact_fraction.unwrap() > 0.0);
 }
+
+/// The mass of an assembly from the catalog alone: each joint's rotational
+/// or pivotal mass by its kind (a pivotal joint carries its bracket), every
+/// other module's own.
+fn catalog_mass(id: &str, kinds: &[mrr_assembly::JointKind]) -> f64 {
+    let cat = catalog();
+    let code = id.split_once(':').unwrap().0.split_once('/').unwrap().1;
+    let mut kinds = kinds.iter();
+    let middle: f64 = code
+        .split('.')
+        .map(|name| {
+            let m = &cat.modules[name];
+            match m.role {
+                mrr_catalog::Role::Joint => match kinds.next().unwrap() {
+                    mrr_assembly::JointKind::Pivotal => {
+                        m.joint.as_ref().unwrap().mass_pivotal.unwrap()
+                    }
+                    _ => m.joint.as_ref().unwrap().mass_rotational.unwrap(),
+                },
+                _ => m.mass,
+            }
+        })
+        .sum();
+    middle + cat.modules["base_flange"].mass + cat.modules["tool_flange"].mass
+}
+
+#[test]
+fn a_six_joint_sequence_layout_is_screened_and_ranked_across_its_sequences() {
+    let e = Enumeration::new(catalog(), "arm6").unwrap();
+    // A spread over all 21 sequences (1021 is prime, so the port choices
+    // vary too), and five assemblies of other sequences that a 2048-sample
+    // run accepted.
+    let mut indices: Vec<u64> = (0..e.len()).step_by(1021).collect();
+    indices.extend([717, 8914, 21194, 29389, 50000 + 717]);
+    let cfg = Config {
+        coarse: mrr_screening::COARSE_SAMPLES,
+        ..back_seat(0.0)
+    };
+    let mut results: Vec<_> = indices
+        .iter()
+        .map(|&i| screen_assembly(&e.get(i).unwrap(), i, &cfg).unwrap())
+        .collect();
+    classify(&mut results);
+    let sequences: std::collections::BTreeSet<&str> = results
+        .iter()
+        .map(|r| r.id.split_once(':').unwrap().0)
+        .collect();
+    assert_eq!(sequences.len(), 21);
+    for r in &results {
+        let asm = e.get(r.index).unwrap();
+        let kinds = asm.joint_kinds();
+        let expected = catalog_mass(&r.id, &kinds);
+        assert!(
+            (r.mass_kg - expected).abs() < 1e-9,
+            "{}: {} vs {expected}",
+            r.id,
+            r.mass_kg
+        );
+        let tubes = r.id.matches("tube_").count();
+        assert_eq!(r.modules, 2 + 6 + tubes, "{}", r.id);
+    }
+    let accepted: Vec<u64> = results
+        .iter()
+        .filter(|r| r.verdict == mrr_screening::Verdict::Accept)
+        .map(|r| r.index)
+        .collect();
+    let accepted_sequences: std::collections::BTreeSet<&str> = results
+        .iter()
+        .filter(|r| r.verdict == mrr_screening::Verdict::Accept)
+        .map(|r| r.id.split_once(':').unwrap().0)
+        .collect();
+    assert!(accepted_sequences.len() >= 2, "{accepted_sequences:?}");
+    let ranking = mrr_screening::rank_accepted(&results, &mrr_screening::Weights::default());
+    let mut ranked: Vec<u64> = ranking.ranked.iter().map(|r| r.index).collect();
+    ranked.sort_unstable();
+    let mut want = accepted.clone();
+    want.sort_unstable();
+    assert_eq!(ranked, want, "the ranking holds exactly the accepted");
+    // Weighing mass alone orders them by mass, lightest first.
+    let by_mass = mrr_screening::rank_accepted(
+        &results,
+        &mrr_screening::Weights {
+            mass: 1.0,
+            modules: 0.0,
+            torque: 0.0,
+            manipulability: 0.0,
+            reach: 0.0,
+        },
+    );
+    let mass_of = |i: u64| results.iter().find(|r| r.index == i).unwrap().mass_kg;
+    let masses: Vec<f64> = by_mass.ranked.iter().map(|r| mass_of(r.index)).collect();
+    assert!(masses.windows(2).all(|w| w[0] <= w[1]), "{masses:?}");
+}
