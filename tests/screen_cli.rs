@@ -643,3 +643,35 @@ fn a_tasks_bases_and_payload_are_screened() {
     assert_eq!(light["torque"]["payload_kg"], 0.0);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `--out F.jsonl` writes what standard output would; other endings are
+/// refused before any screening, and `.parquet` in a build without the
+/// feature says how to get it.
+#[test]
+fn shard_out_writes_json_lines_and_refuses_what_it_cannot_write() {
+    let dir = tmp("out");
+    let base = ["screen", "--samples", "16", "--shard", "1/8"];
+    let (code, stdout_rows, err) = mrr(&base);
+    assert_eq!(code, 0, "{err}");
+    let f = dir.join("s.jsonl");
+    let fs = f.display().to_string();
+    let (code, out, err) = mrr(&[&base[..], &["--out", &fs]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(out.is_empty());
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), stdout_rows);
+    // Each row carries its own verdict and its class key.
+    let row: Value = serde_json::from_str(stdout_rows.lines().nth(1).unwrap()).unwrap();
+    assert!(["accept", "reject"].contains(&row["verdict"].as_str().unwrap()));
+    assert_eq!(row["class_key"].as_str().unwrap().len(), 16 * (4 * 3 + 24));
+    let (code, _, err) = mrr(&[&base[..], &["--out", "x.csv"]].concat());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("must end in `.parquet` or `.jsonl`"), "{err}");
+    let (code, _, err) = mrr(&["screen", "--out", "x.jsonl"]);
+    assert_eq!(code, 2, "--out needs --shard: {err}");
+    if !cfg!(feature = "parquet") {
+        let (code, _, err) = mrr(&[&base[..], &["--out", "x.parquet"]].concat());
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("--features parquet"), "{err}");
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -55,7 +55,8 @@ pub struct ScreenOpts {
     /// a warning.
     #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     pub payload: Option<f64>,
-    /// Process only the K-th of N index ranges and write JSON lines.
+    /// Process only the K-th of N index ranges and write JSON lines (to
+    /// standard output, or to --out).
     /// `auto` takes K and N from a Slurm job array (SLURM_ARRAY_TASK_ID,
     /// _MIN, _MAX or _COUNT) or a Kubernetes Indexed Job
     /// (JOB_COMPLETION_INDEX, with --shards N).
@@ -65,6 +66,11 @@ pub struct ScreenOpts {
     /// completions; with Slurm, checked against the array).
     #[arg(long, value_name = "N", requires = "shard")]
     pub shards: Option<u64>,
+    /// Write the shard to FILE: Parquet when it ends in `.parquet` (a build
+    /// with the cargo feature `parquet`), JSON lines when it ends in
+    /// `.jsonl`.
+    #[arg(long, value_name = "FILE", requires = "shard")]
+    pub out: Option<PathBuf>,
     /// Random samples of the coarse stage, which decides each assembly's
     /// generic task rank first; only those that reach it get the full
     /// sample, collision, task and torque treatment (0: all of them; off
@@ -106,9 +112,9 @@ impl TaskRows {
 
 #[derive(Debug, Subcommand)]
 pub enum ScreenSub {
-    /// Join the JSON-lines outputs of `--shard` runs into one result.
+    /// Join the outputs of `--shard` runs into one result.
     Merge {
-        /// Shard files, in any order.
+        /// Shard files, in any order: Parquet (`.parquet`) or JSON lines.
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -219,6 +225,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         return merge(g, &a.opts, files);
     }
     let o = &a.opts;
+    let out = o.out.as_deref().map(ShardOut::of).transpose()?;
     let e = Enumeration::new(cat, &o.layout)?;
     let mut st = settings(o);
     st.count = e.len();
@@ -252,7 +259,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         b.finish_and_clear();
     }
     if let Some(s) = &shard {
-        return write_shard(s, st, &results);
+        return write_shard(s, st, &results, out.as_ref());
     }
     finish(g, st, results, ranking(o), |doc| match &o.report {
         Some(dir) => write_report(&e, dir, &cfg.task_points, doc),
@@ -260,19 +267,108 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     })
 }
 
-/// A shard's JSON lines on standard output: its header, then its results.
-fn write_shard(s: &Shard, settings: Settings, results: &[AssemblyResult]) -> Result<(), Failure> {
+/// Where `--out` writes a shard, by the file's ending; refused up front
+/// when the ending is neither, or Parquet was left out of this build.
+enum ShardOut {
+    JsonLines(PathBuf),
+    Parquet(PathBuf),
+}
+
+impl ShardOut {
+    fn of(path: &Path) -> Result<ShardOut, Failure> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("jsonl") => Ok(ShardOut::JsonLines(path.to_owned())),
+            Some("parquet") if cfg!(feature = "parquet") => Ok(ShardOut::Parquet(path.to_owned())),
+            Some("parquet") => Err(anyhow!(
+                "--out {}: this mrr was built without Parquet; build it with `--features parquet`, or write `.jsonl`",
+                path.display()
+            )
+            .into()),
+            _ => Err(anyhow!(
+                "--out {}: the file must end in `.parquet` or `.jsonl`",
+                path.display()
+            )
+            .into()),
+        }
+    }
+}
+
+/// A shard: its header, then its results, as JSON lines on standard output
+/// or in a file, or as Parquet. Each row's `verdict` is its own, before
+/// duplicates, and it carries its `class_key`.
+fn write_shard(
+    s: &Shard,
+    settings: Settings,
+    results: &[AssemblyResult],
+    out: Option<&ShardOut>,
+) -> Result<(), Failure> {
     let header = Header {
         shard: s.to_string(),
         settings,
     };
-    let mut out = serde_json::to_string(&header).map_err(Failure::internal)?;
-    out.push('\n');
-    for r in results {
-        out.push_str(&serde_json::to_string(r).map_err(Failure::internal)?);
-        out.push('\n');
+    let rows: Vec<AssemblyResult> = results
+        .iter()
+        .map(|r| AssemblyResult {
+            verdict: mrr_screening::shard_verdict(r),
+            ..r.clone()
+        })
+        .collect();
+    if let Some(ShardOut::Parquet(path)) = out {
+        return write_parquet(path, &header, &rows);
     }
-    stdout(&out)
+    #[derive(serde::Serialize)]
+    struct Row<'a> {
+        #[serde(flatten)]
+        result: &'a AssemblyResult,
+        class_key: String,
+    }
+    let mut text = serde_json::to_string(&header).map_err(Failure::internal)?;
+    text.push('\n');
+    for r in &rows {
+        let row = Row {
+            result: r,
+            class_key: mrr_screening::class_key(r),
+        };
+        text.push_str(&serde_json::to_string(&row).map_err(Failure::internal)?);
+        text.push('\n');
+    }
+    match out {
+        Some(ShardOut::JsonLines(path)) => write_file(path, &text),
+        _ => stdout(&text),
+    }
+}
+
+#[cfg(feature = "parquet")]
+fn write_parquet(path: &Path, header: &Header, rows: &[AssemblyResult]) -> Result<(), Failure> {
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    mrr_screening::parquet::write(std::io::BufWriter::new(file), header, rows)
+        .with_context(|| format!("cannot write `{}`", path.display()))
+        .map_err(Failure::internal)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(path: &Path, _: &Header, _: &[AssemblyResult]) -> Result<(), Failure> {
+    // ShardOut::of has refused it already; this is the same answer.
+    ShardOut::of(path).map(|_| ())
+}
+
+#[cfg(feature = "parquet")]
+fn read_parquet(f: &Path) -> Result<ShardFile, Failure> {
+    let file = std::fs::File::open(f).with_context(|| format!("cannot read `{}`", f.display()))?;
+    Ok(mrr_screening::parquet::read(
+        &f.display().to_string(),
+        file,
+    )?)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn read_parquet(f: &Path) -> Result<ShardFile, Failure> {
+    Err(anyhow!(
+        "{}: this mrr was built without Parquet; build it with `--features parquet`",
+        f.display()
+    )
+    .into())
 }
 
 /// Classify, rank when asked, let `before` use the complete document (the
@@ -294,8 +390,12 @@ fn finish(
     emit(g.format, &doc)
 }
 
-/// Read one shard file: its header line and one result per line.
+/// Read one shard file: Parquet, or JSON lines (its header line and one
+/// result per line).
 fn read_shard(f: &Path) -> Result<ShardFile, Failure> {
+    if f.extension().and_then(|e| e.to_str()) == Some("parquet") {
+        return read_parquet(f);
+    }
     let text = read_text(f)?;
     let name = f.display().to_string();
     let mut lines = text

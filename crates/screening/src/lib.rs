@@ -22,6 +22,8 @@
 //! ```
 
 mod collide;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod rank;
 mod run;
 pub mod shard;
@@ -1208,6 +1210,32 @@ fn reach_task(
 }
 
 /// The key of a result's kinematics: DH rows, base and tool, rounded to 1e-6.
+/// The DH class key of a result as fixed-width text: each entry of its DH
+/// table, base and tool transforms in micrometres or microradians (as
+/// [`classify`] compares them), as 16 hex digits of its 64-bit two's
+/// complement. Equal keys, one class; every result of a layout has the
+/// same width, 16 x (4 n + 24) digits for n joints (the base and tool
+/// transforms are 3 x 4 each).
+pub fn class_key(r: &AssemblyResult) -> String {
+    use std::fmt::Write;
+    let key = dh_key(r);
+    let mut s = String::with_capacity(16 * key.len());
+    for k in key {
+        let _ = write!(s, "{:016x}", k as u64);
+    }
+    s
+}
+
+/// The verdict of a result on its own, before duplicates (which need
+/// every other result): what a shard row carries.
+pub fn shard_verdict(r: &AssemblyResult) -> Verdict {
+    if judge(r).0 {
+        Verdict::Reject
+    } else {
+        Verdict::Accept
+    }
+}
+
 fn dh_key(r: &AssemblyResult) -> Vec<i64> {
     let q = |x: f64| (x * 1e6).round() as i64;
     r.dh.iter()
