@@ -58,6 +58,20 @@ fn parquet_shards_merge_to_the_unsharded_run() {
     assert_eq!(merge(&pq), whole, "Parquet shards, in any order");
     let jl = shards(&dir, 3, "jsonl");
     assert_eq!(merge(&jl), whole, "JSON-lines shards");
+    // Streamed, the Parquet rows come out as the whole run's assemblies.
+    let mut args = vec!["screen", "merge", "--lines"];
+    args.extend(pq.iter().map(String::as_str));
+    let (code, lines, err) = mrr(&args);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let w: Value = serde_json::from_str(&whole).unwrap();
+    assert_eq!(
+        &lines[1..lines.len() - 1],
+        w["assemblies"].as_array().unwrap().as_slice()
+    );
     // A missing shard is an error.
     let (code, _, err) = mrr(&["screen", "merge", &pq[0], &pq[1]]);
     assert_eq!(code, 2, "{err}");

@@ -98,6 +98,48 @@ fn merged_shards_equal_one_unsharded_run_byte_for_byte() {
     let (code, _, err) = mrr(&["screen", "merge", &files[0], &files[1]]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("missing") || err.contains("of 64"), "{err}");
+    // Streamed, the same assemblies come one per line, and the classes'
+    // sizes and the ranking are the whole run's.
+    let (code, ranked, err) = mrr(&[&common[..], &["--rank"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let ranked: Value = serde_json::from_str(&ranked).unwrap();
+    let mut args = vec!["screen", "merge", "--lines", "--rank"];
+    args.extend(files.iter().map(String::as_str));
+    let (code, lines, err) = mrr(&args);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let w: Value = serde_json::from_str(&whole).unwrap();
+    assert_eq!(lines.len(), 1 + 64 + 1);
+    assert_eq!(lines[0]["settings"], w["settings"]);
+    assert_eq!(
+        &lines[1..65],
+        w["assemblies"].as_array().unwrap().as_slice()
+    );
+    let sizes: Vec<(Value, usize)> = w["classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].clone(), c["members"].as_array().unwrap().len()))
+        .collect();
+    let streamed: Vec<(Value, usize)> = lines[65]["classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].clone(), c["size"].as_u64().unwrap() as usize))
+        .collect();
+    assert_eq!(streamed, sizes);
+    assert_eq!(lines[65]["ranking"], ranked["ranking"]);
+    // A gap is an error after the lines before it: exit 2, not a short
+    // result.
+    let (code, _, err) = mrr(&["screen", "merge", "--lines", &files[0], &files[2]]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("missing"), "{err}");
+    let (code, _, err) = mrr(&["screen", "merge", "--lines", &files[0], &files[0]]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("appears twice"), "{err}");
     std::fs::remove_dir_all(dir).ok();
 }
 

@@ -117,6 +117,19 @@ pub enum ScreenSub {
         /// Shard files, in any order: Parquet (`.parquet`) or JSON lines.
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// Stream: JSON lines as the shards are read, in index order: a
+        /// header `{"layout", "samples", "settings"}`, one classified
+        /// assembly per line, then `{"classes": [{"name", "size"}],
+        /// "ranking"}`. Memory grows with the classes and the accepted
+        /// assemblies, not with all of them (--format does not apply).
+        #[arg(long)]
+        lines: bool,
+        /// Rank the accepted assemblies (as `screen --rank`).
+        #[arg(long)]
+        rank: bool,
+        /// The ranking's weights (as `screen --weights`).
+        #[arg(long, value_name = "NAME=W,...", requires = "rank")]
+        weights: Option<Weights>,
     },
 }
 
@@ -221,8 +234,19 @@ fn progress(len: u64) -> Option<indicatif::ProgressBar> {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    if let Some(ScreenSub::Merge { files }) = &a.sub {
-        return merge(g, &a.opts, files);
+    if let Some(ScreenSub::Merge {
+        files,
+        lines,
+        rank,
+        weights,
+    }) = &a.sub
+    {
+        let rank = rank.then(|| weights.unwrap_or_default());
+        return if *lines {
+            merge_lines(rank, files)
+        } else {
+            merge(g, rank, files)
+        };
     }
     let o = &a.opts;
     let out = o.out.as_deref().map(ShardOut::of).transpose()?;
@@ -426,13 +450,141 @@ fn ranking(o: &ScreenOpts) -> Option<Weights> {
     o.rank.then(|| o.weights.unwrap_or_default())
 }
 
-fn merge(g: &Global, o: &ScreenOpts, files: &[PathBuf]) -> Result<(), Failure> {
+/// A shard's results as they are read.
+type Rows = Box<dyn Iterator<Item = Result<AssemblyResult, Failure>>>;
+
+/// Open one shard file without reading its results: its header and an
+/// iterator over them (JSON lines one line at a time, Parquet one row
+/// group at a time).
+fn open_shard(f: &Path) -> Result<(Header, Rows), Failure> {
+    let name = f.display().to_string();
+    let file = std::fs::File::open(f).with_context(|| format!("cannot read `{name}`"))?;
+    if f.extension().and_then(|e| e.to_str()) == Some("parquet") {
+        return open_parquet(&name, file);
+    }
+    use std::io::BufRead as _;
+    let mut lines = std::io::BufReader::new(file)
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.as_ref().map_or(true, |l| !l.trim().is_empty()));
+    let head = match lines.next() {
+        Some((_, l)) => l.with_context(|| format!("cannot read `{name}`"))?,
+        None => return Err(anyhow!("{name}:1: empty shard file").into()),
+    };
+    let header: Header =
+        serde_json::from_str(&head).with_context(|| format!("{name}:1: not a shard header"))?;
+    let rows = lines.map(move |(i, l)| -> Result<AssemblyResult, Failure> {
+        let l = l.with_context(|| format!("cannot read `{name}`"))?;
+        Ok(serde_json::from_str(&l)
+            .with_context(|| format!("{name}:{}: not an assembly result", i + 1))?)
+    });
+    Ok((header, Box::new(rows)))
+}
+
+#[cfg(feature = "parquet")]
+fn open_parquet(name: &str, file: std::fs::File) -> Result<(Header, Rows), Failure> {
+    let (header, rows) = mrr_screening::parquet::open(name, file)?;
+    Ok((header, Box::new(rows.map(|r| r.map_err(Failure::from)))))
+}
+
+#[cfg(not(feature = "parquet"))]
+fn open_parquet(name: &str, _: std::fs::File) -> Result<(Header, Rows), Failure> {
+    Err(
+        anyhow!("{name}: this mrr was built without Parquet; build it with `--features parquet`")
+            .into(),
+    )
+}
+
+/// `screen merge --lines`: the shards streamed in index order through a
+/// [`mrr_screening::shard::Merger`], each result written as it comes.
+fn merge_lines(rank: Option<Weights>, files: &[PathBuf]) -> Result<(), Failure> {
+    use mrr_screening::shard::{MergeError, Merger};
+    use std::io::Write as _;
+    let mut opened = Vec::with_capacity(files.len());
+    for f in files {
+        let (header, rows) = open_shard(f)?;
+        opened.push((f.display().to_string(), header, rows));
+    }
+    let Some(first) = opened.first() else {
+        return Err(MergeError::NoFiles.into());
+    };
+    let settings = first.1.settings.clone();
+    for (name, h, _) in &opened {
+        if h.settings != settings {
+            return Err(MergeError::Settings {
+                file: name.clone(),
+                shard: h.shard.clone(),
+            }
+            .into());
+        }
+    }
+    // In the order of the ranges the headers name; the merger checks the
+    // indices themselves.
+    let start = |h: &Header| -> u64 {
+        h.shard
+            .parse::<Shard>()
+            .map_or(0, |s| s.range(settings.count).start)
+    };
+    opened.sort_by_key(|(_, h, _)| start(h));
+    let mut merger = Merger::new(settings.clone(), rank.is_some());
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut line = |v: &dyn erased::Line| -> Result<(), Failure> {
+        let text = v.json().map_err(Failure::internal)?;
+        match writeln!(out, "{text}") {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure::internal(
+                anyhow::Error::new(e).context("cannot write to standard output"),
+            )),
+            _ => Ok(()),
+        }
+    };
+    line(&serde_json::json!({
+        "layout": settings.layout,
+        "samples": settings.samples,
+        "settings": settings,
+    }))?;
+    for (_, _, rows) in opened {
+        for r in rows {
+            let mut r = merger.push(r?)?;
+            r.samples.clear();
+            line(&r)?;
+        }
+    }
+    let merged = merger.finish()?;
+    let ranking = rank.map(|w| mrr_screening::rank_accepted(&merged.accepted, &w));
+    let mut tail = serde_json::json!({ "classes": merged.classes });
+    if let Some(r) = ranking {
+        tail["ranking"] = serde_json::to_value(r).map_err(Failure::internal)?;
+    }
+    line(&tail)?;
+    match out.flush() {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure::internal(
+            anyhow::Error::new(e).context("cannot write to standard output"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Lines of `merge_lines`: anything serializable, behind one object-safe
+/// trait so that one closure writes them all.
+mod erased {
+    pub trait Line {
+        fn json(&self) -> serde_json::Result<String>;
+    }
+    impl<T: serde::Serialize> Line for T {
+        fn json(&self) -> serde_json::Result<String> {
+            serde_json::to_string(self)
+        }
+    }
+}
+
+fn merge(g: &Global, rank: Option<Weights>, files: &[PathBuf]) -> Result<(), Failure> {
     let shards = files
         .iter()
         .map(|f| read_shard(f))
         .collect::<Result<Vec<_>, _>>()?;
     let (st, results) = mrr_screening::shard::merge(shards)?;
-    finish(g, st, results, ranking(o), |_| Ok(()))
+    finish(g, st, results, rank, |_| Ok(()))
 }
 
 fn write_report(

@@ -1383,19 +1383,41 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
 /// must be in index order; the outcome depends on nothing else, so merged
 /// shards classify exactly as one run.
 pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
-    let mut by_key: BTreeMap<Vec<i64>, usize> = BTreeMap::new();
+    let mut c = Classifier::default();
     let mut classes: Vec<Class> = Vec::new();
     for r in results.iter_mut() {
-        let key = dh_key(r);
-        let c = *by_key.entry(key).or_insert_with(|| {
+        let k = c.assign(r);
+        if k == classes.len() {
             classes.push(Class {
                 name: r.id.clone(),
                 members: Vec::new(),
             });
-            classes.len() - 1
-        });
-        classes[c].members.push(r.id.clone());
-        r.equivalence_class = classes[c].name.clone();
+        }
+        classes[k].members.push(r.id.clone());
+    }
+    classes
+}
+
+/// Classification one result at a time, in index order: what [`classify`]
+/// does, holding only one key and name per class, so that a merge of
+/// shards can stream.
+#[derive(Debug, Default)]
+pub(crate) struct Classifier {
+    by_key: BTreeMap<Vec<i64>, usize>,
+    names: Vec<String>,
+}
+
+impl Classifier {
+    /// Give `r` its class, verdict, reasons and warnings; its class's
+    /// number (a new class gets the next one, named after `r`).
+    pub(crate) fn assign(&mut self, r: &mut AssemblyResult) -> usize {
+        let key = dh_key(r);
+        let next = self.names.len();
+        let c = *self.by_key.entry(key).or_insert(next);
+        if c == next {
+            self.names.push(r.id.clone());
+        }
+        r.equivalence_class = self.names[c].clone();
         let (reject, mut reasons, warnings) = judge(r);
         r.warnings = warnings;
         let duplicate = r.equivalence_class != r.id;
@@ -1410,8 +1432,13 @@ pub fn classify(results: &mut [AssemblyResult]) -> Vec<Class> {
             Verdict::Accept
         };
         r.reasons = reasons;
+        c
     }
-    classes
+
+    /// The classes' names, by number.
+    pub(crate) fn names(&self) -> &[String] {
+        &self.names
+    }
 }
 
 /// Screen the assemblies `range` of a layout in parallel (rayon), calling

@@ -229,16 +229,49 @@ fn write_rows<W: Write + Send>(
 
 /// Read one shard written by [`write`]; `name` is for messages.
 pub fn read<R: ChunkReader + 'static>(name: &str, input: R) -> Result<ShardFile, Error> {
-    read_rows(name, input).map_err(|e| match e {
+    let (header, rows) = open(name, input)?;
+    Ok(ShardFile {
+        name: name.to_owned(),
+        header,
+        results: rows.collect::<Result<_, _>>()?,
+    })
+}
+
+/// A shard's rows, read one row group at a time.
+pub type Rows = Box<dyn Iterator<Item = Result<AssemblyResult, Error>>>;
+
+/// Open one shard written by [`write`]: its header, and its results as
+/// they are read, one row group in memory at a time.
+pub fn open<R: ChunkReader + 'static>(name: &str, input: R) -> Result<(Header, Rows), Error> {
+    let named = |e: Failed| match e {
         Failed::Parquet(source) => Error::Parquet {
             name: name.to_owned(),
             source,
         },
         Failed::Other(e) => e,
-    })
+    };
+    let (header, reader, record) = open_reader(name, input).map_err(named)?;
+    let name = name.to_owned();
+    let rows = parquet::record::reader::RowIter::from_file_into(Box::new(reader))
+        .enumerate()
+        .map(move |(i, row)| {
+            let json = row
+                .and_then(|row| row.get_string(record).cloned())
+                .map_err(|source| Error::Parquet {
+                    name: format!("{name}: row {}", i + 1),
+                    source,
+                })?;
+            serde_json::from_str(&json).map_err(|e| Error::Json {
+                what: format!("{name}: row {}'s record", i + 1),
+                why: e.to_string(),
+            })
+        });
+    Ok((header, Box::new(rows)))
 }
 
-fn read_rows<R: ChunkReader + 'static>(name: &str, input: R) -> Result<ShardFile, Failed> {
+type Opened<R> = (Header, SerializedFileReader<R>, usize);
+
+fn open_reader<R: ChunkReader + 'static>(name: &str, input: R) -> Result<Opened<R>, Failed> {
     let reader = SerializedFileReader::new(input)?;
     let meta = reader.metadata().file_metadata();
     let head = meta
@@ -260,19 +293,5 @@ fn read_rows<R: ChunkReader + 'static>(name: &str, input: R) -> Result<ShardFile
         .iter()
         .position(|c| c.name() == "record")
         .ok_or_else(|| Error::NotAShard(format!("{name}: no `record` column")))?;
-    let mut results = Vec::with_capacity(meta.num_rows().max(0) as usize);
-    for (i, row) in reader.get_row_iter(None)?.enumerate() {
-        let row = row?;
-        let json = row.get_string(record)?;
-        let r: AssemblyResult = serde_json::from_str(json).map_err(|e| Error::Json {
-            what: format!("{name}: row {}'s record", i + 1),
-            why: e.to_string(),
-        })?;
-        results.push(r);
-    }
-    Ok(ShardFile {
-        name: name.to_owned(),
-        header,
-        results,
-    })
+    Ok((header, reader, record))
 }

@@ -322,6 +322,126 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(Settings, Vec<AssemblyResult>), M
     Ok((st, results))
 }
 
+/// One class of a streamed merge: its name (the id of its first member)
+/// and how many assemblies it holds.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClassSize {
+    /// The id of its first member (lowest index).
+    pub name: String,
+    /// Members.
+    pub size: usize,
+}
+
+/// A merge of shards that streams: results go in one at a time in index
+/// order ([`Merger::push`]) and come out classified, as [`merge`] and
+/// [`crate::classify`] would give them. It holds one key, name and count
+/// per class, the index ranges missing so far, and the accepted results
+/// (for the ranking, without their samples): its memory grows with the
+/// classes and the accepted, not with the assemblies.
+#[derive(Debug)]
+pub struct Merger {
+    settings: Settings,
+    next: u64,
+    held: usize,
+    missing: Vec<Range<u64>>,
+    classes: crate::Classifier,
+    sizes: Vec<usize>,
+    keep_accepted: bool,
+    accepted: Vec<AssemblyResult>,
+}
+
+/// What a streamed merge ends with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Merged {
+    /// The classes, in order of their first member.
+    pub classes: Vec<ClassSize>,
+    /// The accepted results, in index order, without their samples (none
+    /// unless kept).
+    pub accepted: Vec<AssemblyResult>,
+}
+
+impl Merger {
+    /// A merge of shards screened with `settings`; `keep_accepted` keeps
+    /// the accepted results for a ranking.
+    pub fn new(settings: Settings, keep_accepted: bool) -> Merger {
+        Merger {
+            keep_accepted,
+            settings,
+            next: 0,
+            held: 0,
+            missing: Vec::new(),
+            classes: crate::Classifier::default(),
+            sizes: Vec::new(),
+            accepted: Vec::new(),
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The next result, with an index above the last one's; it comes back
+    /// classified. An index at or below the last is an assembly twice (or
+    /// shards out of order), one past the layout is another layout's; a
+    /// gap is held as missing and reported by [`Merger::finish`].
+    pub fn push(&mut self, mut r: AssemblyResult) -> Result<AssemblyResult, MergeError> {
+        if r.index < self.next {
+            return Err(MergeError::Twice { index: r.index });
+        }
+        if r.index >= self.settings.count {
+            return Err(MergeError::Beyond {
+                index: r.index,
+                count: self.settings.count,
+            });
+        }
+        if r.index > self.next {
+            self.missing.push(self.next..r.index);
+        }
+        self.next = r.index + 1;
+        self.held += 1;
+        let c = self.classes.assign(&mut r);
+        if c == self.sizes.len() {
+            self.sizes.push(0);
+        }
+        self.sizes[c] += 1;
+        if self.keep_accepted && r.verdict == crate::Verdict::Accept {
+            let mut kept = r.clone();
+            kept.samples.clear();
+            self.accepted.push(kept);
+        }
+        Ok(r)
+    }
+
+    /// The classes and the accepted, or the index ranges no shard held.
+    pub fn finish(mut self) -> Result<Merged, MergeError> {
+        if self.next < self.settings.count {
+            self.missing.push(self.next..self.settings.count);
+        }
+        if !self.missing.is_empty() {
+            return Err(MergeError::Missing {
+                held: self.held,
+                count: self.settings.count,
+                missing: self.missing,
+            });
+        }
+        let classes = self
+            .classes
+            .names()
+            .iter()
+            .zip(&self.sizes)
+            .map(|(name, &size)| ClassSize {
+                name: name.clone(),
+                size,
+            })
+            .collect();
+        Ok(Merged {
+            classes,
+            accepted: self.accepted,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
