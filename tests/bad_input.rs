@@ -103,6 +103,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "must be positive, is 0",
     ),
     (
+        "task_point_axis_not_unit",
+        94,
+        "tasks.reach.points[0].axis",
+        "is not a unit vector",
+    ),
+    (
         "rule_chooses_a_tube_as_joint",
         73,
         "layouts.two.joints.from[1]",

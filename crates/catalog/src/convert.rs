@@ -872,9 +872,28 @@ impl Ctx<'_> {
             .points
             .iter()
             .enumerate()
-            .map(|(i, p)| TaskPoint {
-                name: p.name.clone(),
-                position: self.vec3(&format!("{f}.points[{i}].position_mm"), p.position_mm, MM),
+            .map(|(i, p)| {
+                let g = format!("{f}.points[{i}]");
+                let tolerance = p
+                    .tolerance
+                    .as_ref()
+                    .map_or(Tolerance::DEFAULT, |t| Tolerance {
+                        position: self.positive(
+                            &format!("{g}.tolerance.position_mm"),
+                            t.position_mm,
+                            MM,
+                        ),
+                        angle: t.angle_deg.map_or(Tolerance::DEFAULT.angle, |a| {
+                            self.positive(&format!("{g}.tolerance.angle_deg"), a, 1.0)
+                                .to_radians()
+                        }),
+                    });
+                TaskPoint {
+                    name: p.name.clone(),
+                    position: self.vec3(&format!("{g}.position_mm"), p.position_mm, MM),
+                    axis: p.axis.map(|a| self.unit(&format!("{g}.axis"), a)),
+                    tolerance,
+                }
             })
             .collect();
         let payload_kg = t

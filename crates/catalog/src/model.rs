@@ -512,6 +512,30 @@ pub struct TaskPoint {
     /// Position in the task's frame (the robot's root frame when the task
     /// names no bases), m.
     pub position: Vector3<f64>,
+    /// The direction the tool's z axis must point in, a unit vector in the
+    /// task's frame (a screw's axis, into the screw); `None`: any
+    /// orientation. The turn about it is free.
+    pub axis: Option<Vector3<f64>>,
+    /// How near the tool must come.
+    pub tolerance: Tolerance,
+}
+
+/// How near a task point the tool must come.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Distance of the tool centre point from the point, m.
+    pub position: f64,
+    /// Angle of the tool's z axis from the point's axis, rad.
+    pub angle: f64,
+}
+
+impl Tolerance {
+    /// What a point that gives none gets: 0.01 mm and 0.001 deg, the
+    /// inverse kinematics' own convergence.
+    pub const DEFAULT: Tolerance = Tolerance {
+        position: 1e-5,
+        angle: 1.745_329_251_994_33e-5,
+    };
 }
 
 /// A place the robot's base flange may be mounted: its frame in the

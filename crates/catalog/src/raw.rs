@@ -278,4 +278,16 @@ pub struct TaskBase {
 pub struct TaskPoint {
     pub name: String,
     pub position_mm: [f64; 3],
+    #[serde(default)]
+    pub axis: Option<[f64; 3]>,
+    #[serde(default)]
+    pub tolerance: Option<Tolerance>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    pub position_mm: f64,
+    #[serde(default)]
+    pub angle_deg: Option<f64>,
 }

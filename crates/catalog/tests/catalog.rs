@@ -336,3 +336,35 @@ fn task_obstacles_are_read_and_checked() {
             && x.source.line == 4
     }));
 }
+
+/// A task point's tool axis and tolerance: millimetres and degrees in, SI
+/// out, the defaults where none is given; an axis that is not a unit
+/// vector and a tolerance that is not positive reported together.
+#[test]
+fn task_point_axes_and_tolerances_are_read_and_checked() {
+    let task = "tasks:\n  reach:\n    points:\n      - {name: p, position_mm: [300, 0, 200], axis: [0, 0, -1], tolerance: {position_mm: 0.5, angle_deg: 2}}\n      - {name: q, position_mm: [300, 0, 200]}\n";
+    let cat = with_tasks(task).unwrap();
+    let pts = &cat.tasks["reach"].points;
+    assert_eq!(pts[0].axis, Some(nalgebra::Vector3::new(0.0, 0.0, -1.0)));
+    assert!((pts[0].tolerance.position - 5e-4).abs() < 1e-15);
+    assert!((pts[0].tolerance.angle - 2f64.to_radians()).abs() < 1e-15);
+    assert_eq!(pts[1].axis, None);
+    assert_eq!(pts[1].tolerance, mrr_catalog::Tolerance::DEFAULT);
+    let bad = "tasks:\n  reach:\n    points:\n      - {name: p, position_mm: [300, 0, 200], axis: [0, 0, -2], tolerance: {position_mm: 0, angle_deg: 2}}\n";
+    let err = with_tasks(bad).unwrap_err().to_string();
+    assert!(err.contains("tasks.reach.points[0].axis"), "{err}");
+    assert!(err.contains("is not a unit vector"), "{err}");
+    assert!(
+        err.contains("tasks.reach.points[0].tolerance.position_mm"),
+        "{err}"
+    );
+    // The shipped tasks: back-seat's screws by position, back-seat-driven's
+    // from above.
+    let shipped = mrr_catalog::embedded().unwrap();
+    for p in &shipped.tasks["back-seat"].points {
+        assert_eq!((p.axis, p.tolerance.position), (None, 5e-4));
+    }
+    for p in &shipped.tasks["back-seat-driven"].points {
+        assert_eq!(p.axis, Some(-nalgebra::Vector3::z()));
+    }
+}

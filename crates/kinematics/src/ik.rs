@@ -208,6 +208,39 @@ impl Default for PoseIkOptions {
     }
 }
 
+/// What the solver holds the tool's orientation to.
+#[derive(Debug, Clone, Copy)]
+enum Orient<'a> {
+    /// Nothing: the position alone.
+    Free,
+    /// The whole frame.
+    Frame(&'a Matrix3<f64>),
+    /// The z axis along a unit vector, the turn about it free.
+    Axis(&'a Vector3<f64>),
+}
+
+/// The rotation vector that turns unit vector `z` onto unit vector `a` by
+/// the shortest way: `theta u` with `u` along `z x a` and `theta` their
+/// angle (by atan2, accurate at 0 and at pi). Opposite vectors take the
+/// turn about the axis of `z`'s smallest component, perpendicular to it.
+pub fn axis_turn(z: &Vector3<f64>, a: &Vector3<f64>) -> Vector3<f64> {
+    let c = z.cross(a);
+    let (s, cos) = (c.norm(), z.dot(a));
+    let theta = s.atan2(cos);
+    if s > 1e-12 {
+        c * (theta / s)
+    } else if cos > 0.0 {
+        // theta / sin(theta) -> 1.
+        c
+    } else {
+        let k = z.iamin();
+        let mut e = Vector3::zeros();
+        e[k] = 1.0;
+        let u = z.cross(&e).normalize();
+        u * theta
+    }
+}
+
 /// What an IK target asks for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IkTarget {
@@ -242,8 +275,33 @@ impl Model {
         jac: &mut Matrix6xX<f64>,
         opts: &PoseIkOptions,
     ) -> (f64, f64) {
-        self.solve(&target.pos, Some(&target.rot), seed, q, jac, opts);
+        self.solve(&target.pos, Orient::Frame(&target.rot), seed, q, jac, opts);
         crate::ik::pose_errors(&self.tool_pose(q), target)
+    }
+
+    /// Move `q` from `seed` toward joint values within limits whose tool
+    /// centre point is at `target` and whose tool z axis points along the
+    /// unit vector `axis`, the turn about it free (a screw's axis): damped
+    /// least squares on `[p_t - p; theta u]`, where `theta u` turns the tool
+    /// z axis onto `axis` by the shortest way, so it has no part along
+    /// the tool z axis and the least-norm step leaves that turn alone.
+    /// Returns the position error (m) and the angle between the axes
+    /// (rad). Allocates nothing.
+    pub fn ik_axis(
+        &self,
+        target: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        seed: &[f64],
+        q: &mut [f64],
+        jac: &mut Matrix6xX<f64>,
+        opts: &PoseIkOptions,
+    ) -> (f64, f64) {
+        self.solve(target, Orient::Axis(axis), seed, q, jac, opts);
+        let tool = self.tool_pose(q);
+        (
+            (tool.pos - target).norm(),
+            axis_turn(&tool.rot.column(2).into_owned(), axis).norm(),
+        )
     }
 
     /// The position-only form of [`Model::ik_pose`], with the same
@@ -256,14 +314,14 @@ impl Model {
         jac: &mut Matrix6xX<f64>,
         opts: &PoseIkOptions,
     ) -> f64 {
-        self.solve(target, None, seed, q, jac, opts);
+        self.solve(target, Orient::Free, seed, q, jac, opts);
         (self.tool_pose(q).pos - target).norm()
     }
 
     fn solve(
         &self,
         pos: &Vector3<f64>,
-        rot: Option<&Matrix3<f64>>,
+        orient: Orient<'_>,
         seed: &[f64],
         q: &mut [f64],
         jac: &mut Matrix6xX<f64>,
@@ -274,9 +332,11 @@ impl Model {
         for _ in 0..opts.max_iterations {
             let tool = self.jacobian(q, jac);
             let ep = pos - tool.pos;
-            let eo = rot.map_or_else(Vector3::zeros, |r| {
-                rotation_vector(&(r * tool.rot.transpose()))
-            });
+            let eo = match orient {
+                Orient::Free => Vector3::zeros(),
+                Orient::Frame(r) => rotation_vector(&(r * tool.rot.transpose())),
+                Orient::Axis(a) => axis_turn(&tool.rot.column(2).into_owned(), a),
+            };
             let err = ep.norm().max(eo.norm());
             if err < opts.tolerance {
                 return;
@@ -293,7 +353,7 @@ impl Model {
             // quadratic convergence near a solution.
             let lambda = opts.damping * err.min(1.0);
             let d = lambda * lambda + 1e-300;
-            let dq = if rot.is_some() {
+            let dq = if !matches!(orient, Orient::Free) {
                 let e = nalgebra::Vector6::new(ep.x, ep.y, ep.z, eo.x, eo.y, eo.z);
                 let jjt = &*jac * jac.transpose() + nalgebra::Matrix6::identity() * d;
                 let Some(chol) = nalgebra::Cholesky::new(jjt) else {

@@ -28,7 +28,8 @@ pub mod sample;
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;
 pub use ik::{
-    IkOptions, IkOutcome, IkSolution, IkStop, IkTarget, PoseIkOptions, pose_errors, rotation_vector,
+    IkOptions, IkOutcome, IkSolution, IkStop, IkTarget, PoseIkOptions, axis_turn, pose_errors,
+    rotation_vector,
 };
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;

@@ -379,3 +379,64 @@ fn full_pose_ik_finds_solutions_whose_fk_reproduces_random_reachable_targets() {
         );
     }
 }
+
+#[test]
+fn axis_turn_turns_one_unit_vector_onto_the_other_by_their_angle() {
+    use mrr_kinematics::axis_turn;
+    use nalgebra::{Rotation3, Vector3};
+    let dirs = [
+        Vector3::new(0.0, 0.0, 1.0),
+        Vector3::new(0.0, 0.0, -1.0),
+        Vector3::new(1.0, 2.0, -0.5).normalize(),
+        Vector3::new(-0.3, 0.1, 0.9).normalize(),
+        Vector3::new(1.0, 0.0, 0.0),
+    ];
+    for z in &dirs {
+        for a in &dirs {
+            let w = axis_turn(z, a);
+            // The rotation it names carries z onto a, through their angle.
+            let turned = Rotation3::new(w) * z;
+            assert!((turned - a).norm() < 1e-12, "{z:?} -> {a:?}: {turned:?}");
+            let angle = z.dot(a).clamp(-1.0, 1.0).acos();
+            assert!((w.norm() - angle).abs() < 1e-9);
+            // No part about z: the turn about the axis stays free.
+            assert!(w.dot(z).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn axis_ik_reaches_position_and_tool_axis_and_leaves_the_turn_free() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let m = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma6").unwrap()).unwrap();
+    let limits: Vec<(f64, f64)> = m.limits().collect();
+    let n = m.dof();
+    let (mut q, mut seed, mut sol) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut jac = nalgebra::Matrix6xX::zeros(n);
+    let opts = mrr_kinematics::PoseIkOptions::default();
+    let mut solved = 0;
+    for k in 0..12 {
+        mrr_kinematics::sample::joint_sample(20_000 + 41 * k, &limits, &mut q);
+        for (x, (lo, hi)) in q.iter_mut().zip(&limits) {
+            *x = 0.5 * (lo + hi) + 0.8 * (*x - 0.5 * (lo + hi));
+        }
+        let target = m.tool_pose(&q);
+        let axis = target.rot.column(2).into_owned();
+        for s in 0..8 {
+            mrr_kinematics::sample::joint_sample(3 + 7 * s, &limits, &mut seed);
+            let (pe, ae) = m.ik_axis(&target.pos, &axis, &seed, &mut sol, &mut jac, &opts);
+            if pe < 1e-9 && ae < 1e-9 {
+                // An independent check by the forward kinematics.
+                let got = m.tool_pose(&sol);
+                assert!((got.pos - target.pos).norm() < 1e-9);
+                assert!(got.rot.column(2).into_owned().dot(&axis) > 1.0 - 1e-15);
+                for (v, (lo, hi)) in sol.iter().zip(&limits) {
+                    assert!(lo <= v && v <= hi);
+                }
+                solved += 1;
+                break;
+            }
+        }
+    }
+    assert!(solved >= 10, "{solved} of 12 reachable axis targets solved");
+}

@@ -88,6 +88,13 @@ pub struct Config {
     /// Task points (name, position in the task's frame: the root frame
     /// when there are no bases).
     pub task_points: Vec<(String, Vector3<f64>)>,
+    /// Per task point, in the same order: the direction its tool z axis
+    /// must point in (a unit vector in the task's frame; `None`: any) and
+    /// how near the tool must come. Empty: every point position-only at
+    /// [`mrr_catalog::Tolerance::DEFAULT`]. The axis counts only with the
+    /// pose task rows: a 3-joint arm positions its tool, and the thesis's
+    /// end-point wrist orients it.
+    pub task_axes: Vec<PointGoal>,
     /// Candidate base mountings (name, the root frame in the task's frame,
     /// whose z = 0 is the floor), in order of preference; empty: the root
     /// frame is the task's frame.
@@ -131,6 +138,7 @@ impl Default for Config {
             margin: DEFAULT_MARGIN,
             range_step: 2f64.to_radians(),
             task_points: Vec::new(),
+            task_axes: Vec::new(),
             bases: Vec::new(),
             obstacles: Vec::new(),
             keep_samples: false,
@@ -218,6 +226,13 @@ pub struct PointResult {
     /// search prefers a solution that does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub within_rated: Option<bool>,
+    /// Distance of the tool centre point from the point at that solution, m.
+    #[serde(default)]
+    pub position_error_m: Option<f64>,
+    /// Angle of the tool z axis from the point's axis there, rad; `None`
+    /// when the point names no axis or the task rows are the position only.
+    #[serde(default)]
+    pub axis_error_rad: Option<f64>,
 }
 
 impl PointResult {
@@ -229,6 +244,8 @@ impl PointResult {
             manipulability: None,
             torque_nm: None,
             within_rated: None,
+            position_error_m: None,
+            axis_error_rad: None,
         }
     }
 }
@@ -996,6 +1013,17 @@ fn screen_at(
         .map(|(name, p)| (name.clone(), pose.rot.transpose() * (p - pose.pos)))
         .collect();
     let task = cfg.task.unwrap_or(Task::default_for(n));
+    // Their axes and tolerances, the axes in the root frame too.
+    let goals: Vec<PointGoal> = (0..task_points.len())
+        .map(|i| {
+            let (axis, tol) = cfg
+                .task_axes
+                .get(i)
+                .copied()
+                .unwrap_or((None, mrr_catalog::Tolerance::DEFAULT));
+            (axis.map(|a| pose.rot.transpose() * a), tol)
+        })
+        .collect();
     // The obstacles in the root frame.
     let to_root = pose.inverse();
     let obstacles: Vec<(mrr_kinematics::Shape, mrr_kinematics::Pose)> = cfg
@@ -1030,7 +1058,13 @@ fn screen_at(
     let g = rigid.gravity();
     rigid.set_gravity(pose.rot.transpose() * g);
     let torque = torque_sweep(model, &mut rigid, cfg);
-    let task_result = reach_task(model, collider.as_mut(), &mut rigid, &task_points, task);
+    let task_result = reach_task(
+        model,
+        collider.as_mut(),
+        &mut rigid,
+        (&task_points, &goals),
+        task,
+    );
     let samples = cfg.samples as f64;
     let mut axes = vec![(Vector3::zeros(), Vector3::z()); n];
     model.axes(&zero, &mut axes);
@@ -1122,20 +1156,22 @@ fn sweep(model: &Model, c: &mut Collider, joint: usize, end: f64, step: f64) -> 
     }
 }
 
+/// A task point's tool axis (root frame) and tolerance.
+pub type PointGoal = (Option<Vector3<f64>>, mrr_catalog::Tolerance);
+
+/// A task solution: q, manipulability, static torques, whether within the
+/// rated torques, and the (position, axis) errors.
+type Found = (Vec<f64>, f64, Vec<f64>, bool, (f64, Option<f64>));
+
 fn reach_task(
     model: &Model,
     mut collider: Option<&mut Collider>,
     rigid: &mut Rigid,
-    points: &[(String, Vector3<f64>)],
+    (points, goals): (&[(String, Vector3<f64>)], &[PointGoal]),
     task: Task,
 ) -> TaskResult {
     let n = model.dof();
     let limits: Vec<(f64, f64)> = model.limits().collect();
-    let opts = IkOptions {
-        tolerance: 1e-5,
-        max_iterations: 150,
-        damping: 1e-2,
-    };
     let (mut q, mut seed) = (vec![0.0; n], vec![0.0; n]);
     let mut tau = vec![0.0; n];
     let mut jac = Matrix6xX::zeros(n);
@@ -1152,10 +1188,22 @@ fn reach_task(
         .map(|w| (w[1].0 - w[0].0).norm())
         .sum::<f64>()
         + (tool0 - axes[n - 1].0).norm();
-    for (name, p) in points {
-        // (q, manipulability, static torques, within rated)
-        let mut found: Option<(Vec<f64>, f64, Vec<f64>, bool)> = None;
-        if (p - axes[0].0).norm() > bound + 1e-9 {
+    for ((name, p), (axis, tol)) in points.iter().zip(goals) {
+        // The axis counts with the pose rows only.
+        let axis = axis.filter(|_| task == Task::Pose);
+        let opts = IkOptions {
+            tolerance: tol.position.min(1e-5),
+            max_iterations: 150,
+            damping: 1e-2,
+        };
+        let axis_opts = mrr_kinematics::PoseIkOptions {
+            tolerance: tol.position.min(tol.angle).min(1e-9),
+            max_iterations: 150,
+            ..mrr_kinematics::PoseIkOptions::default()
+        };
+        // (q, manipulability, static torques, within rated, errors)
+        let mut found: Option<Found> = None;
+        if (p - axes[0].0).norm() > bound + tol.position + 1e-9 {
             out.push(PointResult::unreached(name));
             continue;
         }
@@ -1164,12 +1212,23 @@ fn reach_task(
         // rating, else the first solution.
         for s in 0..24 {
             joint_sample(s * 7 + 3, &limits, &mut seed);
-            if model
-                .ik_position(p, &seed, &mut q, &mut jac, &opts)
-                .reached()
-                && collider
-                    .as_deref_mut()
-                    .is_none_or(|c| c.check(model, &q).is_none())
+            let errors = match &axis {
+                None => {
+                    let r = model.ik_position(p, &seed, &mut q, &mut jac, &opts);
+                    let e = r.residual();
+                    (e <= tol.position).then_some((e, None))
+                }
+                Some(a) => {
+                    let (pe, ae) = model.ik_axis(p, a, &seed, &mut q, &mut jac, &axis_opts);
+                    (pe <= tol.position && ae <= tol.angle).then_some((pe, Some(ae)))
+                }
+            };
+            let Some(errors) = errors else {
+                continue;
+            };
+            if collider
+                .as_deref_mut()
+                .is_none_or(|c| c.check(model, &q).is_none())
             {
                 rigid.gravity_torques(&q, &mut tau);
                 let within = tau
@@ -1179,7 +1238,13 @@ fn reach_task(
                 if found.is_none() || within {
                     model.jacobian(&q, &mut jac);
                     singular_values(&jac, task, &mut sv);
-                    found = Some((q.clone(), sv.iter().product::<f64>(), tau.clone(), within));
+                    found = Some((
+                        q.clone(),
+                        sv.iter().product::<f64>(),
+                        tau.clone(),
+                        within,
+                        errors,
+                    ));
                 }
                 if within {
                     break;
@@ -1187,13 +1252,15 @@ fn reach_task(
             }
         }
         out.push(match found {
-            Some((q, w, t, within)) => PointResult {
+            Some((q, w, t, within, (pe, ae))) => PointResult {
                 name: name.clone(),
                 reachable: true,
                 q: Some(q),
                 manipulability: Some(w),
                 torque_nm: Some(t),
                 within_rated: Some(within),
+                position_error_m: Some(pe),
+                axis_error_rad: ae,
             },
             None => PointResult::unreached(name),
         });

@@ -85,6 +85,9 @@ impl Settings {
                 .map(|p| (p.name.clone(), p.position))
                 .collect()
         });
+        let task_axes = found.map_or_else(Vec::new, |t| {
+            t.points.iter().map(|p| (p.axis, p.tolerance)).collect()
+        });
         let bases = found.map_or_else(Vec::new, |t| {
             t.bases
                 .iter()
@@ -108,6 +111,7 @@ impl Settings {
             voxel: self.voxel,
             collision: self.collision,
             task_points,
+            task_axes,
             bases,
             obstacles,
             keep_samples,

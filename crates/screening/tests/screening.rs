@@ -807,3 +807,91 @@ fn a_six_joint_sequence_layout_is_screened_and_ranked_across_its_sequences() {
     let masses: Vec<f64> = by_mass.ranked.iter().map(|r| mass_of(r.index)).collect();
     assert!(masses.windows(2).all(|w| w[0] <= w[1]), "{masses:?}");
 }
+
+/// A point with a tool axis and tolerance, for [`Config::task_axes`].
+fn axis_goal(
+    axis: Vector3<f64>,
+    mm: f64,
+    deg: f64,
+) -> (Option<Vector3<f64>>, mrr_catalog::Tolerance) {
+    (
+        Some(axis),
+        mrr_catalog::Tolerance {
+            position: mm * 1e-3,
+            angle: deg.to_radians(),
+        },
+    )
+}
+
+#[test]
+fn a_tool_axis_is_met_where_the_arm_can_point_it_and_refused_where_it_cannot() {
+    // A 6-joint arm and a target it reaches by construction: the tool
+    // centre point and z axis of joint values inside its limits.
+    let asm = resolve(catalog(), "thesis-wrist:AA-RA-RA-RA-RR-AA").unwrap();
+    let m = Model::new(&asm).unwrap();
+    let limits: Vec<(f64, f64)> = m.limits().collect();
+    let mut q = vec![0.0; 6];
+    joint_sample(777, &limits, &mut q);
+    for (x, (lo, hi)) in q.iter_mut().zip(&limits) {
+        *x = 0.5 * (lo + hi) + 0.5 * (*x - 0.5 * (lo + hi));
+    }
+    let t = m.tool_pose(&q);
+    let axis = t.rot.column(2).into_owned();
+    let posed = Config {
+        collision: false,
+        task_points: vec![("p".into(), t.pos)],
+        task_axes: vec![axis_goal(axis, 0.5, 2.0)],
+        ..cfg(64)
+    };
+    let r = screen_assembly(&asm, 0, &posed).unwrap();
+    let p = &r.task.as_ref().unwrap().points[0];
+    assert!(p.reachable, "{p:?}");
+    // The forward kinematics of the solution confirms both tolerances.
+    let got = m.tool_pose(p.q.as_ref().unwrap());
+    assert!((got.pos - t.pos).norm() <= 5e-4);
+    let angle = got.rot.column(2).dot(&axis).clamp(-1.0, 1.0).acos();
+    assert!(angle <= 2f64.to_radians(), "{angle}");
+    assert!((angle - p.axis_error_rad.unwrap()).abs() < 1e-9);
+
+    // A 3-joint arm positions its tool, and its orientation follows: at a
+    // point it reaches, each position solution has one tool axis. An axis
+    // 30 deg or more from all of them is refused under the pose rows, and
+    // ignored under the position rows, the 3-joint default.
+    let puma = resolve(catalog(), "puma").unwrap();
+    let pm = Model::new(&puma).unwrap();
+    let target = pm.tool_pose(&[0.3, 0.5, 0.4]).pos;
+    let sols = pm.ik_solutions(
+        &mrr_kinematics::IkTarget::Position(target),
+        &mrr_kinematics::PoseIkOptions::default(),
+        1e-9,
+        &mut |_| true,
+    );
+    assert!(!sols.is_empty());
+    let zs: Vec<Vector3<f64>> = sols
+        .iter()
+        .map(|s| pm.tool_pose(&s.q).rot.column(2).into_owned())
+        .collect();
+    let far = [
+        Vector3::x(),
+        Vector3::y(),
+        Vector3::z(),
+        -Vector3::x(),
+        -Vector3::y(),
+        -Vector3::z(),
+    ]
+    .into_iter()
+    .find(|a| zs.iter().all(|z| z.dot(a) < 30f64.to_radians().cos()))
+    .expect("an axis far from every solution's");
+    let at = |task| Config {
+        collision: false,
+        task,
+        task_points: vec![("p".into(), target)],
+        task_axes: vec![axis_goal(far, 0.5, 2.0)],
+        ..cfg(64)
+    };
+    let posed = screen_assembly(&puma, 0, &at(Some(Task::Pose))).unwrap();
+    assert!(!posed.task.as_ref().unwrap().points[0].reachable);
+    let placed = screen_assembly(&puma, 0, &at(None)).unwrap();
+    let p = &placed.task.as_ref().unwrap().points[0];
+    assert!(p.reachable && p.axis_error_rad.is_none(), "{p:?}");
+}
