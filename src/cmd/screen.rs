@@ -77,6 +77,11 @@ pub struct ScreenOpts {
     /// with --report, which plots every assembly).
     #[arg(long, value_name = "N", default_value_t = mrr_screening::COARSE_SAMPLES)]
     pub coarse: usize,
+    /// Where the layout's key twists reject a port assembly, try every
+    /// other quarter turn its ports allow at one mate at a time; the port
+    /// choice passes when one does, and the record names those that do.
+    #[arg(long)]
+    pub twist_search: bool,
     /// Rank the accepted assemblies by a weighted cost of mass, module
     /// count, worst torque margin, manipulability at the task and reach
     /// margin (docs/cli.md, "Ranking").
@@ -215,6 +220,7 @@ fn settings(o: &ScreenOpts) -> Settings {
         near_singular: o.near_singular,
         payload_kg: o.payload,
         coarse: o.coarse,
+        twist_search: o.twist_search,
         count: 0,
     }
 }

@@ -304,6 +304,10 @@ impl<'c> Enumeration<'c> {
     }
 
     fn id_of(&self, s: usize, choices: &[(usize, usize)]) -> String {
+        self.id_with(s, choices, &self.seqs[s].twists)
+    }
+
+    fn id_with(&self, s: usize, choices: &[(usize, usize)], twists: &[f64]) -> String {
         let seq = &self.seqs[s];
         let mut id = if seq.code.is_empty() {
             format!("{}:", self.layout.name)
@@ -319,11 +323,10 @@ impl<'c> Enumeration<'c> {
         }
         let differs = seq.elements[1..]
             .iter()
-            .zip(&seq.twists)
+            .zip(twists)
             .any(|(a, b)| (a.twist - b).abs() > 1e-12);
         if differs {
-            let t: Vec<String> = seq
-                .twists
+            let t: Vec<String> = twists
                 .iter()
                 .map(|t| format!("{}", t.to_degrees().round() as i64))
                 .collect();
@@ -347,7 +350,83 @@ impl<'c> Enumeration<'c> {
         choices: &[(usize, usize)],
         name: Option<String>,
     ) -> Result<Assembly<'c>, Error> {
-        let id = self.id_of(s, choices);
+        self.build_with(s, choices, name, &self.seqs[s].twists)
+    }
+
+    /// The key twists of assembly `index`'s mates, rad.
+    pub fn twists(&self, index: u64) -> Result<&[f64], Error> {
+        let (s, _) = self.locate(index)?;
+        Ok(&self.seqs[s].twists)
+    }
+
+    /// The key twists each mate of assembly `index` allows, rad: the
+    /// quarter turns (0, 90, 180, 270 deg) at which a keyway of the parent's
+    /// port meets one of the child's, for the ports the assembly uses.
+    pub fn twist_options(&self, index: u64) -> Result<Vec<Vec<f64>>, Error> {
+        let (s, choices) = self.locate(index)?;
+        let seq = &self.seqs[s];
+        let (ins, outs) = self.ports_of(s, &choices);
+        Ok((0..seq.modules.len() - 1)
+            .map(|k| {
+                (0..4)
+                    .map(|t| f64::from(t) * std::f64::consts::FRAC_PI_2)
+                    .filter(|&t| match (outs[k], ins[k + 1]) {
+                        (Some(pp), Some(cp)) => twist_allowed(pp, cp, t),
+                        _ => false,
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// Assembly `index` with `twists` (one per mate, rad) in place of its
+    /// own: the same modules and port choices, another mounting at the
+    /// mates; its id carries the twists after `@`.
+    pub fn get_with_twists(&self, index: u64, twists: &[f64]) -> Result<Assembly<'c>, Error> {
+        let (s, choices) = self.locate(index)?;
+        let mates = self.seqs[s].twists.len();
+        if twists.len() != mates {
+            return Err(Error::BadId {
+                id: self.id_of(s, &choices),
+                reason: format!(
+                    "{} twists given, the assembly has {mates} mates",
+                    twists.len()
+                ),
+            });
+        }
+        self.build_with(s, &choices, None, twists)
+    }
+
+    /// The (input, output) port of every element of sequence `s` with
+    /// `choices`: a joint's chosen ones, another module's fixed ones.
+    fn ports_of(&self, s: usize, choices: &[(usize, usize)]) -> Ports<'c> {
+        let seq = &self.seqs[s];
+        let mut in_port: Vec<Option<&Port>> = seq
+            .modules
+            .iter()
+            .map(|m| fixed_port(m, Side::Input))
+            .collect();
+        let mut out_port: Vec<Option<&Port>> = seq
+            .modules
+            .iter()
+            .map(|m| fixed_port(m, Side::Output))
+            .collect();
+        for (j, &e) in seq.joints.iter().enumerate() {
+            let (i, o) = choices[j];
+            in_port[e] = Some(seq.options[j].0[i]);
+            out_port[e] = Some(seq.options[j].1[o]);
+        }
+        (in_port, out_port)
+    }
+
+    fn build_with(
+        &self,
+        s: usize,
+        choices: &[(usize, usize)],
+        name: Option<String>,
+        twists: &[f64],
+    ) -> Result<Assembly<'c>, Error> {
+        let id = self.id_with(s, choices, twists);
         let seq = &self.seqs[s];
         let n = seq.modules.len();
         let mut names = Vec::with_capacity(n);
@@ -366,21 +445,7 @@ impl<'c> Enumeration<'c> {
                 }
             });
         }
-        let mut out_port: Vec<Option<&Port>> = seq
-            .modules
-            .iter()
-            .map(|m| fixed_port(m, Side::Output))
-            .collect();
-        let mut in_port: Vec<Option<&Port>> = seq
-            .modules
-            .iter()
-            .map(|m| fixed_port(m, Side::Input))
-            .collect();
-        for (j, &e) in seq.joints.iter().enumerate() {
-            let (i, o) = choices[j];
-            in_port[e] = Some(seq.options[j].0[i]);
-            out_port[e] = Some(seq.options[j].1[o]);
-        }
+        let (in_port, out_port) = self.ports_of(s, choices);
         let drafts = (0..n)
             .map(|k| Draft {
                 name: names[k].clone(),
@@ -398,7 +463,7 @@ impl<'c> Enumeration<'c> {
                     names[k + 1].clone(),
                     in_port[k + 1].map(|p| p.name.clone()).unwrap_or_default(),
                 ),
-                twist: seq.twists[k],
+                twist: twists[k],
                 source: Some(&seq.elements[k + 1].source),
             })
             .collect();
@@ -485,6 +550,10 @@ fn mate_fits(a: &Module, b: &Module) -> bool {
             .all(|cp| pp.interface == cp.interface && twist_allowed(pp, cp, 0.0))
     })
 }
+
+/// The input and the output port of each element of a sequence (`None`
+/// for a flange's missing side).
+type Ports<'c> = (Vec<Option<&'c Port>>, Vec<Option<&'c Port>>);
 
 /// A module of a sequence and the element that names it.
 type Part<'c> = (&'c Module, &'c Element);

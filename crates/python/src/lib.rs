@@ -1069,6 +1069,7 @@ fn screen_json(
         near_singular,
         payload_kg: payload,
         coarse,
+        twist_search: false,
         count: 0,
     };
     let cat = &*catalog.inner;

@@ -95,6 +95,9 @@ pub struct Config {
     /// pose task rows: a 3-joint arm positions its tool, and the thesis's
     /// end-point wrist orients it.
     pub task_axes: Vec<PointGoal>,
+    /// Search the key twists of a port assembly that the layout's twists
+    /// reject (one mate at a time), instead of judging only those.
+    pub twist_search: bool,
     /// Candidate base mountings (name, the root frame in the task's frame,
     /// whose z = 0 is the floor), in order of preference; empty: the root
     /// frame is the task's frame.
@@ -139,6 +142,7 @@ impl Default for Config {
             range_step: 2f64.to_radians(),
             task_points: Vec::new(),
             task_axes: Vec::new(),
+            twist_search: false,
             bases: Vec::new(),
             obstacles: Vec::new(),
             keep_samples: false,
@@ -411,6 +415,14 @@ pub struct AssemblyResult {
     /// first joint axis, m; `null` without task points.
     #[serde(default)]
     pub reach_margin_m: Option<f64>,
+    /// Key twists the search tried besides the layout's own (`null` when
+    /// the search was off or the layout's twists passed).
+    #[serde(default)]
+    pub twists_tried: Option<usize>,
+    /// The ids, with their twists, of the one-mate twist changes that pass
+    /// (empty when none, or when not searched).
+    #[serde(default)]
+    pub twists_that_work: Vec<String>,
     /// Total mass of the modules, kg.
     #[serde(default)]
     pub mass_kg: f64,
@@ -968,6 +980,8 @@ impl AssemblyResult {
             manipulability: sweep.manipulability,
             reach: sweep.reach,
             reach_margin_m: None,
+            twists_tried: None,
+            twists_that_work: Vec::new(),
             mass_kg: total_mass(model),
             modules: asm.len(),
             workspace_volume: sweep.voxels as f64 * sweep.voxel.powi(3),
@@ -1443,6 +1457,14 @@ fn judge(r: &AssemblyResult) -> (bool, Vec<String>, Vec<String>) {
             100.0 * f
         ));
     }
+    if reject
+        && let Some(n) = r.twists_tried
+        && r.twists_that_work.is_empty()
+    {
+        reasons.push(format!(
+            "no other key twist at one mate passes either ({n} tried)"
+        ));
+    }
     (reject, reasons, warnings)
 }
 
@@ -1522,11 +1544,61 @@ pub fn screen_range(
         .into_par_iter()
         .map(|i| {
             let asm = e.get(i)?;
-            let r = screen_assembly(&asm, i, cfg);
+            let mut r = screen_assembly(&asm, i, cfg);
+            if cfg.twist_search
+                && let Ok(got) = &r
+                && got.stage == Stage::Full
+                && judge(got).0
+            {
+                r = r.and_then(|got| search_twists(e, i, got, cfg));
+            }
             progress();
             r
         })
         .collect()
+}
+
+/// The key-twist search of a port assembly that its layout's twists
+/// reject: each other quarter turn its ports allow at one mate at a time
+/// (up to 3 per mate), each screened in full. The first that passes
+/// replaces the record (its id carries the twists); every one that passes
+/// is named in `twists_that_work`. Pairs of mates and beyond are not
+/// searched: 4^m - 1 combinations (4,095 for the thesis arm's 6 mates).
+fn search_twists(
+    e: &Enumeration<'_>,
+    index: u64,
+    mut own: AssemblyResult,
+    cfg: &Config,
+) -> Result<AssemblyResult, Error> {
+    let twists = e.twists(index)?.to_vec();
+    let options = e.twist_options(index)?;
+    let (mut tried, mut working, mut first) = (0, Vec::new(), None);
+    for (k, allowed) in options.iter().enumerate() {
+        for &t in allowed {
+            if (t - twists[k]).abs() < 1e-9 {
+                continue;
+            }
+            let mut tw = twists.clone();
+            tw[k] = t;
+            let asm = e.get_with_twists(index, &tw)?;
+            let r = screen_assembly(&asm, index, cfg)?;
+            tried += 1;
+            if !judge(&r).0 {
+                working.push(r.id.clone());
+                first.get_or_insert(r);
+            }
+        }
+    }
+    let mut out = match first {
+        Some(r) => r,
+        None => {
+            own.twists_that_work.clear();
+            own
+        }
+    };
+    out.twists_tried = Some(tried);
+    out.twists_that_work = working;
+    Ok(out)
 }
 
 /// The ids of a layout's assemblies that are not structurally singular

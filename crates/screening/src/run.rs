@@ -29,6 +29,7 @@ impl Settings {
             near_singular: d.near_singular,
             payload_kg: None,
             coarse: crate::COARSE_SAMPLES,
+            twist_search: false,
             count: 0,
         }
     }
@@ -117,6 +118,7 @@ impl Settings {
             keep_samples,
             payload_kg,
             coarse: if keep_samples { 0 } else { self.coarse },
+            twist_search: self.twist_search,
             ..Config::default()
         })
     }

@@ -35,6 +35,10 @@ pub struct Settings {
     /// Random samples of the coarse rank stage (0: off).
     #[serde(default)]
     pub coarse: usize,
+    /// Key twists searched, one mate at a time, where the layout's are
+    /// rejected.
+    #[serde(default)]
+    pub twist_search: bool,
     /// Port assemblies of the layout.
     pub count: u64,
 }

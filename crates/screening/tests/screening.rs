@@ -895,3 +895,66 @@ fn a_tool_axis_is_met_where_the_arm_can_point_it_and_refused_where_it_cannot() {
     let p = &placed.task.as_ref().unwrap().points[0];
     assert!(p.reachable && p.axis_error_rad.is_none(), "{p:?}");
 }
+
+#[test]
+fn the_key_twist_search_frees_an_arm_that_hangs_below_the_floor_and_names_its_twists() {
+    let e = Enumeration::new(catalog(), "thesis").unwrap();
+    let id = "thesis:AR-AR-AR";
+    let asm = resolve(catalog(), id).unwrap();
+    let index = (0..e.len()).find(|&i| e.id(i).unwrap() == id).unwrap();
+    let base = Config {
+        coarse: mrr_screening::COARSE_SAMPLES,
+        ..cfg(256)
+    };
+    // Without the search: its layout's twists hang the arm below the floor.
+    let mut own = vec![screen_assembly(&asm, index, &base).unwrap()];
+    classify(&mut own);
+    assert_eq!(own[0].verdict, mrr_screening::Verdict::Reject);
+    assert!(own[0].home_floor.is_some());
+    assert_eq!(own[0].twists_tried, None);
+    // With it: every one-mate change its keyways allow is tried (6 mates,
+    // 3 other quarter turns each), and those that pass are named.
+    let searched = Config {
+        twist_search: true,
+        ..base.clone()
+    };
+    let mut r = screen_range(&e, index..index + 1, &searched, &|| {}).unwrap();
+    classify(&mut r);
+    let r = &r[0];
+    assert_eq!(r.twists_tried, Some(18));
+    assert_eq!(r.verdict, mrr_screening::Verdict::Accept, "{:?}", r.reasons);
+    assert!(r.id.starts_with("thesis:AR-AR-AR@"), "{}", r.id);
+    assert_eq!(r.twists_that_work.first(), Some(&r.id));
+    // Each named id, resolved on its own and screened without the search,
+    // passes: the search reports what an independent run confirms.
+    for w in &r.twists_that_work {
+        let a = resolve(catalog(), w).unwrap();
+        let mut alone = vec![screen_assembly(&a, index, &base).unwrap()];
+        classify(&mut alone);
+        assert_ne!(
+            alone[0].verdict,
+            mrr_screening::Verdict::Reject,
+            "{w}: {:?}",
+            alone[0].reasons
+        );
+        assert!(alone[0].home_floor.is_none(), "{w}");
+    }
+    // With the back-seat task no change reaches the screws, and the reason
+    // says the search was made.
+    let task = Config {
+        twist_search: true,
+        coarse: mrr_screening::COARSE_SAMPLES,
+        ..back_seat(0.0)
+    };
+    let mut t = screen_range(&e, index..index + 1, &task, &|| {}).unwrap();
+    classify(&mut t);
+    assert_eq!(t[0].verdict, mrr_screening::Verdict::Reject);
+    assert!(t[0].twists_that_work.is_empty());
+    assert!(
+        t[0].reasons
+            .iter()
+            .any(|x| x.contains("no other key twist at one mate passes either (18 tried)")),
+        "{:?}",
+        t[0].reasons
+    );
+}
