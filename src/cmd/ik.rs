@@ -59,16 +59,19 @@ pub struct IkDoc {
     pub tolerance: f64,
     /// Solutions left out because they collide.
     pub colliding: usize,
+    /// `spherical-wrist` (the wrist in closed form) or `numeric`.
+    pub method: &'static str,
     pub solutions: Vec<Solution>,
 }
 
 impl Table for IkDoc {
     fn table(&self) -> String {
         let mut s = format!(
-            "{}: {} solution(s) of the {} target from {} starts (seed {}){}\n",
+            "{}: {} solution(s) of the {} target ({}) from {} starts (seed {}){}\n",
             self.assembly,
             self.solutions.len(),
             self.kind,
+            self.method,
             self.starts,
             self.seed,
             if self.colliding > 0 {
@@ -147,7 +150,8 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         seed: a.seed,
         ..PoseIkOptions::default()
     };
-    let (sols, colliding) = mrr_screening::ik_free(&model, &t, &opts, a.tolerance, !a.no_collision);
+    let (sols, colliding, method) =
+        mrr_screening::ik_free(&model, &t, &opts, a.tolerance, !a.no_collision);
     let (kind, target) = match t {
         IkTarget::Pose(p) => ("pose", serde_json::json!(p.to_rows())),
         IkTarget::Position(p) => ("position", serde_json::json!([p.x, p.y, p.z])),
@@ -160,6 +164,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         seed: a.seed,
         tolerance: a.tolerance,
         colliding,
+        method: method.as_str(),
         solutions: sols
             .into_iter()
             .map(|s| Solution {

@@ -250,6 +250,26 @@ pub enum IkTarget {
     Position(Vector3<f64>),
 }
 
+/// How [`Model::ik_solve`] found its solutions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IkMethod {
+    /// The wrist's three angles in closed form, after a search for the
+    /// first three that place the wrist centre.
+    SphericalWrist,
+    /// Damped least squares on all joints from many starts.
+    Numeric,
+}
+
+impl IkMethod {
+    /// `spherical-wrist` or `numeric`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            IkMethod::SphericalWrist => "spherical-wrist",
+            IkMethod::Numeric => "numeric",
+        }
+    }
+}
+
 /// One solution of [`Model::ik_solutions`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct IkSolution {
@@ -381,6 +401,43 @@ impl Model {
     /// samples of the joint box; a start's result is a solution when both
     /// errors are below `tolerance`. Sorted by the joint values.
     pub fn ik_solutions(
+        &self,
+        target: &IkTarget,
+        opts: &PoseIkOptions,
+        tolerance: f64,
+        accept: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> Vec<IkSolution> {
+        self.ik_solve(target, opts, tolerance, accept).0
+    }
+
+    /// [`Model::ik_solutions`], and how they were found: for a full pose
+    /// on an arm with a spherical wrist ([`Model::spherical_wrist`]), the
+    /// wrist in closed form ([`Model::ik_spherical`]); the numeric search
+    /// otherwise, and where that route finds nothing.
+    pub fn ik_solve(
+        &self,
+        target: &IkTarget,
+        opts: &PoseIkOptions,
+        tolerance: f64,
+        accept: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> (Vec<IkSolution>, IkMethod) {
+        if let IkTarget::Pose(t) = target
+            && let Some(w) = self.spherical_wrist()
+        {
+            let found = self.ik_spherical(&w, t, opts, tolerance, accept);
+            if !found.is_empty() {
+                return (found, IkMethod::SphericalWrist);
+            }
+        }
+        (
+            self.ik_numeric(target, opts, tolerance, accept),
+            IkMethod::Numeric,
+        )
+    }
+
+    /// The numeric multi-start search of [`Model::ik_solve`], for any
+    /// target and any arm.
+    pub fn ik_numeric(
         &self,
         target: &IkTarget,
         opts: &PoseIkOptions,

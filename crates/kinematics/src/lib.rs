@@ -24,13 +24,15 @@ mod ik;
 mod model;
 mod pose;
 pub mod sample;
+mod wrist;
 
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;
 pub use ik::{
-    IkOptions, IkOutcome, IkSolution, IkStop, IkTarget, PoseIkOptions, axis_turn, pose_errors,
-    rotation_vector,
+    IkMethod, IkOptions, IkOutcome, IkSolution, IkStop, IkTarget, PoseIkOptions, axis_turn,
+    pose_errors, rotation_vector,
 };
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
 pub use pose::{JointOrigin, Pose};
+pub use wrist::SphericalWrist;

@@ -440,3 +440,84 @@ fn axis_ik_reaches_position_and_tool_axis_and_leaves_the_turn_free() {
     }
     assert!(solved >= 10, "{solved} of 12 reachable axis targets solved");
 }
+
+/// The thesis-wrist assemblies whose last three axes meet (a spherical
+/// wrist), and one without: puma6, whose wrist roll axis passes 135 mm
+/// from its pitch axis.
+#[test]
+fn spherical_wrists_are_found_where_the_last_three_axes_meet() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let model =
+        |id: &str| mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+    assert!(model("puma6").spherical_wrist().is_none());
+    assert!(model("puma").spherical_wrist().is_none(), "3 joints");
+    let m = model("thesis-wrist:AA-RA-RA-RA-RR-AA");
+    assert!(m.spherical_wrist().is_some());
+    // Independent of the finder: at random q the three axes still meet.
+    let limits: Vec<(f64, f64)> = m.limits().collect();
+    let mut q = vec![0.0; 6];
+    let mut ax = vec![(nalgebra::Vector3::zeros(), nalgebra::Vector3::z()); 6];
+    for k in 0..20 {
+        mrr_kinematics::sample::joint_sample(k, &limits, &mut q);
+        m.axes(&q, &mut ax);
+        for (a, b) in [(3, 4), (4, 5), (3, 5)] {
+            let n = ax[a].1.cross(&ax[b].1);
+            assert!(n.norm() > 1e-3, "not parallel");
+            assert!(((ax[b].0 - ax[a].0).dot(&n) / n.norm()).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn spherical_wrist_ik_solves_random_reachable_poses_in_closed_form() {
+    use mrr_kinematics::{IkMethod, IkTarget, PoseIkOptions, pose_errors};
+    let cat = mrr_catalog::embedded().unwrap();
+    for id in [
+        "thesis-wrist:AA-RA-RA-RA-RR-AA",
+        "thesis-wrist:AA-RR-RR-AA-RR-AA",
+    ] {
+        let m = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+        assert!(m.spherical_wrist().is_some(), "{id}");
+        let limits: Vec<(f64, f64)> = m.limits().collect();
+        let mut q = vec![0.0; 6];
+        let opts = PoseIkOptions {
+            starts: 32,
+            ..PoseIkOptions::default()
+        };
+        for k in 0..10 {
+            mrr_kinematics::sample::joint_sample(30_000 + 53 * k, &limits, &mut q);
+            for (x, (lo, hi)) in q.iter_mut().zip(&limits) {
+                *x = 0.5 * (lo + hi) + 0.8 * (*x - 0.5 * (lo + hi));
+            }
+            let target = m.tool_pose(&q);
+            let (sols, method) = m.ik_solve(&IkTarget::Pose(target), &opts, 1e-9, &mut |_| true);
+            assert_eq!(method, IkMethod::SphericalWrist, "{id} target {k}");
+            // FK confirms every solution, within the limits.
+            for s in &sols {
+                let (pe, oe) = pose_errors(&m.tool_pose(&s.q), &target);
+                assert!(pe < 1e-9 && oe < 1e-9, "{id}: {pe} m, {oe} rad");
+                for (v, (lo, hi)) in s.q.iter().zip(&limits) {
+                    assert!(lo <= v && v <= hi);
+                }
+            }
+            // The joint values the target came from are among them.
+            assert!(
+                sols.iter()
+                    .any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6)),
+                "{id} target {k}: {q:?} not among {} solutions",
+                sols.len()
+            );
+            // Every solution the numeric search finds, the closed form finds.
+            let numeric = m.ik_numeric(&IkTarget::Pose(target), &opts, 1e-9, &mut |_| true);
+            for s in &numeric {
+                assert!(
+                    sols.iter()
+                        .any(|c| c.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < 1e-6)),
+                    "{id} target {k}: numeric {:?} not in the closed form's {}",
+                    s.q,
+                    sols.len()
+                );
+            }
+        }
+    }
+}

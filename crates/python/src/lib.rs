@@ -712,7 +712,7 @@ impl Model {
             ..PoseIkOptions::default()
         };
         let model = &*self.inner;
-        let (sols, _colliding) =
+        let (sols, _colliding, _method) =
             py.detach(|| mrr_screening::ik_free(model, &target, &opts, tolerance, collision));
         let out = PyList::empty(py);
         for s in sols {

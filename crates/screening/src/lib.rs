@@ -1327,17 +1327,22 @@ fn dh_key(r: &AssemblyResult) -> Vec<i64> {
         .collect()
 }
 
-/// Every distinct IK solution of `target` that a seeded multi-start
-/// search finds ([`Model::ik_solutions`]), without those whose parts meet
-/// or go below the floor when `collision` is set, and how many of the
-/// distinct solutions found collide.
+/// Every distinct IK solution of `target` that [`Model::ik_solve`] finds
+/// (the spherical wrist in closed form where there is one, else a seeded
+/// multi-start search), without those whose parts meet or go below the
+/// floor when `collision` is set; how many of the distinct solutions found
+/// collide; and how they were found.
 pub fn ik_free(
     model: &Model,
     target: &mrr_kinematics::IkTarget,
     opts: &mrr_kinematics::PoseIkOptions,
     tolerance: f64,
     collision: bool,
-) -> (Vec<mrr_kinematics::IkSolution>, usize) {
+) -> (
+    Vec<mrr_kinematics::IkSolution>,
+    usize,
+    mrr_kinematics::IkMethod,
+) {
     let mut collider = Collider::new(model, DEFAULT_MARGIN);
     let mut colliding = 0;
     let mut free = |q: &[f64]| {
@@ -1345,8 +1350,8 @@ pub fn ik_free(
         colliding += usize::from(!ok);
         ok
     };
-    let sols = model.ik_solutions(target, opts, tolerance, &mut free);
-    (sols, colliding)
+    let (sols, method) = model.ik_solve(target, opts, tolerance, &mut free);
+    (sols, colliding, method)
 }
 
 /// An equivalence class: assemblies with the same DH table, base and tool.
