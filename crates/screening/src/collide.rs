@@ -162,6 +162,8 @@ pub struct Collider {
     floor: (Vector3<f64>, f64),
     /// Pairs of a moving part's item and an obstacle's item.
     obstacle_pairs: Vec<(usize, usize)>,
+    /// What every shape shrinks by, m (obstacles' too).
+    margin: f64,
 }
 
 /// The contacts at one pose, each kind checked.
@@ -224,6 +226,7 @@ impl Collider {
             parts: vec![Pose::IDENTITY; model.parts.len()],
             floor: (Vector3::z(), 0.0),
             obstacle_pairs: Vec::new(),
+            margin,
         }
     }
 
@@ -234,7 +237,8 @@ impl Collider {
     /// are not (they stand where the task puts them).
     /// A second call adds its obstacles after the first's (their indices
     /// continue).
-    pub fn with_obstacles(mut self, obstacles: &[(Shape, Pose)], margin: f64) -> Self {
+    pub fn with_obstacles(mut self, obstacles: &[(Shape, Pose)]) -> Self {
+        let margin = self.margin;
         let start = self.items.len();
         let before = self.items.iter().filter(|it| it.body == WORLD).count();
         for (k, (shape, pose)) in obstacles.iter().enumerate() {

@@ -1048,7 +1048,7 @@ fn screen_at(
     let mut collider = cfg.collision.then(|| {
         Collider::new(model, cfg.margin)
             .with_base(&pose)
-            .with_obstacles(&obstacles, cfg.margin)
+            .with_obstacles(&obstacles)
     });
     let mut sw = sample_sweep(model, task, cfg, collider.as_mut());
     let zero = vec![0.0; n];

@@ -622,7 +622,7 @@ fn an_obstacle_is_met_by_the_part_inside_it_and_by_nothing_beside_it() {
         size: Vector3::new(0.1, 0.1, 0.1),
     };
     let around = Pose::translation(tool.x, tool.y, tool.z);
-    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, around)], DEFAULT_MARGIN);
+    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, around)]);
     match c.check(&p, &q) {
         Some(Hit::Obstacle(part, 0)) => {
             assert!(
@@ -634,19 +634,17 @@ fn an_obstacle_is_met_by_the_part_inside_it_and_by_nothing_beside_it() {
         other => panic!("the box around the last part: {other:?}"),
     }
     let beside = Pose::translation(tool.x + 1.0, tool.y, tool.z);
-    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, beside)], DEFAULT_MARGIN);
+    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(&[(cube, beside)]);
     assert_eq!(c.check(&p, &q), None);
     // Added in two calls, the box around the part is the second obstacle.
-    let mut c = c.with_obstacles(&[(cube, around)], DEFAULT_MARGIN);
+    let mut c = c.with_obstacles(&[(cube, around)]);
     assert!(matches!(c.check(&p, &q), Some(Hit::Obstacle(_, 1))));
     // A thin plate through the base flange, below every moving part at home.
     let plate = Shape::Box {
         size: Vector3::new(0.3, 0.3, 0.004),
     };
-    let mut c = Collider::new(&p, DEFAULT_MARGIN).with_obstacles(
-        &[(plate, Pose::translation(0.0, 0.0, 0.004))],
-        DEFAULT_MARGIN,
-    );
+    let mut c = Collider::new(&p, DEFAULT_MARGIN)
+        .with_obstacles(&[(plate, Pose::translation(0.0, 0.0, 0.004))]);
     assert_eq!(
         c.check(&p, &[0.0; 3]),
         None,
