@@ -61,12 +61,7 @@ fn parquet_shards_merge_to_the_unsharded_run() {
     // Streamed, the Parquet rows come out as the whole run's assemblies.
     let mut args = vec!["screen", "merge", "--lines"];
     args.extend(pq.iter().map(String::as_str));
-    let (code, lines, err) = mrr(&args);
-    assert_eq!(code, 0, "{err}");
-    let lines: Vec<Value> = lines
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = common::json_lines(&args);
     let w: Value = serde_json::from_str(&whole).unwrap();
     assert_eq!(
         &lines[1..lines.len() - 1],

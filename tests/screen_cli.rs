@@ -105,12 +105,7 @@ fn merged_shards_equal_one_unsharded_run_byte_for_byte() {
     let ranked: Value = serde_json::from_str(&ranked).unwrap();
     let mut args = vec!["screen", "merge", "--lines", "--rank"];
     args.extend(files.iter().map(String::as_str));
-    let (code, lines, err) = mrr(&args);
-    assert_eq!(code, 0, "{err}");
-    let lines: Vec<Value> = lines
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = common::json_lines(&args);
     let w: Value = serde_json::from_str(&whole).unwrap();
     assert_eq!(lines.len(), 1 + 64 + 1);
     assert_eq!(lines[0]["settings"], w["settings"]);

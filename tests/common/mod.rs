@@ -221,3 +221,13 @@ pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     LOCK.lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
+
+/// Run `mrr ARGS`, which must succeed and print JSON lines, and parse
+/// each line.
+pub fn json_lines(args: &[&str]) -> Vec<Value> {
+    let (code, out, err) = mrr(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    out.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{args:?}: {e}: {l}")))
+        .collect()
+}

@@ -479,15 +479,20 @@ impl Model {
             }
             found.push(sol);
         }
-        found.sort_by(|a, b| {
-            a.q.iter()
-                .zip(&b.q)
-                .map(|(x, y)| x.total_cmp(y))
-                .find(|o| o.is_ne())
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        sort_solutions(&mut found);
         found
     }
+}
+
+/// Solutions in the lexical order of their joint values.
+pub(crate) fn sort_solutions(found: &mut [IkSolution]) {
+    found.sort_by(|a, b| {
+        a.q.iter()
+            .zip(&b.q)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
 }
 
 #[cfg(test)]

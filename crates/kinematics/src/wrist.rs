@@ -232,13 +232,7 @@ impl Model {
                 }
             }
         }
-        found.sort_by(|a, b| {
-            a.q.iter()
-                .zip(&b.q)
-                .map(|(x, y)| x.total_cmp(y))
-                .find(|o| o.is_ne())
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        crate::ik::sort_solutions(&mut found);
         found
     }
 
