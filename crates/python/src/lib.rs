@@ -269,7 +269,9 @@ impl Catalog {
     }
 
     /// The tasks: name -> {"description": str, "payload_kg": float or
-    /// None, "points": {name: (x, y, z)}, "bases": {name: 4 x 4 array},
+    /// None, "points": {name: (x, y, z)}, "axes": {name: the tool z
+    /// direction (x, y, z) or None}, "tolerances": {name: (position m,
+    /// angle rad)}, "bases": {name: 4 x 4 array},
     /// "obstacles": {name: {"shape": {"box": (x, y, z)} or {"cylinder":
     /// (radius, length)} or {"tube": (outer radius, inner radius,
     /// length)}, "pose": 4 x 4 array}}}; metres, in the task's frame
@@ -286,6 +288,14 @@ impl Catalog {
                 points.set_item(&p.name, (p.position.x, p.position.y, p.position.z))?;
             }
             d.set_item("points", points)?;
+            let axes = PyDict::new(py);
+            let tolerances = PyDict::new(py);
+            for p in &t.points {
+                axes.set_item(&p.name, p.axis.map(|a| (a.x, a.y, a.z)))?;
+                tolerances.set_item(&p.name, (p.tolerance.position, p.tolerance.angle))?;
+            }
+            d.set_item("axes", axes)?;
+            d.set_item("tolerances", tolerances)?;
             d.set_item("payload_kg", t.payload_kg)?;
             let bases = PyDict::new(py);
             for b in &t.bases {
@@ -1006,7 +1016,7 @@ fn bounds<'py>(
 /// --format json` (the Python wrapper `mrr.screen` parses it). Releases
 /// the GIL while it screens.
 #[pyfunction]
-#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload, coarse, rank, weights))]
+#[pyo3(signature = (catalog, layout, samples, task, task_points, collision, voxel, near_singular, payload, coarse, rank, weights, twist_search))]
 #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
 fn screen_json(
     py: Python<'_>,
@@ -1022,6 +1032,7 @@ fn screen_json(
     coarse: i64,
     rank: bool,
     weights: Option<&str>,
+    twist_search: bool,
 ) -> PyResult<String> {
     let weights = match weights {
         None => None,
@@ -1069,7 +1080,7 @@ fn screen_json(
         near_singular,
         payload_kg: payload,
         coarse,
-        twist_search: false,
+        twist_search,
         count: 0,
     };
     let cat = &*catalog.inner;

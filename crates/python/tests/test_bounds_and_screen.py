@@ -65,6 +65,15 @@ def test_the_coarse_stage_is_the_clis(catalog, cli_json):
     assert [r["verdict"] for r in fast.assemblies] == [r["verdict"] for r in ours.assemblies]
 
 
+def test_the_key_twist_search_is_the_clis(catalog, cli_json):
+    ours = mrr.screen(catalog, "thesis", samples=64, task_points="none", twist_search=True)
+    doc = cli_screen(cli_json, "--samples", "64", "--task-points", "none", "--twist-search")
+    assert ours.to_dict() == doc
+    freed = [r for r in ours.assemblies if r["id"].startswith("thesis:AR-AR-AR@")]
+    assert len(freed) == 1 and freed[0]["verdict"] == "accept"
+    assert freed[0]["id"] in freed[0]["twists_that_work"]
+
+
 def test_the_ranking_equals_the_clis(catalog, cli_json):
     ours = mrr.screen(catalog, "thesis", samples=64, payload=13.6, rank=True,
                       weights="torque=2,reach=0")

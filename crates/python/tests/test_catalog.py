@@ -2,6 +2,7 @@
 every mistake in a catalog file raised as a CatalogError with the CLI's
 located message."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -109,3 +110,15 @@ def test_a_missing_path_is_a_catalog_error(tmp_path):
         mrr.Catalog.load(tmp_path / "nope.yaml")
     assert "nope.yaml" in str(e.value)
     assert e.value.problems[0]["line"] is None
+
+
+def test_task_points_carry_their_tool_axes_and_tolerances():
+    tasks = mrr.Catalog.embedded().tasks
+    driven = tasks["back-seat-driven"]
+    for name in driven["points"]:
+        assert driven["axes"][name] == (0.0, 0.0, -1.0)
+        position, angle = driven["tolerances"][name]
+        assert abs(position - 5e-4) < 1e-15
+        assert abs(angle - math.radians(2)) < 1e-15
+    # The thesis's task: positions only, within 0.5 mm.
+    assert all(a is None for a in tasks["back-seat"]["axes"].values())

@@ -120,6 +120,7 @@ def screen(
     coarse: int = 16,
     rank: bool = False,
     weights: Optional[str] = None,
+    twist_search: bool = False,
 ) -> Screening:
     """Screen every port assembly of `layout` over `samples` joint-space
     samples each: the same records as `mrr screen --format json` with the
@@ -134,7 +135,10 @@ def screen(
     singular one is otherwise stopped there, its record `stage: coarse`);
     `rank=True`
     ranks the accepted assemblies by the weighted cost of docs/cli.md
-    ("Ranking"), `weights` as `"mass=1,torque=2"` (unnamed terms weigh 1). Raises
+    ("Ranking"), `weights` as `"mass=1,torque=2"` (unnamed terms weigh 1);
+    `twist_search=True` judges a port choice its layout's key twists reject
+    over every other quarter turn at one mate (docs/cli.md, "Key twists").
+    Raises
     `ScreenError` for a setting out of range and `AssemblyError` for an
     unknown layout. Releases the GIL while it screens.
     """
@@ -151,6 +155,7 @@ def screen(
         coarse,
         rank,
         weights,
+        twist_search,
     )
     doc = json.loads(text)
     return Screening(

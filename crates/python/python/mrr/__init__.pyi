@@ -53,6 +53,8 @@ class TaskDict(TypedDict):
     description: str
     payload_kg: Optional[float]
     points: Dict[str, Tuple[float, float, float]]
+    axes: Dict[str, Optional[Tuple[float, float, float]]]
+    tolerances: Dict[str, Tuple[float, float]]
     bases: Dict[str, F64Array]
     obstacles: Dict[str, ObstacleDict]
 
@@ -196,5 +198,6 @@ def screen(
     coarse: int = 16,
     rank: bool = False,
     weights: Optional[str] = None,
+    twist_search: bool = False,
 ) -> Screening:
     """Screen every port assembly of `layout`: the records of `mrr screen --format json`."""
