@@ -209,10 +209,45 @@ impl Mul<&Pose> for &Pose {
 /// forwarding, which cost CRBA a third of its time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct SignedPerm {
-    col: [usize; 3],
+    col: [Axis; 3],
     col_sign: [f64; 3],
-    row: [usize; 3],
+    row: [Axis; 3],
     row_sign: [f64; 3],
+    /// `row_sign[r] row_sign[k]`: the sign of entry (r, k) of `R0 b R0^T`.
+    tensor_sign: [[f64; 3]; 3],
+}
+
+/// An axis index as a type: the compiler knows it is below 3, so a
+/// gather `v[a as usize]` from a three-entry array needs no bounds check
+/// (a `usize` index paid a compare and a branch on every entry moved).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+enum Axis {
+    X = 0,
+    Y = 1,
+    Z = 2,
+}
+
+impl Axis {
+    fn of(k: usize) -> Axis {
+        match k {
+            0 => Axis::X,
+            1 => Axis::Y,
+            _ => Axis::Z,
+        }
+    }
+
+    /// Entry `self` of a three-entry array.
+    #[inline(always)]
+    fn of_array(self, a: &[f64; 3]) -> f64 {
+        a[self as usize]
+    }
+}
+
+/// A vector's entries as an array (nalgebra's storage, no copy).
+#[inline(always)]
+fn entries(v: &Vector3<f64>) -> &[f64; 3] {
+    &v.data.0[0]
 }
 
 /// A constant joint origin with the fast path that modular assemblies earn:
@@ -261,10 +296,11 @@ impl JointOrigin {
         JointOrigin {
             pose: Pose { rot, pos: pose.pos },
             perm: Some(SignedPerm {
-                col: perm,
+                col: perm.map(Axis::of),
                 col_sign: sign,
-                row,
+                row: row.map(Axis::of),
                 row_sign,
+                tensor_sign: row_sign.map(|a| row_sign.map(|b| a * b)),
             }),
         }
     }
@@ -275,13 +311,14 @@ impl JointOrigin {
         match self.perm {
             Some(sp) => {
                 let (p, g) = (sp.col, sp.col_sign);
-                let a = t.rot.column(p[0]);
-                let b = t.rot.column(p[1]);
+                let cols = &t.rot.data.0;
+                let a = Vector3::from(cols[p[0] as usize]);
+                let b = Vector3::from(cols[p[1] as usize]);
                 let (ac, as_, bc, bs) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
                 let rot = Matrix3::from_columns(&[
                     a * ac + b * bs,
                     b * bc - a * as_,
-                    t.rot.column(p[2]) * g[2],
+                    Vector3::from(cols[p[2] as usize]) * g[2],
                 ]);
                 Pose {
                     rot,
@@ -306,8 +343,12 @@ impl JointOrigin {
     pub fn unrotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
         let w = match self.perm {
             Some(sp) => {
-                let (p, g) = (sp.col, sp.col_sign);
-                Vector3::new(g[0] * v[p[0]], g[1] * v[p[1]], g[2] * v[p[2]])
+                let (p, g, v) = (sp.col, sp.col_sign, entries(v));
+                Vector3::new(
+                    g[0] * p[0].of_array(v),
+                    g[1] * p[1].of_array(v),
+                    g[2] * p[2].of_array(v),
+                )
             }
             None => self.pose.rot.tr_mul(v),
         };
@@ -343,8 +384,12 @@ impl JointOrigin {
     pub fn origin_vector(&self, v: &Vector3<f64>) -> Vector3<f64> {
         match self.perm {
             Some(sp) => {
-                let (q, g) = (sp.row, sp.row_sign);
-                Vector3::new(g[0] * v[q[0]], g[1] * v[q[1]], g[2] * v[q[2]])
+                let (q, g, v) = (sp.row, sp.row_sign, entries(v));
+                Vector3::new(
+                    g[0] * q[0].of_array(v),
+                    g[1] * q[1].of_array(v),
+                    g[2] * q[2].of_array(v),
+                )
             }
             None => self.pose.rot * v,
         }
@@ -357,8 +402,9 @@ impl JointOrigin {
     pub fn origin_tensor(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
         match self.perm {
             Some(sp) => {
-                let (q, g) = (sp.row, sp.row_sign);
-                Matrix3::from_fn(|r, k| g[r] * g[k] * b[(q[r], q[k])])
+                // Column-major storage: entry (r, k) is cols[k][r].
+                let (q, g, cols) = (sp.row, &sp.tensor_sign, &b.data.0);
+                Matrix3::from_fn(|r, k| g[r][k] * q[r].of_array(&cols[q[k] as usize]))
             }
             None => self.pose.rot * b * self.pose.rot.transpose(),
         }
@@ -368,6 +414,14 @@ impl JointOrigin {
     /// the result exactly symmetric.
     #[inline(always)]
     pub fn rotate_symmetric(&self, a: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+        self.origin_symmetric(&JointOrigin::turn_symmetric(a, s, c))
+    }
+
+    /// `Rz(q) a Rz(q)^T` for a symmetric `a` (upper entries read), with
+    /// `(s, c) = q.sin_cos()`: the joint's own turn alone, six entries
+    /// formed, the result exactly symmetric.
+    #[inline(always)]
+    pub fn turn_symmetric(a: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
         let (cc, ss, cs) = (c * c, s * s, c * s);
         let (xx, xy, yy) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
         let (xz, yz) = (a[(0, 2)], a[(1, 2)]);
@@ -376,12 +430,25 @@ impl JointOrigin {
         let bxy = cs * (xx - yy) + (cc - ss) * xy;
         let bxz = c * xz - s * yz;
         let byz = s * xz + c * yz;
-        let b = Matrix3::new(bxx, bxy, bxz, bxy, byy, byz, bxz, byz, a[(2, 2)]);
-        let r = self.origin_tensor(&b);
-        if self.perm.is_some() {
-            r
-        } else {
-            (r + r.transpose()) * 0.5
+        Matrix3::new(bxx, bxy, bxz, bxy, byy, byz, bxz, byz, a[(2, 2)])
+    }
+
+    /// [`Self::origin_tensor`] for a symmetric `b`: six entries formed
+    /// (for a signed permutation, gathered and mirrored), the result
+    /// exactly symmetric.
+    #[inline(always)]
+    pub fn origin_symmetric(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
+        match self.perm {
+            Some(sp) => {
+                let (q, g, cols) = (sp.row, &sp.tensor_sign, &b.data.0);
+                let e = |r: usize, k: usize| g[r][k] * q[r].of_array(&cols[q[k] as usize]);
+                let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
+                Matrix3::new(e(0, 0), xy, xz, xy, e(1, 1), yz, xz, yz, e(2, 2))
+            }
+            None => {
+                let r = self.pose.rot * b * self.pose.rot.transpose();
+                (r + r.transpose()) * 0.5
+            }
         }
     }
 
@@ -394,7 +461,7 @@ impl JointOrigin {
             Some(sp) => {
                 let (q, g) = (sp.row, sp.row_sign);
                 let rz = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
-                Matrix3::from_fn(|r, k| g[r] * rz[q[r]][k])
+                Matrix3::from_fn(|r, k| g[r] * rz[q[r] as usize][k])
             }
             None => self.pose.then_rot_z(s, c).rot,
         }
@@ -456,6 +523,13 @@ mod tests {
                 let want = r * sym * r.transpose();
                 let got = origin.rotate_symmetric(&sym, s, c);
                 assert!((got - want).abs().max() < 1e-14);
+                assert_eq!(got, got.transpose());
+                let rz = Pose::rot_z(q).rot;
+                let got = JointOrigin::turn_symmetric(&sym, s, c);
+                assert!((got - rz * sym * rz.transpose()).abs().max() < 1e-14);
+                assert_eq!(got, got.transpose());
+                let got = origin.origin_symmetric(&sym);
+                assert!((got - r0 * sym * r0.transpose()).abs().max() < 1e-14);
                 assert_eq!(got, got.transpose());
                 let want = t * origin.pose * Pose::rot_z(q);
                 let got = origin.step(&t, s, c);
