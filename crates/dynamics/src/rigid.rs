@@ -43,29 +43,25 @@ impl Payload {
 }
 
 /// One body's scratch for the articulated-body pass, in its own frame:
-/// the articulated inertia as blocks (`n = a w + b v`, `f = b^T w + c v`),
-/// its bias force, the velocity-product acceleration, and the joint's
-/// `U = I^A S`, `D = S^T U` and `u = tau - S^T p^A`.
+/// its bias force `v x* I v`, the velocity-product acceleration, and the
+/// joint's `U = I^A S`, `1 / D` with `D = S^T U`, and `u = tau - S^T p^A`. The
+/// articulated inertia itself is not stored: on a serial chain each body
+/// has one child, so the backward pass carries it from body to body.
 #[derive(Debug, Clone, Copy)]
 struct Articulated {
-    a: Matrix3<f64>,
-    b: Matrix3<f64>,
-    c: Matrix3<f64>,
     pn: Vector3<f64>,
     pf: Vector3<f64>,
     cw: Vector3<f64>,
     cv: Vector3<f64>,
     un: Vector3<f64>,
     uf: Vector3<f64>,
+    /// `1 / D`.
     d: f64,
     u: f64,
 }
 
 impl Articulated {
     const ZERO: Articulated = Articulated {
-        a: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        b: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        c: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         pn: Vector3::new(0.0, 0.0, 0.0),
         pf: Vector3::new(0.0, 0.0, 0.0),
         cw: Vector3::new(0.0, 0.0, 0.0),
@@ -77,24 +73,11 @@ impl Articulated {
     };
 }
 
-/// `[p]x`, the cross-product matrix.
-fn skew(p: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -p.z, p.y, p.z, 0.0, -p.x, -p.y, p.x, 0.0)
-}
-
 /// `[p]x m`: each column of `m` crossed with `p`.
 #[inline(always)]
 fn skew_mul(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
     let col = |k: usize| Vector3::new(m[(0, k)], m[(1, k)], m[(2, k)]);
     Matrix3::from_columns(&[p.cross(&col(0)), p.cross(&col(1)), p.cross(&col(2))])
-}
-
-/// `m [p]x`: row r is `-(p x m_r)`, `m_r` row r of `m`.
-#[inline(always)]
-fn mul_skew(m: &Matrix3<f64>, p: &Vector3<f64>) -> Matrix3<f64> {
-    let row = |r: usize| Vector3::new(m[(r, 0)], m[(r, 1)], m[(r, 2)]);
-    let (a, b, c) = (row(0).cross(p), row(1).cross(p), row(2).cross(p));
-    Matrix3::new(a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z)
 }
 
 /// Scratch and constants for the dynamics of one model.
@@ -120,6 +103,9 @@ pub struct Rigid {
     f: Vec<Vector3<f64>>,
     m: Vec<Vector3<f64>>,
     aba: Vec<Articulated>,
+    /// Per joint, its origin's offset in the axes of the joint's turned
+    /// frame, `R0^T p`: where ABA shifts a child's inertia.
+    shift: Vec<Vector3<f64>>,
     mass_matrix: DMatrix<f64>,
     rhs: DVector<f64>,
 }
@@ -165,6 +151,11 @@ impl Rigid {
             world: vec![Pose::IDENTITY; n],
             axis: vec![(Vector3::zeros(), Vector3::zeros()); n],
             aba: vec![Articulated::ZERO; n],
+            shift: model
+                .joint_origins()
+                .iter()
+                .map(|o| o.pose.rot.tr_mul(&o.pose.pos))
+                .collect(),
             mass_matrix: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
         }
@@ -342,7 +333,7 @@ impl Rigid {
             // Unit acceleration about z at body i's origin: n = J z,
             // f = z x h; in the root frame at its origin.
             let w = &self.world[i];
-            let f0 = w.rot * Vector3::new(-h.y, h.x, 0.0);
+            let f0 = w.rot.column(0) * -h.y + w.rot.column(1) * h.x;
             let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
             for k in 0..=i {
                 let (z, u) = &self.axis[k];
@@ -388,6 +379,34 @@ impl Rigid {
             q.len() == self.n && qd.len() == self.n && tau.len() == self.n && qdd.len() == self.n
         );
         self.angles(q);
+        self.aba(qd, tau, qdd)
+    }
+
+    /// [`Rigid::forward`] at joint angles given by their sines and cosines,
+    /// `sin_cos[i] = q[i].sin_cos()`: for a caller that has them already,
+    /// as the simulator does between RK4's stages.
+    ///
+    /// # Panics
+    /// If a slice is not `dof()` long.
+    pub fn forward_sin_cos(
+        &mut self,
+        sin_cos: &[(f64, f64)],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> bool {
+        assert!(
+            sin_cos.len() == self.n
+                && qd.len() == self.n
+                && tau.len() == self.n
+                && qdd.len() == self.n
+        );
+        self.sc.copy_from_slice(sin_cos);
+        self.aba(qd, tau, qdd)
+    }
+
+    /// ABA on the angles in `self.sc`.
+    fn aba(&mut self, qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
         let n = self.n;
         // Velocities, the velocity-product accelerations c = v x S qd and
         // the bias forces v x* I v, each body in its own frame.
@@ -399,7 +418,7 @@ impl Rigid {
             w = o.unrotate(&w, s, c);
             v = o.unrotate(&vp, s, c);
             w.z += qd[i];
-            let (m, h, j) = (self.mass[i], self.h_body[i], self.j_body[i]);
+            let (m, h, j) = (self.mass[i], self.h_body[i], &self.j_body[i]);
             let b = &mut self.aba[i];
             b.cw = Vector3::new(w.y * qd[i], -w.x * qd[i], 0.0);
             b.cv = Vector3::new(v.y * qd[i], -v.x * qd[i], 0.0);
@@ -407,59 +426,72 @@ impl Rigid {
             let fb = v * m - h.cross(&w);
             b.pn = w.cross(&nb) + v.cross(&fb);
             b.pf = w.cross(&fb);
-            b.a = j;
-            b.b = skew(&h);
-            b.c = Matrix3::from_diagonal_element(m);
         }
-        // Articulated inertias and bias forces from the tool back.
+        // Articulated inertias and bias forces from the tool back. Body
+        // i's articulated inertia, as blocks (n = a w + b v, f = b^T w +
+        // c v; a and c symmetric, their upper entries read), is its own
+        // rigid inertia (J, [h]x, m 1) plus what its child passes on,
+        // already in body i's frame: (ca, cb, cc) and the bias (cpn, cpf).
+        let (mut ca, mut cb, mut cc) =
+            (Matrix3::<f64>::zeros(), Matrix3::zeros(), Matrix3::zeros());
+        let (mut cpn, mut cpf) = (Vector3::<f64>::zeros(), Vector3::zeros());
         for i in (0..n).rev() {
-            let (head, tail) = self.aba.split_at_mut(i);
-            let b = &mut tail[0];
-            let un = Vector3::new(b.a[(0, 2)], b.a[(1, 2)], b.a[(2, 2)]);
-            let uf = Vector3::new(b.b[(2, 0)], b.b[(2, 1)], b.b[(2, 2)]);
+            let (m, h, j) = (self.mass[i], self.h_body[i], &self.j_body[i]);
+            let b = &mut self.aba[i];
+            let (a_xx, a_xy, a_yy) = (
+                j[(0, 0)] + ca[(0, 0)],
+                j[(0, 1)] + ca[(0, 1)],
+                j[(1, 1)] + ca[(1, 1)],
+            );
+            // U = I^A S: a's z column and b's z row.
+            let un = Vector3::new(
+                j[(0, 2)] + ca[(0, 2)],
+                j[(1, 2)] + ca[(1, 2)],
+                j[(2, 2)] + ca[(2, 2)],
+            );
+            let bx = Vector3::new(cb[(0, 0)], cb[(0, 1)] - h.z, cb[(0, 2)] + h.y);
+            let by = Vector3::new(cb[(1, 0)] + h.z, cb[(1, 1)], cb[(1, 2)] - h.x);
+            let uf = Vector3::new(cb[(2, 0)] - h.y, cb[(2, 1)] + h.x, cb[(2, 2)]);
+            let pn = b.pn + cpn;
+            let pf = b.pf + cpf;
             let d = un.z;
             if !(d > 0.0 && d.is_finite()) {
                 return false;
             }
-            let u = tau[i] - b.pn.z;
-            (b.un, b.uf, b.d, b.u) = (un, uf, d, u);
-            let Some(parent) = head.last_mut() else {
+            let u = tau[i] - pn.z;
+            let kd = 1.0 / d;
+            (b.un, b.uf, b.d, b.u) = (un, uf, kd, u);
+            if i == 0 {
                 break;
-            };
+            }
             // The articulated inertia seen through the joint,
             // I^a = I^A - U U^T / D: since U = I^A S and D = S^T U, its
             // z row and column vanish (S^T I^a = 0) and are not formed.
             // The bias moment's z entry S^T p^a needs no arithmetic
             // either: it is tau (see below).
-            let kd = 1.0 / d;
-            let (a, bb, cc) = (&b.a, &b.b, &b.c);
             let (kx, ky) = (un.x * kd, un.y * kd);
-            let (axx, axy, ayy) = (
-                a[(0, 0)] - kx * un.x,
-                a[(0, 1)] - kx * un.y,
-                a[(1, 1)] - ky * un.y,
-            );
+            let (axx, axy, ayy) = (a_xx - kx * un.x, a_xy - kx * un.y, a_yy - ky * un.y);
             // b's x and y rows (its z row is S^T of I^a).
-            let bx = Vector3::new(bb[(0, 0)], bb[(0, 1)], bb[(0, 2)]) - uf * kx;
-            let by = Vector3::new(bb[(1, 0)], bb[(1, 1)], bb[(1, 2)]) - uf * ky;
+            let bx = bx - uf * kx;
+            let by = by - uf * ky;
             let kf = uf * kd;
             let (cxx, cxy, cxz) = (
-                cc[(0, 0)] - kf.x * uf.x,
+                cc[(0, 0)] + m - kf.x * uf.x,
                 cc[(0, 1)] - kf.x * uf.y,
                 cc[(0, 2)] - kf.x * uf.z,
             );
             let (cyy, cyz, czz) = (
-                cc[(1, 1)] - kf.y * uf.y,
+                cc[(1, 1)] + m - kf.y * uf.y,
                 cc[(1, 2)] - kf.y * uf.z,
-                cc[(2, 2)] - kf.z * uf.z,
+                cc[(2, 2)] + m - kf.z * uf.z,
             );
             // p^a = p^A + I^a c + U D^-1 u, with c = (cw, cv) free of z;
             // its moment's z entry is p_z + u = tau.
             let ud = u * kd;
             let (cwx, cwy, cvx, cvy) = (b.cw.x, b.cw.y, b.cv.x, b.cv.y);
-            let pnx = b.pn.x + axx * cwx + axy * cwy + bx.x * cvx + bx.y * cvy + un.x * ud;
-            let pny = b.pn.y + axy * cwx + ayy * cwy + by.x * cvx + by.y * cvy + un.y * ud;
-            let pf = b.pf
+            let pnx = pn.x + axx * cwx + axy * cwy + bx.x * cvx + bx.y * cvy + un.x * ud;
+            let pny = pn.y + axy * cwx + ayy * cwy + by.x * cvx + by.y * cvy + un.y * ud;
+            let pf = pf
                 + bx * cwx
                 + by * cwy
                 + Vector3::new(
@@ -473,63 +505,63 @@ impl Rigid {
             // x and y columns; R c R^T all of c's x and y entries.
             let (s, c) = self.sc[i];
             let (c2, s2, cs) = (c * c, s * s, c * s);
-            let za = Matrix3::new(
-                c2 * axx - 2.0 * cs * axy + s2 * ayy,
-                cs * (axx - ayy) + (c2 - s2) * axy,
-                0.0,
-                cs * (axx - ayy) + (c2 - s2) * axy,
-                s2 * axx + 2.0 * cs * axy + c2 * ayy,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            );
+            let zaxx = c2 * axx - 2.0 * cs * axy + s2 * ayy;
+            let zaxy = cs * (axx - ayy) + (c2 - s2) * axy;
+            let zayy = s2 * axx + 2.0 * cs * axy + c2 * ayy;
             let (rx, ry) = (bx * c - by * s, bx * s + by * c);
-            let zb = Matrix3::new(
-                c * rx.x - s * rx.y,
-                s * rx.x + c * rx.y,
-                rx.z,
-                c * ry.x - s * ry.y,
-                s * ry.x + c * ry.y,
-                ry.z,
-                0.0,
-                0.0,
-                0.0,
-            );
-            let zcxy = cs * (cxx - cyy) + (c2 - s2) * cxy;
-            let (zcxz, zcyz) = (c * cxz - s * cyz, s * cxz + c * cyz);
-            let zc = Matrix3::new(
-                c2 * cxx - 2.0 * cs * cxy + s2 * cyy,
-                zcxy,
-                zcxz,
-                zcxy,
-                s2 * cxx + 2.0 * cs * cxy + c2 * cyy,
-                zcyz,
-                zcxz,
-                zcyz,
-                czz,
+            let zb0 = Vector3::new(c * rx.x - s * rx.y, s * rx.x + c * rx.y, rx.z);
+            let zb1 = Vector3::new(c * ry.x - s * ry.y, s * ry.x + c * ry.y, ry.z);
+            let zc = JointOrigin::turn_symmetric(
+                &Matrix3::new(cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz),
+                s,
+                c,
             );
             let zn = Vector3::new(c * pnx - s * pny, s * pnx + c * pny, tau[i]);
             let zf = Vector3::new(c * pf.x - s * pf.y, s * pf.x + c * pf.y, pf.z);
-            // Then the origin's fixed rotation, and the shift by p
-            // (P = [p]x): c' = c, b' = b + P c, a' = a - b P + P b^T - P c P.
-            let o = &self.origins[i];
-            let p = o.pose.pos;
-            let (ra, rb, rc) = (
-                o.origin_tensor(&za),
-                o.origin_tensor(&zb),
-                o.origin_tensor(&zc),
+            // The shift to the parent's origin, still in the turned axes
+            // (the offset there is R0^T p; R0 (x cross y) = R0 x cross R0 y,
+            // so shifting before the origin's fixed rotation R0 is the
+            // same as after), where b's z row is known to vanish: with
+            // P = [p]x, c' = c, b' = b + P c, a' = a - E - E^T - P c P for
+            // E = b P (its z row zero too).
+            let p = self.shift[i];
+            let pc = skew_mul(&p, &zc);
+            let (e0, e1) = (zb0.cross(&p), zb1.cross(&p));
+            let pcp = |r: usize| Vector3::new(pc[(r, 0)], pc[(r, 1)], pc[(r, 2)]).cross(&p);
+            let (pcp0, pcp1) = (pcp(0), pcp(1));
+            let pcp22 = pc[(2, 0)] * p.y - pc[(2, 1)] * p.x;
+            let axy_ = zaxy - e0.y - e1.x - pcp0.y;
+            let axz_ = -e0.z - pcp0.z;
+            let ayz_ = -e1.z - pcp1.z;
+            let a_shift = Matrix3::new(
+                zaxx - 2.0 * e0.x - pcp0.x,
+                axy_,
+                axz_,
+                axy_,
+                zayy - 2.0 * e1.y - pcp1.y,
+                ayz_,
+                axz_,
+                ayz_,
+                -pcp22,
             );
-            let pc = skew_mul(&p, &rc);
-            let bp = mul_skew(&rb, &p);
-            let pcp = mul_skew(&pc, &p);
-            let fp = o.origin_vector(&zf);
-            let np = o.origin_vector(&zn) + p.cross(&fp);
-            parent.a += ra - bp - bp.transpose() - pcp;
-            parent.b += rb + pc;
-            parent.c += rc;
-            parent.pn += np;
-            parent.pf += fp;
+            let b_shift = Matrix3::new(
+                zb0.x + pc[(0, 0)],
+                zb0.y + pc[(0, 1)],
+                zb0.z + pc[(0, 2)],
+                zb1.x + pc[(1, 0)],
+                zb1.y + pc[(1, 1)],
+                zb1.z + pc[(1, 2)],
+                pc[(2, 0)],
+                pc[(2, 1)],
+                pc[(2, 2)],
+            );
+            // Then the origin's fixed rotation, into the parent's frame.
+            let o = &self.origins[i];
+            ca = o.origin_symmetric(&a_shift);
+            cb = o.origin_tensor(&b_shift);
+            cc = o.origin_symmetric(&zc);
+            cpf = o.origin_vector(&zf);
+            cpn = o.origin_vector(&(zn + p.cross(&zf)));
         }
         // Accelerations from the base, gravity as an upward acceleration.
         let (mut aw, mut av) = (Vector3::zeros(), -self.gravity);
@@ -540,7 +572,7 @@ impl Rigid {
             let ap = av + aw.cross(&o.pose.pos);
             aw = o.unrotate(&aw, s, c) + b.cw;
             av = o.unrotate(&ap, s, c) + b.cv;
-            qdd[i] = (b.u - b.un.dot(&aw) - b.uf.dot(&av)) / b.d;
+            qdd[i] = (b.u - b.un.dot(&aw) - b.uf.dot(&av)) * b.d;
             aw.z += qdd[i];
         }
         qdd.iter().all(|x| x.is_finite())
