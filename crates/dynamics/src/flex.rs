@@ -44,7 +44,54 @@ impl Friction {
     /// The friction torque at velocity `v` (opposing motion when subtracted).
     #[inline]
     pub fn torque(&self, v: f64) -> f64 {
-        self.viscous * v + self.coulomb * (v / self.v_smooth).tanh()
+        self.viscous * v + self.coulomb * saturating_tanh(v / self.v_smooth)
+    }
+
+    /// [`Friction::torque`] with `1 / v_smooth` given: a product in place
+    /// of a division, for the simulator's inner loop.
+    #[inline(always)]
+    pub(crate) fn torque_by(&self, v: f64, inv_v_smooth: f64) -> f64 {
+        self.viscous * v + self.coulomb * saturating_tanh(v * inv_v_smooth)
+    }
+}
+
+/// Beyond this argument `tanh` is 1 to the last bit: `1 - tanh(x)` is
+/// about `2 exp(-2x)`, 8.5e-18 at 20, below half the spacing of doubles
+/// just under 1 (5.6e-17), so it rounds to 1.
+const TANH_SATURATED: f64 = 20.0;
+
+/// `tanh(x)` to within 2 ulp of the C library's (a test holds it there),
+/// at a fraction of its cost: the simulator's friction calls it 24 times a
+/// step, and the library's `tanh` (through `expm1`) took a fifth of the
+/// step's time.
+///
+/// Moshier's Cephes `tanh`: below |x| = 0.625 the odd rational form
+/// `x + x^3 P(x^2) / Q(x^2)` (Cephes's minimax coefficients, relative
+/// error 2.5e-16 over -2..2), above it `1 - 2 / (exp(2|x|) + 1)`, whose
+/// value is at least 0.55, so the subtraction loses nothing; from
+/// [`TANH_SATURATED`] on, exactly +-1.
+#[inline(always)]
+fn saturating_tanh(x: f64) -> f64 {
+    const P: [f64; 3] = [
+        -9.643_991_794_250_523e-1,
+        -9.928_772_310_019_186e1,
+        -1.614_687_684_417_084_5e3,
+    ];
+    const Q: [f64; 3] = [
+        1.128_116_784_916_329_3e2,
+        2.235_488_390_601_004_5e3,
+        4.844_063_053_251_255e3,
+    ];
+    let z = x.abs();
+    if z >= TANH_SATURATED {
+        1.0f64.copysign(x)
+    } else if z >= 0.625 {
+        (1.0 - 2.0 / ((2.0 * z).exp() + 1.0)).copysign(x)
+    } else {
+        let s = x * x;
+        let p = (P[0] * s + P[1]) * s + P[2];
+        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+        x + x * s * (p / q)
     }
 }
 
@@ -113,5 +160,42 @@ impl FlexJoint {
         self.motor_friction = Friction::NONE;
         self.link_friction = Friction::NONE;
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Within 2 ulp of the C library's `tanh` on a dense grid over the
+    /// whole range (both branches and the switch between them), on tiny
+    /// arguments, and exactly +-1 where saturated; NaN stays NaN.
+    #[test]
+    fn saturating_tanh_is_the_library_tanh_within_two_ulp() {
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let mut worst = 0;
+        let mut x = -30.0f64;
+        while x <= 30.0 {
+            let (got, want) = (saturating_tanh(x), x.tanh());
+            assert_eq!(got.signum(), want.signum(), "{x}");
+            worst = worst.max(ulps(got.abs(), want.abs()));
+            x += 1.0 / 4096.0 + 1e-9;
+        }
+        for e in -300..0 {
+            for m in [1.0, 3.7, 9.9] {
+                let x = m * 10f64.powi(e);
+                worst = worst.max(ulps(saturating_tanh(x), x.tanh()));
+                worst = worst.max(ulps(-saturating_tanh(-x), x.tanh()));
+            }
+        }
+        for x in [0.625, f64::from_bits(0.625f64.to_bits() - 1), 0.0] {
+            worst = worst.max(ulps(saturating_tanh(x), x.tanh()));
+        }
+        assert!(worst <= 2, "worst {worst} ulp");
+        for v in [TANH_SATURATED, 25.0, f64::INFINITY] {
+            assert_eq!(saturating_tanh(v), 1.0);
+            assert_eq!(saturating_tanh(-v), -1.0);
+        }
+        assert!(saturating_tanh(f64::NAN).is_nan());
     }
 }

@@ -126,15 +126,37 @@ impl Energy {
     }
 }
 
+/// A joint's constants that the derivative divides by, as reciprocals:
+/// a product takes a fraction of a division's time, and the derivative
+/// runs four times a step.
+#[derive(Debug, Clone, Copy)]
+struct Reciprocals {
+    ratio: f64,
+    motor_inertia: f64,
+    motor_v_smooth: f64,
+    link_v_smooth: f64,
+}
+
+impl Reciprocals {
+    fn of(j: &FlexJoint) -> Self {
+        Reciprocals {
+            ratio: 1.0 / j.ratio,
+            motor_inertia: 1.0 / j.motor_inertia,
+            motor_v_smooth: 1.0 / j.motor_friction.v_smooth,
+            link_v_smooth: 1.0 / j.link_friction.v_smooth,
+        }
+    }
+}
+
 /// Right-hand side of the plant: dynamics plus held inputs and scratch.
 #[derive(Debug, Clone)]
 struct Plant {
     rigid: Rigid,
     joints: Vec<FlexJoint>,
+    recip: Vec<Reciprocals>,
     tau_m: Vec<f64>,
     tau_d: Vec<f64>,
     tau_link: Vec<f64>,
-    qdd: Vec<f64>,
     stops: Vec<EndStop>,
 }
 
@@ -192,18 +214,25 @@ impl EndStop {
 
 impl Plant {
     /// `dx = f(x)`, state layout `[q, q', theta, theta', W_m, W_f, W_d]`.
-    fn deriv(&mut self, x: &[f64], dx: &mut [f64]) {
+    /// `sin_cos` holds the sines and cosines of `x`'s link angles.
+    fn deriv(&mut self, x: &[f64], sin_cos: &[(f64, f64)], dx: &mut [f64]) {
         let n = self.joints.len();
         let (q, rest) = x.split_at(n);
         let (qd, rest) = rest.split_at(n);
         let (th, rest) = rest.split_at(n);
         let thd = &rest[..n];
+        let (dq, rest) = dx.split_at_mut(n);
+        let (dqd, rest) = rest.split_at_mut(n);
+        let (dth, rest) = rest.split_at_mut(n);
+        let (dthd, flows) = rest.split_at_mut(n);
+        let (tau_m, tau_d, tau_link) =
+            (&self.tau_m[..n], &self.tau_d[..n], &mut self.tau_link[..n]);
         let (mut pw, mut pf, mut pd) = (0.0, 0.0, 0.0);
         for i in 0..n {
-            let j = &self.joints[i];
-            let tau_f = j.spring_torque(th[i] / j.ratio - q[i]);
-            let fl = j.link_friction.torque(qd[i]);
-            let fm = j.motor_friction.torque(thd[i]);
+            let (j, r) = (&self.joints[i], &self.recip[i]);
+            let tau_f = j.spring_torque(th[i] * r.ratio - q[i]);
+            let fl = j.link_friction.torque_by(qd[i], r.link_v_smooth);
+            let fm = j.motor_friction.torque_by(thd[i], r.motor_v_smooth);
             // The end stop, if any: its damper and the clip dissipate
             // -(tau_stop + k p) q' (its spring stores k p^2 / 2).
             let stop = self.stops.get(i).map_or(0.0, |s| {
@@ -211,19 +240,21 @@ impl Plant {
                 pf -= (t + s.stiffness * s.penetration(q[i])) * qd[i];
                 t
             });
-            self.tau_link[i] = tau_f - fl - self.tau_d[i] + stop;
-            dx[2 * n + i] = thd[i];
-            dx[3 * n + i] = (self.tau_m[i] - fm - tau_f / j.ratio) / j.motor_inertia;
-            pw += self.tau_m[i] * thd[i];
+            tau_link[i] = tau_f - fl - tau_d[i] + stop;
+            dthd[i] = (tau_m[i] - fm - tau_f * r.ratio) * r.motor_inertia;
+            pw += tau_m[i] * thd[i];
             pf += fm * thd[i] + fl * qd[i];
-            pd += self.tau_d[i] * qd[i];
+            pd += tau_d[i] * qd[i];
         }
-        self.rigid.forward(q, qd, &self.tau_link, &mut self.qdd);
-        dx[..n].copy_from_slice(qd);
-        dx[n..2 * n].copy_from_slice(&self.qdd);
-        dx[4 * n] = pw;
-        dx[4 * n + 1] = pf;
-        dx[4 * n + 2] = pd;
+        dth.copy_from_slice(thd);
+        dq.copy_from_slice(qd);
+        if !self.rigid.forward_sin_cos(sin_cos, qd, tau_link, dqd) {
+            // No physical model gets here; a state that does is not
+            // integrated on as if it had accelerations: the step's
+            // finiteness check reports it.
+            dqd.fill(f64::NAN);
+        }
+        flows[..3].copy_from_slice(&[pw, pf, pd]);
     }
 }
 
@@ -237,6 +268,10 @@ pub struct Simulator {
     x: Vec<f64>,
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
+    /// The link angles' sines and cosines at the step's start, and at
+    /// the current stage.
+    sc0: Vec<(f64, f64)>,
+    sc: Vec<(f64, f64)>,
     sensors: SensorConfig,
     rng: ChaCha8Rng,
     noise: Option<Normal<f64>>,
@@ -268,11 +303,11 @@ impl Simulator {
         Simulator {
             plant: Plant {
                 rigid: Rigid::new(model, payload),
+                recip: joints.iter().map(Reciprocals::of).collect(),
                 joints,
                 tau_m: vec![0.0; n],
                 tau_d: vec![0.0; n],
                 tau_link: vec![0.0; n],
-                qdd: vec![0.0; n],
                 stops: Vec::new(),
             },
             n,
@@ -286,6 +321,8 @@ impl Simulator {
                 vec![0.0; len],
             ],
             tmp: vec![0.0; len],
+            sc0: vec![(0.0, 1.0); n],
+            sc: vec![(0.0, 1.0); n],
             sensors: config.sensors,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise,
@@ -440,25 +477,61 @@ impl Simulator {
     }
 
     /// One RK4 step of `dt()`.
+    ///
+    /// The link angles' sines and cosines are computed once, at the
+    /// step's start; each later stage turns them by its small angle
+    /// increment ([`turned`]), to the accuracy of `sin_cos` itself.
     pub fn step(&mut self) {
-        let h = self.dt;
-        let len = self.x.len();
-        let [k1, k2, k3, k4] = &mut self.k;
-        self.plant.deriv(&self.x, k1);
-        for i in 0..len {
-            self.tmp[i] = self.x[i] + 0.5 * h * k1[i];
+        let (h, hh, h6) = (self.dt, 0.5 * self.dt, self.dt / 6.0);
+        let n = self.n;
+        let Simulator {
+            plant,
+            x,
+            k,
+            tmp,
+            sc0,
+            sc,
+            ..
+        } = self;
+        let [k1, k2, k3, k4] = k;
+        for (sc, q) in sc0.iter_mut().zip(&x[..n]) {
+            *sc = q.sin_cos();
         }
-        self.plant.deriv(&self.tmp, k2);
-        for i in 0..len {
-            self.tmp[i] = self.x[i] + 0.5 * h * k2[i];
+        let sc0 = &*sc0;
+        // One stage's state, x + a k, into tmp, and its angles' sines and
+        // cosines into sc.
+        let len = x.len();
+        #[inline(always)]
+        fn stage(
+            tmp: &mut [f64],
+            sc: &mut [(f64, f64)],
+            x: &[f64],
+            sc0: &[(f64, f64)],
+            k: &[f64],
+            a: f64,
+        ) {
+            let (tmp, x, k) = (&mut tmp[..x.len()], x, &k[..x.len()]);
+            for i in 0..x.len() {
+                tmp[i] = x[i] + a * k[i];
+            }
+            let n = sc0.len();
+            let (sc, tq, xq) = (&mut sc[..n], &tmp[..n], &x[..n]);
+            for i in 0..n {
+                sc[i] = turned(sc0[i], tq[i], xq[i]);
+            }
         }
-        self.plant.deriv(&self.tmp, k3);
-        for i in 0..len {
-            self.tmp[i] = self.x[i] + h * k3[i];
-        }
-        self.plant.deriv(&self.tmp, k4);
-        for i in 0..len {
-            self.x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        let stage = |tmp: &mut [f64], sc: &mut [(f64, f64)], k: &[f64], a: f64| {
+            stage(&mut tmp[..len], sc, x, sc0, k, a)
+        };
+        plant.deriv(x, sc0, k1);
+        stage(tmp, sc, k1, hh);
+        plant.deriv(tmp, sc, k2);
+        stage(tmp, sc, k2, hh);
+        plant.deriv(tmp, sc, k3);
+        stage(tmp, sc, k3, h);
+        plant.deriv(tmp, sc, k4);
+        for ((((x, a), b), c), d) in x.iter_mut().zip(&*k1).zip(&*k2).zip(&*k3).zip(&*k4) {
+            *x += h6 * (a + 2.0 * b + 2.0 * c + d);
         }
         self.time += h;
     }
@@ -523,6 +596,35 @@ impl Simulator {
             disturbance_work: self.x[4 * n + 2],
         }
     }
+}
+
+/// The largest angle increment [`turned`] takes by series, rad: RK4's
+/// stages move a joint by `h q'` at most, 1e-3 rad at 10 rad/s and 10 kHz.
+const SMALL_TURN: f64 = 1.0 / 16.0;
+
+/// `q.sin_cos()` from `base = q0.sin_cos()` for `q` near `q0`: the
+/// angle-sum formulas with the increment `d = q - q0`'s sine and cosine
+/// from their Taylor series. For `|d| <= SMALL_TURN` the series'
+/// remainders (`d^11 / 11!` and `d^12 / 12!`) are below 1e-20 of the
+/// terms, so the result carries `base`'s rounding and a few operations'
+/// more, a few ulp, as accurate as `sin_cos`; a larger increment calls
+/// `sin_cos`.
+#[inline]
+fn turned(base: (f64, f64), q: f64, q0: f64) -> (f64, f64) {
+    let d = q - q0;
+    if d.abs() > SMALL_TURN || !d.is_finite() {
+        return q.sin_cos();
+    }
+    // Horner in d^2, the coefficients' reciprocals as products (a
+    // division takes several times a product's latency).
+    const S: [f64; 4] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0];
+    const C: [f64; 5] = [0.5, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0];
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 * S[0] * (1.0 - d2 * S[1] * (1.0 - d2 * S[2] * (1.0 - d2 * S[3]))));
+    let cd = 1.0
+        - d2 * C[0] * (1.0 - d2 * C[1] * (1.0 - d2 * C[2] * (1.0 - d2 * C[3] * (1.0 - d2 * C[4]))));
+    let (s0, c0) = base;
+    (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
 }
 
 /// The deflection whose spring torque is `tau` (Newton on K1 d + K3 d^3).
@@ -710,5 +812,32 @@ impl OpenLoop {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series turn against `sin_cos` of the turned angle: within a few
+    /// ulp over the increments RK4's stages take and up to the series'
+    /// limit, on angles across several turns; beyond the limit it is
+    /// `sin_cos` itself.
+    #[test]
+    fn turned_angles_equal_sin_cos() {
+        let mut worst = 0.0f64;
+        for i in 0..2000 {
+            let q0 = -20.0 + 0.0201 * i as f64;
+            let base = q0.sin_cos();
+            for d in [0.0, 1e-9, -3e-6, 1e-4, -2.5e-3, 0.03, -SMALL_TURN] {
+                let q = q0 + d;
+                let (s, c) = turned(base, q, q0);
+                let (ws, wc) = q.sin_cos();
+                worst = worst.max((s - ws).abs()).max((c - wc).abs());
+            }
+            let far = q0 + 0.5;
+            assert_eq!(turned(base, far, q0), far.sin_cos());
+        }
+        assert!(worst < 1e-15, "worst {worst:e}");
     }
 }
