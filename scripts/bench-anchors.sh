@@ -32,6 +32,7 @@ fi
 cargo build --release --quiet -p mrr-dynamics --example pin_timer
 timer=${CARGO_TARGET_DIR:-target}/release/examples/pin_timer
 kernels=(fk jacobian rnea crba aba)
+declare -A sim=()
 min() { python3 -c "import sys; print(min(float(x) for x in sys.argv[1:]))" "$@"; }
 echo "$(date -u +%F), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $rounds rounds, $build, pinocchio: -O3 -march=native"
 echo
@@ -46,6 +47,7 @@ for a in "${assemblies[@]}"; do
       pin[$k]="${pin[$k]:-} $(echo "$p" | awk -v k="$k" '$1 == k { print $2 }')"
       ours[$k]="${ours[$k]:-} $(echo "$m" | awk -v k="$k" '$1 == k { print $2 }')"
     done
+    sim[$a]="${sim[$a]:-} $(echo "$m" | awk '$1 == "sim_step" { print $2 }')"
   done
   for k in "${kernels[@]}"; do
     pk=$(min ${pin[$k]}); mk=$(min ${ours[$k]})
@@ -58,4 +60,13 @@ for a in "${assemblies[@]}"; do
     echo "| $a | $name | $pk | $mk | $r |"
   done
   unset pin ours
+done
+echo
+echo "The flexible-joint simulator, one RK4 step at 10 kHz (100 us of plant time; mrr alone):"
+echo
+echo "| assembly | step (ns) | real-time factor |"
+echo "|---|---|---|"
+for a in "${assemblies[@]}"; do
+  s=$(min ${sim[$a]})
+  echo "| $a | $s | $(python3 -c "import sys; print('%.0fx' % (1e5 / float(sys.argv[1])))" "$s") |"
 done

@@ -5,9 +5,14 @@
 //! qd_i = qdd_i = 0.3 - 0.1 i) and the same model (mrr's URDF, no payload).
 //! The criterion benches (`cargo bench`) remain the targets' measure.
 //!
-//! usage: pin_timer ASSEMBLY   prints "fk|jacobian|rnea|crba|aba NS" lines.
+//! It also times one step of the flexible-joint simulator at 10 kHz (RK4,
+//! 100 us of plant time; the criterion bench `flex_sim_step`'s setup: the
+//! 13.6 kg payload, at rest under small motor torques), which pinocchio
+//! has no counterpart for.
+//!
+//! usage: pin_timer ASSEMBLY   prints "fk|jacobian|rnea|crba|aba|sim_step NS" lines.
 
-use mrr_dynamics::Rigid;
+use mrr_dynamics::{Payload, Rigid, SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
 use nalgebra::Matrix6xX;
 use std::hint::black_box;
@@ -79,6 +84,21 @@ fn main() {
         time_ns(|| {
             d.forward(black_box(&q), &qd, &qd, &mut out);
             black_box(&out);
+        })
+    );
+    let mut sim = Simulator::new(
+        &m,
+        Some(&Payload::point(Payload::THESIS_WRIST_KG)),
+        flex_joints(&m, &cat).expect("flexible joints"),
+        SimConfig::default(),
+    );
+    sim.set_rest(&q);
+    sim.set_motor_torque(&vec![0.1; n]);
+    println!(
+        "sim_step {:.1}",
+        time_ns(|| {
+            sim.step();
+            black_box(sim.q());
         })
     );
 }
