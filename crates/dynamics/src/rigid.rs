@@ -56,7 +56,7 @@ struct Articulated {
     un: Vector3<f64>,
     uf: Vector3<f64>,
     /// `1 / D`.
-    d: f64,
+    inv_d: f64,
     u: f64,
 }
 
@@ -68,7 +68,7 @@ impl Articulated {
         cv: Vector3::new(0.0, 0.0, 0.0),
         un: Vector3::new(0.0, 0.0, 0.0),
         uf: Vector3::new(0.0, 0.0, 0.0),
-        d: 0.0,
+        inv_d: 0.0,
         u: 0.0,
     };
 }
@@ -460,7 +460,7 @@ impl Rigid {
             }
             let u = tau[i] - pn.z;
             let kd = 1.0 / d;
-            (b.un, b.uf, b.d, b.u) = (un, uf, kd, u);
+            (b.un, b.uf, b.inv_d, b.u) = (un, uf, kd, u);
             if i == 0 {
                 break;
             }
@@ -572,7 +572,7 @@ impl Rigid {
             let ap = av + aw.cross(&o.pose.pos);
             aw = o.unrotate(&aw, s, c) + b.cw;
             av = o.unrotate(&ap, s, c) + b.cv;
-            qdd[i] = (b.u - b.un.dot(&aw) - b.uf.dot(&av)) * b.d;
+            qdd[i] = (b.u - b.un.dot(&aw) - b.uf.dot(&av)) * b.inv_d;
             aw.z += qdd[i];
         }
         qdd.iter().all(|x| x.is_finite())

@@ -498,37 +498,12 @@ impl Simulator {
             *sc = q.sin_cos();
         }
         let sc0 = &*sc0;
-        // One stage's state, x + a k, into tmp, and its angles' sines and
-        // cosines into sc.
-        let len = x.len();
-        #[inline(always)]
-        fn stage(
-            tmp: &mut [f64],
-            sc: &mut [(f64, f64)],
-            x: &[f64],
-            sc0: &[(f64, f64)],
-            k: &[f64],
-            a: f64,
-        ) {
-            let (tmp, x, k) = (&mut tmp[..x.len()], x, &k[..x.len()]);
-            for i in 0..x.len() {
-                tmp[i] = x[i] + a * k[i];
-            }
-            let n = sc0.len();
-            let (sc, tq, xq) = (&mut sc[..n], &tmp[..n], &x[..n]);
-            for i in 0..n {
-                sc[i] = turned(sc0[i], tq[i], xq[i]);
-            }
-        }
-        let stage = |tmp: &mut [f64], sc: &mut [(f64, f64)], k: &[f64], a: f64| {
-            stage(&mut tmp[..len], sc, x, sc0, k, a)
-        };
         plant.deriv(x, sc0, k1);
-        stage(tmp, sc, k1, hh);
+        rk4_stage(tmp, sc, x, sc0, k1, hh);
         plant.deriv(tmp, sc, k2);
-        stage(tmp, sc, k2, hh);
+        rk4_stage(tmp, sc, x, sc0, k2, hh);
         plant.deriv(tmp, sc, k3);
-        stage(tmp, sc, k3, h);
+        rk4_stage(tmp, sc, x, sc0, k3, h);
         plant.deriv(tmp, sc, k4);
         for ((((x, a), b), c), d) in x.iter_mut().zip(&*k1).zip(&*k2).zip(&*k3).zip(&*k4) {
             *x += h6 * (a + 2.0 * b + 2.0 * c + d);
@@ -595,6 +570,28 @@ impl Simulator {
             dissipated: self.x[4 * n + 1],
             disturbance_work: self.x[4 * n + 2],
         }
+    }
+}
+
+/// One RK4 stage's state `x + a k` into `tmp`, and its link angles' sines
+/// and cosines into `sc`, turned from the step's (`sc0`).
+#[inline(always)]
+fn rk4_stage(
+    tmp: &mut [f64],
+    sc: &mut [(f64, f64)],
+    x: &[f64],
+    sc0: &[(f64, f64)],
+    k: &[f64],
+    a: f64,
+) {
+    let (tmp, k) = (&mut tmp[..x.len()], &k[..x.len()]);
+    for i in 0..x.len() {
+        tmp[i] = x[i] + a * k[i];
+    }
+    let n = sc0.len();
+    let (sc, tq, xq) = (&mut sc[..n], &tmp[..n], &x[..n]);
+    for i in 0..n {
+        sc[i] = turned(sc0[i], tq[i], xq[i]);
     }
 }
 
