@@ -14,9 +14,13 @@ impl Model {
     pub fn tool_pose(&self, q: &[f64]) -> Pose {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
-        for (x, &qi) in self.origins.iter().zip(q) {
+        for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
             let (s, c) = qi.sin_cos();
-            t = x.step(&t, s, c);
+            t = if i == 0 {
+                x.first(s, c)
+            } else {
+                x.step(&t, s, c)
+            };
         }
         t * self.tool
     }
@@ -29,9 +33,19 @@ impl Model {
     pub fn body_frames(&self, q: &[f64], frames: &mut [Pose]) -> Pose {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
-        for ((x, &qi), f) in self.origins.iter().zip(q).zip(frames.iter_mut()) {
+        for (i, ((x, &qi), f)) in self
+            .origins
+            .iter()
+            .zip(q)
+            .zip(frames.iter_mut())
+            .enumerate()
+        {
             let (s, c) = qi.sin_cos();
-            t = x.step(&t, s, c);
+            t = if i == 0 {
+                x.first(s, c)
+            } else {
+                x.step(&t, s, c)
+            };
             *f = t;
         }
         t * self.tool
@@ -69,7 +83,11 @@ impl Model {
         let mut t = Pose::IDENTITY;
         for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
             let (s, c) = qi.sin_cos();
-            t = x.step(&t, s, c);
+            t = if i == 0 {
+                x.first(s, c)
+            } else {
+                x.step(&t, s, c)
+            };
             let z = t.rot.column(2);
             let mut col = j.column_mut(i);
             col[0] = t.pos.x;
