@@ -654,3 +654,80 @@ fn an_end_stop_holds_the_link_its_torque_over_the_stiffness_past_the_range() {
     let err = e.balance_error(&start).abs();
     assert!(err < 1e-6 * e.motor_work.abs(), "{err} of {}", e.motor_work);
 }
+
+/// The simulator's step against a plain RK4 of the same plant written out
+/// here from the model's equations (docs/thesis-notes.md): the C library's
+/// `tanh` in the friction, `sin_cos` at every stage through
+/// `Rigid::forward`, divisions where the step multiplies by reciprocals.
+/// Over 2,000 steps (0.2 s) of puma and puma6 swinging under torques and
+/// disturbances, every state agrees to 1e-12 of its scale: the fast paths
+/// change rounding, not the integration.
+#[test]
+fn the_simulator_step_equals_a_plain_rk4_of_the_plant() {
+    for id in ["puma", "puma6"] {
+        let (m, mut s) = sim(id, 10_000.0, false);
+        let n = m.dof();
+        let joints = s.joints().to_vec();
+        let q0: Vec<f64> = (0..n).map(|i| 0.2 - 0.15 * i as f64).collect();
+        s.set_rest(&q0);
+        let tau_m: Vec<f64> = (0..n).map(|i| 0.4 - 0.3 * i as f64).collect();
+        let tau_d: Vec<f64> = (0..n).map(|i| 1.5 - i as f64).collect();
+        s.set_motor_torque(&tau_m);
+        s.set_disturbance(&tau_d);
+        let tau_m = s.motor_torque().to_vec();
+        let mut x: Vec<f64> = [s.q(), s.qd(), s.theta(), s.theta_d()].concat();
+        let mut rigid = Rigid::new(&m, None);
+        let plain_tanh = |f: &mrr_dynamics::Friction, v: f64| {
+            f.viscous * v + f.coulomb * (v / f.v_smooth).tanh()
+        };
+        let mut deriv = |x: &[f64]| -> Vec<f64> {
+            let (q, qd) = (&x[..n], &x[n..2 * n]);
+            let (th, thd) = (&x[2 * n..3 * n], &x[3 * n..]);
+            let mut dx = vec![0.0; 4 * n];
+            let mut tau_link = vec![0.0; n];
+            for i in 0..n {
+                let j = &joints[i];
+                let tau_f = j.spring_torque(th[i] / j.ratio - q[i]);
+                tau_link[i] = tau_f - plain_tanh(&j.link_friction, qd[i]) - tau_d[i];
+                dx[2 * n + i] = thd[i];
+                dx[3 * n + i] =
+                    (tau_m[i] - plain_tanh(&j.motor_friction, thd[i]) - tau_f / j.ratio)
+                        / j.motor_inertia;
+            }
+            dx[..n].copy_from_slice(qd);
+            assert!(rigid.forward(q, qd, &tau_link, &mut dx[n..2 * n]));
+            dx
+        };
+        let h = s.dt();
+        let axpy = |x: &[f64], k: &[f64], a: f64| -> Vec<f64> {
+            x.iter().zip(k).map(|(x, k)| x + a * k).collect()
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            let k1 = deriv(&x);
+            let k2 = deriv(&axpy(&x, &k1, h / 2.0));
+            let k3 = deriv(&axpy(&x, &k2, h / 2.0));
+            let k4 = deriv(&axpy(&x, &k3, h));
+            for i in 0..4 * n {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            s.step();
+            let fast: Vec<f64> = [s.q(), s.qd(), s.theta(), s.theta_d()].concat();
+            for (part, range) in (0..4).map(|p| (p, p * n..(p + 1) * n)) {
+                let scale = x[range.clone()].iter().fold(1.0f64, |a, v| a.max(v.abs()));
+                for i in range {
+                    worst = worst.max((fast[i] - x[i]).abs() / scale);
+                    assert!(
+                        (fast[i] - x[i]).abs() <= 1e-12 * scale,
+                        "{id}: state {i} (part {part}) {} vs {}",
+                        fast[i],
+                        x[i]
+                    );
+                }
+            }
+        }
+        let moved = (s.q()[1] - q0[1]).abs();
+        assert!(moved > 1e-3, "{id}: the arm moved ({moved} rad)");
+        eprintln!("{id}: worst relative difference {worst:e}");
+    }
+}
