@@ -480,7 +480,7 @@ impl Simulator {
     ///
     /// The link angles' sines and cosines are computed once, at the
     /// step's start; each later stage turns them by its small angle
-    /// increment ([`turned`]), to the accuracy of `sin_cos` itself.
+    /// increment by a short series, to the accuracy of `sin_cos` itself.
     pub fn step(&mut self) {
         let (h, hh, h6) = (self.dt, 0.5 * self.dt, self.dt / 6.0);
         let n = self.n;
