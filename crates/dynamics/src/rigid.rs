@@ -322,11 +322,7 @@ impl Rigid {
         let mut t = Pose::IDENTITY;
         for i in 0..n {
             let (s, c) = self.sc[i];
-            t = if i == 0 {
-                self.origins[i].first(s, c)
-            } else {
-                self.origins[i].step(&t, s, c)
-            };
+            t = self.origins[i].step(&t, s, c);
             let z = Vector3::new(t.rot[(0, 2)], t.rot[(1, 2)], t.rot[(2, 2)]);
             self.axis[i] = (z, t.pos.cross(&z));
             self.world[i] = t;

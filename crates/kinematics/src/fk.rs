@@ -14,13 +14,9 @@ impl Model {
     pub fn tool_pose(&self, q: &[f64]) -> Pose {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
-        for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
+        for (x, &qi) in self.origins.iter().zip(q) {
             let (s, c) = qi.sin_cos();
-            t = if i == 0 {
-                x.first(s, c)
-            } else {
-                x.step(&t, s, c)
-            };
+            t = x.step(&t, s, c);
         }
         t * self.tool
     }
@@ -33,19 +29,9 @@ impl Model {
     pub fn body_frames(&self, q: &[f64], frames: &mut [Pose]) -> Pose {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
-        for (i, ((x, &qi), f)) in self
-            .origins
-            .iter()
-            .zip(q)
-            .zip(frames.iter_mut())
-            .enumerate()
-        {
+        for ((x, &qi), f) in self.origins.iter().zip(q).zip(frames.iter_mut()) {
             let (s, c) = qi.sin_cos();
-            t = if i == 0 {
-                x.first(s, c)
-            } else {
-                x.step(&t, s, c)
-            };
+            t = x.step(&t, s, c);
             *f = t;
         }
         t * self.tool
@@ -83,11 +69,7 @@ impl Model {
         let mut t = Pose::IDENTITY;
         for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
             let (s, c) = qi.sin_cos();
-            t = if i == 0 {
-                x.first(s, c)
-            } else {
-                x.step(&t, s, c)
-            };
+            t = x.step(&t, s, c);
             let z = t.rot.column(2);
             let mut col = j.column_mut(i);
             col[0] = t.pos.x;

@@ -329,17 +329,6 @@ impl JointOrigin {
         }
     }
 
-    /// `self.pose * Rz(q)`: [`Self::step`] from the identity, for the
-    /// first joint of a chain (the root frame is its parent), without the
-    /// product with an identity.
-    #[inline(always)]
-    pub fn first(&self, s: f64, c: f64) -> Pose {
-        Pose {
-            rot: self.rotation(s, c),
-            pos: self.pose.pos,
-        }
-    }
-
     /// `rotation(s, c) * v`: a vector of the joint's body in its parent's
     /// axes, without forming the rotation (a signed permutation costs
     /// nothing but the z turn).
@@ -542,10 +531,6 @@ mod tests {
                 let got = origin.origin_symmetric(&sym);
                 assert!((got - r0 * sym * r0.transpose()).abs().max() < 1e-14);
                 assert_eq!(got, got.transpose());
-                let first = origin.pose * Pose::rot_z(q);
-                let got = origin.first(s, c);
-                assert!((got.rot - first.rot).abs().max() < 1e-15);
-                assert_eq!(got.pos, first.pos);
                 let want = t * origin.pose * Pose::rot_z(q);
                 let got = origin.step(&t, s, c);
                 assert!((got.rot - want.rot).abs().max() < 1e-15);
