@@ -10,7 +10,8 @@
 //! 13.6 kg payload, at rest under small motor torques), which pinocchio
 //! has no counterpart for.
 //!
-//! usage: pin_timer ASSEMBLY   prints "fk|jacobian|rnea|crba|aba|sim_step NS" lines.
+//! usage: pin_timer ASSEMBLY [KERNEL ...]   prints "fk|jacobian|rnea|crba|aba|sim_step NS"
+//! lines, for the kernels named (all six by default).
 
 use mrr_dynamics::{Payload, Rigid, SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
@@ -35,10 +36,12 @@ fn time_ns(mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let [_, assembly] = &args[..] else {
-        eprintln!("usage: pin_timer ASSEMBLY");
+    let Some(assembly) = args.get(1) else {
+        eprintln!("usage: pin_timer ASSEMBLY [KERNEL ...]");
         std::process::exit(2);
     };
+    let kernels = &args[2..];
+    let wanted = |k: &str| kernels.is_empty() || kernels.iter().any(|w| w == k);
     let cat = mrr_catalog::embedded().expect("the embedded catalog");
     let asm = match mrr_assembly::resolve(&cat, assembly) {
         Ok(a) => a,
@@ -54,38 +57,48 @@ fn main() {
     let mut d = Rigid::new(&m, None);
     let mut j = Matrix6xX::zeros(n);
     let mut out = vec![0.0; n];
-    println!(
-        "fk {:.1}",
-        time_ns(|| {
-            black_box(black_box(&m).tool_pose(black_box(&q)));
-        })
-    );
-    println!(
-        "jacobian {:.1}",
-        time_ns(|| {
-            black_box(black_box(&m).jacobian(black_box(&q), &mut j));
-        })
-    );
-    println!(
-        "rnea {:.1}",
-        time_ns(|| {
-            d.rnea(black_box(&q), &qd, &qd, &mut out);
-            black_box(&out);
-        })
-    );
-    println!(
-        "crba {:.1}",
-        time_ns(|| {
-            black_box(d.mass_matrix(black_box(&q))[(0, 0)]);
-        })
-    );
-    println!(
-        "aba {:.1}",
-        time_ns(|| {
-            d.forward(black_box(&q), &qd, &qd, &mut out);
-            black_box(&out);
-        })
-    );
+    if wanted("fk") {
+        println!(
+            "fk {:.1}",
+            time_ns(|| {
+                black_box(black_box(&m).tool_pose(black_box(&q)));
+            })
+        );
+    }
+    if wanted("jacobian") {
+        println!(
+            "jacobian {:.1}",
+            time_ns(|| {
+                black_box(black_box(&m).jacobian(black_box(&q), &mut j));
+            })
+        );
+    }
+    if wanted("rnea") {
+        println!(
+            "rnea {:.1}",
+            time_ns(|| {
+                d.rnea(black_box(&q), &qd, &qd, &mut out);
+                black_box(&out);
+            })
+        );
+    }
+    if wanted("crba") {
+        println!(
+            "crba {:.1}",
+            time_ns(|| {
+                black_box(d.mass_matrix(black_box(&q))[(0, 0)]);
+            })
+        );
+    }
+    if wanted("aba") {
+        println!(
+            "aba {:.1}",
+            time_ns(|| {
+                d.forward(black_box(&q), &qd, &qd, &mut out);
+                black_box(&out);
+            })
+        );
+    }
     let mut sim = Simulator::new(
         &m,
         Some(&Payload::point(Payload::THESIS_WRIST_KG)),
@@ -94,11 +107,13 @@ fn main() {
     );
     sim.set_rest(&q);
     sim.set_motor_torque(&vec![0.1; n]);
-    println!(
-        "sim_step {:.1}",
-        time_ns(|| {
-            sim.step();
-            black_box(sim.q());
-        })
-    );
+    if wanted("sim_step") {
+        println!(
+            "sim_step {:.1}",
+            time_ns(|| {
+                sim.step();
+                black_box(sim.q());
+            })
+        );
+    }
 }

@@ -318,32 +318,61 @@ impl Rigid {
     /// joint k's unit motion there, `z_k . n + (p_k x z_k) . f`, so no
     /// force is carried link by link up the chain.
     fn crba_with_rotations(&mut self) {
-        let n = self.n;
+        let mut mm = std::mem::take(&mut self.mass_matrix);
+        let zero = (Vector3::zeros(), Vector3::zeros());
+        match self.n {
+            3 => self.crba_in(&mut [zero; 3], &mut [Pose::IDENTITY; 3], mm.as_mut_slice()),
+            6 => self.crba_in(&mut [zero; 6], &mut [Pose::IDENTITY; 6], mm.as_mut_slice()),
+            _ => {
+                let (mut axis, mut world) = (
+                    std::mem::take(&mut self.axis),
+                    std::mem::take(&mut self.world),
+                );
+                self.crba_in(&mut axis, &mut world, mm.as_mut_slice());
+                (self.axis, self.world) = (axis, world);
+            }
+        }
+        self.mass_matrix = mm;
+    }
+
+    /// CRBA with `axis.len()` joints, into the column-major `mm`; inlined
+    /// into each caller so that a fixed length is known to the compiler
+    /// (it unrolls the passes and keeps their scratch in registers).
+    #[inline(always)]
+    fn crba_in(
+        &self,
+        axis: &mut [(Vector3<f64>, Vector3<f64>)],
+        world: &mut [Pose],
+        mm: &mut [f64],
+    ) {
+        let n = axis.len();
+        let (origins, sc, world) = (&self.origins[..n], &self.sc[..n], &mut world[..n]);
+        let (mass, h_body, j_body) = (&self.mass[..n], &self.h_body[..n], &self.j_body[..n]);
+        let mm = &mut mm[..n * n];
         let mut t = Pose::IDENTITY;
         for i in 0..n {
-            let (s, c) = self.sc[i];
-            t = self.origins[i].step(&t, s, c);
+            let (s, c) = sc[i];
+            t = origins[i].step(&t, s, c);
             let z = Vector3::new(t.rot[(0, 2)], t.rot[(1, 2)], t.rot[(2, 2)]);
-            self.axis[i] = (z, t.pos.cross(&z));
-            self.world[i] = t;
+            axis[i] = (z, t.pos.cross(&z));
+            world[i] = t;
         }
-        let mm = self.mass_matrix.as_mut_slice();
-        let (mut m, mut h, mut j) = (self.mass[n - 1], self.h_body[n - 1], self.j_body[n - 1]);
+        let (mut m, mut h, mut j) = (mass[n - 1], h_body[n - 1], j_body[n - 1]);
         for i in (0..n).rev() {
             // Unit acceleration about z at body i's origin: n = J z,
             // f = z x h; in the root frame at its origin.
-            let w = &self.world[i];
+            let w = &world[i];
             let f0 = w.rot.column(0) * -h.y + w.rot.column(1) * h.x;
             let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
             for k in 0..=i {
-                let (z, u) = &self.axis[k];
+                let (z, u) = &axis[k];
                 let mki = z.dot(&n0) + u.dot(&f0);
                 mm[k * n + i] = mki;
                 mm[i * n + k] = mki;
             }
             if i > 0 {
-                let o = &self.origins[i];
-                let (s, c) = self.sc[i];
+                let o = &origins[i];
+                let (s, c) = sc[i];
                 let p = o.pose.pos;
                 let hr = o.rotate(&h, s, c);
                 // About the parent's origin: R J R^T + m (|p|^2 1 - p p^T)
@@ -361,9 +390,9 @@ impl Rigid {
                         jp[(q, r)] = e;
                     }
                 }
-                h = u + self.h_body[i - 1];
-                j = jp + self.j_body[i - 1];
-                m += self.mass[i - 1];
+                h = u + h_body[i - 1];
+                j = jp + j_body[i - 1];
+                m += mass[i - 1];
             }
         }
     }
@@ -407,19 +436,44 @@ impl Rigid {
 
     /// ABA on the angles in `self.sc`.
     fn aba(&mut self, qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
-        let n = self.n;
+        match self.n {
+            3 => self.aba_in(&mut [Articulated::ZERO; 3], qd, tau, qdd),
+            6 => self.aba_in(&mut [Articulated::ZERO; 6], qd, tau, qdd),
+            _ => {
+                let mut scratch = std::mem::take(&mut self.aba);
+                let ok = self.aba_in(&mut scratch, qd, tau, qdd);
+                self.aba = scratch;
+                ok
+            }
+        }
+    }
+
+    /// The ABA passes with `scratch.len()` bodies, inlined into each caller
+    /// so that a fixed length is known to the compiler.
+    #[inline(always)]
+    fn aba_in(
+        &self,
+        scratch: &mut [Articulated],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> bool {
+        let n = scratch.len();
+        let (origins, sc, shift) = (&self.origins[..n], &self.sc[..n], &self.shift[..n]);
+        let (mass, h_body, j_body) = (&self.mass[..n], &self.h_body[..n], &self.j_body[..n]);
+        let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
         // Velocities, the velocity-product accelerations c = v x S qd and
         // the bias forces v x* I v, each body in its own frame.
         let (mut w, mut v) = (Vector3::zeros(), Vector3::zeros());
         for i in 0..n {
-            let o = &self.origins[i];
-            let (s, c) = self.sc[i];
+            let o = &origins[i];
+            let (s, c) = sc[i];
             let vp = v + w.cross(&o.pose.pos);
             w = o.unrotate(&w, s, c);
             v = o.unrotate(&vp, s, c);
             w.z += qd[i];
-            let (m, h, j) = (self.mass[i], self.h_body[i], &self.j_body[i]);
-            let b = &mut self.aba[i];
+            let (m, h, j) = (mass[i], h_body[i], &j_body[i]);
+            let b = &mut scratch[i];
             b.cw = Vector3::new(w.y * qd[i], -w.x * qd[i], 0.0);
             b.cv = Vector3::new(v.y * qd[i], -v.x * qd[i], 0.0);
             let nb = j * w + h.cross(&v);
@@ -436,8 +490,8 @@ impl Rigid {
             (Matrix3::<f64>::zeros(), Matrix3::zeros(), Matrix3::zeros());
         let (mut cpn, mut cpf) = (Vector3::<f64>::zeros(), Vector3::zeros());
         for i in (0..n).rev() {
-            let (m, h, j) = (self.mass[i], self.h_body[i], &self.j_body[i]);
-            let b = &mut self.aba[i];
+            let (m, h, j) = (mass[i], h_body[i], &j_body[i]);
+            let b = &mut scratch[i];
             let (a_xx, a_xy, a_yy) = (
                 j[(0, 0)] + ca[(0, 0)],
                 j[(0, 1)] + ca[(0, 1)],
@@ -503,7 +557,7 @@ impl Rigid {
             // The joint's turn Rz(q), on the reduced blocks: R a R^T
             // mixes a's x-y block alone; R b R^T its two rows, then its
             // x and y columns; R c R^T all of c's x and y entries.
-            let (s, c) = self.sc[i];
+            let (s, c) = sc[i];
             let (c2, s2, cs) = (c * c, s * s, c * s);
             let zaxx = c2 * axx - 2.0 * cs * axy + s2 * ayy;
             let zaxy = cs * (axx - ayy) + (c2 - s2) * axy;
@@ -524,7 +578,7 @@ impl Rigid {
             // same as after), where b's z row is known to vanish: with
             // P = [p]x, c' = c, b' = b + P c, a' = a - E - E^T - P c P for
             // E = b P (its z row zero too).
-            let p = self.shift[i];
+            let p = shift[i];
             let pc = skew_mul(&p, &zc);
             let (e0, e1) = (zb0.cross(&p), zb1.cross(&p));
             let pcp = |r: usize| Vector3::new(pc[(r, 0)], pc[(r, 1)], pc[(r, 2)]).cross(&p);
@@ -556,7 +610,7 @@ impl Rigid {
                 pc[(2, 2)],
             );
             // Then the origin's fixed rotation, into the parent's frame.
-            let o = &self.origins[i];
+            let o = &origins[i];
             ca = o.origin_symmetric(&a_shift);
             cb = o.origin_tensor(&b_shift);
             cc = o.origin_symmetric(&zc);
@@ -566,9 +620,9 @@ impl Rigid {
         // Accelerations from the base, gravity as an upward acceleration.
         let (mut aw, mut av) = (Vector3::zeros(), -self.gravity);
         for i in 0..n {
-            let o = &self.origins[i];
-            let (s, c) = self.sc[i];
-            let b = &self.aba[i];
+            let o = &origins[i];
+            let (s, c) = sc[i];
+            let b = &scratch[i];
             let ap = av + aw.cross(&o.pose.pos);
             aw = o.unrotate(&aw, s, c) + b.cw;
             av = o.unrotate(&ap, s, c) + b.cv;
