@@ -215,8 +215,10 @@ impl EndStop {
 impl Plant {
     /// `dx = f(x)`, state layout `[q, q', theta, theta', W_m, W_f, W_d]`.
     /// `sin_cos` holds the sines and cosines of `x`'s link angles.
-    fn deriv(&mut self, x: &[f64], sin_cos: &[(f64, f64)], dx: &mut [f64]) {
-        let n = self.joints.len();
+    #[inline(always)]
+    fn deriv(&mut self, n: usize, x: &[f64], sin_cos: &[(f64, f64)], dx: &mut [f64]) {
+        let (x, dx) = (&x[..4 * n + 3], &mut dx[..4 * n + 3]);
+        let (joints, recip) = (&self.joints[..n], &self.recip[..n]);
         let (q, rest) = x.split_at(n);
         let (qd, rest) = rest.split_at(n);
         let (th, rest) = rest.split_at(n);
@@ -229,7 +231,7 @@ impl Plant {
             (&self.tau_m[..n], &self.tau_d[..n], &mut self.tau_link[..n]);
         let (mut pw, mut pf, mut pd) = (0.0, 0.0, 0.0);
         for i in 0..n {
-            let (j, r) = (&self.joints[i], &self.recip[i]);
+            let (j, r) = (&joints[i], &recip[i]);
             let tau_f = j.spring_torque(th[i] * r.ratio - q[i]);
             let fl = j.link_friction.torque_by(qd[i], r.link_v_smooth);
             let fm = j.motor_friction.torque_by(thd[i], r.motor_v_smooth);
@@ -248,7 +250,7 @@ impl Plant {
         }
         dth.copy_from_slice(thd);
         dq.copy_from_slice(qd);
-        if !self.rigid.forward_sin_cos(sin_cos, qd, tau_link, dqd) {
+        if !self.rigid.forward_sin_cos(&sin_cos[..n], qd, tau_link, dqd) {
             // No physical model gets here; a state that does is not
             // integrated on as if it had accelerations: the step's
             // finiteness check reports it.
@@ -272,6 +274,9 @@ pub struct Simulator {
     /// the current stage.
     sc0: Vec<(f64, f64)>,
     sc: Vec<(f64, f64)>,
+    /// Steps since `sc0` was last computed by `sin_cos` rather than
+    /// carried over from the previous step by [`turned`].
+    carried: u32,
     sensors: SensorConfig,
     rng: ChaCha8Rng,
     noise: Option<Normal<f64>>,
@@ -323,6 +328,7 @@ impl Simulator {
             tmp: vec![0.0; len],
             sc0: vec![(0.0, 1.0); n],
             sc: vec![(0.0, 1.0); n],
+            carried: RECOMPUTE_SIN_COS,
             sensors: config.sensors,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise,
@@ -414,6 +420,7 @@ impl Simulator {
         self.x[2 * n..3 * n].copy_from_slice(theta);
         self.x[3 * n..4 * n].copy_from_slice(theta_d);
         self.x[4 * n..].fill(0.0);
+        self.carried = RECOMPUTE_SIN_COS;
     }
 
     /// Rest at link angles `q` with the motors where the springs carry
@@ -478,12 +485,26 @@ impl Simulator {
 
     /// One RK4 step of `dt()`.
     ///
-    /// The link angles' sines and cosines are computed once, at the
-    /// step's start; each later stage turns them by its small angle
-    /// increment by a short series, to the accuracy of `sin_cos` itself.
+    /// The link angles' sines and cosines at the step's start are the
+    /// previous step's end turned by its small angle increment (a short
+    /// series), computed by `sin_cos` afresh every
+    /// 32 steps and after `set_state`; each later stage
+    /// turns them the same way.
     pub fn step(&mut self) {
+        // The step inlined per chain length: with the length a constant
+        // the compiler unrolls the joint loops and drops the bounds checks.
+        match self.n {
+            3 => self.step_n(3),
+            6 => self.step_n(6),
+            n => self.step_n(n),
+        }
+    }
+
+    /// [`Self::step`] for `n` joints.
+    #[inline(always)]
+    fn step_n(&mut self, n: usize) {
         let (h, hh, h6) = (self.dt, 0.5 * self.dt, self.dt / 6.0);
-        let n = self.n;
+        let len = 4 * n + 3;
         let Simulator {
             plant,
             x,
@@ -491,23 +512,41 @@ impl Simulator {
             tmp,
             sc0,
             sc,
+            carried,
             ..
         } = self;
         let [k1, k2, k3, k4] = k;
-        for (sc, q) in sc0.iter_mut().zip(&x[..n]) {
-            *sc = q.sin_cos();
+        let (k1, k2, k3, k4) = (
+            &mut k1[..len],
+            &mut k2[..len],
+            &mut k3[..len],
+            &mut k4[..len],
+        );
+        let (x, tmp, sc0, sc) = (&mut x[..len], &mut tmp[..len], &mut sc0[..n], &mut sc[..n]);
+        if *carried >= RECOMPUTE_SIN_COS {
+            for (sc, q) in sc0.iter_mut().zip(&x[..n]) {
+                *sc = q.sin_cos();
+            }
+            *carried = 0;
         }
-        let sc0 = &*sc0;
-        plant.deriv(x, sc0, k1);
-        rk4_stage(tmp, sc, x, sc0, k1, hh);
-        plant.deriv(tmp, sc, k2);
-        rk4_stage(tmp, sc, x, sc0, k2, hh);
-        plant.deriv(tmp, sc, k3);
-        rk4_stage(tmp, sc, x, sc0, k3, h);
-        plant.deriv(tmp, sc, k4);
-        for ((((x, a), b), c), d) in x.iter_mut().zip(&*k1).zip(&*k2).zip(&*k3).zip(&*k4) {
-            *x += h6 * (a + 2.0 * b + 2.0 * c + d);
+        let sc0_now = &*sc0;
+        plant.deriv(n, x, sc0_now, k1);
+        rk4_stage(tmp, sc, x, sc0_now, k1, hh);
+        plant.deriv(n, tmp, sc, k2);
+        rk4_stage(tmp, sc, x, sc0_now, k2, hh);
+        plant.deriv(n, tmp, sc, k3);
+        rk4_stage(tmp, sc, x, sc0_now, k3, h);
+        plant.deriv(n, tmp, sc, k4);
+        for i in 0..len {
+            let q0 = x[i];
+            x[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            if i < n {
+                // The next step's sines and cosines, turned from this
+                // step's as the stages' are.
+                sc0[i] = turned(sc0[i], x[i], q0);
+            }
         }
+        *carried += 1;
         self.time += h;
     }
 
@@ -594,6 +633,13 @@ fn rk4_stage(
         sc[i] = turned(sc0[i], tq[i], xq[i]);
     }
 }
+
+/// How many steps in a row carry their sines and cosines over from the
+/// previous step's by [`turned`] before one computes them by `sin_cos`
+/// again. Each carry adds rounding of a few operations; recomputing keeps
+/// the carried values within 2e-15 of `sin_cos`'s (a test), where a run
+/// of 5,000 carries drifts to 5e-15.
+const RECOMPUTE_SIN_COS: u32 = 32;
 
 /// The largest angle increment [`turned`] takes by series, rad: RK4's
 /// stages move a joint by `h q'` at most, 1e-3 rad at 10 rad/s and 10 kHz.
@@ -836,5 +882,37 @@ mod tests {
             assert_eq!(turned(base, far, q0), far.sin_cos());
         }
         assert!(worst < 1e-15, "worst {worst:e}");
+    }
+
+    /// The sines and cosines a step carries over to the next stay within
+    /// 2e-15 of `sin_cos` of the state's angles over a fast swing of
+    /// puma6 (2 rad/s at every joint, 5,000 steps), and `set_state`
+    /// makes the next step compute them afresh.
+    #[test]
+    fn carried_sines_and_cosines_stay_with_sin_cos() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let m = Model::new(&mrr_assembly::resolve(&cat, "puma6").unwrap()).unwrap();
+        let joints = crate::flex_joints(&m, &cat).unwrap();
+        let n = m.dof();
+        let mut sim = Simulator::new(&m, None, joints, SimConfig::default());
+        let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
+        sim.set_rest(&q);
+        let (theta, qd) = (sim.theta().to_vec(), vec![2.0; n]);
+        let theta_d: Vec<f64> = sim.joints().iter().map(|j| 2.0 * j.ratio).collect();
+        sim.set_state(&q, &qd, &theta, &theta_d);
+        let mut worst = 0.0f64;
+        for _ in 0..5000 {
+            sim.step();
+            for (sc, q) in sim.sc0.iter().zip(sim.q()) {
+                let (s, c) = q.sin_cos();
+                worst = worst.max((sc.0 - s).abs()).max((sc.1 - c).abs());
+            }
+        }
+        // 1.1e-15 here; carried on without recomputing, the values
+        // drift to 5e-15 within these steps.
+        assert!(worst < 2e-15, "worst {worst:e}");
+        assert!(worst > 0.0, "the carry is exercised");
+        sim.set_state(&q, &qd, &theta, &theta_d);
+        assert_eq!(sim.carried, RECOMPUTE_SIN_COS);
     }
 }
