@@ -10,7 +10,7 @@
 //! numbers; for a unit acceleration of joint i, `M_ji` is the moment about
 //! joint j's axis that it needs. ABA (forward dynamics) runs in body frames.
 
-use mrr_kinematics::{JointOrigin, MassProps, Model, Pose};
+use mrr_kinematics::{JointOrigin, MassProps, Model, Pose, sin_cos};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Standard gravity, m/s^2.
@@ -187,7 +187,7 @@ impl Rigid {
 
     fn rotations(&mut self, q: &[f64]) {
         for i in 0..self.n {
-            let (s, c) = q[i].sin_cos();
+            let (s, c) = sin_cos(q[i]);
             self.sc[i] = (s, c);
             self.rot[i] = self.origins[i].rotation(s, c);
         }
@@ -197,7 +197,7 @@ impl Rigid {
     /// (CRBA, ABA) turn vectors and tensors without forming rotations.
     fn angles(&mut self, q: &[f64]) {
         for (sc, q) in self.sc.iter_mut().zip(q) {
-            *sc = q.sin_cos();
+            *sc = sin_cos(*q);
         }
     }
 

@@ -13,7 +13,7 @@
 
 use crate::flex::FlexJoint;
 use crate::rigid::{Payload, Rigid};
-use mrr_kinematics::Model;
+use mrr_kinematics::{Model, sin_cos};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -525,7 +525,7 @@ impl Simulator {
         let (x, tmp, sc0, sc) = (&mut x[..len], &mut tmp[..len], &mut sc0[..n], &mut sc[..n]);
         if *carried >= RECOMPUTE_SIN_COS {
             for (sc, q) in sc0.iter_mut().zip(&x[..n]) {
-                *sc = q.sin_cos();
+                *sc = sin_cos(*q);
             }
             *carried = 0;
         }
@@ -656,7 +656,7 @@ const SMALL_TURN: f64 = 1.0 / 16.0;
 fn turned(base: (f64, f64), q: f64, q0: f64) -> (f64, f64) {
     let d = q - q0;
     if d.abs() > SMALL_TURN || !d.is_finite() {
-        return q.sin_cos();
+        return sin_cos(q);
     }
     // Horner in d^2, the coefficients' reciprocals as products (a
     // division takes several times a product's latency).
@@ -865,7 +865,7 @@ mod tests {
     /// The series turn against `sin_cos` of the turned angle: within a few
     /// ulp over the increments RK4's stages take and up to the series'
     /// limit, on angles across several turns; beyond the limit it is
-    /// `sin_cos` itself.
+    /// mrr's `sin_cos` itself.
     #[test]
     fn turned_angles_equal_sin_cos() {
         let mut worst = 0.0f64;
@@ -879,7 +879,7 @@ mod tests {
                 worst = worst.max((s - ws).abs()).max((c - wc).abs());
             }
             let far = q0 + 0.5;
-            assert_eq!(turned(base, far, q0), far.sin_cos());
+            assert_eq!(turned(base, far, q0), sin_cos(far));
         }
         assert!(worst < 1e-15, "worst {worst:e}");
     }

@@ -15,7 +15,7 @@ impl Model {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
         for (x, &qi) in self.origins.iter().zip(q) {
-            let (s, c) = qi.sin_cos();
+            let (s, c) = crate::trig::sin_cos(qi);
             t = x.step(&t, s, c);
         }
         t * self.tool
@@ -30,7 +30,7 @@ impl Model {
         assert_eq!(q.len(), self.origins.len(), "one joint value per joint");
         let mut t = Pose::IDENTITY;
         for ((x, &qi), f) in self.origins.iter().zip(q).zip(frames.iter_mut()) {
-            let (s, c) = qi.sin_cos();
+            let (s, c) = crate::trig::sin_cos(qi);
             t = x.step(&t, s, c);
             *f = t;
         }
@@ -68,7 +68,7 @@ impl Model {
         assert_eq!(j.ncols(), n, "the Jacobian has one column per joint");
         let mut t = Pose::IDENTITY;
         for (i, (x, &qi)) in self.origins.iter().zip(q).enumerate() {
-            let (s, c) = qi.sin_cos();
+            let (s, c) = crate::trig::sin_cos(qi);
             t = x.step(&t, s, c);
             let z = t.rot.column(2);
             let mut col = j.column_mut(i);
@@ -97,7 +97,7 @@ impl Model {
     pub fn axes(&self, q: &[f64], out: &mut [(Vector3<f64>, Vector3<f64>)]) {
         let mut t = Pose::IDENTITY;
         for ((x, &qi), o) in self.origins.iter().zip(q).zip(out.iter_mut()) {
-            let (s, c) = qi.sin_cos();
+            let (s, c) = crate::trig::sin_cos(qi);
             t = x.step(&t, s, c);
             *o = (t.pos, t.z_axis());
         }

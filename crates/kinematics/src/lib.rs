@@ -24,6 +24,7 @@ mod ik;
 mod model;
 mod pose;
 pub mod sample;
+mod trig;
 mod wrist;
 
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
@@ -35,4 +36,5 @@ pub use ik::{
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
 pub use pose::{JointOrigin, Pose};
+pub use trig::sin_cos;
 pub use wrist::SphericalWrist;
