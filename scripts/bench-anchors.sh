@@ -8,10 +8,14 @@
 #        figure is the fastest of its rounds, since a shared machine only
 #        ever adds time.
 #        NATIVE=1 (the default) builds mrr's timer with
-#        `-C target-cpu=native`, as pinocchio's is built with
-#        `-march=native`, in target/native (the first run builds it, a few
-#        minutes); NATIVE=0 times the portable default build (x86-64
-#        baseline: SSE2, no FMA).
+#        `-C target-cpu=native -C llvm-args=-fp-contract=fast`, as
+#        pinocchio's is built with g++ `-O3 -march=native`, in target/native
+#        (the first run builds it, a few minutes). g++ fuses a product and a
+#        sum into one FMA by default (-ffp-contract=fast outside ISO C;
+#        pinocchio's timer holds thousands of FMA instructions); rustc never
+#        does unless told, so the flag gives both sides the same licence.
+#        NATIVE=0 times the portable default build (x86-64 baseline: SSE2,
+#        no FMA).
 #
 # Not part of .ci/run: it takes a few minutes, and its first run needs the
 # network for pinocchio's venv (PyPI) and g++/Eigen (Debian); see
@@ -24,8 +28,8 @@ rounds=${ROUNDS:-6}
 cargo build --release --quiet
 mrr=$PWD/target/release/mrr
 if [ "${NATIVE:-1}" = 1 ]; then
-  export RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=$PWD/target/native
-  build="mrr: -C target-cpu=native"
+  export RUSTFLAGS="-C target-cpu=native -C llvm-args=-fp-contract=fast" CARGO_TARGET_DIR=$PWD/target/native
+  build="mrr: -C target-cpu=native -C llvm-args=-fp-contract=fast"
 else
   build="mrr: the default target"
 fi

@@ -3,13 +3,21 @@
 # deterministic, so a change's effect shows even when the machine's speed
 # drifts (time on this shared VM has varied 3x within an hour).
 # usage: scripts/instructions.sh [ASSEMBLY ...]   (default: puma puma6)
+#        CPU=x86-64-v3 counts a build for that CPU level with FMA
+#        contraction (`-C target-cpu=CPU -C llvm-args=-fp-contract=fast`,
+#        in target/CPU), the nearest to scripts/bench-anchors.sh's native
+#        build that valgrind runs (it has no AVX-512); default: the
+#        portable build.
 # Needs valgrind (Debian: valgrind).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 assemblies=("$@")
 [ ${#assemblies[@]} -gt 0 ] || assemblies=(puma puma6)
+if [ -n "${CPU:-}" ]; then
+  export RUSTFLAGS="-C target-cpu=$CPU -C llvm-args=-fp-contract=fast" CARGO_TARGET_DIR=$PWD/target/$CPU
+fi
 cargo build --release --quiet -p mrr-dynamics --example instructions
-bin=target/release/examples/instructions
+bin=${CARGO_TARGET_DIR:-target}/release/examples/instructions
 count() { valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null "$bin" "$@" 2>&1 >/dev/null | awk '/I *refs/ { gsub(",", "", $NF); print $NF }'; }
 calls=10000
 echo "| assembly | kernel | instructions per call |"
