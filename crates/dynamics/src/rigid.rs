@@ -359,18 +359,22 @@ impl Rigid {
         }
         let (mut m, mut h, mut j) = (mass[n - 1], h_body[n - 1], j_body[n - 1]);
         for i in (0..n).rev() {
-            // Unit acceleration about z at body i's origin: n = J z,
-            // f = z x h; in the root frame at its origin.
-            let w = &world[i];
-            let f0 = w.rot.column(0) * -h.y + w.rot.column(1) * h.x;
-            let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
-            for k in 0..=i {
-                let (z, u) = &axis[k];
-                let mki = z.dot(&n0) + u.dot(&f0);
-                mm[k * n + i] = mki;
-                mm[i * n + k] = mki;
-            }
+            // The diagonal in body i's own frame, where joint i's motion
+            // is (z, 0): the composite's power on it is J_zz.
+            mm[i * n + i] = j[(2, 2)];
             if i > 0 {
+                // Unit acceleration about z at body i's origin: n = J z,
+                // f = z x h; in the root frame at its origin, for the
+                // joints before i.
+                let w = &world[i];
+                let f0 = w.rot.column(0) * -h.y + w.rot.column(1) * h.x;
+                let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
+                for k in 0..i {
+                    let (z, u) = &axis[k];
+                    let mki = z.dot(&n0) + u.dot(&f0);
+                    mm[k * n + i] = mki;
+                    mm[i * n + k] = mki;
+                }
                 let o = &origins[i];
                 let (s, c) = sc[i];
                 let p = o.pose.pos;

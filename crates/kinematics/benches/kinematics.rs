@@ -27,13 +27,24 @@ fn kinematics(c: &mut Criterion) {
             b.iter(|| DhTable::standard(black_box(&m)))
         });
     }
-    // The floor under FK: the six sin_cos calls that any 6-joint FK makes.
+    // The floor under FK: the six sines and cosines any 6-joint FK takes,
+    // by the C library's sin_cos and by the kernels' own.
     let angles: [f64; 6] = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1];
     c.bench_function("sin_cos/6", |b| {
         b.iter(|| {
             let mut acc = 0.0;
             for x in black_box(&angles) {
                 let (s, c) = x.sin_cos();
+                acc += s * c;
+            }
+            acc
+        })
+    });
+    c.bench_function("sin_cos/6_mrr", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for x in black_box(&angles) {
+                let (s, c) = mrr_kinematics::sin_cos(*x);
                 acc += s * c;
             }
             acc
