@@ -467,9 +467,17 @@ impl Rigid {
         let (mass, h_body, j_body) = (&self.mass[..n], &self.h_body[..n], &self.j_body[..n]);
         let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
         // Velocities, the velocity-product accelerations c = v x S qd and
-        // the bias forces v x* I v, each body in its own frame.
-        let (mut w, mut v) = (Vector3::zeros(), Vector3::zeros());
-        for i in 0..n {
+        // the bias forces v x* I v, each body in its own frame. Body 0
+        // turns on the fixed root: w = qd_0 z, v = 0 and c = 0 (spelled
+        // out, since the compiler may not drop products with zero).
+        let w0 = qd[0];
+        let (h0, j0) = (h_body[0], &j_body[0]);
+        let nb = Vector3::new(j0[(0, 2)], j0[(1, 2)], j0[(2, 2)]) * w0;
+        let fb = Vector3::new(-h0.y * w0, h0.x * w0, 0.0);
+        scratch[0].pn = Vector3::new(-w0 * nb.y, w0 * nb.x, 0.0);
+        scratch[0].pf = Vector3::new(-w0 * fb.y, w0 * fb.x, 0.0);
+        let (mut w, mut v) = (Vector3::new(0.0, 0.0, w0), Vector3::zeros());
+        for i in 1..n {
             let o = &origins[i];
             let (s, c) = sc[i];
             let vp = v + w.cross(&o.pose.pos);
@@ -490,9 +498,18 @@ impl Rigid {
         // c v; a and c symmetric, their upper entries read), is its own
         // rigid inertia (J, [h]x, m 1) plus what its child passes on,
         // already in body i's frame: (ca, cb, cc) and the bias (cpn, cpf).
-        let (mut ca, mut cb, mut cc) =
-            (Matrix3::<f64>::zeros(), Matrix3::zeros(), Matrix3::zeros());
-        let (mut cpn, mut cpf) = (Vector3::<f64>::zeros(), Vector3::zeros());
+        // The tool body has no child: its share starts at -0.0, since
+        // x + -0.0 is x for every x (+0.0 is not: -0.0 + 0.0 = 0.0), so
+        // the compiler drops the additions from the unrolled first body.
+        let (mut ca, mut cb, mut cc) = (
+            Matrix3::<f64>::from_element(-0.0),
+            Matrix3::from_element(-0.0),
+            Matrix3::from_element(-0.0),
+        );
+        let (mut cpn, mut cpf) = (
+            Vector3::<f64>::from_element(-0.0),
+            Vector3::from_element(-0.0),
+        );
         for i in (0..n).rev() {
             let (m, h, j) = (mass[i], h_body[i], &j_body[i]);
             let b = &mut scratch[i];
@@ -621,9 +638,13 @@ impl Rigid {
             cpf = o.origin_vector(&zf);
             cpn = o.origin_vector(&(zn + p.cross(&zf)));
         }
-        // Accelerations from the base, gravity as an upward acceleration.
-        let (mut aw, mut av) = (Vector3::zeros(), -self.gravity);
-        for i in 0..n {
+        // Accelerations from the base, gravity as an upward acceleration;
+        // body 0's angular one is its joint's alone.
+        let av0 = origins[0].unrotate(&-self.gravity, sc[0].0, sc[0].1);
+        let b = &scratch[0];
+        qdd[0] = (b.u - b.uf.dot(&av0)) * b.inv_d;
+        let (mut aw, mut av) = (Vector3::new(0.0, 0.0, qdd[0]), av0);
+        for i in 1..n {
             let o = &origins[i];
             let (s, c) = sc[i];
             let b = &scratch[i];
