@@ -86,13 +86,46 @@ fn saturating_tanh(x: f64) -> f64 {
     if z >= TANH_SATURATED {
         1.0f64.copysign(x)
     } else if z >= 0.625 {
-        (1.0 - 2.0 / ((2.0 * z).exp() + 1.0)).copysign(x)
+        (1.0 - 2.0 / (exp_mid(2.0 * z) + 1.0)).copysign(x)
     } else {
         let s = x * x;
         let p = (P[0] * s + P[1]) * s + P[2];
         let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
         x + x * s * (p / q)
     }
+}
+
+/// `exp(x)` for `1.25 <= x < 40`, the range [`saturating_tanh`] needs,
+/// inlined (the library's `exp`, through the PLT, was a twentieth of the
+/// simulator step): Moshier's Cephes `exp`, `x = n ln 2 + r` with `ln 2`
+/// in two parts, `exp(r) = 1 + 2 r P(r^2) / (Q(r^2) - r P(r^2))` (a Pade
+/// form, relative error 2e-16 on |r| <= ln 2 / 2), times `2^n` set in the
+/// exponent bits (`n` stays below 60). A test holds it within 2 ulp of the
+/// library's over the range; `tanh`'s own test, within 2 ulp, holds too.
+#[inline(always)]
+fn exp_mid(x: f64) -> f64 {
+    const P: [f64; 3] = [
+        1.261_771_930_748_105_9e-4,
+        3.029_944_077_074_419_6e-2,
+        9.999_999_999_999_999_9e-1,
+    ];
+    const Q: [f64; 4] = [
+        3.001_985_051_386_644_5e-6,
+        2.524_483_403_496_841e-3,
+        2.272_655_482_081_550_3e-1,
+        2.0,
+    ];
+    const C1: f64 = 6.931_457_519_531_25e-1;
+    const C2: f64 = 1.428_606_820_309_417_2e-6;
+    // n = round(x / ln 2); x > 0, so truncating x / ln 2 + 1/2 rounds.
+    let n = (x * std::f64::consts::LOG2_E + 0.5) as i64;
+    let nf = n as f64;
+    let r = (x - nf * C1) - nf * C2;
+    let rr = r * r;
+    let px = r * ((P[0] * rr + P[1]) * rr + P[2]);
+    let qx = ((Q[0] * rr + Q[1]) * rr + Q[2]) * rr + Q[3];
+    let e = 1.0 + 2.0 * (px / (qx - px));
+    e * f64::from_bits(((n + 1023) as u64) << 52)
 }
 
 /// One flexible joint: motor, harmonic drive and their friction.
@@ -166,6 +199,20 @@ impl FlexJoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The inlined `exp` of the mid range within 2 ulp of the library's,
+    /// on a dense grid over [1.25, 40).
+    #[test]
+    fn exp_mid_is_the_library_exp_within_two_ulp() {
+        let mut worst = 0;
+        let mut x = 1.25f64;
+        while x < 40.0 {
+            let (got, want) = (exp_mid(x), x.exp());
+            worst = worst.max((got.to_bits() as i64 - want.to_bits() as i64).unsigned_abs());
+            x += 1.0 / 65536.0 + 1e-10;
+        }
+        assert!(worst <= 2, "worst {worst} ulp");
+    }
 
     /// Within 2 ulp of the C library's `tanh` on a dense grid over the
     /// whole range (both branches and the switch between them), on tiny
