@@ -86,7 +86,9 @@ fn saturating_tanh(x: f64) -> f64 {
     if z >= TANH_SATURATED {
         1.0f64.copysign(x)
     } else if z >= 0.625 {
-        (1.0 - 2.0 / (exp_mid(2.0 * z) + 1.0)).copysign(x)
+        // 1 - 2 / (exp(2z) + 1) with exp(2z) = e / d: one division.
+        let (e, d) = exp_mid_ratio(2.0 * z);
+        (1.0 - 2.0 * d / (e + d)).copysign(x)
     } else {
         let s = x * x;
         let p = (P[0] * s + P[1]) * s + P[2];
@@ -95,15 +97,17 @@ fn saturating_tanh(x: f64) -> f64 {
     }
 }
 
-/// `exp(x)` for `1.25 <= x < 40`, the range [`saturating_tanh`] needs,
-/// inlined (the library's `exp`, through the PLT, was a twentieth of the
-/// simulator step): Moshier's Cephes `exp`, `x = n ln 2 + r` with `ln 2`
-/// in two parts, `exp(r) = 1 + 2 r P(r^2) / (Q(r^2) - r P(r^2))` (a Pade
-/// form, relative error 2e-16 on |r| <= ln 2 / 2), times `2^n` set in the
-/// exponent bits (`n` stays below 60). A test holds it within 2 ulp of the
-/// library's over the range; `tanh`'s own test, within 2 ulp, holds too.
+/// `exp(x)` for `1.25 <= x < 40`, the range [`saturating_tanh`] needs, as
+/// a ratio `(e, d)` with `exp(x) = e / d`, inlined (the library's `exp`,
+/// through the PLT, was a twentieth of the simulator step, and tanh's
+/// division then waited on exp's): Moshier's Cephes `exp`, `x = n ln 2 +
+/// r` with `ln 2` in two parts, `exp(r) = (Q(r^2) + r P(r^2)) / (Q(r^2) -
+/// r P(r^2))` (a Pade form, relative error 2e-16 on |r| <= ln 2 / 2), the
+/// numerator times `2^n` set in the exponent bits (`n` stays below 60). A
+/// test holds `e / d` within 2 ulp of the library's `exp` over the range;
+/// `tanh`'s own test, within 2 ulp of the library's, holds too.
 #[inline(always)]
-fn exp_mid(x: f64) -> f64 {
+fn exp_mid_ratio(x: f64) -> (f64, f64) {
     const P: [f64; 3] = [
         1.261_771_930_748_105_9e-4,
         3.029_944_077_074_419_6e-2,
@@ -125,8 +129,10 @@ fn exp_mid(x: f64) -> f64 {
     let rr = r * r;
     let px = r * ((P[0] * rr + P[1]) * rr + P[2]);
     let qx = ((Q[0] * rr + Q[1]) * rr + Q[2]) * rr + Q[3];
-    let e = 1.0 + 2.0 * (px / (qx - px));
-    e * f64::from_bits(((n + 1023) as u64) << 52)
+    (
+        (qx + px) * f64::from_bits(((n + 1023) as u64) << 52),
+        qx - px,
+    )
 }
 
 /// One flexible joint: motor, harmonic drive and their friction.
@@ -201,10 +207,14 @@ impl FlexJoint {
 mod tests {
     use super::*;
 
-    /// The inlined `exp` of the mid range within 2 ulp of the library's,
+    /// The inlined `exp` of the mid range, `e / d`, within 2 ulp of the library's,
     /// on a dense grid over [1.25, 40).
     #[test]
     fn exp_mid_is_the_library_exp_within_two_ulp() {
+        let exp_mid = |x: f64| {
+            let (e, d) = exp_mid_ratio(x);
+            e / d
+        };
         let mut worst = 0;
         let mut x = 1.25f64;
         while x < 40.0 {
