@@ -40,8 +40,20 @@ fn main() {
         eprintln!("usage: pin_timer ASSEMBLY [KERNEL ...]");
         std::process::exit(2);
     };
+    const KERNELS: [&str; 6] = ["fk", "jacobian", "rnea", "crba", "aba", "sim_step"];
     let kernels = &args[2..];
+    if let Some(k) = kernels.iter().find(|k| !KERNELS.contains(&k.as_str())) {
+        eprintln!("unknown kernel {k}: one of {}", KERNELS.join(", "));
+        std::process::exit(2);
+    }
     let wanted = |k: &str| kernels.is_empty() || kernels.iter().any(|w| w == k);
+    // Times and prints kernel `name` if it was asked for (generic, so the
+    // timed call is not behind a vtable).
+    fn report(wanted: bool, name: &str, f: impl FnMut()) {
+        if wanted {
+            println!("{name} {:.1}", time_ns(f));
+        }
+    }
     let cat = mrr_catalog::embedded().expect("the embedded catalog");
     let asm = match mrr_assembly::resolve(&cat, assembly) {
         Ok(a) => a,
@@ -57,63 +69,35 @@ fn main() {
     let mut d = Rigid::new(&m, None);
     let mut j = Matrix6xX::zeros(n);
     let mut out = vec![0.0; n];
-    if wanted("fk") {
-        println!(
-            "fk {:.1}",
-            time_ns(|| {
-                black_box(black_box(&m).tool_pose(black_box(&q)));
-            })
-        );
-    }
-    if wanted("jacobian") {
-        println!(
-            "jacobian {:.1}",
-            time_ns(|| {
-                black_box(black_box(&m).jacobian(black_box(&q), &mut j));
-            })
-        );
-    }
-    if wanted("rnea") {
-        println!(
-            "rnea {:.1}",
-            time_ns(|| {
-                d.rnea(black_box(&q), &qd, &qd, &mut out);
-                black_box(&out);
-            })
-        );
-    }
-    if wanted("crba") {
-        println!(
-            "crba {:.1}",
-            time_ns(|| {
-                black_box(d.mass_matrix(black_box(&q))[(0, 0)]);
-            })
-        );
-    }
-    if wanted("aba") {
-        println!(
-            "aba {:.1}",
-            time_ns(|| {
-                d.forward(black_box(&q), &qd, &qd, &mut out);
-                black_box(&out);
-            })
-        );
-    }
-    let mut sim = Simulator::new(
-        &m,
-        Some(&Payload::point(Payload::THESIS_WRIST_KG)),
-        flex_joints(&m, &cat).expect("flexible joints"),
-        SimConfig::default(),
-    );
-    sim.set_rest(&q);
-    sim.set_motor_torque(&vec![0.1; n]);
+    report(wanted("fk"), "fk", || {
+        black_box(black_box(&m).tool_pose(black_box(&q)));
+    });
+    report(wanted("jacobian"), "jacobian", || {
+        black_box(black_box(&m).jacobian(black_box(&q), &mut j));
+    });
+    report(wanted("rnea"), "rnea", || {
+        d.rnea(black_box(&q), &qd, &qd, &mut out);
+        black_box(&out);
+    });
+    report(wanted("crba"), "crba", || {
+        black_box(d.mass_matrix(black_box(&q))[(0, 0)]);
+    });
+    report(wanted("aba"), "aba", || {
+        d.forward(black_box(&q), &qd, &qd, &mut out);
+        black_box(&out);
+    });
     if wanted("sim_step") {
-        println!(
-            "sim_step {:.1}",
-            time_ns(|| {
-                sim.step();
-                black_box(sim.q());
-            })
+        let mut sim = Simulator::new(
+            &m,
+            Some(&Payload::point(Payload::THESIS_WRIST_KG)),
+            flex_joints(&m, &cat).expect("flexible joints"),
+            SimConfig::default(),
         );
+        sim.set_rest(&q);
+        sim.set_motor_torque(&vec![0.1; n]);
+        report(wanted("sim_step"), "sim_step", || {
+            sim.step();
+            black_box(sim.q());
+        });
     }
 }

@@ -99,8 +99,8 @@ fn saturating_tanh(x: f64) -> f64 {
 
 /// `exp(x)` for `1.25 <= x < 40`, the range [`saturating_tanh`] needs, as
 /// a ratio `(e, d)` with `exp(x) = e / d`, inlined (the library's `exp`,
-/// through the PLT, was a twentieth of the simulator step, and tanh's
-/// division then waited on exp's): Moshier's Cephes `exp`, `x = n ln 2 +
+/// through the PLT, was 2.6 % of the simulator step under `perf`, and
+/// tanh's division then waited on exp's): Moshier's Cephes `exp`, `x = n ln 2 +
 /// r` with `ln 2` in two parts, `exp(r) = (Q(r^2) + r P(r^2)) / (Q(r^2) -
 /// r P(r^2))` (a Pade form, relative error 2e-16 on |r| <= ln 2 / 2), the
 /// numerator times `2^n` set in the exponent bits (`n` stays below 60). A

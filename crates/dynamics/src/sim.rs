@@ -637,8 +637,8 @@ fn rk4_stage(
 /// How many steps in a row carry their sines and cosines over from the
 /// previous step's by [`turned`] before one computes them by `sin_cos`
 /// again. Each carry adds rounding of a few operations; recomputing keeps
-/// the carried values within 2e-15 of `sin_cos`'s (a test), where a run
-/// of 5,000 carries drifts to 5e-15.
+/// the carried values within 2e-15 of `sin_cos`'s (a test; with this
+/// constant raised to 1e6 the same run drifts to 5e-15 and fails it).
 const RECOMPUTE_SIN_COS: u32 = 32;
 
 /// The largest angle increment [`turned`] takes by series, rad: RK4's
@@ -908,8 +908,8 @@ mod tests {
                 worst = worst.max((sc.0 - s).abs()).max((sc.1 - c).abs());
             }
         }
-        // 1.1e-15 here; carried on without recomputing, the values
-        // drift to 5e-15 within these steps.
+        // 1.1e-15 here; with RECOMPUTE_SIN_COS raised to 1e6 (no
+        // recomputing) the values drift to 5e-15 and this fails.
         assert!(worst < 2e-15, "worst {worst:e}");
         assert!(worst > 0.0, "the carry is exercised");
         sim.set_state(&q, &qd, &theta, &theta_d);

@@ -98,11 +98,23 @@ mod tests {
                 }
             }
         };
+        // The grid, where the library's value is above 1e-9: 1 ulp at all
+        // but one of its 163,840 points.
+        let (mut grid, mut over_one) = (0, 0);
         let mut x = -40.0f64;
         while x <= 40.0 {
             check(x);
+            let ((s, c), (ws, wc)) = (sin_cos(x), x.sin_cos());
+            for (got, want) in [(s, ws), (c, wc)] {
+                if want.abs() >= 1e-9 {
+                    grid += 1;
+                    over_one += usize::from(ulps(got, want) > 1);
+                }
+            }
             x += 1.0 / 1024.0 + 1e-9;
         }
+        assert_eq!(grid, 163_840);
+        assert!(over_one <= 1, "{over_one} grid points over 1 ulp");
         // A seeded linear congruential walk over joint-sized and large
         // angles.
         let mut u: u64 = 0x9e37_79b9_7f4a_7c15;
