@@ -97,9 +97,8 @@ pub struct Rigid {
     j_body: Vec<Matrix3<f64>>,
     // Scratch, one entry per body.
     rot: Vec<Matrix3<f64>>,
-    world: Vec<Pose>,
-    /// Per joint, root frame: axis direction z and its moment p x z.
-    axis: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// CRBA's column forces, per joint: moment and force.
+    force: Vec<(Vector3<f64>, Vector3<f64>)>,
     f: Vec<Vector3<f64>>,
     m: Vec<Vector3<f64>>,
     aba: Vec<Articulated>,
@@ -148,8 +147,7 @@ impl Rigid {
                 .iter()
                 .map(|b| b.inertia + skew_sq(&b.com) * b.mass)
                 .collect(),
-            world: vec![Pose::IDENTITY; n],
-            axis: vec![(Vector3::zeros(), Vector3::zeros()); n],
+            force: vec![(Vector3::zeros(), Vector3::zeros()); n],
             aba: vec![Articulated::ZERO; n],
             shift: model
                 .joint_origins()
@@ -314,90 +312,84 @@ impl Rigid {
     /// rotation (a z turn and, for the catalog's ports, a signed
     /// permutation, which costs nothing) and a parallel-axis shift, as
     /// pinocchio does it. Column i is the force a unit acceleration of
-    /// joint i needs, taken once to the root frame; `M_ki` is its power on
-    /// joint k's unit motion there, `z_k . n + (p_k x z_k) . f`, so no
-    /// force is carried link by link up the chain.
+    /// joint i needs; it is carried link by link towards the root
+    /// (Featherstone's CRBA), and in joint k's frame `M_ki` is its
+    /// moment's z. That is n (n - 1) / 2 force transforms, each two
+    /// vector turns and a cross product, and no pass forming poses:
+    /// against taking each column once to the root frame and dotting it
+    /// with every earlier axis there (n poses, n^2 / 2 dot products), it
+    /// cut `puma`'s instructions by a fifth and left `puma6`'s even
+    /// (`scripts/instructions.sh`, docs/benchmarks.md).
     fn crba_with_rotations(&mut self) {
         let mut mm = std::mem::take(&mut self.mass_matrix);
         let zero = (Vector3::zeros(), Vector3::zeros());
         match self.n {
-            3 => self.crba_in(&mut [zero; 3], &mut [Pose::IDENTITY; 3], mm.as_mut_slice()),
-            6 => self.crba_in(&mut [zero; 6], &mut [Pose::IDENTITY; 6], mm.as_mut_slice()),
+            3 => self.crba_in(&mut [zero; 3], mm.as_mut_slice()),
+            6 => self.crba_in(&mut [zero; 6], mm.as_mut_slice()),
             _ => {
-                let (mut axis, mut world) = (
-                    std::mem::take(&mut self.axis),
-                    std::mem::take(&mut self.world),
-                );
-                self.crba_in(&mut axis, &mut world, mm.as_mut_slice());
-                (self.axis, self.world) = (axis, world);
+                let mut force = std::mem::take(&mut self.force);
+                self.crba_in(&mut force, mm.as_mut_slice());
+                self.force = force;
             }
         }
         self.mass_matrix = mm;
     }
 
-    /// CRBA with `axis.len()` joints, into the column-major `mm`; inlined
+    /// CRBA with `force.len()` joints, into the column-major `mm`; inlined
     /// into each caller so that a fixed length is known to the compiler
     /// (it unrolls the passes and keeps their scratch in registers).
     #[inline(always)]
-    fn crba_in(
-        &self,
-        axis: &mut [(Vector3<f64>, Vector3<f64>)],
-        world: &mut [Pose],
-        mm: &mut [f64],
-    ) {
-        let n = axis.len();
-        let (origins, sc, world) = (&self.origins[..n], &self.sc[..n], &mut world[..n]);
+    fn crba_in(&self, force: &mut [(Vector3<f64>, Vector3<f64>)], mm: &mut [f64]) {
+        let n = force.len();
+        let (origins, sc) = (&self.origins[..n], &self.sc[..n]);
         let (mass, h_body, j_body) = (&self.mass[..n], &self.h_body[..n], &self.j_body[..n]);
         let mm = &mut mm[..n * n];
-        let mut t = Pose::IDENTITY;
-        for i in 0..n {
-            let (s, c) = sc[i];
-            t = origins[i].step(&t, s, c);
-            let z = Vector3::new(t.rot[(0, 2)], t.rot[(1, 2)], t.rot[(2, 2)]);
-            axis[i] = (z, t.pos.cross(&z));
-            world[i] = t;
-        }
         let (mut m, mut h, mut j) = (mass[n - 1], h_body[n - 1], j_body[n - 1]);
         for i in (0..n).rev() {
             // The diagonal in body i's own frame, where joint i's motion
             // is (z, 0): the composite's power on it is J_zz.
             mm[i * n + i] = j[(2, 2)];
-            if i > 0 {
-                // Unit acceleration about z at body i's origin: n = J z,
-                // f = z x h; in the root frame at its origin, for the
-                // joints before i.
-                let w = &world[i];
-                let f0 = w.rot.column(0) * -h.y + w.rot.column(1) * h.x;
-                let n0 = w.rot * Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]) + w.pos.cross(&f0);
-                for k in 0..i {
-                    let (z, u) = &axis[k];
-                    let mki = z.dot(&n0) + u.dot(&f0);
-                    mm[k * n + i] = mki;
-                    mm[i * n + k] = mki;
-                }
-                let o = &origins[i];
-                let (s, c) = sc[i];
-                let p = o.pose.pos;
-                let hr = o.rotate(&h, s, c);
-                // About the parent's origin: R J R^T + m (|p|^2 1 - p p^T)
-                // + 2 (p . h) 1 - h p^T - p h^T, with h = R h; with
-                // u = m p + h the shift is (p . (u + h)) 1 - u p^T - p h^T,
-                // symmetric, so six entries are formed.
-                let mut jp = o.rotate_symmetric(&j, s, c);
-                let u = p * m + hr;
-                let d = p.dot(&(u + hr));
-                for r in 0..3 {
-                    jp[(r, r)] += d - (u[r] + hr[r]) * p[r];
-                    for q in r + 1..3 {
-                        let e = jp[(r, q)] - u[r] * p[q] - p[r] * hr[q];
-                        jp[(r, q)] = e;
-                        jp[(q, r)] = e;
-                    }
-                }
-                h = u + h_body[i - 1];
-                j = jp + j_body[i - 1];
-                m += mass[i - 1];
+            if i == 0 {
+                break;
             }
+            // Column i: the force a unit acceleration about z at body i's
+            // origin needs, n = J z, f = z x h. It and the columns after
+            // it move to the parent's frame, where the parent's joint
+            // moves as (z, 0): M_{i-1,k} is the moment's z.
+            force[i] = (
+                Vector3::new(j[(0, 2)], j[(1, 2)], j[(2, 2)]),
+                Vector3::new(-h.y, h.x, 0.0),
+            );
+            let o = &origins[i];
+            let (s, c) = sc[i];
+            let p = o.pose.pos;
+            for k in i..n {
+                let (nk, fk) = &force[k];
+                let f = o.rotate(fk, s, c);
+                let nm = o.rotate(nk, s, c) + p.cross(&f);
+                mm[(i - 1) * n + k] = nm.z;
+                mm[k * n + i - 1] = nm.z;
+                force[k] = (nm, f);
+            }
+            let hr = o.rotate(&h, s, c);
+            // About the parent's origin: R J R^T + m (|p|^2 1 - p p^T)
+            // + 2 (p . h) 1 - h p^T - p h^T, with h = R h; with
+            // u = m p + h the shift is (p . (u + h)) 1 - u p^T - p h^T,
+            // symmetric, so six entries are formed.
+            let mut jp = o.rotate_symmetric(&j, s, c);
+            let u = p * m + hr;
+            let d = p.dot(&(u + hr));
+            for r in 0..3 {
+                jp[(r, r)] += d - (u[r] + hr[r]) * p[r];
+                for q in r + 1..3 {
+                    let e = jp[(r, q)] - u[r] * p[q] - p[r] * hr[q];
+                    jp[(r, q)] = e;
+                    jp[(q, r)] = e;
+                }
+            }
+            h = u + h_body[i - 1];
+            j = jp + j_body[i - 1];
+            m += mass[i - 1];
         }
     }
 
