@@ -204,43 +204,58 @@ impl Mul<&Pose> for &Pose {
 /// A rotation that is a signed permutation: column j is `col_sign[j]
 /// e_{col[j]}`, equivalently row k is `row_sign[k] e_{row[k]}^T`. Every
 /// product with it gathers (each result entry reads the one entry it
-/// needs) rather than scatters: entries stored one by one at run-time
-/// indices and then read back as a vector stall the CPU's store
-/// forwarding, which cost CRBA a third of its time.
+/// needs) rather than scatters, and the gather's indices are constants in
+/// the code: [`Order::with`] picks one of six paths. Gathering at
+/// run-time indices instead needs the values in memory first, a store and
+/// a load per entry (and scattering stalls the CPU's store forwarding,
+/// which once cost CRBA a third of its time).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct SignedPerm {
-    col: [Axis; 3],
+    col: Order,
     col_sign: [f64; 3],
-    row: [Axis; 3],
+    row: Order,
     row_sign: [f64; 3],
     /// `row_sign[r] row_sign[k]`: the sign of entry (r, k) of `R0 b R0^T`.
     tensor_sign: [[f64; 3]; 3],
 }
 
-/// An axis index as a type: the compiler knows it is below 3, so a
-/// gather `v[a as usize]` from a three-entry array needs no bounds check
-/// (a `usize` index paid a compare and a branch on every entry moved).
+/// One of the six orders of three axes: `p[k]` is the axis that entry k
+/// reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-enum Axis {
-    X = 0,
-    Y = 1,
-    Z = 2,
+enum Order {
+    Xyz,
+    Xzy,
+    Yxz,
+    Yzx,
+    Zxy,
+    Zyx,
 }
 
-impl Axis {
-    fn of(k: usize) -> Axis {
-        match k {
-            0 => Axis::X,
-            1 => Axis::Y,
-            _ => Axis::Z,
+impl Order {
+    fn of(p: [usize; 3]) -> Order {
+        match p {
+            [0, 1, 2] => Order::Xyz,
+            [0, 2, 1] => Order::Xzy,
+            [1, 0, 2] => Order::Yxz,
+            [1, 2, 0] => Order::Yzx,
+            [2, 0, 1] => Order::Zxy,
+            _ => Order::Zyx,
         }
     }
 
-    /// Entry `self` of a three-entry array.
+    /// `f(p)` with this order's indices, one call per order written out:
+    /// inlined, each call's indices are constants, so its gathers are
+    /// register moves and need no bounds checks.
     #[inline(always)]
-    fn of_array(self, a: &[f64; 3]) -> f64 {
-        a[self as usize]
+    fn with<R>(self, f: impl Fn([usize; 3]) -> R) -> R {
+        match self {
+            Order::Xyz => f([0, 1, 2]),
+            Order::Xzy => f([0, 2, 1]),
+            Order::Yxz => f([1, 0, 2]),
+            Order::Yzx => f([1, 2, 0]),
+            Order::Zxy => f([2, 0, 1]),
+            Order::Zyx => f([2, 1, 0]),
+        }
     }
 }
 
@@ -296,9 +311,9 @@ impl JointOrigin {
         JointOrigin {
             pose: Pose { rot, pos: pose.pos },
             perm: Some(SignedPerm {
-                col: perm.map(Axis::of),
+                col: Order::of(perm),
                 col_sign: sign,
-                row: row.map(Axis::of),
+                row: Order::of(row),
                 row_sign,
                 tensor_sign: row_sign.map(|a| row_sign.map(|b| a * b)),
             }),
@@ -310,16 +325,18 @@ impl JointOrigin {
     pub fn step(&self, t: &Pose, s: f64, c: f64) -> Pose {
         match self.perm {
             Some(sp) => {
-                let (p, g) = (sp.col, sp.col_sign);
+                let g = sp.col_sign;
                 let cols = &t.rot.data.0;
-                let a = Vector3::from(cols[p[0] as usize]);
-                let b = Vector3::from(cols[p[1] as usize]);
                 let (ac, as_, bc, bs) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
-                let rot = Matrix3::from_columns(&[
-                    a * ac + b * bs,
-                    b * bc - a * as_,
-                    Vector3::from(cols[p[2] as usize]) * g[2],
-                ]);
+                let rot = sp.col.with(|p| {
+                    let a = Vector3::from(cols[p[0]]);
+                    let b = Vector3::from(cols[p[1]]);
+                    Matrix3::from_columns(&[
+                        a * ac + b * bs,
+                        b * bc - a * as_,
+                        Vector3::from(cols[p[2]]) * g[2],
+                    ])
+                });
                 Pose {
                     rot,
                     pos: t.rot * self.pose.pos + t.pos,
@@ -343,12 +360,9 @@ impl JointOrigin {
     pub fn unrotate(&self, v: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
         let w = match self.perm {
             Some(sp) => {
-                let (p, g, v) = (sp.col, sp.col_sign, entries(v));
-                Vector3::new(
-                    g[0] * p[0].of_array(v),
-                    g[1] * p[1].of_array(v),
-                    g[2] * p[2].of_array(v),
-                )
+                let (g, v) = (sp.col_sign, entries(v));
+                sp.col
+                    .with(|p| Vector3::new(g[0] * v[p[0]], g[1] * v[p[1]], g[2] * v[p[2]]))
             }
             None => self.pose.rot.tr_mul(v),
         };
@@ -384,12 +398,9 @@ impl JointOrigin {
     pub fn origin_vector(&self, v: &Vector3<f64>) -> Vector3<f64> {
         match self.perm {
             Some(sp) => {
-                let (q, g, v) = (sp.row, sp.row_sign, entries(v));
-                Vector3::new(
-                    g[0] * q[0].of_array(v),
-                    g[1] * q[1].of_array(v),
-                    g[2] * q[2].of_array(v),
-                )
+                let (g, v) = (sp.row_sign, entries(v));
+                sp.row
+                    .with(|q| Vector3::new(g[0] * v[q[0]], g[1] * v[q[1]], g[2] * v[q[2]]))
             }
             None => self.pose.rot * v,
         }
@@ -403,8 +414,9 @@ impl JointOrigin {
         match self.perm {
             Some(sp) => {
                 // Column-major storage: entry (r, k) is cols[k][r].
-                let (q, g, cols) = (sp.row, &sp.tensor_sign, &b.data.0);
-                Matrix3::from_fn(|r, k| g[r][k] * q[r].of_array(&cols[q[k] as usize]))
+                let (g, cols) = (&sp.tensor_sign, &b.data.0);
+                sp.row
+                    .with(|q| Matrix3::from_fn(|r, k| g[r][k] * cols[q[k]][q[r]]))
             }
             None => self.pose.rot * b * self.pose.rot.transpose(),
         }
@@ -440,10 +452,12 @@ impl JointOrigin {
     pub fn origin_symmetric(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
         match self.perm {
             Some(sp) => {
-                let (q, g, cols) = (sp.row, &sp.tensor_sign, &b.data.0);
-                let e = |r: usize, k: usize| g[r][k] * q[r].of_array(&cols[q[k] as usize]);
-                let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
-                Matrix3::new(e(0, 0), xy, xz, xy, e(1, 1), yz, xz, yz, e(2, 2))
+                let (g, cols) = (&sp.tensor_sign, &b.data.0);
+                sp.row.with(|q| {
+                    let e = |r: usize, k: usize| g[r][k] * cols[q[k]][q[r]];
+                    let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
+                    Matrix3::new(e(0, 0), xy, xz, xy, e(1, 1), yz, xz, yz, e(2, 2))
+                })
             }
             None => {
                 let r = self.pose.rot * b * self.pose.rot.transpose();
@@ -459,9 +473,9 @@ impl JointOrigin {
         match self.perm {
             // Row k is row_sign[k] times row row[k] of Rz(q).
             Some(sp) => {
-                let (q, g) = (sp.row, sp.row_sign);
+                let g = sp.row_sign;
                 let rz = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
-                Matrix3::from_fn(|r, k| g[r] * rz[q[r] as usize][k])
+                sp.row.with(|q| Matrix3::from_fn(|r, k| g[r] * rz[q[r]][k]))
             }
             None => self.pose.then_rot_z(s, c).rot,
         }
