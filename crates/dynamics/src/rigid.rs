@@ -404,7 +404,10 @@ impl Rigid {
             q.len() == self.n && qd.len() == self.n && tau.len() == self.n && qdd.len() == self.n
         );
         self.angles(q);
-        self.aba(qd, tau, qdd)
+        let sc = std::mem::take(&mut self.sc);
+        let ok = self.aba(&sc, qd, tau, qdd);
+        self.sc = sc;
+        ok
     }
 
     /// [`Rigid::forward`] at joint angles given by their sines and cosines,
@@ -426,18 +429,17 @@ impl Rigid {
                 && tau.len() == self.n
                 && qdd.len() == self.n
         );
-        self.sc.copy_from_slice(sin_cos);
-        self.aba(qd, tau, qdd)
+        self.aba(sin_cos, qd, tau, qdd)
     }
 
-    /// ABA on the angles in `self.sc`.
-    fn aba(&mut self, qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
+    /// ABA at the angles whose sines and cosines are `sc`.
+    fn aba(&mut self, sc: &[(f64, f64)], qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> bool {
         match self.n {
-            3 => self.aba_in(&mut [Articulated::ZERO; 3], qd, tau, qdd),
-            6 => self.aba_in(&mut [Articulated::ZERO; 6], qd, tau, qdd),
+            3 => self.aba_in(sc, &mut [Articulated::ZERO; 3], qd, tau, qdd),
+            6 => self.aba_in(sc, &mut [Articulated::ZERO; 6], qd, tau, qdd),
             _ => {
                 let mut scratch = std::mem::take(&mut self.aba);
-                let ok = self.aba_in(&mut scratch, qd, tau, qdd);
+                let ok = self.aba_in(sc, &mut scratch, qd, tau, qdd);
                 self.aba = scratch;
                 ok
             }
@@ -449,13 +451,14 @@ impl Rigid {
     #[inline(always)]
     fn aba_in(
         &self,
+        sc: &[(f64, f64)],
         scratch: &mut [Articulated],
         qd: &[f64],
         tau: &[f64],
         qdd: &mut [f64],
     ) -> bool {
         let n = scratch.len();
-        let (origins, sc, shift) = (&self.origins[..n], &self.sc[..n], &self.shift[..n]);
+        let (origins, sc, shift) = (&self.origins[..n], &sc[..n], &self.shift[..n]);
         let (mass, h_body, j_body) = (&self.mass[..n], &self.h_body[..n], &self.j_body[..n]);
         let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
         // Velocities, the velocity-product accelerations c = v x S qd and
