@@ -8,7 +8,7 @@
 #        in target/CPU), the nearest to scripts/bench-anchors.sh's native
 #        build that valgrind runs (it has no AVX-512); default: the
 #        portable build.
-#        KERNELS="crba rnea" counts only those (default: all five).
+#        KERNELS="crba rnea" counts only those (default: all six).
 # Needs valgrind (Debian: valgrind).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,7 +35,7 @@ calls=10000
 echo "| assembly | kernel | instructions per call |"
 echo "|---|---|---|"
 for a in "${assemblies[@]}"; do
-  for k in ${KERNELS:-crba forward forward_crba rnea sim_step}; do
+  for k in ${KERNELS:-crba forward forward_crba rnea gravity sim_step}; do
     base=$(count "$k" "$a" 0)
     total=$(count "$k" "$a" "$calls")
     echo "| $a | $k | $(( (total - base) / calls )) |"

@@ -3,8 +3,8 @@
 //! `scripts/instructions.sh` runs it at 0 and at N calls and divides.
 //!
 //! usage: instructions KERNEL ASSEMBLY CALLS, KERNEL one of `crba`,
-//! `forward` (ABA), `forward_crba`, `rnea`, `sim_step` (one 10 kHz RK4 step
-//! of the flexible plant).
+//! `forward` (ABA), `forward_crba`, `rnea`, `gravity` (the static torques),
+//! `sim_step` (one 10 kHz RK4 step of the flexible plant).
 
 use mrr_dynamics::{Payload, Rigid, SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
@@ -45,6 +45,10 @@ fn main() {
             }
             "forward_crba" => {
                 d.forward_crba(black_box(&q), &qd, &qd, &mut out);
+                sink += out[0];
+            }
+            "gravity" => {
+                d.gravity_torques(black_box(&q), &mut out);
                 sink += out[0];
             }
             "rnea" => {

@@ -257,11 +257,34 @@ impl Rigid {
         }
     }
 
-    /// The gravity torques `g(q)`, into `tau`.
+    /// The gravity torques `g(q)`, into `tau`: the torque each joint
+    /// holds against the weight of the bodies beyond it.
+    ///
+    /// Not RNEA at rest but its statics alone: gravity in each body's
+    /// frame (forward, one vector turn per joint), then the composite
+    /// body i..n's mass and first moment `h` about body i's origin
+    /// (backward, as CRBA carries them); joint i holds `-(h x g_i)_z`.
+    /// About a third of RNEA's work; equal to it to rounding (a test).
     pub fn gravity_torques(&mut self, q: &[f64], tau: &mut [f64]) {
         assert!(q.len() == self.n && tau.len() == self.n);
-        self.rotations(q);
-        self.rnea_at_rest_acceleration(None, true, tau);
+        self.angles(q);
+        let n = self.n;
+        let (origins, sc, g) = (&self.origins[..n], &self.sc[..n], &mut self.f[..n]);
+        let mut gi = self.gravity;
+        for i in 0..n {
+            gi = origins[i].unrotate(&gi, sc[i].0, sc[i].1);
+            g[i] = gi;
+        }
+        let (mut m, mut h) = (self.mass[n - 1], self.h_body[n - 1]);
+        for i in (0..n).rev() {
+            tau[i] = h.y * g[i].x - h.x * g[i].y;
+            if i > 0 {
+                let o = &origins[i];
+                let (s, c) = sc[i];
+                h = o.pose.pos * m + o.rotate(&h, s, c) + self.h_body[i - 1];
+                m += self.mass[i - 1];
+            }
+        }
     }
 
     /// RNEA with qdd = 0 (and qd = 0 when `qd` is `None`) on the current

@@ -96,6 +96,29 @@ proptest! {
         prop_assert!(mm.clone().cholesky().is_some(), "{}: M must be positive definite", m.id);
     }
 
+    /// The statics pass is RNEA at rest: the same torques to rounding,
+    /// with a payload and under a tilted gravity (a base that is not
+    /// level), on every model.
+    #[test]
+    fn gravity_torques_equal_rnea_at_rest(
+        which in 0usize..67, u in proptest::collection::vec(0.0f64..1.0, 6), payload in 0.0f64..20.0,
+        tilt in proptest::collection::vec(-1.0f64..1.0, 3)
+    ) {
+        let m = &models()[which];
+        let n = m.dof();
+        let q = q_of(m, &u[..n]);
+        let mut d = Rigid::new(m, Some(&Payload::point(payload)));
+        d.set_gravity(Vector3::new(tilt[0], tilt[1], -G0 + tilt[2]));
+        let zero = vec![0.0; n];
+        let (mut g, mut rnea) = (vec![0.0; n], vec![0.0; n]);
+        d.gravity_torques(&q, &mut g);
+        d.rnea(&q, &zero, &zero, &mut rnea);
+        let scale = rnea.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for i in 0..n {
+            prop_assert!((g[i] - rnea[i]).abs() < 1e-12 * scale, "{}: g[{i}] {} vs RNEA {}", m.id, g[i], rnea[i]);
+        }
+    }
+
     #[test]
     fn rnea_splits_into_m_qdd_plus_coriolis_plus_gravity_and_forward_inverts_it(
         which in 0usize..67, u in proptest::collection::vec(0.0f64..1.0, 6), v in proptest::collection::vec(-1.0f64..1.0, 12)
