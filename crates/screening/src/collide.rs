@@ -154,6 +154,9 @@ fn segment_distance(
 pub struct Collider {
     items: Vec<Item>,
     pairs: Vec<(usize, usize)>,
+    /// Per pair, its answer at every pose when it is one: see
+    /// [`Collider::turn_invariant`].
+    fixed: Vec<Option<bool>>,
     frames: Vec<Pose>,
     parts: Vec<Pose>,
     world: Vec<(Vector3<f64>, nalgebra::Matrix3<f64>)>,
@@ -218,8 +221,9 @@ impl Collider {
                 }
             }
         }
-        Collider {
+        let mut c = Collider {
             world: vec![(Vector3::zeros(), nalgebra::Matrix3::identity()); items.len()],
+            fixed: vec![None; pairs.len()],
             items,
             pairs,
             frames: vec![Pose::IDENTITY; model.dof()],
@@ -227,7 +231,40 @@ impl Collider {
             floor: (Vector3::z(), 0.0),
             obstacle_pairs: Vec::new(),
             margin,
-        }
+        };
+        c.fixed = c.turn_invariant(model);
+        c
+    }
+
+    /// The pairs whose answer is the same at every pose, with it: two
+    /// shapes on neighbouring bodies move apart only by the turn of the
+    /// joint between them, and where one of them is a cylinder on that
+    /// joint's axis (a joint's housing, its rotor) the turn leaves the
+    /// cylinder where it was, so the pair meets everywhere or nowhere.
+    /// Answered once, at q = 0; `None` for every other pair. Such pairs
+    /// sit close together by design, so they are the ones that most
+    /// often get past the bounding capsules to GJK.
+    fn turn_invariant(&mut self, model: &Model) -> Vec<Option<bool>> {
+        let zeros = vec![0.0; model.dof()];
+        self.place(model, &zeros);
+        let mut axes = vec![(Vector3::zeros(), Vector3::z()); model.dof()];
+        model.axes(&zeros, &mut axes);
+        let on_axis = |k: usize, (o, u): &(Vector3<f64>, Vector3<f64>)| {
+            let (c, r) = &self.world[k];
+            matches!(self.items[k].geom, Geom::Cylinder { .. })
+                && r.column(2).cross(u).norm() < 1e-9
+                && (c - o).cross(u).norm() < 1e-9
+        };
+        self.pairs
+            .iter()
+            .map(|&(a, b)| {
+                let (ba, bb) = (self.items[a].body, self.items[b].body);
+                // Bodies j and j + 1 are parted by joint j alone.
+                let j = ba.min(bb);
+                (ba.abs_diff(bb) == 1 && (on_axis(a, &axes[j]) || on_axis(b, &axes[j])))
+                    .then(|| self.meet(a, b))
+            })
+            .collect()
     }
 
     /// The same model with fixed obstacles: each a shape (centred on its
@@ -339,8 +376,9 @@ impl Collider {
     fn meeting_parts(&self) -> Option<(usize, usize)> {
         self.pairs
             .iter()
-            .find(|&&(a, b)| self.meet(a, b))
-            .map(|&(a, b)| (self.items[a].part, self.items[b].part))
+            .zip(&self.fixed)
+            .find(|&(&(a, b), fixed)| fixed.unwrap_or_else(|| self.meet(a, b)))
+            .map(|(&(a, b), _)| (self.items[a].part, self.items[b].part))
     }
 
     /// The first moving part that meets an obstacle, and the obstacle.
@@ -363,7 +401,7 @@ impl Collider {
     pub fn meeting_pairs(&mut self, model: &Model, q: &[f64], check: &[bool], out: &mut [bool]) {
         self.place(model, q);
         for (k, &(a, b)) in self.pairs.iter().enumerate() {
-            out[k] = check[k] && self.meet(a, b);
+            out[k] = check[k] && self.fixed[k].unwrap_or_else(|| self.meet(a, b));
         }
     }
 
@@ -527,5 +565,73 @@ pub fn collision_matrix(model: &Model, samples: usize, seed: u64, padding: f64) 
         samples,
         seed,
         padding,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// A pair answered once for every pose is one whose shapes keep
+    /// their distance (parry's) at every pose, and it answers as parry
+    /// does, at each of 40 seeded random poses, on all 64 thesis
+    /// assemblies, with the shapes shrunk as screening shrinks them and
+    /// padded by 2 cm (so that some such pairs meet); and such pairs
+    /// exist, meeting and not.
+    #[test]
+    fn turn_invariant_pairs_answer_as_parry_does_at_every_pose() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let thesis = mrr_assembly::Enumeration::new(&cat, "thesis").unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut apart, mut meeting, mut other) = (0, 0, 0);
+        for i in 0..thesis.len() {
+            let model = Model::new(&thesis.get(i).unwrap()).unwrap();
+            let mut q = vec![0.0; model.dof()];
+            for margin in [DEFAULT_MARGIN, -0.02] {
+                let mut c = Collider::new(&model, margin);
+                let distance = |c: &Collider, a: usize, b: usize| {
+                    parry3d_f64::query::distance(
+                        &c.parry_pose(a),
+                        c.shape(a),
+                        &c.parry_pose(b),
+                        c.shape(b),
+                    )
+                    .unwrap()
+                    .distance
+                };
+                c.place(&model, &q);
+                let at_home: Vec<f64> = c.pairs.iter().map(|&(a, b)| distance(&c, a, b)).collect();
+                for f in &c.fixed {
+                    match f {
+                        Some(true) => meeting += 1,
+                        Some(false) => apart += 1,
+                        None => other += 1,
+                    }
+                }
+                for _ in 0..40 {
+                    for (x, j) in q.iter_mut().zip(&model.joints) {
+                        *x = rng.random_range(j.lower..=j.upper);
+                    }
+                    c.place(&model, &q);
+                    for (k, &(a, b)) in c.pairs.iter().enumerate() {
+                        if let Some(f) = c.fixed[k] {
+                            assert_eq!(f, c.meet(a, b), "{i}: pair {k} at {q:?}");
+                            let d = distance(&c, a, b);
+                            assert!(
+                                (d - at_home[k]).abs() < 1e-6,
+                                "{i}: pair {k} at {q:?}: {d} vs {}",
+                                at_home[k]
+                            );
+                        }
+                    }
+                }
+                q.fill(0.0);
+            }
+        }
+        assert!(
+            apart > 0 && meeting > 0 && other > 0,
+            "{apart} {meeting} {other}"
+        );
     }
 }
