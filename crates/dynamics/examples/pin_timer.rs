@@ -95,7 +95,7 @@ fn main() {
         );
         sim.set_rest(&q);
         sim.set_motor_torque(&vec![0.1; n]);
-        report(wanted("sim_step"), "sim_step", || {
+        report(true, "sim_step", || {
             sim.step();
             black_box(sim.q());
         });

@@ -487,9 +487,8 @@ impl Simulator {
     ///
     /// The link angles' sines and cosines at the step's start are the
     /// previous step's end turned by its small angle increment (a short
-    /// series), computed by `sin_cos` afresh every
-    /// 32 steps and after `set_state`; each later stage
-    /// turns them the same way.
+    /// series), computed by `sin_cos` afresh every 32 steps and after
+    /// `set_state`; each later stage turns them the same way.
     pub fn step(&mut self) {
         // The step inlined per chain length: with the length a constant
         // the compiler unrolls the joint loops and drops the bounds checks.
