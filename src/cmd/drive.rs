@@ -28,13 +28,21 @@ pub enum Action {
         /// Node id, 1 to 127.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=127))]
         node: u8,
-        /// Catalog joint module whose motor rated torque fills 0x6076.
-        #[arg(long, default_value = "small")]
+        #[arg(long, default_value = "small", help = joint_help())]
         joint: String,
         /// Output file; standard output without it.
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+}
+
+/// The help of `--joint`, naming the object it fills.
+fn joint_help() -> String {
+    let o = mrr_canopen::od::entries::MOTOR_RATED_TORQUE;
+    format!(
+        "Catalog joint module whose motor rated torque fills 0x{:04X}",
+        o.index
+    )
 }
 
 #[derive(Debug, clap::Args)]

@@ -23,6 +23,10 @@ pub mod cob {
     pub const SDO_RX: u32 = 0x600;
     /// Heartbeat of node n: 0x700 + n.
     pub const HEARTBEAT: u32 = 0x700;
+    /// The function-code bits of an 11-bit COB-ID (the constants above).
+    pub const FUNCTION_MASK: u32 = 0x780;
+    /// The node-id bits of an 11-bit COB-ID.
+    pub const NODE_MASK: u32 = 0x07F;
 }
 
 /// NMT commands.

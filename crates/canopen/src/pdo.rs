@@ -1,9 +1,12 @@
-//! PDO mapping: the objects a PDO carries, read from the mapping parameters
-//! (0x1600.. for RPDOs, 0x1A00.. for TPDOs; each entry `index << 16 |
-//! sub << 8 | bits`), and packing and unpacking their values, little endian.
+//! PDO mapping: the objects a PDO carries, and the one type, [`PdoMap`],
+//! that writes a mapping (the SDO writes of a master's boot), reads it back
+//! from a dictionary's mapping parameters ([`RPDO`](crate::od::entries::RPDO) and
+//! [`TPDO`](crate::od::entries::TPDO); each entry `index << 16 | sub << 8 | bits`), and
+//! encodes and decodes the frames, little endian.
 
 use crate::DecodeError;
 use crate::od::ObjectDictionary;
+use crate::od::entries::{Object, PdoParameters};
 
 /// One mapped object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -20,6 +23,14 @@ impl Mapped {
     /// The mapping-entry value.
     pub fn entry(self) -> u32 {
         (u32::from(self.index) << 16) | (u32::from(self.sub) << 8) | u32::from(self.bits)
+    }
+    /// A named object, mapped whole.
+    pub const fn of(object: Object) -> Self {
+        Mapped {
+            index: object.index,
+            sub: object.sub,
+            bits: object.bits(),
+        }
     }
     /// From a mapping-entry value.
     pub fn from_entry(e: u32) -> Self {
@@ -74,7 +85,81 @@ pub struct PdoMap {
 }
 
 impl PdoMap {
-    /// Read and check the mapping stored at `param` (0x1600 + n or 0x1A00 + n).
+    /// The mapping of these objects, in frame order. Checked when built (a
+    /// `const` fails to compile): at most 8 mappable objects of at most 64
+    /// bits in all.
+    pub const fn of(objects: &[Object]) -> PdoMap {
+        assert!(objects.len() <= 8, "a PDO maps at most 8 objects");
+        let mut mapped = [Mapped {
+            index: 0,
+            sub: 0,
+            bits: 0,
+        }; 8];
+        let (mut k, mut bits) = (0, 0);
+        while k < objects.len() {
+            assert!(objects[k].pdo_mappable, "a PDO maps mappable objects");
+            mapped[k] = Mapped::of(objects[k]);
+            bits += objects[k].bits() as usize;
+            k += 1;
+        }
+        assert!(bits <= 64, "a PDO carries at most 64 bits");
+        PdoMap {
+            objects: mapped,
+            count: objects.len(),
+        }
+    }
+
+    /// The SDO writes that configure this mapping as PDO `n` of `params`
+    /// (CiA 301's order): disable it (0 entries), write each entry, then
+    /// enable it with the count. Each is the object and its value.
+    pub fn writes(&self, params: PdoParameters, n: u8) -> impl Iterator<Item = (Object, u32)> {
+        let count = params.mapping_count(n);
+        let entries = self
+            .objects()
+            .iter()
+            .zip(1u8..)
+            .map(move |(m, k)| (params.mapped(n, k), m.entry()));
+        std::iter::once((count, 0))
+            .chain(entries)
+            .chain(std::iter::once((count, self.count as u32)))
+    }
+
+    /// Encode `values` (one per object, in frame order, little endian;
+    /// each cut to its object's length) into `out`; returns the length.
+    pub fn encode(&self, values: &[u32], out: &mut [u8; 8]) -> usize {
+        let mut at = 0;
+        for (m, v) in self.objects().iter().zip(values) {
+            let n = usize::from(m.bits / 8);
+            out[at..at + n].copy_from_slice(&v.to_le_bytes()[..n]);
+            at += n;
+        }
+        at
+    }
+
+    /// Decode a frame into its objects' values, in frame order (zero past
+    /// the last); errors name the frame and byte.
+    pub fn decode(&self, cob_id: u32, data: &[u8]) -> Result<[u32; 8], DecodeError> {
+        if data.len() != self.len() {
+            return Err(DecodeError {
+                cob_id,
+                byte: data.len().min(self.len()),
+                message: format!("PDO maps {} bytes, frame has {}", self.len(), data.len()),
+            });
+        }
+        let mut values = [0u32; 8];
+        let mut at = 0;
+        for (m, value) in self.objects().iter().zip(&mut values) {
+            let n = usize::from(m.bits / 8);
+            let mut v = [0u8; 4];
+            v[..n].copy_from_slice(&data[at..at + n]);
+            *value = u32::from_le_bytes(v);
+            at += n;
+        }
+        Ok(values)
+    }
+
+    /// Read and check the mapping stored at `param` (a mapping record of
+    /// [`RPDO`](crate::od::entries::RPDO) or [`TPDO`](crate::od::entries::TPDO)).
     pub fn from_dictionary(od: &ObjectDictionary, param: u16) -> Result<PdoMap, MapError> {
         let count = od
             .get(param, 0)
@@ -128,6 +213,11 @@ impl PdoMap {
         })
     }
 
+    /// How many objects it maps.
+    pub const fn count(&self) -> usize {
+        self.count
+    }
+
     /// The objects, in frame order.
     pub fn objects(&self) -> &[Mapped] {
         &self.objects[..self.count]
@@ -146,14 +236,11 @@ impl PdoMap {
     /// Pack the objects' current values from the dictionary into `out`;
     /// returns the length.
     pub fn pack(&self, od: &ObjectDictionary, out: &mut [u8; 8]) -> usize {
-        let mut at = 0;
-        for m in self.objects() {
-            let n = usize::from(m.bits / 8);
-            let v = od.get(m.index, m.sub).map_or(0, |e| e.value);
-            out[at..at + n].copy_from_slice(&v.to_le_bytes()[..n]);
-            at += n;
+        let mut values = [0u32; 8];
+        for (m, v) in self.objects().iter().zip(&mut values) {
+            *v = od.get(m.index, m.sub).map_or(0, |e| e.value);
         }
-        at
+        self.encode(&values, out)
     }
 
     /// Unpack a received PDO into the dictionary; errors name the frame and byte.
@@ -163,20 +250,9 @@ impl PdoMap {
         data: &[u8],
         od: &mut ObjectDictionary,
     ) -> Result<(), DecodeError> {
-        if data.len() != self.len() {
-            return Err(DecodeError {
-                cob_id,
-                byte: data.len().min(self.len()),
-                message: format!("PDO maps {} bytes, frame has {}", self.len(), data.len()),
-            });
-        }
-        let mut at = 0;
-        for m in self.objects() {
-            let n = usize::from(m.bits / 8);
-            let mut v = [0u8; 4];
-            v[..n].copy_from_slice(&data[at..at + n]);
-            od.set(m.index, m.sub, u32::from_le_bytes(v));
-            at += n;
+        let values = self.decode(cob_id, data)?;
+        for (m, v) in self.objects().iter().zip(values) {
+            od.set(m.index, m.sub, v);
         }
         Ok(())
     }

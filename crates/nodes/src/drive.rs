@@ -1,7 +1,8 @@
 //! An emulated CiA 402 drive node: NMT slave, SDO server on its object
-//! dictionary, RPDO1 (controlword, target torque) in, TPDO1 (statusword,
-//! position actual, torque actual) out on every SYNC, heartbeat producer,
-//! EMCY on a fault.
+//! dictionary, RPDO1 in and TPDO1 (and TPDO2 once mapped) out on every
+//! SYNC, each by the mapping a master wrote into its dictionary (the
+//! controller writes [`crate::pdo`]'s), heartbeat producer, EMCY on a
+//! fault.
 //!
 //! Stale commands: a target torque takes effect at the SYNC after it
 //! arrives and only for that cycle. A cycle without a fresh RPDO applies
@@ -9,6 +10,12 @@
 
 use embedded_can::Frame;
 use mrr_canopen::cia402::{Drive, State};
+use mrr_canopen::od::entries::{
+    ADDITIONAL_POSITION_ACTUAL_VALUE, COMMUNICATION_CYCLE_PERIOD, CONTROLWORD, ERROR_CODE,
+    ERROR_REGISTER, MODES_OF_OPERATION, MODES_OF_OPERATION_DISPLAY, POSITION_ACTUAL_VALUE,
+    POSITION_ENCODER_RESOLUTION, RPDO, SOFTWARE_POSITION_LIMIT, STATUSWORD, TARGET_TORQUE,
+    TORQUE_ACTUAL_VALUE, TPDO, VELOCITY_ACTUAL_VALUE, error_code,
+};
 use mrr_canopen::od::{ObjectDictionary, drive_dictionary};
 use mrr_canopen::pdo::PdoMap;
 use mrr_canopen::{CanFrame, HeartbeatState, Message, NmtCommand, cob};
@@ -17,14 +24,14 @@ use mrr_canopen::{CanFrame, HeartbeatState, Message, NmtCommand, cob};
 /// set otherwise with [`DriveNode::with_missed_limit`].
 pub const MISSED_LIMIT: u32 = 3;
 
-/// The EMCY and 0x603F code of an emulated overcurrent (CiA 301: 0x2310,
+/// The EMCY and [`ERROR_CODE`] code of an emulated overcurrent (CiA 301's
 /// continuous over-current).
-pub const EMCY_OVERCURRENT: u16 = 0x2310;
+pub const EMCY_OVERCURRENT: u16 = error_code::CONTINUOUS_OVER_CURRENT;
 
 /// The EMCY code a drive sends when its position leaves the software
-/// position limits (0x607D) and it quick-stops (CiA 402's 0x8612,
-/// reference limit).
-pub const EMCY_POSITION_LIMIT: u16 = 0x8612;
+/// position limits ([`SOFTWARE_POSITION_LIMIT`]) and it quick-stops (CiA
+/// 402's reference limit).
+pub const EMCY_POSITION_LIMIT: u16 = error_code::REFERENCE_LIMIT;
 
 /// NMT state of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,7 +61,7 @@ pub struct DriveNode {
     fresh_at: f64,
     last_sync: f64,
     /// The SYNC time and motor position (counts) of the last sample, from
-    /// which 0x606C is differenced.
+    /// which [`VELOCITY_ACTUAL_VALUE`] is differenced.
     sampled: Option<(f64, i64)>,
     stale: u64,
     missed: u32,
@@ -70,7 +77,7 @@ impl DriveNode {
     /// A drive for a motor of `rated_torque` N m with a `counts_per_rev` encoder.
     pub fn new(node: u8, rated_torque: f64, counts_per_rev: u32) -> Self {
         let mut od = drive_dictionary(node, (rated_torque * 1000.0).round() as u32);
-        od.set(0x608F, 1, counts_per_rev);
+        od.set_value(POSITION_ENCODER_RESOLUTION[1], counts_per_rev);
         DriveNode {
             node,
             od,
@@ -121,16 +128,15 @@ impl DriveNode {
         self.fault(EMCY_OVERCURRENT, out);
     }
 
-    /// Enter fault with error `code`: torque off, the code in 0x603F, the
-    /// error register 0x1001 set, and an EMCY with the code.
+    /// Enter fault with error `code`: torque off, the code in
+    /// [`ERROR_CODE`], the [`ERROR_REGISTER`] set, and an EMCY with the code.
     fn fault(&mut self, code: u16, out: &mut Vec<CanFrame>) {
         self.cia402.fault();
         self.cia402.fault_reaction_done();
         self.applied = 0.0;
-        self.od.set(0x603F, 0, u32::from(code));
-        self.od.set(0x1001, 0, 0x01);
-        self.od
-            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
+        self.od.set_value(ERROR_CODE, u32::from(code));
+        self.od.set_value(ERROR_REGISTER, 0x01);
+        self.show_state();
         out.push(
             Message::Emcy {
                 node: self.node,
@@ -142,37 +148,38 @@ impl DriveNode {
     }
 
     /// Apply a controlword, from an RPDO or an SDO write alike, and show
-    /// the state it leads to in 0x6041 at once. Leaving fault clears the
+    /// the state it leads to in the [`STATUSWORD`] at once. Leaving fault clears the
     /// error code and register.
     fn control(&mut self, cw: u16) {
         let was_fault = self.cia402.state() == State::Fault;
         self.cia402.apply(cw);
         if was_fault && self.cia402.state() != State::Fault {
-            self.od.set(0x603F, 0, 0);
-            self.od.set(0x1001, 0, 0);
+            self.od.set_value(ERROR_CODE, 0);
+            self.od.set_value(ERROR_REGISTER, 0);
         }
+        self.show_state();
+    }
+
+    /// The state machine's state in the statusword.
+    fn show_state(&mut self) {
         self.od
-            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
+            .set_value(STATUSWORD, u32::from(self.cia402.state().statusword()));
     }
 
     /// The actual values a master reads: statusword, position, torque and
     /// the link encoder, as they are now.
     fn refresh(&mut self, (motor_angle, link_angle): (f64, f64)) {
-        self.od
-            .set(0x6041, 0, u32::from(self.cia402.state().statusword()));
-        self.od.set(
-            0x6064,
-            0,
+        self.show_state();
+        self.od.set_value(
+            POSITION_ACTUAL_VALUE,
             ((motor_angle * self.counts_per_rad).round() as i64 as i32) as u32,
         );
-        self.od.set(
-            0x6077,
-            0,
+        self.od.set_value(
+            TORQUE_ACTUAL_VALUE,
             u32::from((self.applied / self.rated_torque * 1000.0).round() as i16 as u16),
         );
-        self.od.set(
-            0x60E4,
-            1,
+        self.od.set_value(
+            ADDITIONAL_POSITION_ACTUAL_VALUE[1],
             ((link_angle * self.counts_per_rad).round() as i64 as i32) as u32,
         );
     }
@@ -210,24 +217,25 @@ impl DriveNode {
             // A master reads the values as they are now, not as of the last
             // SYNC; a controlword it writes takes effect at once.
             self.refresh(angles);
-            let before = self.od.get(0x6040, 0).map_or(0, |e| e.value);
+            let before = self.od.value(CONTROLWORD).unwrap_or(0);
             let r = self.od.serve_sdo(f.data());
+            let [lo, hi] = CONTROLWORD.index.to_le_bytes();
             let wrote_cw = f.data().first().is_some_and(|c| c & 0xE0 == 0x20)
-                && f.data().get(1..4) == Some(&[0x40, 0x60, 0x00][..])
+                && f.data().get(1..4) == Some(&[lo, hi, CONTROLWORD.sub][..])
                 && r[0] == 0x60;
             if wrote_cw {
-                let cw = self.od.get(0x6040, 0).map_or(before, |e| e.value) as u16;
+                let cw = self.od.value(CONTROLWORD).unwrap_or(before) as u16;
                 self.control(cw);
             }
-            // The mode written to 0x6060 (checked: 0, 8, 9 or 10) is the
-            // mode in effect, which 0x6061 displays.
-            let mode = self.od.get(0x6060, 0).map_or(0, |e| e.value);
-            self.od.set(0x6061, 0, mode);
+            // The mode written (checked: 0, 8, 9 or 10) is the mode in
+            // effect, which the display shows.
+            let mode = self.od.value(MODES_OF_OPERATION).unwrap_or(0);
+            self.od.set_value(MODES_OF_OPERATION_DISPLAY, mode);
             out.push(CanFrame::standard((cob::SDO_TX + n) as u16, &r).expect("valid SDO frame"));
         } else if id == cob::RPDO[0] + n && self.nmt == Nmt::Operational {
-            match PdoMap::from_dictionary(&self.od, 0x1600) {
+            match PdoMap::from_dictionary(&self.od, RPDO.mapping_index(0)) {
                 Ok(map) if map.unpack(id, f.data(), &mut self.od).is_ok() => {
-                    let cw = self.od.get(0x6040, 0).map_or(0, |e| e.value) as u16;
+                    let cw = self.od.value(CONTROLWORD).unwrap_or(0) as u16;
                     self.control(cw);
                     self.fresh = true;
                     self.fresh_at = now;
@@ -246,9 +254,9 @@ impl DriveNode {
         out: &mut Vec<CanFrame>,
     ) {
         // The command of the last cycle takes effect now, once. With a cycle
-        // period configured (0x1006), a command older than one period was
-        // meant for a SYNC this drive never heard: it is stale, and refused.
-        let period = self.od.get(0x1006, 0).map_or(0, |e| e.value);
+        // period configured, a command older than one period was meant
+        // for a SYNC this drive never heard: it is stale, and refused.
+        let period = self.od.value(COMMUNICATION_CYCLE_PERIOD).unwrap_or(0);
         self.last_sync = now;
         if self.fresh && period > 0 && now - self.fresh_at > f64::from(period) * 1e-6 {
             self.fresh = false;
@@ -257,11 +265,11 @@ impl DriveNode {
         if self.cia402.state() == State::QuickStopActive {
             self.cia402.quick_stop_done();
         }
-        // Software position limits (0x607D) on the position this SYNC
+        // Software position limits on the position this SYNC
         // samples: outside them, quick stop before the end stop, with an
         // EMCY saying why; no torque from this SYNC on.
         let counts = (motor_angle * self.counts_per_rad).round() as i64;
-        // Velocity actual value (0x606C), counts/s: the encoder differenced
+        // Velocity actual value, counts/s: the encoder differenced
         // between SYNCs, as a drive estimates it; 0 at the first sample.
         let velocity = match self.sampled {
             Some((t, c)) if now > t => (counts - c) as f64 / (now - t),
@@ -271,8 +279,9 @@ impl DriveNode {
         let velocity = velocity
             .round()
             .clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32;
-        self.od.set(0x606C, 0, velocity as u32);
-        let limit = |sub| i64::from(self.od.get(0x607D, sub).map_or(0, |e| e.value) as i32);
+        self.od.set_value(VELOCITY_ACTUAL_VALUE, velocity as u32);
+        let limit =
+            |end: usize| i64::from(self.od.value(SOFTWARE_POSITION_LIMIT[end]).unwrap_or(0) as i32);
         if self.cia402.torque_enabled() && (counts < limit(1) || counts > limit(2)) {
             self.control(mrr_canopen::cia402::controlword::QUICK_STOP);
             self.fresh = false;
@@ -286,7 +295,7 @@ impl DriveNode {
             );
         }
         if self.cia402.torque_enabled() && self.fresh {
-            let per_mille = self.od.get(0x6071, 0).map_or(0, |e| e.value) as u16 as i16;
+            let per_mille = self.od.value(TARGET_TORQUE).unwrap_or(0) as u16 as i16;
             self.applied = f64::from(per_mille) / 1000.0 * self.rated_torque;
             self.missed = 0;
         } else {
@@ -301,14 +310,16 @@ impl DriveNode {
         self.fresh = false;
         self.refresh((motor_angle, link_angle));
         // TPDO1 always; TPDO2 once a mapping is configured (the link encoder).
-        for (k, map_index) in [0x1A00u16, 0x1A01].into_iter().enumerate() {
-            match PdoMap::from_dictionary(&self.od, map_index) {
-                Ok(map) if k == 0 || self.od.get(map_index, 0).is_some_and(|e| e.value > 0) => {
+        for k in 0..2u8 {
+            match PdoMap::from_dictionary(&self.od, TPDO.mapping_index(k)) {
+                Ok(map)
+                    if k == 0 || self.od.value(TPDO.mapping_count(k)).is_some_and(|n| n > 0) =>
+                {
                     let mut data = [0u8; 8];
                     let len = map.pack(&self.od, &mut data);
                     out.push(
                         CanFrame::standard(
-                            (cob::TPDO[k] + u32::from(self.node)) as u16,
+                            (cob::TPDO[usize::from(k)] + u32::from(self.node)) as u16,
                             &data[..len],
                         )
                         .expect("valid PDO"),
@@ -323,7 +334,7 @@ impl DriveNode {
     pub fn tick(&mut self, now: f64, out: &mut Vec<CanFrame>) {
         // SYNC loss: no SYNC for 1.5 cycle periods, the torque held since
         // the last one is stale. Off until the next SYNC brings a command.
-        let period = self.od.get(0x1006, 0).map_or(0, |e| e.value);
+        let period = self.od.value(COMMUNICATION_CYCLE_PERIOD).unwrap_or(0);
         if self.applied != 0.0 && period > 0 && now - self.last_sync > 1.5e-6 * f64::from(period) {
             self.applied = 0.0;
         }

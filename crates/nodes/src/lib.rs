@@ -19,6 +19,7 @@ mod demo;
 mod drive;
 mod fault;
 mod load;
+pub mod pdo;
 pub mod realtime;
 
 pub use bounds::{BoundsRequest, bounds_file};
@@ -82,7 +83,8 @@ pub(crate) struct Plant {
     pub(crate) model: Model,
     pub(crate) joints: Vec<mrr_dynamics::FlexJoint>,
     pub(crate) sim: Simulator,
-    /// 0x6076: the motor rated torque (table 2.1) target torques are per mille of.
+    /// The motor rated torque (table 2.1) target torques are per mille of
+    /// ([`MOTOR_RATED_TORQUE`](mrr_canopen::od::entries::MOTOR_RATED_TORQUE)).
     pub(crate) rated: Vec<f64>,
     /// Start angles: 0, or the middle of a range that excludes 0.
     pub(crate) q0: Vec<f64>,
@@ -146,7 +148,8 @@ impl Plant {
 
 /// What the emulated drives' velocities are made of at `rate_hz`: the
 /// plant's default 20-bit encoders, no noise (the boundary-layer rule of
-/// [`mrr_control::VelocityNoise`]). The link encoder (0x60E4) counts in
+/// [`mrr_control::VelocityNoise`]). The link encoder
+/// ([`ADDITIONAL_POSITION_ACTUAL_VALUE`](mrr_canopen::od::entries::ADDITIONAL_POSITION_ACTUAL_VALUE)) counts in
 /// the same units as the motor's.
 pub fn drive_velocity_noise(rate_hz: f64) -> mrr_control::VelocityNoise {
     let s = mrr_dynamics::SensorConfig::default();
@@ -159,15 +162,18 @@ pub fn drive_velocity_noise(rate_hz: f64) -> mrr_control::VelocityNoise {
     }
 }
 
-/// Encoder counts per motor revolution of the emulated drives (0x608F:1):
+/// Encoder counts per motor revolution of the emulated drives
+/// ([`POSITION_ENCODER_RESOLUTION`](mrr_canopen::od::entries::POSITION_ENCODER_RESOLUTION)):
 /// the plant's motor encoder.
 pub const MOTOR_COUNTS_PER_REV: u32 = mrr_dynamics::SensorConfig::DEFAULT_MOTOR_COUNTS_PER_REV;
 
-/// The emulated drives' heartbeat period (0x1017), ms.
+/// The emulated drives' heartbeat period
+/// ([`PRODUCER_HEARTBEAT_TIME`](mrr_canopen::od::entries::PRODUCER_HEARTBEAT_TIME)), ms.
 pub const HEARTBEAT_MS: u16 = (HEARTBEAT_S * 1000.0) as u16;
 
 /// The EDS file (CiA 306) of the emulated drive for catalog joint module
-/// `module` at node `node`: its motor's rated torque in 0x6076.
+/// `module` at node `node`: its motor's rated torque in
+/// [`MOTOR_RATED_TORQUE`](mrr_canopen::od::entries::MOTOR_RATED_TORQUE).
 pub fn drive_eds(node: u8, module: &str, spec: &mrr_catalog::JointSpec) -> String {
     let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
     mrr_canopen::od::drive_dictionary(node, rated_mnm)

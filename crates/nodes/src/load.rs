@@ -16,7 +16,8 @@
 use crate::Error;
 use mrr_canopen::{min_bits, worst_case_bits};
 
-/// The heartbeat period the boot writes to 0x1017, s.
+/// The heartbeat period the boot writes to
+/// [`PRODUCER_HEARTBEAT_TIME`](mrr_canopen::od::entries::PRODUCER_HEARTBEAT_TIME), s.
 pub const HEARTBEAT_S: f64 = 0.1;
 
 /// When in the period the controller computes, as a fraction of it: the

@@ -270,9 +270,11 @@ impl Jitter {
 pub struct ControlJoint {
     /// Node id.
     pub node: u8,
-    /// Rated torque read from the drive (0x6076), N m.
+    /// Rated torque read from the drive
+    /// ([`MOTOR_RATED_TORQUE`](mrr_canopen::od::entries::MOTOR_RATED_TORQUE)), N m.
     pub rated_torque_nm: f64,
-    /// Encoder counts per motor revolution read from the drive (0x608F:1).
+    /// Encoder counts per motor revolution read from the drive
+    /// ([`POSITION_ENCODER_RESOLUTION`](mrr_canopen::od::entries::POSITION_ENCODER_RESOLUTION)).
     pub counts_per_rev: f64,
     /// Mean squared tracking error, measured, deg^2; `None` when no
     /// control cycle ran (see `mse_missing`).

@@ -4,6 +4,12 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+mod drive;
+pub mod entries;
+
+pub use drive::drive_dictionary;
+use entries::Object;
+
 /// CANopen basic data types (CiA 301 table 44 codes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DataType {
@@ -23,7 +29,7 @@ pub enum DataType {
 
 impl DataType {
     /// Size in bytes.
-    pub fn size(self) -> usize {
+    pub const fn size(self) -> usize {
         match self {
             DataType::I8 | DataType::U8 => 1,
             DataType::I16 | DataType::U16 => 2,
@@ -118,6 +124,32 @@ impl ObjectDictionary {
     /// Add or replace an entry.
     pub fn insert(&mut self, index: u16, sub: u8, entry: Entry) {
         self.entries.insert((index, sub), entry);
+    }
+
+    /// Add or replace the entry of a named object, holding `value`.
+    pub fn insert_object(&mut self, object: Object, value: u32) {
+        self.insert(
+            object.index,
+            object.sub,
+            Entry {
+                name: object.name.into(),
+                data_type: object.data_type,
+                access: object.access,
+                pdo_mappable: object.pdo_mappable,
+                value,
+            },
+        );
+    }
+
+    /// The value of a named object; `None` if the dictionary lacks it.
+    pub fn value(&self, object: Object) -> Option<u32> {
+        self.get(object.index, object.sub).map(|e| e.value)
+    }
+
+    /// Set a named object's value as the device itself does (no access
+    /// check); `false` if the dictionary lacks it.
+    pub fn set_value(&mut self, object: Object, value: u32) -> bool {
+        self.set(object.index, object.sub, value)
     }
 
     /// The entry at `index:sub`.
@@ -215,21 +247,11 @@ impl ObjectDictionary {
             v.dedup();
             v
         };
-        let mandatory: Vec<u16> = indices
-            .iter()
-            .copied()
-            .filter(|i| [0x1000, 0x1001, 0x1018].contains(i))
-            .collect();
-        let optional: Vec<u16> = indices
-            .iter()
-            .copied()
-            .filter(|i| !mandatory.contains(i) && *i < 0x2000)
-            .collect();
-        let profile: Vec<u16> = indices.iter().copied().filter(|i| *i >= 0x6000).collect();
+        let (mandatory, optional, manufacturer, profile) = eds_object_lists(&indices);
         for (title, list) in [
             ("MandatoryObjects", &mandatory),
             ("OptionalObjects", &optional),
-            ("ManufacturerObjects", &Vec::new()),
+            ("ManufacturerObjects", &manufacturer),
             ("DeviceProfileObjects", &profile),
         ] {
             let _ = writeln!(s, "[{title}]\nSupportedObjects={}", list.len());
@@ -256,6 +278,21 @@ impl ObjectDictionary {
         }
         s
     }
+}
+
+/// The EDS's object lists (CiA 306): mandatory (device type, error
+/// register, identity), the other communication objects, the
+/// manufacturer-specific and the device profile objects.
+fn eds_object_lists(indices: &[u16]) -> (Vec<u16>, Vec<u16>, Vec<u16>, Vec<u16>) {
+    use entries::{DEVICE_TYPE, ERROR_REGISTER, IDENTITY, MANUFACTURER_AREA, PROFILE_AREA};
+    let mandatory = [DEVICE_TYPE.index, ERROR_REGISTER.index, IDENTITY[0].index];
+    let pick = |f: &dyn Fn(u16) -> bool| indices.iter().copied().filter(|i| f(*i)).collect();
+    (
+        pick(&|i| mandatory.contains(&i)),
+        pick(&|i| !mandatory.contains(&i) && i < MANUFACTURER_AREA),
+        pick(&|i| (MANUFACTURER_AREA..PROFILE_AREA).contains(&i)),
+        pick(&|i| i >= PROFILE_AREA),
+    )
 }
 
 fn write_var(s: &mut String, section: &str, e: &Entry) {
@@ -355,197 +392,4 @@ pub fn sdo_decode_response(
             format!("0x{c:02X} is not an expedited SDO response"),
         )),
     }
-}
-
-/// The object dictionary of an emulated CiA 402 servo drive in cyclic
-/// synchronous modes (8, 9, 10), with its `rated_torque` (mN m) in 0x6076.
-pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
-    use Access::*;
-    use DataType::*;
-    let mut od = ObjectDictionary::new();
-    let mut put = |index: u16,
-                   sub: u8,
-                   name: &str,
-                   data_type: DataType,
-                   access: Access,
-                   pdo_mappable: bool,
-                   value: u32| {
-        od.insert(
-            index,
-            sub,
-            Entry {
-                name: name.into(),
-                data_type,
-                access,
-                pdo_mappable,
-                value,
-            },
-        );
-    };
-    // 0x1000: CiA 402 device profile (0x0192), servo drive (0x0002 in the upper word).
-    put(0x1000, 0, "Device type", U32, Const, false, 0x0002_0192);
-    put(0x1001, 0, "Error register", U8, Ro, true, 0);
-    // 0x1006: the SYNC period in us; 0 = not checked. A drive uses it to
-    // refuse a command older than one cycle (a SYNC was lost in between).
-    put(0x1006, 0, "Communication cycle period", U32, Rw, false, 0);
-    put(0x1017, 0, "Producer heartbeat time", U16, Rw, false, 100);
-    for (sub, name, v) in [
-        (0, "Highest sub-index supported", 4),
-        (1, "Vendor-ID", 0),
-        (2, "Product code", 0x0402),
-        (3, "Revision number", 1),
-        (4, "Serial number", u32::from(node)),
-    ] {
-        put(
-            0x1018,
-            sub,
-            name,
-            if sub == 0 { U8 } else { U32 },
-            Ro,
-            false,
-            v,
-        );
-    }
-    for p in 0..4u16 {
-        let n = u32::from(node);
-        put(
-            0x1400 + p,
-            0,
-            "RPDO communication parameter",
-            U8,
-            Ro,
-            false,
-            2,
-        );
-        put(
-            0x1400 + p,
-            1,
-            "COB-ID used by RPDO",
-            U32,
-            Rw,
-            false,
-            [0x200, 0x300, 0x400, 0x500][p as usize] + n,
-        );
-        put(0x1400 + p, 2, "Transmission type", U8, Rw, false, 1);
-        put(
-            0x1800 + p,
-            0,
-            "TPDO communication parameter",
-            U8,
-            Ro,
-            false,
-            2,
-        );
-        put(
-            0x1800 + p,
-            1,
-            "COB-ID used by TPDO",
-            U32,
-            Rw,
-            false,
-            [0x180, 0x280, 0x380, 0x480][p as usize] + n,
-        );
-        put(0x1800 + p, 2, "Transmission type", U8, Rw, false, 1);
-        put(0x1600 + p, 0, "RPDO mapping entries", U8, Rw, false, 0);
-        put(0x1A00 + p, 0, "TPDO mapping entries", U8, Rw, false, 0);
-        for s in 1..=8u8 {
-            put(0x1600 + p, s, "RPDO mapped object", U32, Rw, false, 0);
-            put(0x1A00 + p, s, "TPDO mapped object", U32, Rw, false, 0);
-        }
-    }
-    put(0x603F, 0, "Error code", U16, Ro, true, 0);
-    put(0x6040, 0, "Controlword", U16, Rw, true, 0);
-    put(0x6041, 0, "Statusword", U16, Ro, true, 0x40);
-    put(0x6060, 0, "Modes of operation", I8, Rw, true, 0);
-    put(0x6061, 0, "Modes of operation display", I8, Ro, true, 0);
-    put(0x6064, 0, "Position actual value", I32, Ro, true, 0);
-    put(0x606C, 0, "Velocity actual value", I32, Ro, true, 0);
-    put(0x6071, 0, "Target torque", I16, Rw, true, 0);
-    put(
-        0x6076,
-        0,
-        "Motor rated torque",
-        U32,
-        Rw,
-        false,
-        rated_torque_mnm,
-    );
-    put(0x6077, 0, "Torque actual value", I16, Ro, true, 0);
-    // 0x60E4: additional position actual value; sub 1 is the link-side
-    // (secondary) encoder, in 0x608F:1 increments per link revolution.
-    put(
-        0x60E4,
-        0,
-        "Highest sub-index supported",
-        U8,
-        Const,
-        false,
-        1,
-    );
-    put(
-        0x60E4,
-        1,
-        "Additional position actual value",
-        I32,
-        Ro,
-        true,
-        0,
-    );
-    // 0x608F: position counts per motor revolution, so a master can scale
-    // 0x6064 without knowing the encoder (the emulated drive's 20 bits).
-    put(
-        0x608F,
-        0,
-        "Highest sub-index supported",
-        U8,
-        Const,
-        false,
-        2,
-    );
-    put(0x608F, 1, "Encoder increments", U32, Ro, false, 1 << 20);
-    put(0x608F, 2, "Motor revolutions", U32, Ro, false, 1);
-    put(0x607A, 0, "Target position", I32, Rw, true, 0);
-    // 0x607D: software position limits, in 0x6064's counts; the defaults
-    // are the widest, so no limit until a master writes them.
-    put(
-        0x607D,
-        0,
-        "Highest sub-index supported",
-        U8,
-        Const,
-        false,
-        2,
-    );
-    put(
-        0x607D,
-        1,
-        "Min position limit",
-        I32,
-        Rw,
-        false,
-        i32::MIN as u32,
-    );
-    put(
-        0x607D,
-        2,
-        "Max position limit",
-        I32,
-        Rw,
-        false,
-        i32::MAX as u32,
-    );
-    put(0x60FF, 0, "Target velocity", I32, Rw, true, 0);
-    put(
-        0x6502,
-        0,
-        "Supported drive modes",
-        U32,
-        Ro,
-        false,
-        (1 << 7) | (1 << 8) | (1 << 9),
-    );
-    // Modes of operation: none (0), CSP (8), CSV (9), CST (10); anything
-    // else is refused, not stored.
-    od.restrict(0x6060, 0, &[0, 8, 9, 10]);
-    od
 }
