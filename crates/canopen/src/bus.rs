@@ -224,50 +224,12 @@ impl SimBus {
                 }
                 self.inflight = None;
                 self.now = end;
-                let Some(i) = self.pending.iter().position(|p| p.seq == seq) else {
-                    continue;
-                };
-                if corrupted {
-                    // Error frame; the frame stays queued and retransmits.
-                    let t_err = f64::from(ERROR_FRAME_BITS) / self.bitrate;
-                    self.now += t_err;
-                    self.stats.busy += t_err;
-                    self.stats.errors += 1;
-                    continue;
+                if let Some(d) = self.finish(seq, corrupted) {
+                    deliver(&d);
                 }
-                let p = self.pending.remove(i);
-                let drop_p = self.probability(&p.frame, |f| match *f {
-                    Fault::Drop { cob_id, p } => Some((cob_id, p)),
-                    _ => None,
-                });
-                if drop_p > 0.0 && self.rng.random::<f64>() < drop_p {
-                    self.stats.lost += 1;
-                    continue;
-                }
-                let d = Delivery {
-                    from: p.from,
-                    frame: p.frame,
-                    queued: p.queued,
-                    delivered: self.now,
-                };
-                let latency = d.delivered - d.queued;
-                self.stats.delivered += 1;
-                self.stats.latency_sum += latency;
-                self.stats.max_latency = self.stats.max_latency.max(latency);
-                deliver(&d);
                 continue;
             }
-            // Drop what muted nodes still hold.
-            let before = self.pending.len();
-            let now = self.now;
-            let muted: Vec<NodeId> = self
-                .pending
-                .iter()
-                .map(|p| p.from)
-                .filter(|&n| self.node_muted(n, now))
-                .collect();
-            self.pending.retain(|p| !muted.contains(&p.from));
-            self.stats.lost += (before - self.pending.len()) as u64;
+            self.drop_muted();
             // Arbitration among frames ready now: lowest id, then oldest.
             let ready = self
                 .pending
@@ -298,6 +260,54 @@ impl SimBus {
             self.stats.busy += t_frame;
             self.inflight = Some((p.seq, self.now + t_frame, corrupted));
         }
+    }
+
+    /// The frame `seq` on the wire has ended now: an error frame if
+    /// `corrupted` (it stays queued and retransmits), lost if a drop rule
+    /// takes it, else delivered.
+    fn finish(&mut self, seq: u64, corrupted: bool) -> Option<Delivery> {
+        let i = self.pending.iter().position(|p| p.seq == seq)?;
+        if corrupted {
+            let t_err = f64::from(ERROR_FRAME_BITS) / self.bitrate;
+            self.now += t_err;
+            self.stats.busy += t_err;
+            self.stats.errors += 1;
+            return None;
+        }
+        let p = self.pending.remove(i);
+        let drop_p = self.probability(&p.frame, |f| match *f {
+            Fault::Drop { cob_id, p } => Some((cob_id, p)),
+            _ => None,
+        });
+        if drop_p > 0.0 && self.rng.random::<f64>() < drop_p {
+            self.stats.lost += 1;
+            return None;
+        }
+        let d = Delivery {
+            from: p.from,
+            frame: p.frame,
+            queued: p.queued,
+            delivered: self.now,
+        };
+        let latency = d.delivered - d.queued;
+        self.stats.delivered += 1;
+        self.stats.latency_sum += latency;
+        self.stats.max_latency = self.stats.max_latency.max(latency);
+        Some(d)
+    }
+
+    /// Drop what muted nodes still hold.
+    fn drop_muted(&mut self) {
+        let before = self.pending.len();
+        let now = self.now;
+        let muted: Vec<NodeId> = self
+            .pending
+            .iter()
+            .map(|p| p.from)
+            .filter(|&n| self.node_muted(n, now))
+            .collect();
+        self.pending.retain(|p| !muted.contains(&p.from));
+        self.stats.lost += (before - self.pending.len()) as u64;
     }
 
     /// The largest probability of the fault rules `pick` selects that match `frame`.

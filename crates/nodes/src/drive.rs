@@ -265,21 +265,11 @@ impl DriveNode {
         if self.cia402.state() == State::QuickStopActive {
             self.cia402.quick_stop_done();
         }
+        let counts = (motor_angle * self.counts_per_rad).round() as i64;
+        self.sample_velocity(now, counts);
         // Software position limits on the position this SYNC
         // samples: outside them, quick stop before the end stop, with an
         // EMCY saying why; no torque from this SYNC on.
-        let counts = (motor_angle * self.counts_per_rad).round() as i64;
-        // Velocity actual value, counts/s: the encoder differenced
-        // between SYNCs, as a drive estimates it; 0 at the first sample.
-        let velocity = match self.sampled {
-            Some((t, c)) if now > t => (counts - c) as f64 / (now - t),
-            _ => 0.0,
-        };
-        self.sampled = Some((now, counts));
-        let velocity = velocity
-            .round()
-            .clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32;
-        self.od.set_value(VELOCITY_ACTUAL_VALUE, velocity as u32);
         let limit =
             |end: usize| i64::from(self.od.value(SOFTWARE_POSITION_LIMIT[end]).unwrap_or(0) as i32);
         if self.cia402.torque_enabled() && (counts < limit(1) || counts > limit(2)) {
@@ -309,7 +299,26 @@ impl DriveNode {
         }
         self.fresh = false;
         self.refresh((motor_angle, link_angle));
-        // TPDO1 always; TPDO2 once a mapping is configured (the link encoder).
+        self.send_tpdos(out);
+    }
+
+    /// Velocity actual value, counts/s: the encoder (at `counts` now)
+    /// differenced between SYNCs, as a drive estimates it; 0 at the first
+    /// sample.
+    fn sample_velocity(&mut self, now: f64, counts: i64) {
+        let velocity = match self.sampled {
+            Some((t, c)) if now > t => (counts - c) as f64 / (now - t),
+            _ => 0.0,
+        };
+        self.sampled = Some((now, counts));
+        let velocity = velocity
+            .round()
+            .clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32;
+        self.od.set_value(VELOCITY_ACTUAL_VALUE, velocity as u32);
+    }
+
+    /// TPDO1 always; TPDO2 once a mapping is configured (the link encoder).
+    fn send_tpdos(&mut self, out: &mut Vec<CanFrame>) {
         for k in 0..2u8 {
             match PdoMap::from_dictionary(&self.od, TPDO.mapping_index(k)) {
                 Ok(map)

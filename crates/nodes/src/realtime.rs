@@ -107,50 +107,36 @@ pub fn emulate<B: CanBus>(
 ) -> Result<EmulateReport, Error> {
     let Plant {
         model,
-        mut sim,
+        sim,
         rated,
         cpr,
         ..
     } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
     let n = model.dof();
     let nodes = cfg.node_ids(n)?;
-    let mut drives: Vec<DriveNode> = (0..n)
+    let drives: Vec<DriveNode> = (0..n)
         .map(|i| DriveNode::new(nodes[i], rated[i], cpr).with_missed_limit(cfg.watchdog_cycles))
         .collect();
-    let dt = sim.dt();
-    let mut reading = Reading::new(n);
-    let mut theta = vec![0.0; n];
-    let mut tau = vec![0.0; n];
+    let mut em = Emulation {
+        dt: sim.dt(),
+        sim,
+        drives,
+        reading: Reading::new(n),
+        theta: vec![0.0; n],
+        tau: vec![0.0; n],
+        plant_t: 0.0,
+        steps: 0,
+    };
     let mut out: Vec<CanFrame> = Vec::with_capacity(16);
     let (mut frames_in, mut frames_out, mut bus_bad) = (0u64, 0u64, 0u64);
-    let (mut plant_t, mut steps, mut max_lag) = (0.0f64, 0u64, 0.0f64);
-    // The plant and the drives' timers (heartbeat, SYNC loss, watchdog) in
-    // plant time up to `now`: exact whenever this process runs, so it need
-    // not wake for every plant step.
-    let mut advance = |now: f64,
-                       sim: &mut mrr_dynamics::Simulator,
-                       drives: &mut [DriveNode],
-                       out: &mut Vec<CanFrame>| {
-        while plant_t + dt <= now {
-            for d in drives.iter_mut() {
-                d.tick(plant_t, out);
-            }
-            for (t, d) in tau.iter_mut().zip(drives.iter()) {
-                *t = d.applied_torque();
-            }
-            sim.set_motor_torque(&tau);
-            sim.step();
-            plant_t += dt;
-            steps += 1;
-        }
-    };
+    let mut max_lag = 0.0f64;
     let start = Instant::now();
     loop {
         let now = start.elapsed().as_secs_f64();
         if stop.load(Ordering::Relaxed) || cfg.duration.is_some_and(|d| now >= d) {
             break;
         }
-        advance(now, &mut sim, &mut drives, &mut out);
+        em.advance(now, &mut out);
         for f in out.drain(..) {
             bus.send(&f).map_err(transport)?;
             frames_out += 1;
@@ -166,16 +152,7 @@ pub fn emulate<B: CanBus>(
         {
             Received::Frame(f) => {
                 frames_in += 1;
-                // Sense at the frame's arrival: the plant first catches up.
-                let now = start.elapsed().as_secs_f64();
-                advance(now, &mut sim, &mut drives, &mut out);
-                sim.read(&mut reading);
-                for (th, c) in theta.iter_mut().zip(&reading.motor_counts) {
-                    *th = sim.motor_angle_of(*c);
-                }
-                for (i, d) in drives.iter_mut().enumerate() {
-                    d.receive(&f, now, (theta[i], sim.q()[i]), &mut out);
-                }
+                em.receive(&f, start.elapsed().as_secs_f64(), &mut out);
             }
             Received::Bad(_) => bus_bad += 1,
             Received::Timeout => {
@@ -183,11 +160,12 @@ pub fn emulate<B: CanBus>(
             }
         }
     }
+    let drives = &em.drives;
     Ok(EmulateReport {
         assembly: cfg.assembly.clone(),
         nodes,
         seconds: start.elapsed().as_secs_f64(),
-        plant_steps: steps,
+        plant_steps: em.steps,
         max_lag_ms: max_lag * 1e3,
         frames: (frames_in, frames_out),
         bad_frames: bus_bad + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
@@ -196,8 +174,53 @@ pub fn emulate<B: CanBus>(
             .iter()
             .map(|d| format!("{:?}", d.cia402.state()))
             .collect(),
-        final_q: sim.q().to_vec(),
+        final_q: em.sim.q().to_vec(),
     })
+}
+
+/// The plant and the drives of [`emulate`], in plant time.
+struct Emulation {
+    sim: mrr_dynamics::Simulator,
+    drives: Vec<DriveNode>,
+    dt: f64,
+    reading: Reading,
+    theta: Vec<f64>,
+    tau: Vec<f64>,
+    plant_t: f64,
+    steps: u64,
+}
+
+impl Emulation {
+    /// The plant and the drives' timers (heartbeat, SYNC loss, watchdog) in
+    /// plant time up to `now`: exact whenever this process runs, so it need
+    /// not wake for every plant step.
+    fn advance(&mut self, now: f64, out: &mut Vec<CanFrame>) {
+        while self.plant_t + self.dt <= now {
+            for d in &mut self.drives {
+                d.tick(self.plant_t, out);
+            }
+            for (t, d) in self.tau.iter_mut().zip(self.drives.iter()) {
+                *t = d.applied_torque();
+            }
+            self.sim.set_motor_torque(&self.tau);
+            self.sim.step();
+            self.plant_t += self.dt;
+            self.steps += 1;
+        }
+    }
+
+    /// A frame at `now`: the plant first catches up, then every drive
+    /// senses it as it is and handles the frame.
+    fn receive(&mut self, f: &CanFrame, now: f64, out: &mut Vec<CanFrame>) {
+        self.advance(now, out);
+        self.sim.read(&mut self.reading);
+        for (th, c) in self.theta.iter_mut().zip(&self.reading.motor_counts) {
+            *th = self.sim.motor_angle_of(*c);
+        }
+        for (i, d) in self.drives.iter_mut().enumerate() {
+            d.receive(f, now, (self.theta[i], self.sim.q()[i]), out);
+        }
+    }
 }
 
 /// The longest a drive emulation waits idle for a frame, s.

@@ -34,7 +34,7 @@ fn boot(robust: bool) -> (Vec<[u8; 8]>, Vec<DriveNode>) {
             if f.raw_id() == 0x601 {
                 sent.push(<[u8; 8]>::try_from(f.data()).unwrap());
             }
-            for d in drives.iter_mut() {
+            for d in &mut drives {
                 d.receive(f, t, (0.0, 0.0), &mut b);
             }
         }
