@@ -126,34 +126,25 @@ impl PdoMap {
 
     /// Encode `values` (one per object, in frame order, little endian;
     /// each cut to its object's length) into `out`; returns the length.
+    #[inline]
     pub fn encode(&self, values: &[u32], out: &mut [u8; 8]) -> usize {
         let mut at = 0;
         for (m, v) in self.objects().iter().zip(values) {
-            let n = usize::from(m.bits / 8);
-            out[at..at + n].copy_from_slice(&v.to_le_bytes()[..n]);
-            at += n;
+            at += put(out, at, m.bits, *v);
         }
         at
     }
 
     /// Decode a frame into its objects' values, in frame order (zero past
     /// the last); errors name the frame and byte.
+    #[inline]
     pub fn decode(&self, cob_id: u32, data: &[u8]) -> Result<[u32; 8], DecodeError> {
-        if data.len() != self.len() {
-            return Err(DecodeError {
-                cob_id,
-                byte: data.len().min(self.len()),
-                message: format!("PDO maps {} bytes, frame has {}", self.len(), data.len()),
-            });
-        }
+        self.check_length(cob_id, data)?;
         let mut values = [0u32; 8];
         let mut at = 0;
         for (m, value) in self.objects().iter().zip(&mut values) {
-            let n = usize::from(m.bits / 8);
-            let mut v = [0u8; 4];
-            v[..n].copy_from_slice(&data[at..at + n]);
-            *value = u32::from_le_bytes(v);
-            at += n;
+            *value = take(data, at, m.bits);
+            at += usize::from(m.bits / 8);
         }
         Ok(values)
     }
@@ -219,11 +210,13 @@ impl PdoMap {
     }
 
     /// The objects, in frame order.
+    #[inline]
     pub fn objects(&self) -> &[Mapped] {
         &self.objects[..self.count]
     }
 
     /// Bytes of the PDO.
+    #[inline]
     pub fn len(&self) -> usize {
         self.objects().iter().map(|m| usize::from(m.bits / 8)).sum()
     }
@@ -236,11 +229,16 @@ impl PdoMap {
     /// Pack the objects' current values from the dictionary into `out`;
     /// returns the length.
     pub fn pack(&self, od: &ObjectDictionary, out: &mut [u8; 8]) -> usize {
-        let mut values = [0u32; 8];
-        for (m, v) in self.objects().iter().zip(&mut values) {
-            *v = od.get(m.index, m.sub).map_or(0, |e| e.value);
+        let mut at = 0;
+        for m in self.objects() {
+            at += put(
+                out,
+                at,
+                m.bits,
+                od.get(m.index, m.sub).map_or(0, |e| e.value),
+            );
         }
-        self.encode(&values, out)
+        at
     }
 
     /// Unpack a received PDO into the dictionary; errors name the frame and byte.
@@ -250,10 +248,47 @@ impl PdoMap {
         data: &[u8],
         od: &mut ObjectDictionary,
     ) -> Result<(), DecodeError> {
-        let values = self.decode(cob_id, data)?;
-        for (m, v) in self.objects().iter().zip(values) {
-            od.set(m.index, m.sub, v);
+        self.check_length(cob_id, data)?;
+        let mut at = 0;
+        for m in self.objects() {
+            od.set(m.index, m.sub, take(data, at, m.bits));
+            at += usize::from(m.bits / 8);
         }
         Ok(())
+    }
+
+    /// A frame of this mapping's length, or the error naming the byte.
+    #[inline]
+    fn check_length(&self, cob_id: u32, data: &[u8]) -> Result<(), DecodeError> {
+        if data.len() == self.len() {
+            return Ok(());
+        }
+        Err(DecodeError {
+            cob_id,
+            byte: data.len().min(self.len()),
+            message: format!("PDO maps {} bytes, frame has {}", self.len(), data.len()),
+        })
+    }
+}
+
+/// Write the low `bits` of `v` at `out[at..]`, little endian; the bytes written.
+#[inline]
+fn put(out: &mut [u8; 8], at: usize, bits: u8, v: u32) -> usize {
+    let n = usize::from(bits / 8);
+    match n {
+        1 => out[at] = v as u8,
+        2 => out[at..at + 2].copy_from_slice(&(v as u16).to_le_bytes()),
+        _ => out[at..at + 4].copy_from_slice(&v.to_le_bytes()),
+    }
+    n
+}
+
+/// The `bits`-bit little-endian value at `data[at..]`, zero-extended.
+#[inline]
+fn take(data: &[u8], at: usize, bits: u8) -> u32 {
+    match bits / 8 {
+        1 => u32::from(data[at]),
+        2 => u32::from(u16::from_le_bytes([data[at], data[at + 1]])),
+        _ => u32::from_le_bytes([data[at], data[at + 1], data[at + 2], data[at + 3]]),
     }
 }

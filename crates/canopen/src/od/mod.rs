@@ -142,12 +142,14 @@ impl ObjectDictionary {
     }
 
     /// The value of a named object; `None` if the dictionary lacks it.
+    #[inline]
     pub fn value(&self, object: Object) -> Option<u32> {
         self.get(object.index, object.sub).map(|e| e.value)
     }
 
     /// Set a named object's value as the device itself does (no access
     /// check); `false` if the dictionary lacks it.
+    #[inline]
     pub fn set_value(&mut self, object: Object, value: u32) -> bool {
         self.set(object.index, object.sub, value)
     }
