@@ -33,6 +33,7 @@ fn main() -> anyhow::Result<()> {
         link_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
         motor_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
         noise_std: 0.0,
+        velocity_filter: 0.0,
     };
     let params = mrr_control::RobustParams::initial(&bounds[1], &noise);
     let law = mrr_control::Robust::new(&bounds[1], params);

@@ -61,6 +61,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "beyond any module of a modular arm (at most 1000 kg)",
     ),
     (
+        "stribeck_without_velocity",
+        19,
+        "joints.j.harmonic_drive.stribeck_velocity_rad_s",
+        "a Stribeck excess needs its velocity",
+    ),
+    (
         "negative_mass",
         49,
         "links.tube.mass_kg",

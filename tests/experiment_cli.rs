@@ -59,8 +59,44 @@ fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
                 let v = f(&j[key]);
                 assert!(v.is_finite() && v > 0.0, "{key}: {j}");
             }
-            let rho = f(&j["robust_spectral_radius"]);
-            assert!(rho.is_finite() && rho > 0.0, "{j}");
+            // The tuned robust law's sampled loop is stable, its term on.
+            let rho = f(&j["spectral_radius"]);
+            assert!(rho.is_finite() && rho > 0.0 && rho < 1.0, "{j}");
+            assert!(f(&j["k33"]) > 0.0 && f(&j["robust_share"]) > 0.0, "{j}");
+            for key in ["k30p", "k31p", "k32", "beta"] {
+                assert!(f(&j[key]) > 0.0, "{key}: {j}");
+            }
+            // Each cell's four laws: every entry has its MSE or the reason
+            // it has none, and its improvement is eq. 5.5 over the PID.
+            let ab = &j["ablation"];
+            assert_eq!(f(&ab["pid"]["mse_deg2"]), p);
+            assert_eq!(f(&ab["robust"]["mse_deg2"]), r);
+            for law in ["pid", "pd_ff", "robust", "thesis_5_7"] {
+                let e = &ab[law];
+                assert!(f(&e["spectral_radius"]) > 0.0, "{law}: {e}");
+                match e["mse_deg2"].as_f64() {
+                    Some(m) => {
+                        let imp = f(&e["improvement_pct"]);
+                        assert!((imp - (p - m) / p * 100.0).abs() < 1e-9, "{law}: {e}");
+                        assert!(e["reason"].is_null(), "{law}: {e}");
+                    }
+                    None => assert!(e["reason"].is_string(), "{law}: {e}"),
+                }
+            }
+        }
+        // A law refused for its radius is refused because some joint's
+        // radius is 1 or more.
+        for law in ["pid", "pd_ff", "robust", "thesis_5_7"] {
+            let refused = joints.iter().any(|j| {
+                j["ablation"][law]["reason"]
+                    .as_str()
+                    .is_some_and(|r| r.starts_with("refused"))
+            });
+            let worst = joints
+                .iter()
+                .map(|j| f(&j["ablation"][law]["spectral_radius"]))
+                .fold(0.0, f64::max);
+            assert_eq!(refused, worst >= 1.0, "{law}: worst radius {worst}");
         }
         if k < 2 {
             let j1 = &joints[0];
@@ -87,10 +123,24 @@ fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
     };
     assert_eq!(pair(1, 1), (31.70, 31.07));
     assert_eq!(pair(2, 0), (18.75, 18.59));
-    // Appendix A: 4 scenarios x 2 controllers x 2 trials; each scenario's
-    // MSE is the mean of its trials'; std^2 = variance.
+    // Appendix A: 2 trials of every law each scenario did not refuse; each
+    // scenario's MSE is the mean of its trials'; std^2 = variance.
     let trials = d["trials"].as_array().unwrap();
-    assert_eq!(trials.len(), 16);
+    let run: usize = scenarios
+        .iter()
+        .map(|s| {
+            ["pid", "pd_ff", "robust", "thesis_5_7"]
+                .iter()
+                .filter(|law| {
+                    !s["joints"][0]["ablation"][**law]["reason"]
+                        .as_str()
+                        .is_some_and(|r| r.starts_with("refused"))
+                })
+                .count()
+        })
+        .sum();
+    assert!(run >= 12, "PID, PD+FF and robust run in every scenario");
+    assert_eq!(trials.len(), 2 * run);
     for (k, s) in scenarios.iter().enumerate() {
         for (ctrl, key) in [("pid", "pid_mse_deg2"), ("robust", "robust_mse_deg2")] {
             let mine: Vec<&Value> = trials

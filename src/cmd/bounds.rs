@@ -54,6 +54,50 @@ pub struct Args {
     /// sign of the link velocity error, the reading that makes 4.20 hold).
     #[arg(long, default_value = "printed")]
     pub delta_f: DeltaF,
+    /// An error tube around the desired motion that the bounds also cover:
+    /// `POSITION_DEG,VELOCITY_RAD_S,ACCELERATION_RAD_S2`, `default` (the
+    /// trajectory's: 10 deg, 1.25 A w, 400 A w^2), or `none` (the default:
+    /// the desired motion alone).
+    #[arg(long, value_name = "DEG,RAD/S,RAD/S^2")]
+    pub tube: Option<TubeArg>,
+    /// Relative spread of the friction the bounds cover (each trial's or
+    /// unit's friction within 1 +- this of the catalog's; the experiment's
+    /// trials use 0.1).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub friction_spread: f64,
+}
+
+/// `--tube`: three widths, `default` (`None` here: the trajectory's) or
+/// `none`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TubeArg(pub Option<mrr_control::Tube>);
+
+impl std::str::FromStr for TubeArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "none" => return Ok(TubeArg(Some(mrr_control::Tube::NONE))),
+            "default" => return Ok(TubeArg(None)),
+            _ => {}
+        }
+        let v: Vec<&str> = s.split(',').collect();
+        let [p, v, a] = v[..] else {
+            return Err(format!(
+                "`{s}`: expected POSITION_DEG,VELOCITY_RAD_S,ACCELERATION_RAD_S2 or `none`"
+            ));
+        };
+        let num = |name: &str, x: &str| -> Result<f64, String> {
+            match x.trim().parse::<f64>() {
+                Ok(f) if f.is_finite() && f >= 0.0 => Ok(f),
+                _ => Err(format!("tube {name} `{x}`: must be a number >= 0")),
+            }
+        };
+        Ok(TubeArg(Some(mrr_control::Tube {
+            position: num("position", p)?.to_radians(),
+            velocity: num("velocity", v)?,
+            acceleration: num("acceleration", a)?,
+        })))
+    }
 }
 
 impl Table for BoundsFile {
@@ -63,6 +107,23 @@ impl Table for BoundsFile {
             "{}: bounds for payloads 0..{} kg and {} (speed <= {:.4} rad/s, acceleration <= {:.4} rad/s^2, jerk <= {:.4} rad/s^3)\n",
             self.assembly, self.payload_max_kg, self.trajectory, m.velocity, m.acceleration, m.jerk
         );
+        if let Some(b) = self
+            .joints
+            .first()
+            .filter(|b| b.tube != mrr_control::Tube::NONE || b.friction_spread > 0.0)
+        {
+            let (t, r) = (&b.tube, b.region());
+            let _ = writeln!(
+                s,
+                "and the closed loop's error tube {:.3} deg, {:.4} rad/s, {:.4} rad/s^2 (region: speed <= {:.4} rad/s, acceleration <= {:.4} rad/s^2), friction +-{:.0} %",
+                t.position.to_degrees(),
+                t.velocity,
+                t.acceleration,
+                r.velocity,
+                r.acceleration,
+                100.0 * b.friction_spread
+            );
+        }
         let _ = writeln!(
             s,
             "{:<6} {:>18} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10} {:>10} {:>10}",
@@ -99,14 +160,14 @@ impl Table for BoundsFile {
                 k.k31_prime
             );
         }
-        s.push_str("(proven over the joint ranges, the motion box and the payload range; torques in N m; tight: the largest coupling found / its bound; --format yaml or json for every field)\n");
+        s.push_str("(proven over the joint ranges, the motion box widened by the tube, the friction's spread and the payload range; torques in N m; tight: the largest coupling found / its bound; --format yaml or json for every field)\n");
         s
     }
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let (asm, model) = a.assembly.model(cat)?;
-    let request = mrr_nodes::BoundsRequest {
+    let mut request = mrr_nodes::BoundsRequest {
         payload_kg: a.payload,
         trajectory: a.trajectory,
         link_gain: a.link_gain,
@@ -116,7 +177,12 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         law: a.law.kind(),
         thesis_5_7: a.params == ParamsArg::Thesis57,
         delta_f: a.delta_f,
+        tube: None,
+        friction_spread: a.friction_spread,
     };
+    request.tube = a
+        .tube
+        .map(|t| t.0.unwrap_or_else(|| request.default_tube()));
     emit(
         g.format,
         &mrr_nodes::bounds_file(&asm.id, &model, cat, &request)?,

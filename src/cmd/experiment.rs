@@ -72,6 +72,19 @@ pub struct ThesisArgs {
     /// sign of the link velocity error, the reading that makes 4.20 hold).
     #[arg(long, default_value = "printed")]
     pub delta_f: DeltaF,
+    /// Control periods between a reading and the torque it gives: 0, or 1
+    /// for a bus loop that reads at one SYNC and applies at the next.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=1))]
+    pub delay: u8,
+    /// Time constant of a first-order filter on the differenced
+    /// velocities, s (0: none; a servo drive's is about 0.005).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub velocity_filter: f64,
+    /// Bounds over the closed loop's region (the desired motion in the
+    /// default error tube and the trials' friction spread), every run
+    /// supervised on the tube: a joint that leaves it ends its run.
+    #[arg(long)]
+    pub tube: bool,
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
@@ -166,6 +179,9 @@ fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
         seed: a.seed,
         sweep_hz: a.sweep.clone(),
         delta_f: a.delta_f,
+        delay_periods: a.delay,
+        velocity_filter_s: a.velocity_filter,
+        tube: a.tube,
     };
     opts.check()?;
     let r = mrr_experiment::thesis(cat, &opts).map_err(Failure::internal)?;
@@ -183,38 +199,86 @@ impl Table for ThesisResult {
         for (i, sc) in self.scenarios.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "table 5.{}: {} at {} Hz (MSE deg^2; thesis in brackets)",
+                "table 5.{}: {} at {} Hz (MSE deg^2; thesis in brackets; - : see the JSON's ablation reason)",
                 i + 3,
                 sc.title(),
                 sc.rate_hz
             );
             let _ = writeln!(
                 s,
-                "  {:<6} {:>20} {:>20} {:>30} {:>19} {:>6}",
+                "  {:<5} {:>19} {:>8} {:>19} {:>9} {:>8} {:>17} {:>6} {:>6} {:>6} {:>5}",
                 "joint",
                 "PID",
+                "PD+FF",
                 "robust",
-                "improvement % [printed, eq 5.5]",
+                "table 5.7",
+                "impr %",
                 "TV N m/s PID rob",
-                "rho"
+                "rho",
+                "K33",
+                "share",
+                "tube"
             );
             for j in &sc.joints {
+                let ab = &j.ablation;
                 let _ = writeln!(
                     s,
-                    "  {:<6} {:>10} [{:>7.4}] {:>10} [{:>7.4}] {:>11} [{:>7.2}, {:>7.2}] {:>9} {:>9} {:>6.4}",
+                    "  {:<5} {:>9} [{:>7.4}] {:>8} {:>9} [{:>7.4}] {:>9} {:>8} {:>8} {:>8} {:>6.4} {:>6.3} {:>6} {:>5}",
                     j.joint,
                     cell(j.pid_mse_deg2, 4),
                     j.thesis_pid_mse,
+                    cell(ab.pd_ff.mse_deg2, 4),
                     cell(j.robust_mse_deg2, 4),
                     j.thesis_robust_mse,
-                    cell(j.improvement_pct, 2),
-                    j.thesis_improvement_pct,
-                    j.thesis_improvement_from_mse_pct,
+                    cell(ab.thesis_5_7.mse_deg2, 4),
+                    cell(j.improvement_pct, 1),
                     cell(j.pid_torque_variation, 2),
                     cell(j.robust_torque_variation, 2),
-                    j.robust_spectral_radius
+                    j.spectral_radius,
+                    j.k33,
+                    cell(j.robust_share, 3),
+                    cell(j.tube_ratio, 2)
                 );
             }
+        }
+        let m = &self.summary;
+        let _ = writeln!(
+            s,
+            "of {} cells: robust beats PID in {}, beats its own PD+FF in {}, its torque variation within twice the PID's in {}; the simulated PID within 2x of the thesis's in {}",
+            m.cells,
+            m.robust_beats_pid,
+            m.robust_beats_pd_ff,
+            m.robust_variation_within_cap,
+            m.pid_within_2x_of_thesis
+        );
+        let _ = writeln!(
+            s,
+            "friction sweep, configuration 1 without load (MSE deg^2, joints 1-3; the tuned laws unchanged)"
+        );
+        let f = |m: &Option<Vec<f64>>| {
+            m.as_ref().map_or_else(
+                || "did not end".to_string(),
+                |v| {
+                    v.iter()
+                        .map(|x| format!("{x:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                },
+            )
+        };
+        for p in self
+            .disturbance_sweep
+            .iter()
+            .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
+        {
+            let _ = writeln!(
+                s,
+                "  x{:<5} PID {:<22}  PD+FF {:<22}  robust {}",
+                p.friction_scale,
+                f(&p.pid_mse_deg2),
+                f(&p.pd_ff_mse_deg2),
+                f(&p.robust_mse_deg2)
+            );
         }
         let _ = writeln!(
             s,
@@ -225,17 +289,6 @@ impl Table for ThesisResult {
             .iter()
             .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
         {
-            let f = |m: &Option<Vec<f64>>| {
-                m.as_ref().map_or_else(
-                    || "diverged".to_string(),
-                    |v| {
-                        v.iter()
-                            .map(|x| format!("{x:.4}"))
-                            .collect::<Vec<_>>()
-                            .join(" ")
-                    },
-                )
-            };
             let _ = writeln!(
                 s,
                 "  {:>6} Hz  PID {:<24}  robust {}",

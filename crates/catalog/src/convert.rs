@@ -318,6 +318,25 @@ impl Ctx<'_> {
         out
     }
 
+    /// A Stribeck velocity: positive when given; needed with an excess;
+    /// 1 rad/s (unused) when there is no excess.
+    fn stribeck_velocity(&mut self, section: &str, excess: f64, v: Option<f64>) -> f64 {
+        let field = format!("{section}.stribeck_velocity_rad_s");
+        match v {
+            Some(v) => self.positive(&field, v, 1.0),
+            None if excess > 0.0 => {
+                self.err(
+                    &field,
+                    Problem::Structure {
+                        message: "a Stribeck excess needs its velocity".into(),
+                    },
+                );
+                1.0
+            }
+            None => 1.0,
+        }
+    }
+
     pub fn joint(&mut self, name: &str, j: &raw::Joint) -> Module {
         let f = format!("joints.{name}");
         let m = &j.motor;
@@ -342,6 +361,16 @@ impl Ctx<'_> {
                 &format!("{mf}.coulomb_friction_nm"),
                 m.coulomb_friction_nm,
                 1.0,
+            ),
+            stribeck_friction: self.non_negative(
+                &format!("{mf}.stribeck_friction_nm"),
+                m.stribeck_friction_nm,
+                1.0,
+            ),
+            stribeck_velocity: self.stribeck_velocity(
+                &mf,
+                m.stribeck_friction_nm,
+                m.stribeck_velocity_rad_s,
             ),
         };
         if motor.peak_torque < motor.rated_torque {
@@ -383,6 +412,16 @@ impl Ctx<'_> {
                 &format!("{df}.coulomb_friction_nm"),
                 d.coulomb_friction_nm,
                 1.0,
+            ),
+            stribeck_friction: self.non_negative(
+                &format!("{df}.stribeck_friction_nm"),
+                d.stribeck_friction_nm,
+                1.0,
+            ),
+            stribeck_velocity: self.stribeck_velocity(
+                &df,
+                d.stribeck_friction_nm,
+                d.stribeck_velocity_rad_s,
             ),
         };
         let bearing = j.bearing.as_ref().map(|b| {

@@ -194,6 +194,11 @@ pub struct Motor {
     pub viscous_friction: f64,
     /// Coulomb friction F_ms, N m.
     pub coulomb_friction: f64,
+    /// Stribeck excess over the Coulomb level at rest (breakaway is
+    /// `coulomb_friction + stribeck_friction`), N m.
+    pub stribeck_friction: f64,
+    /// Speed over which the Stribeck excess decays, rad/s.
+    pub stribeck_velocity: f64,
 }
 
 /// Harmonic drive figures (thesis table 2.3 and section 3.2).
@@ -217,6 +222,10 @@ pub struct HarmonicDrive {
     pub viscous_friction: f64,
     /// Output-side Coulomb friction F_ls, N m.
     pub coulomb_friction: f64,
+    /// Output-side Stribeck excess over the Coulomb level at rest, N m.
+    pub stribeck_friction: f64,
+    /// Output speed over which the Stribeck excess decays, rad/s.
+    pub stribeck_velocity: f64,
 }
 
 /// Bearing figures (thesis table 2.4).

@@ -62,6 +62,10 @@ pub struct Motor {
     pub rotor_inertia_kgm2: f64,
     pub viscous_friction_nms: f64,
     pub coulomb_friction_nm: f64,
+    #[serde(default)]
+    pub stribeck_friction_nm: f64,
+    #[serde(default)]
+    pub stribeck_velocity_rad_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -76,6 +80,10 @@ pub struct HarmonicDrive {
     pub stiffness_k3_nm_per_rad3: f64,
     pub viscous_friction_nms: f64,
     pub coulomb_friction_nm: f64,
+    #[serde(default)]
+    pub stribeck_friction_nm: f64,
+    #[serde(default)]
+    pub stribeck_velocity_rad_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

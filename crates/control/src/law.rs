@@ -92,14 +92,28 @@ pub struct VelocityNoise {
     pub motor_resolution: f64,
     /// Standard deviation of the encoder noise, rad.
     pub noise_std: f64,
+    /// The first-order filter on the differenced velocities, as its
+    /// coefficient `a` at the rate (`v_k = a v_(k-1) + (1 - a) raw_k`; 0:
+    /// none).
+    #[serde(default)]
+    pub velocity_filter: f64,
 }
 
 impl VelocityNoise {
     /// The standard deviation of a velocity taken as the difference of two
     /// readings `dt` apart, each with Gaussian noise `s` and a uniform
     /// quantization error of one count `r`: `sqrt(2 (s^2 + r^2 / 12)) / dt`.
+    ///
+    /// With the filter, white noise of that standard deviation comes out
+    /// scaled by `sqrt((1 - a) / (1 + a))` (the filter's noise gain). The
+    /// difference's noise is not white (successive differences share a
+    /// reading), so this is the figure for the boundary layer's rule, not
+    /// a bound.
     pub fn difference_std(&self, resolution: f64) -> f64 {
-        (2.0 * (self.noise_std.powi(2) + resolution.powi(2) / 12.0)).sqrt() * self.rate_hz
+        let a = self.velocity_filter.clamp(0.0, 1.0 - 1e-12);
+        (2.0 * (self.noise_std.powi(2) + resolution.powi(2) / 12.0)).sqrt()
+            * self.rate_hz
+            * ((1.0 - a) / (1.0 + a)).sqrt()
     }
 
     /// The rule for the saturation's boundary layer K32 (motor rad/s), the
@@ -116,9 +130,16 @@ impl VelocityNoise {
     ///   at most 1: `K32 >= K33 beta_max dt / J_m`, with `beta_max` the
     ///   largest `beta` (4.27) the bounds allow.
     pub fn boundary_layer(&self, b: &JointBounds, link_gain: f64, k33: f64) -> f64 {
+        self.noise_layer(b, link_gain)
+            .max(k33 * beta_max(b) / (self.rate_hz * b.motor_inertia))
+    }
+
+    /// The first floor of [`VelocityNoise::boundary_layer`] alone: three
+    /// standard deviations of the noise in `e2'`, motor rad/s.
+    pub fn noise_layer(&self, b: &JointBounds, link_gain: f64) -> f64 {
         let link = b.ratio * (1.0 - link_gain).abs() * self.difference_std(self.link_resolution);
         let motor = self.difference_std(self.motor_resolution);
-        (3.0 * link.hypot(motor)).max(k33 * beta_max(b) / (self.rate_hz * b.motor_inertia))
+        3.0 * link.hypot(motor)
     }
 
     /// The rule for the saturated reading's boundary layer on `e1'`
@@ -311,6 +332,13 @@ impl Robust {
     ///   with `beta = K20 + K21 |theta'| + K22 |delta| + K23 |delta|^3` (4.27).
     #[inline]
     pub fn step(&self, d: &[f64; 4], s: &JointState) -> f64 {
+        self.step_parts(d, s).tau
+    }
+
+    /// [`Robust::step`] with its parts: the saturated command, the
+    /// saturation term `u1` of 4.41 and the `beta` of 4.27 it scales.
+    #[inline]
+    pub fn step_parts(&self, d: &[f64; 4], s: &JointState) -> RobustParts {
         let MotorError { e2, e2d, delta } = self.motor_error(d, s);
         let (c, p, n) = (&self.c, &self.p, self.ratio);
         let beta =
@@ -318,7 +346,11 @@ impl Robust {
         let u1 =
             p.k33 * e2d / (e2d.abs() + p.k32) * (self.k30 * e2.abs() + self.k31 * e2.abs() + beta);
         let tau = self.motor_inertia * (n * d[2] + p.k3 * e2 + p.k4 * e2d) + u1;
-        tau.clamp(-self.limit, self.limit)
+        RobustParts {
+            tau: tau.clamp(-self.limit, self.limit),
+            u1,
+            beta,
+        }
     }
 
     /// The motor error `e2 = N phi - theta` and its rate `e2' = N phi' -
@@ -347,6 +379,18 @@ impl Robust {
     }
 }
 
+/// The robust law's command at one instant with its parts
+/// ([`Robust::step_parts`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustParts {
+    /// The motor torque, saturated at the limit, N m.
+    pub tau: f64,
+    /// The saturation term `u1` of 4.41 (before the limit), N m.
+    pub u1: f64,
+    /// `beta` of 4.27, N m.
+    pub beta: f64,
+}
+
 /// The backstepping's motor error at one instant ([`Robust::motor_error`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotorError {
@@ -373,9 +417,19 @@ impl JointLaw {
     /// (the PID reads only `d[0]` and `s.q`). Allocates nothing.
     #[inline]
     pub fn step(&mut self, d: &[f64; 4], s: &JointState) -> f64 {
+        self.step_parts(d, s).0
+    }
+
+    /// [`JointLaw::step`], with the robust law's parts ([`RobustParts`];
+    /// `None` for the PID). Allocates nothing.
+    #[inline]
+    pub fn step_parts(&mut self, d: &[f64; 4], s: &JointState) -> (f64, Option<RobustParts>) {
         match self {
-            JointLaw::Pid(p) => p.step(d[0], s.q),
-            JointLaw::Robust(r) => r.step(d, s),
+            JointLaw::Pid(p) => (p.step(d[0], s.q), None),
+            JointLaw::Robust(r) => {
+                let parts = r.step_parts(d, s);
+                (parts.tau, Some(parts))
+            }
         }
     }
 }

@@ -35,10 +35,13 @@ mod trajectory;
 
 pub use law::{
     DeltaF, JointLaw, JointState, MotorError, Observer, PID_POLE_HZ, Pid, PidGains, Robust,
-    RobustParams, VelocityNoise, beta_max, k31, k31_prime,
+    RobustParams, RobustParts, VelocityNoise, beta_max, k31, k31_prime,
 };
 pub use spec::{DEFAULT_EPS, SineSpec, SpecError};
-pub use stability::{Timing, lowest_stable_rate, spectral_radius, worst_spectral_radius};
+pub use stability::{
+    Timing, lowest_stable_rate, pid_spectral_radius, spectral_radius, worst_pid_spectral_radius,
+    worst_spectral_radius,
+};
 pub use trajectory::{PointToPoint, Sinusoid, Trajectory};
 
 use mrr_catalog::Catalog;
@@ -98,6 +101,92 @@ impl MotionBounds {
     }
 }
 
+/// The error tube a closed loop is supervised to stay in, around its
+/// desired motion: `|qd - q| <= position`, `|qd' - q'| <= velocity`,
+/// `|qd'' - q''| <= acceleration`. The joint bounds hold over the desired
+/// motion widened by it ([`Tube::region`]), so they hold for every state a
+/// loop that stays in its tube visits; supervision stops a loop that
+/// leaves it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tube {
+    /// rad.
+    pub position: f64,
+    /// rad/s.
+    pub velocity: f64,
+    /// rad/s^2.
+    pub acceleration: f64,
+}
+
+impl Tube {
+    /// No tube: the region is the desired motion alone.
+    pub const NONE: Tube = Tube {
+        position: 0.0,
+        velocity: 0.0,
+        acceleration: 0.0,
+    };
+
+    /// The default tube of a loop on a sinusoid `A sin(2 pi t / T)`
+    /// (thesis eq. 5.3) with its desired speed `A w` and acceleration
+    /// `A w^2`: position 10 deg (below the supervision's following-error
+    /// window of 15 deg); velocity `1.25 A w`: eq. 5.3 starts at full
+    /// speed, so a loop that starts at rest starts with a velocity error of
+    /// `A w`; acceleration `400 A w^2`: the loop's accelerations are the
+    /// flexible joints' transients, not the desired motion's, and the
+    /// chapter-5 runs reach 60-250 rad/s^2 on the ESI robot where `A w^2`
+    /// is 0.62 (docs/results.md, "tube_ratio").
+    pub fn for_sinusoid(amplitude: f64, period: f64) -> Tube {
+        let w = std::f64::consts::TAU / period;
+        Tube {
+            position: 10f64.to_radians(),
+            velocity: 1.25 * amplitude * w,
+            acceleration: 400.0 * amplitude * w * w,
+        }
+    }
+
+    /// The motion box the bounds hold over: the desired motion's speed and
+    /// acceleration plus the tube's (the jerk stays the desired one: it
+    /// enters only through the desired motion's rate, K30).
+    pub fn region(&self, desired: &MotionBounds) -> MotionBounds {
+        MotionBounds {
+            velocity: desired.velocity + self.velocity,
+            acceleration: desired.acceleration + self.acceleration,
+            jerk: desired.jerk,
+        }
+    }
+
+    /// The largest of `|e| / position`, `|e'| / velocity`, `|e''| /
+    /// acceleration` for errors `e = [e, e', e'']`: at most 1 inside the
+    /// tube. A component of zero width counts only if its error is not 0.
+    pub fn ratio(&self, e: [f64; 3]) -> f64 {
+        let part = |x: f64, w: f64| {
+            if w > 0.0 {
+                x.abs() / w
+            } else if x == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        };
+        part(e[0], self.position)
+            .max(part(e[1], self.velocity))
+            .max(part(e[2], self.acceleration))
+    }
+
+    /// Every width out of range, as `field: why`.
+    pub fn problems(&self, prefix: &str) -> Vec<String> {
+        [
+            ("position", self.position),
+            ("velocity", self.velocity),
+            ("acceleration", self.acceleration),
+        ]
+        .into_iter()
+        .filter(|(_, v)| !(v.is_finite() && *v >= 0.0))
+        .map(|(f, v)| format!("{prefix}{f}: {v} is out of range"))
+        .collect()
+    }
+}
+
 /// Settings of [`joint_bounds`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Config {
@@ -115,6 +204,18 @@ pub struct Config {
     /// one pass over every coefficient of the bound's terms); past it the
     /// search reports the bound proven so far.
     pub work: usize,
+    /// The error tube of every joint: the bounds hold over the desired
+    /// motion widened by it ([`Tube::region`]).
+    #[serde(default = "no_tube")]
+    pub tube: Vec<Tube>,
+    /// Relative spread of the friction between trials: the friction
+    /// bounds are the catalog's figures times `1 + friction_spread`.
+    #[serde(default)]
+    pub friction_spread: f64,
+}
+
+fn no_tube() -> Vec<Tube> {
+    Vec::new()
 }
 
 impl Config {
@@ -133,7 +234,17 @@ impl Config {
             link_gain: 1.0,
             tolerance: Config::TOLERANCE,
             work: Config::WORK,
+            tube: vec![Tube::NONE; n],
+            friction_spread: 0.0,
         }
+    }
+
+    /// The region joint `i`'s bounds hold over: its desired motion widened
+    /// by its tube (the desired motion alone without one).
+    pub fn region(&self, i: usize) -> MotionBounds {
+        self.tube
+            .get(i)
+            .map_or(self.motion[i], |t| t.region(&self.motion[i]))
     }
 }
 
@@ -193,6 +304,15 @@ pub struct JointBounds {
     pub module: String,
     /// The desired-motion bounds these bounds hold for.
     pub motion: MotionBounds,
+    /// The error tube around the desired motion these bounds also hold
+    /// for ([`Tube::region`]); absent from a file: none, the desired
+    /// motion alone.
+    #[serde(default = "tube_none")]
+    pub tube: Tube,
+    /// The friction's relative spread between trials the friction bounds
+    /// cover (absent from a file: 0).
+    #[serde(default)]
+    pub friction_spread: f64,
     /// Link-side inertia range, min and max of M_ii over the workspace and payloads, kg m^2 (4.8).
     pub inertia: [f64; 2],
     /// max |g_i| over the workspace and payloads, N m.
@@ -245,6 +365,18 @@ pub struct Tightness {
     pub gravity: Option<f64>,
     /// Of `coupling`.
     pub coupling: Option<f64>,
+}
+
+fn tube_none() -> Tube {
+    Tube::NONE
+}
+
+impl JointBounds {
+    /// The motion box these bounds hold over: the desired motion widened
+    /// by the tube.
+    pub fn region(&self) -> MotionBounds {
+        self.tube.region(&self.motion)
+    }
 }
 
 fn default_tolerance() -> f64 {
@@ -528,6 +660,13 @@ impl BoundsFile {
                 need("range[0]", lo, lo < hi);
                 need("range[1]", hi, hi > lo);
             }
+            out.extend(b.tube.problems(&format!("joints[{i}] ({}).tube.", b.joint)));
+            if !(b.friction_spread.is_finite() && (0.0..1.0).contains(&b.friction_spread)) {
+                out.push(format!(
+                    "joints[{i}] ({}).friction_spread: {} is out of range",
+                    b.joint, b.friction_spread
+                ));
+            }
         }
         out.extend(self.controller.problems(self.joints.len()));
         out
@@ -547,8 +686,8 @@ fn proven_extremes(model: &Model, cfg: &Config) -> Extremes {
     let n = model.dof();
     let chain = Chain::new(model, nalgebra::Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
     let limits: Vec<(f64, f64)> = model.limits().collect();
-    let velocity: Vec<f64> = cfg.motion.iter().map(|m| m.velocity).collect();
-    let acceleration: Vec<f64> = cfg.motion.iter().map(|m| m.acceleration).collect();
+    let velocity: Vec<f64> = (0..n).map(|i| cfg.region(i).velocity).collect();
+    let acceleration: Vec<f64> = (0..n).map(|i| cfg.region(i).acceleration).collect();
     let search = Search {
         limits: &limits,
         payload_max: cfg.payload_max,
@@ -580,9 +719,8 @@ fn law_constants(
     (grav, disturbance): (f64, f64),
     (deflection, deflection_rate): (f64, f64),
 ) -> Constants {
-    let f1 = jt.link_friction.coulomb;
+    let (f1, f2) = (jt.link_friction.breakaway(), jt.link_friction.viscous);
     let n_ratio = jt.ratio;
-    let f2 = jt.link_friction.viscous;
     let (k11, k12, k13) = (jt.k1, f2, jt.k3);
     let link_kd = k12 / j_hi;
     let k30 = n_ratio / k11 * (j_hi * mb.jerk + k12 * mb.acceleration + k11 * mb.velocity)
@@ -592,7 +730,7 @@ fn law_constants(
         k11,
         k12,
         k13,
-        k20: jt.motor_friction.coulomb,
+        k20: jt.motor_friction.breakaway(),
         k21: jt.motor_friction.viscous,
         k22: jt.k1 / n_ratio,
         k23: jt.k3 / n_ratio,
@@ -647,6 +785,30 @@ pub fn joint_bounds(
             why: format!("{m:?}: every motion bound must be finite and non-negative"),
         });
     }
+    if !cfg.tube.is_empty() && cfg.tube.len() != n {
+        return Err(Error::Config {
+            name: "tube",
+            why: format!("{} tubes for {n} joints", cfg.tube.len()),
+        });
+    }
+    let tube_problems: Vec<String> = cfg
+        .tube
+        .iter()
+        .enumerate()
+        .flat_map(|(i, t)| t.problems(&format!("tube[{i}].")))
+        .collect();
+    if !tube_problems.is_empty() {
+        return Err(Error::Config {
+            name: "tube",
+            why: tube_problems.join("; "),
+        });
+    }
+    if !(cfg.friction_spread.is_finite() && (0.0..1.0).contains(&cfg.friction_spread)) {
+        return Err(Error::Config {
+            name: "friction_spread",
+            why: format!("{}: must be in [0, 1)", cfg.friction_spread),
+        });
+    }
     if n > sound::MAX_ANGLES {
         return Err(Error::Config {
             name: "joints",
@@ -656,7 +818,20 @@ pub fn joint_bounds(
             ),
         });
     }
-    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?;
+    // Each trial's friction is the catalog's times a factor in
+    // `1 +- friction_spread`: the bounds take its top.
+    let spread = 1.0 + cfg.friction_spread;
+    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?
+        .into_iter()
+        .map(|mut j| {
+            for f in [&mut j.link_friction, &mut j.motor_friction] {
+                f.viscous *= spread;
+                f.coulomb *= spread;
+                f.stribeck *= spread;
+            }
+            j
+        })
+        .collect();
     let Extremes {
         jmin,
         jmax,
@@ -676,13 +851,17 @@ pub fn joint_bounds(
             let (j_lo, j_hi) = ((-jmin[i].bound).max(floor), jmax[i].bound);
             let (grav, coupling) = (gmax[i].bound, cmax[i].bound);
             let mb = cfg.motion[i];
-            let disturbance = coupling + (j_hi - j_lo) * mb.acceleration;
-            let f1 = jt.link_friction.coulomb;
+            // The states the loop visits: the desired motion in its tube.
+            let region = cfg.region(i);
+            let disturbance = coupling + (j_hi - j_lo) * region.acceleration;
+            // The friction bound (4.9): breakaway (Coulomb plus Stribeck)
+            // and viscous, at the top of the trials' spread.
+            let f1 = jt.link_friction.breakaway();
             let f2 = jt.link_friction.viscous;
             // The largest link torque the spring carries, and its rate.
-            let torque = j_hi * mb.acceleration + grav + coupling + f1 + f2 * mb.velocity;
+            let torque = j_hi * region.acceleration + grav + coupling + f1 + f2 * region.velocity;
             let deflection = invert_spring(jt, torque).abs();
-            let deflection_rate = (j_hi * mb.jerk + grav * mb.velocity) / jt.k1;
+            let deflection_rate = (j_hi * mb.jerk + grav * region.velocity) / jt.k1;
             let constants = law_constants(
                 jt,
                 &mb,
@@ -694,6 +873,8 @@ pub fn joint_bounds(
                 joint: model.joints[i].name.clone(),
                 module: model.joints[i].module.clone(),
                 motion: mb,
+                tube: cfg.tube.get(i).copied().unwrap_or(Tube::NONE),
+                friction_spread: cfg.friction_spread,
                 inertia: [j_lo, j_hi],
                 gravity: grav,
                 coupling,
@@ -703,7 +884,7 @@ pub fn joint_bounds(
                     viscous: f2,
                 },
                 motor_friction: FrictionBound {
-                    coulomb: jt.motor_friction.coulomb,
+                    coulomb: jt.motor_friction.breakaway(),
                     viscous: jt.motor_friction.viscous,
                 },
                 stiffness: [jt.k1, jt.k3],

@@ -1,8 +1,15 @@
-//! Discrete-time stability of one joint under the robust law: the
-//! linearized flexible joint (link, flexspline, motor) sampled with a
+//! Discrete-time stability of one joint under the robust law or the PID:
+//! the linearized flexible joint (link, flexspline, motor) sampled with a
 //! zero-order hold at the control rate, the law's linear part, the
-//! velocities it differences from the encoders, and optionally one period
-//! of delay between reading and applying.
+//! velocities it differences from the encoders and filters, and optionally
+//! one period of delay between reading and applying.
+//!
+//! What this proves: the linearized sampled loop about a moving operating
+//! point is stable (its spectral radius below 1) for every link inertia in
+//! the bounds' range `[J_min, J_max]` checked (nine, the ends included)
+//! and every slope of the saturation term between `beta = K20` and
+//! [`crate::beta_max`] (five). It is not a proof for the nonlinear loop:
+//! Coulomb friction, the cubic spring and the torque limit are left out.
 //!
 //! The model, about a moving operating point (so Coulomb friction adds no
 //! slope; the cubic spring term and gravity are linearized away):
@@ -32,21 +39,100 @@
 //! with one period of delay (a bus loop that reads at one SYNC and applies
 //! at the next), over the one after.
 //!
-//! The closed loop on `z_k = [q, q', theta, theta', q_(k-1), theta_(k-1),
-//! tau_(k-1)]` is `z_(k+1) = F z_k`; it is stable when the spectral radius
-//! of `F` is below 1.
+//! The velocities are the differences over the period, filtered by a
+//! first-order lag `v_k = a v_(k-1) + (1 - a) (x_k - x_(k-1)) / T`
+//! (`a = 0`: none). The closed loop on `z_k = [q, q', theta, theta',
+//! q_(k-1), theta_(k-1), v_q(k-1), v_theta(k-1), tau_(k-1)]` is `z_(k+1) = F
+//! z_k`; it is stable when the spectral radius of `F` is below 1.
+//!
+//! The PID ([`pid_spectral_radius`]) reads the link angle, differences its
+//! error with its own derivative filter and integrates it; its state is
+//! `[q, q', theta, theta', q_(k-1), D_(k-1), I_(k-1), tau_(k-1)]`.
 
-use crate::{JointBounds, RobustParams, beta_max};
-use nalgebra::{Matrix5, SMatrix};
+use crate::{JointBounds, PidGains, RobustParams, beta_max};
+use nalgebra::{DMatrix, Matrix5};
 
-/// Where the torque computed at one instant applies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Timing {
-    /// Over the period that follows the reading (the in-process experiment).
-    Immediate,
-    /// Over the period after that: one period of delay (read at one SYNC,
-    /// applied at the next).
-    OnePeriod,
+/// How the loop is timed: when the torque computed at one instant applies,
+/// and how the velocities are filtered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// The torque applies one period late: read at one SYNC, applied at
+    /// the next (a bus loop); otherwise over the period that follows the
+    /// reading.
+    pub delay: bool,
+    /// The velocity filter's coefficient `a` (0: none).
+    pub velocity_filter: f64,
+}
+
+impl Timing {
+    /// Applied over the period that follows the reading, no filter.
+    pub const IMMEDIATE: Timing = Timing {
+        delay: false,
+        velocity_filter: 0.0,
+    };
+    /// Applied one period late, no filter.
+    pub const ONE_PERIOD: Timing = Timing {
+        delay: true,
+        velocity_filter: 0.0,
+    };
+}
+
+/// The plant `[q, q', theta, theta']` sampled with a zero-order hold of
+/// `t` s: `(Phi, Gamma)` from one exponential of the input-augmented
+/// matrix.
+fn sampled_plant(b: &JointBounds, j: f64, t: f64) -> Matrix5<f64> {
+    let (n, k1s, jm) = (b.ratio, b.stiffness[0], b.motor_inertia);
+    let (fl, fm) = (b.friction.viscous, b.motor_friction.viscous);
+    let mut a = Matrix5::<f64>::zeros();
+    a[(0, 1)] = 1.0;
+    a[(1, 0)] = -k1s / j;
+    a[(1, 1)] = -fl / j;
+    a[(1, 2)] = k1s / (n * j);
+    a[(2, 3)] = 1.0;
+    a[(3, 0)] = k1s / (n * jm);
+    a[(3, 2)] = -k1s / (n * n * jm);
+    a[(3, 3)] = -fm / jm;
+    a[(3, 4)] = 1.0 / jm;
+    (a * t).exp()
+}
+
+/// The closed loop of a plant sampled as `e` (Phi and Gamma in one), a law
+/// `tau_k = gain . z_k` and the law's own states' updates `law_rows` (rows
+/// 4 to K - 2 of `F`, the last one being `tau_(k-1)`), with or without
+/// one period of delay; its spectral radius.
+fn closed_loop_radius<const K: usize>(
+    e: &Matrix5<f64>,
+    gain: &[f64; K],
+    law_rows: &[[f64; K]],
+    delay: bool,
+) -> f64 {
+    let mut f = DMatrix::<f64>::zeros(K, K);
+    let last = K - 1;
+    for r in 0..4 {
+        for col in 0..4 {
+            f[(r, col)] = e[(r, col)];
+        }
+        let gamma = e[(r, 4)];
+        if delay {
+            f[(r, last)] = gamma;
+        } else {
+            for (col, g) in gain.iter().enumerate() {
+                f[(r, col)] += gamma * g;
+            }
+        }
+    }
+    for (k, row) in law_rows.iter().enumerate() {
+        for (col, v) in row.iter().enumerate() {
+            f[(4 + k, col)] = *v;
+        }
+    }
+    for (col, g) in gain.iter().enumerate() {
+        f[(last, col)] = *g;
+    }
+    f.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
 }
 
 /// The spectral radius of the sampled closed loop of one joint with bounds
@@ -62,58 +148,31 @@ pub fn spectral_radius(
     timing: Timing,
 ) -> f64 {
     let t = 1.0 / rate_hz;
-    let (n, k1s, jm) = (b.ratio, b.stiffness[0], b.motor_inertia);
-    let (fl, fm) = (b.friction.viscous, b.motor_friction.viscous);
-    // Continuous plant on [q, q', theta, theta'] with input tau, augmented
-    // by the input so that one exponential gives both Phi and Gamma.
-    let mut a = Matrix5::<f64>::zeros();
-    a[(0, 1)] = 1.0;
-    a[(1, 0)] = -k1s / j;
-    a[(1, 1)] = -fl / j;
-    a[(1, 2)] = k1s / (n * j);
-    a[(2, 3)] = 1.0;
-    a[(3, 0)] = k1s / (n * jm);
-    a[(3, 2)] = -k1s / (n * n * jm);
-    a[(3, 3)] = -fm / jm;
-    a[(3, 4)] = 1.0 / jm;
-    let e = (a * t).exp();
-    // The law's linear gains on q_k, q_(k-1), theta_k, theta_(k-1).
+    let e = sampled_plant(b, j, t);
+    let n = b.ratio;
+    let a = timing.velocity_filter.clamp(0.0, 1.0 - 1e-12);
+    let bf = (1.0 - a) / t;
+    // The law's linear gains: e2 = link q - theta on the angles, D on the
+    // filtered velocities.
     let link = n * (1.0 - p.link_gain);
     let c = p.k33 * beta / p.k32.max(1e-12);
-    let d = (jm * p.k4 + c) / t;
-    let kp = jm * p.k3;
-    // tau_k = gain . z_k
-    let mut gain = [0.0; 7];
-    gain[0] = (kp + d) * link;
-    gain[2] = -(kp + d);
-    gain[4] = -d * link;
-    gain[5] = d;
-    let mut f = SMatrix::<f64, 7, 7>::zeros();
-    for r in 0..4 {
-        for col in 0..4 {
-            f[(r, col)] = e[(r, col)];
-        }
-        let gamma = e[(r, 4)];
-        match timing {
-            Timing::Immediate => {
-                for (col, g) in gain.iter().enumerate() {
-                    f[(r, col)] += gamma * g;
-                }
-            }
-            Timing::OnePeriod => f[(r, 6)] = gamma,
-        }
-    }
-    f[(4, 0)] = 1.0;
-    f[(5, 2)] = 1.0;
-    if timing == Timing::OnePeriod {
-        for (col, g) in gain.iter().enumerate() {
-            f[(6, col)] = *g;
-        }
-    }
-    f.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    let d = b.motor_inertia * p.k4 + c;
+    let kp = b.motor_inertia * p.k3;
+    // z = [q, q', theta, theta', q_(k-1), theta_(k-1), v_q, v_theta, tau_(k-1)];
+    // v_k = a v_(k-1) + bf (x_k - x_(k-1)).
+    let mut gain = [0.0; 9];
+    gain[0] = kp * link + d * link * bf;
+    gain[2] = -kp - d * bf;
+    gain[4] = -d * link * bf;
+    gain[5] = d * bf;
+    gain[6] = d * link * a;
+    gain[7] = -d * a;
+    let mut rows = [[0.0; 9]; 4];
+    rows[0][0] = 1.0;
+    rows[1][2] = 1.0;
+    rows[2] = [bf, 0.0, 0.0, 0.0, -bf, 0.0, a, 0.0, 0.0];
+    rows[3] = [0.0, 0.0, bf, 0.0, 0.0, -bf, 0.0, a, 0.0];
+    closed_loop_radius(&e, &gain, &rows, timing.delay)
 }
 
 /// The largest [`spectral_radius`] over the joint's link inertia range
@@ -125,17 +184,65 @@ pub fn worst_spectral_radius(
     rate_hz: f64,
     timing: Timing,
 ) -> f64 {
-    let [lo, hi] = b.inertia;
     let (b0, b1) = (b.constants.k20, beta_max(b));
-    let mut worst: f64 = 0.0;
-    for k in 0..9 {
-        let j = lo + (hi - lo) * f64::from(k) / 8.0;
-        for m in 0..5 {
-            let beta = b0 + (b1 - b0) * f64::from(m) / 4.0;
-            worst = worst.max(spectral_radius(b, p, rate_hz, j, beta, timing));
-        }
-    }
-    worst
+    over_inertias(b, |j| {
+        (0..5)
+            .map(|m| {
+                let beta = b0 + (b1 - b0) * f64::from(m) / 4.0;
+                spectral_radius(b, p, rate_hz, j, beta, timing)
+            })
+            .fold(0.0, f64::max)
+    })
+}
+
+/// The largest of `f(J)` over nine evenly spaced inertias of the joint's
+/// range, the ends included.
+fn over_inertias(b: &JointBounds, f: impl Fn(f64) -> f64) -> f64 {
+    let [lo, hi] = b.inertia;
+    (0..9)
+        .map(|k| f(lo + (hi - lo) * f64::from(k) / 8.0))
+        .fold(0.0, f64::max)
+}
+
+/// The spectral radius of the sampled closed loop of one joint under the
+/// PID ([`crate::Pid`]: link angle error, derivative filtered with `tf`,
+/// link torque over the ratio at the motor), for a real link inertia `j`.
+/// The anti-windup is left out (it acts only at the torque limit).
+pub fn pid_spectral_radius(
+    b: &JointBounds,
+    g: &PidGains,
+    rate_hz: f64,
+    j: f64,
+    timing: Timing,
+) -> f64 {
+    let t = 1.0 / rate_hz;
+    let e = sampled_plant(b, j, t);
+    let n = b.ratio;
+    let ap = (-t / g.tf.max(1e-9)).exp();
+    let bd = (1.0 - ap) / t;
+    // z = [q, q', theta, theta', q_(k-1), D_(k-1), I_(k-1), tau_(k-1)];
+    // e_k = -q_k, D_k = ap D_(k-1) + bd (e_k - e_(k-1)), I_k = I_(k-1) + e_k T,
+    // tau_k = (kp e_k + ki I_k + kd D_k) / N.
+    let mut gain = [0.0; 8];
+    gain[0] = -(g.kp + g.ki * t + g.kd * bd) / n;
+    gain[4] = g.kd * bd / n;
+    gain[5] = g.kd * ap / n;
+    gain[6] = g.ki / n;
+    let mut rows = [[0.0; 8]; 3];
+    rows[0][0] = 1.0;
+    rows[1] = [-bd, 0.0, 0.0, 0.0, bd, ap, 0.0, 0.0];
+    rows[2] = [-t, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    closed_loop_radius(&e, &gain, &rows, timing.delay)
+}
+
+/// The largest [`pid_spectral_radius`] over the joint's link inertia range.
+pub fn worst_pid_spectral_radius(
+    b: &JointBounds,
+    g: &PidGains,
+    rate_hz: f64,
+    timing: Timing,
+) -> f64 {
+    over_inertias(b, |j| pid_spectral_radius(b, g, rate_hz, j, timing))
 }
 
 /// The lowest of `rates_hz` from which the linearized loop is stable at

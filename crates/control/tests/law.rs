@@ -266,6 +266,7 @@ fn the_difference_noise_figure_matches_a_simulation() {
         link_resolution: std::f64::consts::TAU / f64::from(1u32 << 18),
         motor_resolution: std::f64::consts::TAU / f64::from(1u32 << 20),
         noise_std: 2e-5,
+        velocity_filter: 0.0,
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let gauss = Normal::new(0.0, noise.noise_std).unwrap();

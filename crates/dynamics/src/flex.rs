@@ -10,9 +10,13 @@
 //!
 //! `N` is the input/output ratio (100 for the CSF drives). The link side is
 //! the whole coupled multibody, not the decoupled `J_l q'' + m g l sin q` of
-//! 3.5. Friction is viscous plus Coulomb, the Coulomb part smoothed as
-//! `F_c tanh(v / v_s)`: it integrates with fixed-step RK4 where `sign(v)`
-//! would chatter, and for `|v| >> v_s` it equals the thesis's form. Its
+//! 3.5. Friction is viscous plus Coulomb plus a Stribeck rise at low speed,
+//! `F_v v + (F_c + F_s exp(-(v / v_st)^2)) tanh(v / v_s)`, the sign smoothed
+//! by `tanh`: it integrates with fixed-step RK4 where `sign(v)` would
+//! chatter, and for `|v| >> v_st` it equals the thesis's viscous plus
+//! Coulomb form (3.3, 3.5); the Stribeck part (breakaway `F_c + F_s` at
+//! rest, falling to `F_c` over `v_st`) is what a harmonic drive shows at a
+//! reversal and the thesis's linear fit of Fig. 3.6 leaves out. Its
 //! stiffness near zero is `F_c / v_s`; with the default `v_s` (0.01 rad/s on
 //! the motor and on the link) the fastest friction mode of the shipped
 //! joints stays inside RK4's stable region at 10 kHz. (The link's was
@@ -31,6 +35,11 @@ pub struct Friction {
     pub coulomb: f64,
     /// Smoothing velocity of the Coulomb part, rad/s.
     pub v_smooth: f64,
+    /// Stribeck excess `F_s`: the breakaway torque at rest is
+    /// `coulomb + stribeck`, N m (0: none).
+    pub stribeck: f64,
+    /// Stribeck velocity `v_st`, over which the excess decays, rad/s.
+    pub v_stribeck: f64,
 }
 
 impl Friction {
@@ -39,19 +48,40 @@ impl Friction {
         viscous: 0.0,
         coulomb: 0.0,
         v_smooth: 1.0,
+        stribeck: 0.0,
+        v_stribeck: 1.0,
     };
 
     /// The friction torque at velocity `v` (opposing motion when subtracted).
     #[inline]
     pub fn torque(&self, v: f64) -> f64 {
-        self.viscous * v + self.coulomb * saturating_tanh(v / self.v_smooth)
+        self.viscous * v + self.level(v) * saturating_tanh(v / self.v_smooth)
+    }
+
+    /// The Coulomb level at speed `v` with the Stribeck rise,
+    /// `F_c + F_s exp(-(v / v_st)^2)`, N m.
+    #[inline(always)]
+    fn level(&self, v: f64) -> f64 {
+        if self.stribeck == 0.0 {
+            self.coulomb
+        } else {
+            let r = v / self.v_stribeck;
+            self.coulomb + self.stribeck * (-r * r).exp()
+        }
+    }
+
+    /// The largest magnitude of the non-viscous part over all speeds, N m:
+    /// the breakaway torque `F_c + F_s` (the Stribeck excess is largest
+    /// at rest and `|tanh| < 1`).
+    pub fn breakaway(&self) -> f64 {
+        self.coulomb + self.stribeck
     }
 
     /// [`Friction::torque`] with `1 / v_smooth` given: a product in place
     /// of a division, for the simulator's inner loop.
     #[inline(always)]
     pub(crate) fn torque_by(&self, v: f64, inv_v_smooth: f64) -> f64 {
-        self.viscous * v + self.coulomb * saturating_tanh(v * inv_v_smooth)
+        self.viscous * v + self.level(v) * saturating_tanh(v * inv_v_smooth)
     }
 }
 
@@ -173,11 +203,15 @@ impl FlexJoint {
                 viscous: j.motor.viscous_friction,
                 coulomb: j.motor.coulomb_friction,
                 v_smooth: MOTOR_V_SMOOTH,
+                stribeck: j.motor.stribeck_friction,
+                v_stribeck: j.motor.stribeck_velocity,
             },
             link_friction: Friction {
                 viscous: j.drive.viscous_friction,
                 coulomb: j.drive.coulomb_friction,
                 v_smooth: LINK_V_SMOOTH,
+                stribeck: j.drive.stribeck_friction,
+                v_stribeck: j.drive.stribeck_velocity,
             },
             peak_torque: j.motor.peak_torque,
         })
@@ -206,6 +240,37 @@ impl FlexJoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Stribeck law's limits, analytic: just past the smoothing speed
+    /// and far below the Stribeck speed, the level is the breakaway
+    /// `F_c + F_s`; far above it, viscous plus Coulomb; odd in `v`; with no
+    /// excess, the old law to the bit.
+    #[test]
+    fn stribeck_friction_falls_from_breakaway_to_coulomb() {
+        let f = Friction {
+            viscous: 2.0,
+            coulomb: 3.0,
+            v_smooth: 1e-6,
+            stribeck: 1.5,
+            v_stribeck: 0.02,
+        };
+        assert_eq!(f.breakaway(), 4.5);
+        let slow = 1e-4; // 100 v_smooth, v_stribeck / 200
+        let want = 2.0 * slow + 3.0 + 1.5 * (-(slow / 0.02f64).powi(2)).exp();
+        assert!((f.torque(slow) - want).abs() < 1e-12, "{}", f.torque(slow));
+        assert!((f.torque(slow) - 4.5).abs() < 1e-3);
+        let fast = 1.0; // 50 v_stribeck: exp(-2500) is 0
+        assert!((f.torque(fast) - (2.0 + 3.0)).abs() < 1e-12);
+        assert_eq!(f.torque(-0.01), -f.torque(0.01));
+        let plain = Friction { stribeck: 0.0, ..f };
+        for v in [-1.0, -1e-3, 0.0, 1e-7, 0.3] {
+            assert_eq!(
+                plain.torque(v),
+                2.0 * v + 3.0 * saturating_tanh(v / 1e-6),
+                "{v}"
+            );
+        }
+    }
 
     /// The inlined `exp` of the mid range, `e / d`, within 2 ulp of the library's,
     /// on a dense grid over [1.25, 40).

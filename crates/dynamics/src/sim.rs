@@ -763,7 +763,7 @@ impl Simulator {
             k[(n + i, n + i)] = ki;
             k[(i, n + i)] = -ki;
             k[(n + i, i)] = -ki;
-            let slope = |f: &crate::Friction| f.viscous + f.coulomb / f.v_smooth;
+            let slope = |f: &crate::Friction| f.viscous + f.breakaway() / f.v_smooth;
             d[(i, i)] = n2 * slope(&j.motor_friction);
             d[(n + i, n + i)] = slope(&j.link_friction);
             // An end stop counts wherever the link is: a run may reach it.

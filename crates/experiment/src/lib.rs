@@ -38,12 +38,16 @@ mod run;
 mod thesis;
 mod tune;
 
-pub use run::{Run, RunResult, TracePoint, VelocitySource, bounds_for, simulate};
-pub use thesis::{
-    JointRow, SCENARIOS, ScenarioResult, SingleJoint, SweepPoint, THESIS_TABLES, ThesisOptions,
-    ThesisResult, Trial, TrialJoint, VARIATION_CAP, scenario_title, single_joint_run, thesis,
+pub use run::{
+    FRICTION_SPREAD, Run, RunResult, TracePoint, VELOCITY_FILTER_S, VelocitySource, bounds_for,
+    bounds_in_tube, simulate, tubes,
 };
-pub use tune::{Tuning, initial, tune, with_delta_f};
+pub use thesis::{
+    Ablation, AblationEntry, DisturbancePoint, JointRow, SCENARIOS, ScenarioResult, SingleJoint,
+    SweepPoint, THESIS_TABLES, ThesisOptions, ThesisResult, Trial, TrialJoint, VARIATION_CAP,
+    scenario_title, single_joint_run, thesis,
+};
+pub use tune::{Tuning, initial, radii, robust_start, tune, tune_on, with_delta_f};
 
 use mrr_control::{PidGains, RobustParams};
 use serde::{Deserialize, Serialize};
@@ -114,12 +118,32 @@ impl Law {
     }
 }
 
-/// The controller kinds.
+/// The controller kinds: the four laws of each cell's ablation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
     /// PID.
     Pid,
-    /// The robust law.
+    /// The robust law with its saturation term off (K33 = 0): its
+    /// collocated PD with the feedforward of 4.21 and 4.28.
+    PdFf,
+    /// The robust law with its saturation term on (K33 > 0).
     Robust,
+    /// The robust law with table 5.7's printed parameters (the preset).
+    Thesis57,
+}
+
+impl Kind {
+    /// Every kind, in the tables' order.
+    pub const ALL: [Kind; 4] = [Kind::Pid, Kind::PdFf, Kind::Robust, Kind::Thesis57];
+
+    /// The name in tables: `PID`, `PD+FF`, `robust`, `table 5.7`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Kind::Pid => "PID",
+            Kind::PdFf => "PD+FF",
+            Kind::Robust => "robust",
+            Kind::Thesis57 => "table 5.7",
+        }
+    }
 }

@@ -5,7 +5,7 @@ use crate::{Error, Law, PLANT_HZ, check_rate};
 use mrr_catalog::Catalog;
 use mrr_control::{
     Config, JointBounds, JointLaw, JointState, MotionBounds, Observer, Pid, Robust, Sinusoid,
-    Trajectory, VelocityNoise, joint_bounds,
+    Trajectory, Tube, VelocityNoise, joint_bounds,
 };
 use mrr_dynamics::{FlexJoint, Payload, Reading, SensorConfig, SimConfig, Simulator, flex_joints};
 use mrr_kinematics::Model;
@@ -48,13 +48,44 @@ pub struct Run {
     /// Relative spread of each joint's friction between trials (uniform
     /// in `1 +- spread`): the run-to-run variation of a real joint.
     pub friction_spread: f64,
+    /// Every joint's friction (link and motor side) times this, before
+    /// the trial's spread: the disturbance sweep's magnitude (1: the
+    /// catalog's).
+    pub friction_scale: f64,
     /// The controller reads a link encoder; without one (as on the ESI
     /// drives, which report motor position) the link angle is `theta / N`
     /// and the flexspline deflection is not observed.
     pub link_encoder: bool,
     /// Keep a trace every this many control cycles (0: none).
     pub trace_every: usize,
+    /// Control periods between a reading and the torque computed from it
+    /// taking effect: 0, or 1 for a bus loop that reads at one SYNC and
+    /// applies at the next (the drives' CiA 402 cyclic synchronous mode).
+    pub delay_periods: u8,
+    /// Time constant of the first-order filter on the differenced
+    /// velocities, s (0: none).
+    pub velocity_filter_s: f64,
+    /// The robot is under way on the trajectory at `t = 0`: the link
+    /// velocities are the desired ones and the motors turn with them
+    /// (section 5.2 captured one period of a run under way; eq. 5.3 starts
+    /// at full speed, so a start from rest is a velocity step). Otherwise
+    /// it starts at rest.
+    pub start_moving: bool,
+    /// The error tube the run is supervised to stay in, per controlled
+    /// joint (empty: none). A joint that leaves it stops the run with a
+    /// reaction ([`RunResult::reaction`]).
+    pub tube: Vec<Tube>,
 }
+
+/// The relative spread of each joint's friction between trials (uniform
+/// in `1 +- spread`): the run-to-run variation of a real joint. assumed:
+/// the thesis's ten trials per scenario show it without a figure.
+pub const FRICTION_SPREAD: f64 = 0.1;
+
+/// The velocity filter of the drives, s. assumed: chapter 5's drives
+/// report a differentiated, filtered velocity without saying how; 5 ms is
+/// the usual first-order velocity filter of a servo drive.
+pub const VELOCITY_FILTER_S: f64 = 0.005;
 
 impl Run {
     /// Section 5.2's scenario: the first three joints of `assembly`, eq. 5.3
@@ -74,9 +105,33 @@ impl Run {
             velocity: VelocitySource::Difference,
             seed,
             noise_std: 2e-5,
-            friction_spread: 0.1,
+            friction_spread: FRICTION_SPREAD,
+            friction_scale: 1.0,
             trace_every: 0,
             link_encoder: true,
+            delay_periods: 0,
+            velocity_filter_s: 0.0,
+            start_moving: false,
+            tube: Vec::new(),
+        }
+    }
+
+    /// The filter coefficient `a` of the velocity filter at this run's
+    /// rate: `v_k = a v_(k-1) + (1 - a) raw_k`, the exact discretization
+    /// of a first-order lag (0: no filter).
+    pub fn velocity_filter(&self) -> f64 {
+        if self.velocity_filter_s > 0.0 {
+            (-1.0 / (self.rate_hz * self.velocity_filter_s)).exp()
+        } else {
+            0.0
+        }
+    }
+
+    /// The loop timing of the stability analysis for this run.
+    pub fn timing(&self) -> mrr_control::Timing {
+        mrr_control::Timing {
+            delay: self.delay_periods > 0,
+            velocity_filter: self.velocity_filter(),
         }
     }
 }
@@ -134,6 +189,7 @@ impl Run {
             },
             motor_resolution: motor,
             noise_std: self.noise_std,
+            velocity_filter: self.velocity_filter(),
         }
     }
 }
@@ -176,18 +232,50 @@ pub struct RunResult {
     pub torque_variation: Vec<f64>,
     /// Every state stayed finite and every error below 90 deg.
     pub stable: bool,
+    /// Largest `[|e|, |e'|, |e''|]` of each joint's true link motion
+    /// against the desired, over every plant step, rad, rad/s, rad/s^2.
+    pub excursion: Vec<[f64; 3]>,
+    /// Each joint's largest excursion relative to its tube
+    /// ([`Tube::ratio`]); at most 1: the joint stayed in its tube, so the
+    /// bounds held for the run. `None` without a tube.
+    pub tube_ratio: Vec<Option<f64>>,
+    /// The robust law's saturation term `u1` (4.41): the RMS of `u1` over
+    /// the RMS of the commanded torque, per joint (`None`: not the robust
+    /// law).
+    pub robust_share: Vec<Option<f64>>,
+    /// The largest `beta` (4.27) the robust law computed, N m (`None`:
+    /// not the robust law).
+    pub beta_max: Vec<Option<f64>>,
+    /// The supervision's reaction, if the run ended in one: which joint
+    /// left its tube, when, and by how much.
+    pub reaction: Option<String>,
     /// The trace, if asked for.
     pub trace: Vec<TracePoint>,
 }
 
 /// The bounds for `run`'s scenario: its assembly, its trajectory on the
-/// controlled joints (the braked joints are still), payloads 0 to `payload_max`.
+/// controlled joints (the braked joints are still), payloads 0 to
+/// `payload_max`, over the desired motion alone.
 pub fn bounds_for(
     catalog: &Catalog,
     model: &Model,
     trajectory: &Sinusoid,
     controlled: usize,
     payload_max: f64,
+) -> Result<Vec<JointBounds>, Error> {
+    bounds_in_tube(catalog, model, trajectory, controlled, payload_max, None)
+}
+
+/// [`bounds_for`] over the closed loop's region: the desired motion in
+/// `tube` (with the trials' friction spread, [`FRICTION_SPREAD`]), or the
+/// desired motion alone with the catalog's friction when `tube` is `None`.
+pub fn bounds_in_tube(
+    catalog: &Catalog,
+    model: &Model,
+    trajectory: &Sinusoid,
+    controlled: usize,
+    payload_max: f64,
+    tube: Option<Tube>,
 ) -> Result<Vec<JointBounds>, Error> {
     let n = model.dof();
     let still = MotionBounds {
@@ -196,14 +284,25 @@ pub fn bounds_for(
         jerk: 0.0,
     };
     let moving = MotionBounds::sinusoid(trajectory.amplitude, trajectory.period);
+    let (tube, spread) = tube.map_or((Tube::NONE, 0.0), |t| (t, FRICTION_SPREAD));
     let cfg = Config {
         payload_max,
         motion: (0..n)
             .map(|i| if i < controlled { moving } else { still })
             .collect(),
+        tube: (0..n)
+            .map(|i| if i < controlled { tube } else { Tube::NONE })
+            .collect(),
+        friction_spread: spread,
         ..Config::for_sinusoid(n, trajectory.amplitude, trajectory.period)
     };
     Ok(joint_bounds(model, catalog, &cfg)?)
+}
+
+/// The tubes of the first `m` joints' bounds: what a run supervised on
+/// them enforces (`Run::tube`).
+pub fn tubes(bounds: &[JointBounds], m: usize) -> Vec<Tube> {
+    bounds[..m].iter().map(|b| b.tube).collect()
 }
 
 /// Brake of a load joint: motor-side hold, N m per motor rad and per motor rad/s.
@@ -242,6 +341,39 @@ fn check(run: &Run, law: &Law, n: usize, bounds: &[JointBounds]) -> Result<(), E
             why: format!("{gains_len} parameter sets for {m} controlled joints"),
         });
     }
+    if run.delay_periods > 1 {
+        return Err(Error::Config {
+            name: "delay_periods",
+            why: format!("{}: 0 or 1 period", run.delay_periods),
+        });
+    }
+    if !(run.friction_scale.is_finite() && run.friction_scale >= 0.0) {
+        return Err(Error::Config {
+            name: "friction_scale",
+            why: format!("{}: must be finite and >= 0", run.friction_scale),
+        });
+    }
+    if !(run.velocity_filter_s.is_finite() && run.velocity_filter_s >= 0.0) {
+        return Err(Error::Config {
+            name: "velocity_filter_s",
+            why: format!("{} s: must be finite and >= 0", run.velocity_filter_s),
+        });
+    }
+    if !run.tube.is_empty() && run.tube.len() != m {
+        return Err(Error::Config {
+            name: "tube",
+            why: format!("{} tubes for {m} controlled joints", run.tube.len()),
+        });
+    }
+    let tube: Vec<String> = (run.tube.iter().enumerate())
+        .flat_map(|(i, t)| t.problems(&format!("tube[{i}].")))
+        .collect();
+    if !tube.is_empty() {
+        return Err(Error::Config {
+            name: "tube",
+            why: tube.join("; "),
+        });
+    }
     Ok(())
 }
 
@@ -253,13 +385,14 @@ fn trial_joints(model: &Model, catalog: &Catalog, run: &Run) -> Result<Vec<FlexJ
     for j in &mut joints {
         let s = run.friction_spread;
         let (a, b) = (
-            rng.random_range(1.0 - s..=1.0 + s),
-            rng.random_range(1.0 - s..=1.0 + s),
+            run.friction_scale * rng.random_range(1.0 - s..=1.0 + s),
+            run.friction_scale * rng.random_range(1.0 - s..=1.0 + s),
         );
-        j.link_friction.coulomb *= a;
-        j.link_friction.viscous *= a;
-        j.motor_friction.coulomb *= b;
-        j.motor_friction.viscous *= b;
+        for (f, k) in [(&mut j.link_friction, a), (&mut j.motor_friction, b)] {
+            f.coulomb *= k;
+            f.viscous *= k;
+            f.stribeck *= k;
+        }
     }
     Ok(joints)
 }
@@ -281,7 +414,17 @@ fn plant(model: &Model, joints: Vec<FlexJoint>, run: &Run) -> Simulator {
             },
         },
     );
-    sim.set_rest(&vec![0.0; model.dof()]);
+    let n = model.dof();
+    sim.set_rest(&vec![0.0; n]);
+    if run.start_moving {
+        let v0 = run.trajectory.sample(0.0)[1];
+        let qd: Vec<f64> = (0..n)
+            .map(|i| if i < run.controlled { v0 } else { 0.0 })
+            .collect();
+        let theta_d: Vec<f64> = (0..n).map(|i| sim.joints()[i].ratio * qd[i]).collect();
+        let (q, theta) = (sim.q().to_vec(), sim.theta().to_vec());
+        sim.set_state(&q, &qd, &theta, &theta_d);
+    }
     sim.set_end_stops_at_limits(model);
     sim
 }
@@ -304,6 +447,13 @@ struct Sensing {
     ratios: Vec<f64>,
     last_q: Vec<f64>,
     last_th: Vec<f64>,
+    /// The filtered velocities (link, motor) per joint.
+    filtered: Vec<(f64, f64)>,
+    /// The filter coefficient ([`Run::velocity_filter`]).
+    filter: f64,
+    /// The velocities the drives report at the first instant, before any
+    /// difference (link, motor): those of the start.
+    initial: Vec<(f64, f64)>,
     link_encoder: bool,
     dt: f64,
 }
@@ -311,7 +461,7 @@ struct Sensing {
 impl Sensing {
     /// Joint `i`'s (link angle, link velocity, motor angle, motor velocity)
     /// from this instant's reading; velocities are differences over the
-    /// period (zero at the first instant, `first`).
+    /// period (at the first instant, `first`, the start's), then filtered.
     fn joint(&mut self, sim: &Simulator, i: usize, first: bool) -> (f64, f64, f64, f64) {
         let th = sim.motor_angle_of(self.reading.motor_counts[i]);
         let q = if self.link_encoder {
@@ -322,7 +472,8 @@ impl Sensing {
             (th - self.theta0[i]) / self.ratios[i]
         };
         let (qd, thd) = if first {
-            (0.0, 0.0)
+            self.filtered[i] = self.initial[i];
+            self.initial[i]
         } else {
             (
                 (q - self.last_q[i]) / self.dt,
@@ -331,6 +482,10 @@ impl Sensing {
         };
         self.last_q[i] = q;
         self.last_th[i] = th;
+        let a = self.filter;
+        let f = &mut self.filtered[i];
+        *f = (a * f.0 + (1.0 - a) * qd, a * f.1 + (1.0 - a) * thd);
+        let (qd, thd) = *f;
         // With a link encoder both angles are absolute on the plant
         // (theta = N (q + delta)), so the law sees the true deflection,
         // gravity's included; without one, delta is unobserved and reads 0.
@@ -349,6 +504,9 @@ struct Tally {
     sum: Vec<f64>,
     sum2: Vec<f64>,
     last_tau: Vec<Option<f64>>,
+    /// Sums of `u1^2` and of `tau^2` (robust law).
+    u1_sq: Vec<f64>,
+    tau_sq: Vec<f64>,
 }
 
 impl Tally {
@@ -364,12 +522,27 @@ impl Tally {
                 saturated_fraction: vec![0.0; m],
                 torque_variation: vec![0.0; m],
                 stable: true,
+                excursion: vec![[0.0; 3]; m],
+                tube_ratio: vec![None; m],
+                robust_share: vec![None; m],
+                beta_max: vec![None; m],
+                reaction: None,
                 trace: Vec::new(),
             },
             sum: vec![0.0; m],
             sum2: vec![0.0; m],
             last_tau: vec![None; m],
+            u1_sq: vec![0.0; m],
+            tau_sq: vec![0.0; m],
         }
+    }
+
+    /// The robust law's parts of joint `i`'s command.
+    fn robust_term(&mut self, i: usize, tau: f64, u1: f64, beta: f64) {
+        self.u1_sq[i] += u1 * u1;
+        self.tau_sq[i] += tau * tau;
+        let b = self.out.beta_max[i].get_or_insert(0.0);
+        *b = b.max(beta);
     }
 
     /// Eq. 5.4 on the true link angle, which the simulation knows.
@@ -398,6 +571,13 @@ impl Tally {
             o.variance_deg2[i] = (self.sum2[i] / k - (self.sum[i] / k).powi(2)).max(0.0);
             o.saturated_fraction[i] /= k;
             o.torque_variation[i] /= k * dt;
+            if o.beta_max[i].is_some() {
+                o.robust_share[i] = Some(if self.tau_sq[i] > 0.0 {
+                    (self.u1_sq[i] / self.tau_sq[i]).sqrt()
+                } else {
+                    0.0
+                });
+            }
         }
         self.out
     }
@@ -433,12 +613,20 @@ pub fn simulate(
         ratios,
         last_q: vec![0.0; n],
         last_th: vec![0.0; n],
+        filtered: vec![(0.0, 0.0); n],
+        filter: run.velocity_filter(),
+        initial: (0..n).map(|i| (sim.qd()[i], sim.theta_d()[i])).collect(),
         link_encoder: run.link_encoder,
         dt,
     };
+    // The torque computed this instant, and the one applied over the
+    // coming period (the last instant's, with one period of delay; none
+    // before the first).
     let mut tau = vec![0.0; n];
+    let mut applied = vec![0.0; n];
     let cycles = (run.duration * run.rate_hz).round() as usize;
     let mut tally = Tally::new(bounds, m);
+    let mut watch = Watch::new(sim.qd(), m);
     // The cycles that ran: a diverged run's figures are over these only.
     let mut ran = 0;
     for j in 0..cycles {
@@ -462,19 +650,123 @@ pub fn simulate(
                 theta,
                 theta_d,
             };
-            tau[i] = laws[i].step(&d, &s);
+            let (command, robust) = laws[i].step_parts(&d, &s);
+            tau[i] = command;
+            if let Some(parts) = robust {
+                tally.robust_term(i, command, parts.u1, parts.beta);
+            }
             tally.torque(i, tau[i], bounds[i].torque_limit);
         }
         if run.trace_every > 0 && j % run.trace_every == 0 {
             tally.out.trace.push(trace_point(&sim, t, &d, &tau[..m]));
         }
-        hold(&mut sim, &mut tau, &sensing.theta0, m, per);
+        // The first command applies at once: the drives enable on it
+        // (with one period of delay, a loop's first period would otherwise
+        // run with no torque, the motors let go).
+        if run.delay_periods == 0 || j == 0 {
+            applied[..m].copy_from_slice(&tau[..m]);
+        }
+        let hold = Hold {
+            theta0: &sensing.theta0,
+            m,
+            per,
+            t0: t,
+            trajectory: &run.trajectory,
+            tube: &run.tube,
+        };
+        let left = hold.run(&mut sim, &mut applied, &mut watch);
+        if run.delay_periods > 0 {
+            applied[..m].copy_from_slice(&tau[..m]);
+        }
+        if let Some(why) = left {
+            tally.out.reaction = Some(why);
+            break;
+        }
         if !on_track(&sim, run, m, t + dt) {
             tally.out.stable = false;
             break;
         }
     }
+    tally.out.excursion = watch.largest.clone();
+    tally.out.tube_ratio = (0..m)
+        .map(|i| run.tube.get(i).map(|t| t.ratio(watch.largest[i])))
+        .collect();
     Ok(tally.finish(ran, dt))
+}
+
+/// The true link motion's largest errors against the desired, watched at
+/// every plant step (the accelerations by differences of the true
+/// velocities over one step).
+struct Watch {
+    last_qd: Vec<f64>,
+    largest: Vec<[f64; 3]>,
+}
+
+impl Watch {
+    fn new(qd: &[f64], m: usize) -> Self {
+        Watch {
+            last_qd: qd.to_vec(),
+            largest: vec![[0.0; 3]; m],
+        }
+    }
+}
+
+/// One control period of the plant.
+struct Hold<'a> {
+    theta0: &'a [f64],
+    m: usize,
+    per: usize,
+    t0: f64,
+    trajectory: &'a Sinusoid,
+    tube: &'a [Tube],
+}
+
+impl Hold<'_> {
+    /// The commands held (zero-order hold), the load joints `m..` braked at
+    /// their start, `per` plant steps, each joint's errors watched; the
+    /// first joint to leave its tube stops the period with the reason.
+    fn run(&self, sim: &mut Simulator, tau: &mut [f64], watch: &mut Watch) -> Option<String> {
+        let h = sim.dt();
+        for k in 0..self.per {
+            for i in self.m..tau.len() {
+                let e = self.theta0[i] - sim.theta()[i];
+                tau[i] = BRAKE.0 * e - BRAKE.1 * sim.theta_d()[i];
+            }
+            sim.set_motor_torque(tau);
+            sim.step();
+            let t = self.t0 + (k + 1) as f64 * h;
+            let d = self.trajectory.sample(t);
+            for i in 0..self.m {
+                let qd = sim.qd()[i];
+                let e = [
+                    d[0] - sim.q()[i],
+                    d[1] - qd,
+                    d[2] - (qd - watch.last_qd[i]) / h,
+                ];
+                watch.last_qd[i] = qd;
+                let w = &mut watch.largest[i];
+                for (w, e) in w.iter_mut().zip(e) {
+                    *w = w.max(e.abs());
+                }
+                if let Some(tube) = self.tube.get(i)
+                    && tube.ratio(e) > 1.0
+                {
+                    return Some(format!(
+                        "joint {} left its error tube at {t:.4} s: error {:.4} rad, {:.4} rad/s, \
+                         {:.3} rad/s^2 against {:.4}, {:.4}, {:.3}",
+                        i + 1,
+                        e[0].abs(),
+                        e[1].abs(),
+                        e[2].abs(),
+                        tube.position,
+                        tube.velocity,
+                        tube.acceleration
+                    ));
+                }
+            }
+        }
+        None
+    }
 }
 
 fn trace_point(sim: &Simulator, t: f64, d: &[f64; 4], tau: &[f64]) -> TracePoint {
@@ -485,19 +777,6 @@ fn trace_point(sim: &Simulator, t: f64, d: &[f64; 4], tau: &[f64]) -> TracePoint
         velocity_error: (0..m).map(|i| d[1] - sim.qd()[i]).collect(),
         torque: tau.to_vec(),
         deflection: (0..m).map(|i| sim.deflection(i)).collect(),
-    }
-}
-
-/// One control period of the plant: the commands held (zero-order hold),
-/// the load joints `m..` braked at their start, `per` plant steps.
-fn hold(sim: &mut Simulator, tau: &mut [f64], theta0: &[f64], m: usize, per: usize) {
-    for _ in 0..per {
-        for i in m..tau.len() {
-            let e = theta0[i] - sim.theta()[i];
-            tau[i] = BRAKE.0 * e - BRAKE.1 * sim.theta_d()[i];
-        }
-        sim.set_motor_torque(tau);
-        sim.step();
     }
 }
 

@@ -3,11 +3,11 @@
 
 use crate::tune::cost;
 use crate::{
-    Error, Kind, Law, Run, RunResult, THESIS_LOAD_KG, Tuning, VelocitySource, bounds_for,
-    check_rate, initial, simulate, tune, with_delta_f,
+    Error, Kind, Law, Run, RunResult, THESIS_LOAD_KG, Tuning, VelocitySource, bounds_in_tube,
+    check_rate, initial, radii, robust_start, simulate, tubes, tune, tune_on, with_delta_f,
 };
 use mrr_catalog::Catalog;
-use mrr_control::{JointBounds, Sinusoid};
+use mrr_control::{JointBounds, RobustParams, Sinusoid};
 use mrr_kinematics::Model;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -63,6 +63,16 @@ pub struct ThesisOptions {
     /// The robust law's compensation term: as printed, or the
     /// saturation-type reading (see [`mrr_control::DeltaF`]).
     pub delta_f: mrr_control::DeltaF,
+    /// Control periods between a reading and its torque (0 or 1,
+    /// [`Run::delay_periods`]).
+    pub delay_periods: u8,
+    /// The velocity filter's time constant, s (0: none;
+    /// [`Run::velocity_filter_s`]).
+    pub velocity_filter_s: f64,
+    /// Bounds over the closed loop's region (the desired motion in the
+    /// default error tube, [`mrr_control::Tube::for_sinusoid`], and the
+    /// trials' friction spread), and every run supervised on the tube.
+    pub tube: bool,
 }
 
 impl Default for ThesisOptions {
@@ -73,6 +83,54 @@ impl Default for ThesisOptions {
             seed: 1,
             sweep_hz: vec![50.0, 100.0, 250.0, 500.0, 1000.0],
             delta_f: mrr_control::DeltaF::AsPrinted,
+            delay_periods: 0,
+            velocity_filter_s: 0.0,
+            tube: false,
+        }
+    }
+}
+
+/// One law's result in one joint's cell of tables 5.3-5.6.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AblationEntry {
+    /// Mean of the trials' MSE, deg^2; `None` when the law did not run
+    /// every trial to its end (`reason` says why).
+    pub mse_deg2: Option<f64>,
+    /// Eq. 5.5 over the PID, %.
+    pub improvement_pct: Option<f64>,
+    /// Mean of the trials' torque variation, N m/s.
+    pub torque_variation: Option<f64>,
+    /// The largest excursion of any trial relative to the joint's tube
+    /// ([`RunResult::tube_ratio`]); at most 1: the bounds held.
+    pub tube_ratio: Option<f64>,
+    /// The spectral radius of this law's sampled, linearized loop on the
+    /// joint, with the run's delay and velocity filter.
+    pub spectral_radius: f64,
+    /// Why `mse_deg2` is `None`.
+    pub reason: Option<String>,
+}
+
+/// The four laws of one joint's cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ablation {
+    /// The tuned PID.
+    pub pid: AblationEntry,
+    /// The robust law with K33 = 0, tuned.
+    pub pd_ff: AblationEntry,
+    /// The robust law with K33 > 0, tuned on the PD+FF.
+    pub robust: AblationEntry,
+    /// Table 5.7's parameters as printed.
+    pub thesis_5_7: AblationEntry,
+}
+
+impl Ablation {
+    /// The entry of `k`.
+    pub fn of(&self, k: Kind) -> &AblationEntry {
+        match k {
+            Kind::Pid => &self.pid,
+            Kind::PdFf => &self.pd_ff,
+            Kind::Robust => &self.robust,
+            Kind::Thesis57 => &self.thesis_5_7,
         }
     }
 }
@@ -82,11 +140,11 @@ impl Default for ThesisOptions {
 pub struct JointRow {
     /// 1-based joint number.
     pub joint: usize,
-    /// PID mean of the trials' MSE, deg^2; `None` when a trial diverged.
+    /// PID mean of the trials' MSE, deg^2; `None` when a trial did not end.
     pub pid_mse_deg2: Option<f64>,
-    /// Robust mean of the trials' MSE, deg^2; `None` when a trial diverged.
+    /// Robust (K33 > 0) mean of the trials' MSE, deg^2.
     pub robust_mse_deg2: Option<f64>,
-    /// Eq. 5.5, %.
+    /// Eq. 5.5, robust over PID, %.
     pub improvement_pct: Option<f64>,
     /// The thesis's PID MSE.
     pub thesis_pid_mse: f64,
@@ -98,18 +156,40 @@ pub struct JointRow {
     /// (two printed figures do not follow from them: table 5.4 joint 2 and
     /// table 5.5 joint 1).
     pub thesis_improvement_from_mse_pct: f64,
-    /// Our robust MSE over a tenth of the thesis's robust MSE: below 1, the
-    /// simulation tracks ten times better than the thesis's robot did.
+    /// Our PID MSE over the thesis's PID MSE: how hard our plant is for the
+    /// same baseline (1: as hard as the thesis's robot).
+    pub pid_over_thesis_pid: Option<f64>,
+    /// Our robust MSE over a tenth of the thesis's robust MSE.
     pub robust_over_tenth_of_thesis: Option<f64>,
-    /// PID mean of the trials' torque variation, N m/s (`None`: a trial diverged).
+    /// PID mean of the trials' torque variation, N m/s.
     pub pid_torque_variation: Option<f64>,
     /// Robust mean of the trials' torque variation, N m/s.
     pub robust_torque_variation: Option<f64>,
     /// The spectral radius of the robust law's sampled, linearized loop on
-    /// this joint at this rate ([`mrr_control::worst_spectral_radius`]:
-    /// the worst over the link inertia's range and the saturation term's
-    /// slope); below 1, that loop is stable.
-    pub robust_spectral_radius: f64,
+    /// this joint at this rate, with the delay and velocity filter
+    /// ([`mrr_control::worst_spectral_radius`]: the worst over the link
+    /// inertia's range and the saturation term's slope); below 1, that loop
+    /// is stable.
+    pub spectral_radius: f64,
+    /// The robust law's K33 (4.41).
+    pub k33: f64,
+    /// Its K'30 (4.39), N m.
+    pub k30p: f64,
+    /// Its K'31 (4.38), N m s/rad.
+    pub k31p: f64,
+    /// Its boundary layer K32, motor rad/s.
+    pub k32: f64,
+    /// The largest `beta` (4.27) it computed over the trials, N m.
+    pub beta: Option<f64>,
+    /// RMS of its saturation term u1 over RMS of its torque, the trials'
+    /// mean.
+    pub robust_share: Option<f64>,
+    /// The largest excursion relative to the tube of the three tuned laws'
+    /// trials (PID, PD+FF, robust); at most 1: the bounds held for every
+    /// one of their runs.
+    pub tube_ratio: Option<f64>,
+    /// The four laws.
+    pub ablation: Ablation,
     /// Largest |PID torque| over the trials, N m.
     pub pid_max_torque: f64,
     /// Largest |robust torque| over the trials, N m.
@@ -201,6 +281,45 @@ pub struct SweepPoint {
     pub robust_spectral_radius: Vec<f64>,
 }
 
+/// One magnitude of the disturbance sweep, one scenario: every joint's
+/// friction (link and motor side, Stribeck included) scaled, the tuned
+/// laws unchanged.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DisturbancePoint {
+    /// The friction's factor over the catalog's.
+    pub friction_scale: f64,
+    /// 1 or 2.
+    pub configuration: u8,
+    /// kg.
+    pub load_kg: f64,
+    /// Per joint; `None`: the run did not end.
+    pub pid_mse_deg2: Option<Vec<f64>>,
+    /// Per joint; `None`: the run did not end.
+    pub pd_ff_mse_deg2: Option<Vec<f64>>,
+    /// Per joint; `None`: the run did not end.
+    pub robust_mse_deg2: Option<Vec<f64>>,
+}
+
+/// The friction factors of the disturbance sweep.
+pub const FRICTION_SCALES: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
+
+/// The outcome in counts over the 12 cells (4 scenarios, 3 joints).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Cells with both MSEs.
+    pub cells: usize,
+    /// Cells where the robust law's MSE is below the PID's.
+    pub robust_beats_pid: usize,
+    /// Cells where the robust law's MSE is below its own PD+FF's.
+    pub robust_beats_pd_ff: usize,
+    /// Cells where the robust law's torque variation is at most twice the
+    /// PID's.
+    pub robust_variation_within_cap: usize,
+    /// Cells where the simulated PID's MSE is within 2x of the thesis's
+    /// (between half and twice it).
+    pub pid_within_2x_of_thesis: usize,
+}
+
 /// Section 5.1: one smallest joint with the observer.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SingleJoint {
@@ -219,10 +338,19 @@ pub struct ThesisResult {
     pub delta_f: mrr_control::DeltaF,
     /// The tuned PID (configuration 1 without load).
     pub pid_tuning: Tuning,
-    /// The tuned robust law (configuration 1 without load).
+    /// The tuned PD+FF, the robust law with K33 = 0 (configuration 1
+    /// without load).
+    pub pd_ff_tuning: Tuning,
+    /// The tuned robust law, K33 > 0, its nonlinear term tuned on the
+    /// PD+FF (configuration 1 without load).
     pub robust_tuning: Tuning,
-    /// Tables 5.3-5.6.
+    /// Tables 5.3-5.6, each cell with its four laws.
     pub scenarios: Vec<ScenarioResult>,
+    /// The outcome in counts.
+    pub summary: Summary,
+    /// The disturbance sweep: every scenario with the friction scaled by
+    /// each of [`FRICTION_SCALES`].
+    pub disturbance_sweep: Vec<DisturbancePoint>,
     /// Appendix A.
     pub trials: Vec<Trial>,
     /// MSE against control rate, every scenario.
@@ -240,6 +368,18 @@ impl ThesisOptions {
         for &f in &self.sweep_hz {
             check_rate("sweep_hz", f)?;
         }
+        if self.delay_periods > 1 {
+            return Err(Error::Config {
+                name: "delay_periods",
+                why: format!("{}: 0 or 1 period", self.delay_periods),
+            });
+        }
+        if !(self.velocity_filter_s.is_finite() && self.velocity_filter_s >= 0.0) {
+            return Err(Error::Config {
+                name: "velocity_filter_s",
+                why: format!("{} s: must be finite and >= 0", self.velocity_filter_s),
+            });
+        }
         if self.trials == 0 {
             return Err(Error::Config {
                 name: "trials",
@@ -247,6 +387,38 @@ impl ThesisOptions {
             });
         }
         Ok(())
+    }
+}
+
+impl ThesisOptions {
+    /// `run` on the plant these options ask for: its delay, its velocity
+    /// filter and, with `tube`, supervised on `bounds`' tubes.
+    fn plant(&self, run: Run, bounds: &[JointBounds]) -> Run {
+        Run {
+            delay_periods: self.delay_periods,
+            velocity_filter_s: self.velocity_filter_s,
+            tube: if self.tube {
+                tubes(bounds, run.controlled)
+            } else {
+                Vec::new()
+            },
+            ..run
+        }
+    }
+
+    /// The bounds of `model` for `trajectory`: over the closed loop's
+    /// region with `tube`, over the desired motion otherwise.
+    fn bounds(
+        &self,
+        catalog: &Catalog,
+        model: &Model,
+        trajectory: &Sinusoid,
+        controlled: usize,
+    ) -> Result<Vec<JointBounds>, Error> {
+        let tube = self
+            .tube
+            .then(|| mrr_control::Tube::for_sinusoid(trajectory.amplitude, trajectory.period));
+        bounds_in_tube(catalog, model, trajectory, controlled, THESIS_LOAD_KG, tube)
     }
 }
 
@@ -273,16 +445,21 @@ pub fn single_joint_run(load_kg: f64, rate_hz: f64, seed: u64) -> Run {
 
 /// The tuned laws, and each configuration's bounds.
 struct Tuned {
+    opts: ThesisOptions,
     bounds: Vec<Vec<JointBounds>>,
     pid: Tuning,
+    pd_ff: Tuning,
     robust: Tuning,
+    thesis_5_7: Law,
 }
 
 impl Tuned {
     fn law(&self, k: Kind) -> &Law {
         match k {
             Kind::Pid => &self.pid.law,
+            Kind::PdFf => &self.pd_ff.law,
             Kind::Robust => &self.robust.law,
+            Kind::Thesis57 => &self.thesis_5_7,
         }
     }
 
@@ -290,57 +467,103 @@ impl Tuned {
         &self.bounds[usize::from(configuration) - 1]
     }
 
-    /// The spectral radius of the tuned robust law's sampled, linearized
-    /// loop on each controlled joint of `configuration` at `rate_hz`.
-    fn radii(&self, configuration: u8, rate_hz: f64) -> Vec<f64> {
-        let Law::Robust(p) = &self.robust.law else {
-            return Vec::new();
-        };
-        p.iter()
-            .zip(self.bounds_of(configuration))
-            .map(|(p, b)| {
-                mrr_control::worst_spectral_radius(b, p, rate_hz, mrr_control::Timing::Immediate)
-            })
-            .collect()
+    /// The run of scenario `s` at `rate_hz` with `seed`, supervised on its
+    /// bounds' tubes.
+    fn run(&self, s: usize, rate_hz: f64, seed: u64) -> Run {
+        let (c, id, load) = SCENARIOS[s];
+        self.opts
+            .plant(Run::esi(id, load, rate_hz, seed), self.bounds_of(c))
+    }
+
+    /// The spectral radius of law `k`'s sampled, linearized loop on each
+    /// controlled joint of scenario `s`'s run.
+    fn radii(&self, k: Kind, run: &Run, configuration: u8) -> Vec<f64> {
+        radii(self.law(k), self.bounds_of(configuration), run)
     }
 }
 
+/// Why law `k` is not run on `run`: a joint whose sampled loop is not
+/// stable (its radius named).
+fn refusal(rho: &[f64]) -> Option<String> {
+    rho.iter().position(|r| *r >= 1.0).map(|i| {
+        format!(
+            "refused: joint {}'s sampled loop has spectral radius {:.4} >= 1",
+            i + 1,
+            rho[i]
+        )
+    })
+}
+
 /// Bounds of both configurations for section 5.2's motion, and each
-/// controller tuned once on configuration 1 without load.
-fn tune_both(catalog: &Catalog, opts: &ThesisOptions) -> Result<Tuned, Error> {
+/// controller tuned once on configuration 1 without load: the PID, then
+/// the PD+FF (the robust law's linear part, K33 = 0), then the robust law's
+/// nonlinear term on that PD+FF, K33 from table 5.7's.
+fn tune_all(catalog: &Catalog, opts: &ThesisOptions) -> Result<Tuned, Error> {
     let rate = opts.rate_hz;
     let traj = Run::esi("esi-config1", 0.0, rate, 0).trajectory;
     let mut bounds = Vec::new();
     for id in ["esi-config1", "esi-config2"] {
-        bounds.push(bounds_for(
-            catalog,
-            &model_of(catalog, id)?,
-            &traj,
-            3,
-            THESIS_LOAD_KG,
-        )?);
+        bounds.push(opts.bounds(catalog, &model_of(catalog, id)?, &traj, 3)?);
     }
-    let tune_run = Run::esi("esi-config1", 0.0, rate, opts.seed.wrapping_sub(1));
-    let start = |k| with_delta_f(initial(k, &bounds[0][..3], &tune_run), opts.delta_f);
-    // The PID first: the robust law's tuning keeps its torque variation
-    // within twice the PID's on every joint (issue target; the cap makes
-    // the comparison one of equally smooth commands, not of chatter).
-    let pid = tune(catalog, &tune_run, start(Kind::Pid), &bounds[0], None)?;
+    let tune_run = opts.plant(
+        Run::esi("esi-config1", 0.0, rate, opts.seed.wrapping_sub(1)),
+        &bounds[0],
+    );
+    // The start is stable on both configurations: each joint's inertia
+    // range spans both (the parameters run on both unchanged).
+    let spanning: Vec<JointBounds> = bounds[0][..3]
+        .iter()
+        .zip(&bounds[1])
+        .map(|(a, b)| JointBounds {
+            inertia: [
+                a.inertia[0].min(b.inertia[0]),
+                a.inertia[1].max(b.inertia[1]),
+            ],
+            ..a.clone()
+        })
+        .collect();
+    let start = |k| with_delta_f(initial(k, &spanning, &tune_run), opts.delta_f);
+    // The PID first: the robust law's tunings keep their torque variation
+    // within twice the PID's on every joint (the cap makes the comparison
+    // one of equally smooth commands, not of chatter).
+    let other = [bounds[1].as_slice()];
+    let pid = tune_on(
+        catalog,
+        &tune_run,
+        start(Kind::Pid),
+        &bounds[0],
+        &other,
+        None,
+    )?;
     let cap: Vec<f64> = pid
         .torque_variation
         .iter()
         .map(|v| VARIATION_CAP * v)
         .collect();
-    let robust = tune(
+    let pd_ff = tune_on(
         catalog,
         &tune_run,
-        start(Kind::Robust),
+        start(Kind::PdFf),
         &bounds[0],
+        &other,
         Some(&cap),
     )?;
+    let table: Vec<f64> = RobustParams::thesis_5_7(3).iter().map(|p| p.k33).collect();
+    let robust = tune_on(
+        catalog,
+        &tune_run,
+        robust_start(&pd_ff.law, &table, &bounds[0][..3], &tune_run),
+        &bounds[0],
+        &other,
+        Some(&cap),
+    )?;
+    let thesis_5_7 = with_delta_f(Law::Robust(RobustParams::thesis_5_7(3)), opts.delta_f);
     Ok(Tuned {
+        opts: opts.clone(),
         pid,
+        pd_ff,
         robust,
+        thesis_5_7,
         bounds,
     })
 }
@@ -348,24 +571,26 @@ fn tune_both(catalog: &Catalog, opts: &ThesisOptions) -> Result<Tuned, Error> {
 /// One (scenario, controller, trial).
 type Job = (usize, Kind, usize);
 
-/// Every (scenario, controller, trial) run, in parallel, in a fixed order.
+/// Every (scenario, controller, trial) run whose law is stable there, in
+/// parallel, in a fixed order; a refused law gets no run.
 fn run_trials(
     catalog: &Catalog,
     opts: &ThesisOptions,
     tuned: &Tuned,
 ) -> Result<(Vec<Job>, Vec<RunResult>), Error> {
     let jobs: Vec<Job> = (0..SCENARIOS.len())
-        .flat_map(|s| {
-            [Kind::Pid, Kind::Robust]
-                .into_iter()
-                .flat_map(move |k| (0..opts.trials).map(move |t| (s, k, t)))
+        .flat_map(|s| Kind::ALL.into_iter().map(move |k| (s, k)))
+        .filter(|&(s, k)| {
+            let run = tuned.run(s, opts.rate_hz, opts.seed);
+            refusal(&tuned.radii(k, &run, SCENARIOS[s].0)).is_none()
         })
+        .flat_map(|(s, k)| (0..opts.trials).map(move |t| (s, k, t)))
         .collect();
     let results = jobs
         .par_iter()
         .map(|&(s, k, t)| {
-            let (c, id, load) = SCENARIOS[s];
-            let run = Run::esi(id, load, opts.rate_hz, opts.seed + t as u64);
+            let (c, _, _) = SCENARIOS[s];
+            let run = tuned.run(s, opts.rate_hz, opts.seed + t as u64);
             simulate(catalog, &run, tuned.law(k), tuned.bounds_of(c))
         })
         .collect::<Result<_, _>>()?;
@@ -384,7 +609,7 @@ fn trial_records(opts: &ThesisOptions, jobs: &[Job], results: &[RunResult]) -> V
                 controller: k,
                 trial: t + 1,
                 seed: opts.seed + t as u64,
-                stable: r.stable,
+                stable: r.stable && r.reaction.is_none(),
                 joints: (0..3)
                     .map(|i| TrialJoint {
                         joint: i + 1,
@@ -399,25 +624,61 @@ fn trial_records(opts: &ThesisOptions, jobs: &[Job], results: &[RunResult]) -> V
         .collect()
 }
 
-/// Tables 5.3-5.6: per scenario and joint, the mean of the trials' MSE
-/// (`None` when a trial diverged), eq. 5.5, and the torque peaks.
+/// Why a set of trials has no MSE: the first that diverged or ended in a
+/// reaction; `None` when every one ran to its end.
+fn unfinished(rs: &[&RunResult]) -> Option<String> {
+    if rs.is_empty() {
+        return Some("no trial ran".into());
+    }
+    rs.iter().enumerate().find_map(|(t, r)| {
+        if let Some(why) = &r.reaction {
+            Some(format!("trial {}: {why}", t + 1))
+        } else if !r.stable {
+            Some(format!("trial {} diverged", t + 1))
+        } else {
+            None
+        }
+    })
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> Option<f64> {
+    let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// One law's entry in joint `i`'s cell, from its trials `rs` (empty when
+/// refused, with its radius `rho`), against the PID's MSE `pid`.
+fn entry(rs: &[&RunResult], i: usize, rho: f64, refused: Option<String>) -> AblationEntry {
+    let reason = refused.or_else(|| unfinished(rs));
+    let done = reason.is_none();
+    let tube_ratio = rs
+        .iter()
+        .filter_map(|r| r.tube_ratio.get(i).copied().flatten())
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    AblationEntry {
+        mse_deg2: done
+            .then(|| mean(rs.iter().map(|r| r.mse_deg2[i])))
+            .flatten(),
+        improvement_pct: None,
+        torque_variation: done
+            .then(|| mean(rs.iter().map(|r| r.torque_variation[i])))
+            .flatten(),
+        tube_ratio,
+        spectral_radius: rho,
+        reason,
+    }
+}
+
+/// Tables 5.3-5.6: per scenario and joint, each law's mean of the trials'
+/// MSE (`None` when a trial did not run to its end), eq. 5.5, the robust
+/// law's parameters and term, the torque peaks.
 fn scenario_tables(
     opts: &ThesisOptions,
     tuned: &Tuned,
     jobs: &[Job],
     results: &[RunResult],
 ) -> Vec<ScenarioResult> {
-    let mean = |rs: &[&RunResult], i: usize| {
-        rs.iter()
-            .all(|r| r.stable)
-            .then(|| rs.iter().map(|r| r.mse_deg2[i]).sum::<f64>() / rs.len().max(1) as f64)
-    };
     let peak = |rs: &[&RunResult], i: usize| rs.iter().map(|r| r.max_torque[i]).fold(0.0, f64::max);
-    let variation = |rs: &[&RunResult], i: usize| {
-        rs.iter()
-            .all(|r| r.stable)
-            .then(|| rs.iter().map(|r| r.torque_variation[i]).sum::<f64>() / rs.len().max(1) as f64)
-    };
     SCENARIOS
         .iter()
         .enumerate()
@@ -429,27 +690,65 @@ fn scenario_tables(
                     .map(|(_, r)| r)
                     .collect()
             };
-            let (pid, rob) = (of(Kind::Pid), of(Kind::Robust));
-            let rho = tuned.radii(c, opts.rate_hz);
+            let runs: Vec<Vec<&RunResult>> = Kind::ALL.iter().map(|&k| of(k)).collect();
+            let run = tuned.run(s, opts.rate_hz, opts.seed);
+            let rho: Vec<Vec<f64>> = Kind::ALL.iter().map(|&k| tuned.radii(k, &run, c)).collect();
+            let robust_params = match tuned.law(Kind::Robust) {
+                Law::Robust(p) => p.clone(),
+                Law::Pid(_) => Vec::new(),
+            };
             let row = |i: usize| {
-                let (p, r) = (mean(&pid, i), mean(&rob, i));
+                let mut e: Vec<AblationEntry> = (0..4)
+                    .map(|k| entry(&runs[k], i, rho[k][i], refusal(&rho[k])))
+                    .collect();
+                let pid = e[0].mse_deg2;
+                for x in &mut e {
+                    x.improvement_pct = pid.zip(x.mse_deg2).map(|(p, r)| (p - r) / p * 100.0);
+                }
+                let [pid_e, pd_e, rob_e, t57_e]: [AblationEntry; 4] =
+                    e.try_into().expect("four laws");
                 let th = THESIS_TABLES[s][i];
+                let b = &tuned.bounds_of(c)[i];
+                let r = mrr_control::Robust::new(b, robust_params[i]);
+                let (k30p, k31p) = r.saturation_gains();
+                let rob = &runs[2];
+                let tube_ratio = [&pid_e, &pd_e, &rob_e]
+                    .iter()
+                    .filter_map(|x| x.tube_ratio)
+                    .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
                 JointRow {
                     joint: i + 1,
-                    pid_mse_deg2: p,
-                    robust_mse_deg2: r,
-                    improvement_pct: p.zip(r).map(|(p, r)| (p - r) / p * 100.0),
+                    pid_mse_deg2: pid_e.mse_deg2,
+                    robust_mse_deg2: rob_e.mse_deg2,
+                    improvement_pct: rob_e.improvement_pct,
                     thesis_pid_mse: th.0,
                     thesis_robust_mse: th.1,
                     thesis_improvement_pct: th.2,
                     thesis_improvement_from_mse_pct: (th.0 - th.1) / th.0 * 100.0,
-                    robust_over_tenth_of_thesis: r.map(|r| r / (th.1 / 10.0)),
-                    pid_torque_variation: variation(&pid, i),
-                    robust_torque_variation: variation(&rob, i),
-                    robust_spectral_radius: rho[i],
-                    pid_max_torque: peak(&pid, i),
-                    robust_max_torque: peak(&rob, i),
-                    torque_limit: tuned.bounds_of(c)[i].torque_limit,
+                    pid_over_thesis_pid: pid_e.mse_deg2.map(|p| p / th.0),
+                    robust_over_tenth_of_thesis: rob_e.mse_deg2.map(|r| r / (th.1 / 10.0)),
+                    pid_torque_variation: pid_e.torque_variation,
+                    robust_torque_variation: rob_e.torque_variation,
+                    spectral_radius: rho[2][i],
+                    k33: robust_params[i].k33,
+                    k30p,
+                    k31p,
+                    k32: robust_params[i].k32,
+                    beta: rob
+                        .iter()
+                        .filter_map(|r| r.beta_max[i])
+                        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
+                    robust_share: mean(rob.iter().filter_map(|r| r.robust_share[i])),
+                    tube_ratio,
+                    pid_max_torque: peak(&runs[0], i),
+                    robust_max_torque: peak(rob, i),
+                    torque_limit: b.torque_limit,
+                    ablation: Ablation {
+                        pid: pid_e,
+                        pd_ff: pd_e,
+                        robust: rob_e,
+                        thesis_5_7: t57_e,
+                    },
                 }
             };
             ScenarioResult {
@@ -463,7 +762,35 @@ fn scenario_tables(
         .collect()
 }
 
-/// The same parameters at every rate of the sweep, every scenario.
+/// The outcome of tables 5.3-5.6 in counts.
+fn summary(scenarios: &[ScenarioResult]) -> Summary {
+    let rows = || scenarios.iter().flat_map(|s| &s.joints);
+    let count =
+        |f: &dyn Fn(&JointRow) -> Option<bool>| rows().filter(|r| f(r) == Some(true)).count();
+    let a = |e: &AblationEntry| e.mse_deg2;
+    Summary {
+        cells: rows()
+            .filter(|r| r.pid_mse_deg2.is_some() && r.robust_mse_deg2.is_some())
+            .count(),
+        robust_beats_pid: count(&|r| r.robust_mse_deg2.zip(r.pid_mse_deg2).map(|(x, p)| x < p)),
+        robust_beats_pd_ff: count(&|r| {
+            a(&r.ablation.robust)
+                .zip(a(&r.ablation.pd_ff))
+                .map(|(x, p)| x < p)
+        }),
+        robust_variation_within_cap: count(&|r| {
+            r.robust_torque_variation
+                .zip(r.pid_torque_variation)
+                .map(|(x, p)| x <= VARIATION_CAP * p)
+        }),
+        pid_within_2x_of_thesis: count(&|r| {
+            r.pid_over_thesis_pid.map(|x| (0.5..=2.0).contains(&x))
+        }),
+    }
+}
+
+/// The same parameters at every rate of the sweep, every scenario; a law
+/// whose sampled loop is not stable at a rate is not run there.
 fn sweep(catalog: &Catalog, opts: &ThesisOptions, tuned: &Tuned) -> Result<Vec<SweepPoint>, Error> {
     let jobs: Vec<(f64, usize, Kind)> = opts
         .sweep_hz
@@ -472,33 +799,85 @@ fn sweep(catalog: &Catalog, opts: &ThesisOptions, tuned: &Tuned) -> Result<Vec<S
             (0..SCENARIOS.len()).flat_map(move |s| [Kind::Pid, Kind::Robust].map(|k| (f, s, k)))
         })
         .collect();
-    let runs: Vec<RunResult> = jobs
+    let runs: Vec<Option<RunResult>> = jobs
         .par_iter()
         .map(|&(f, s, k)| {
-            let (c, id, load) = SCENARIOS[s];
-            let run = Run::esi(id, load, f, opts.seed);
-            simulate(catalog, &run, tuned.law(k), tuned.bounds_of(c))
+            let c = SCENARIOS[s].0;
+            let run = tuned.run(s, f, opts.seed);
+            if refusal(&tuned.radii(k, &run, c)).is_some() {
+                return Ok(None);
+            }
+            simulate(catalog, &run, tuned.law(k), tuned.bounds_of(c)).map(Some)
         })
         .collect::<Result<_, _>>()?;
+    let finished =
+        |r: &Option<RunResult>| r.as_ref().filter(|r| r.reaction.is_none()).and_then(cost);
     Ok(jobs
         .chunks(2)
         .zip(runs.chunks(2))
         .map(|(j, r)| {
             let (c, _, load) = SCENARIOS[j[0].1];
+            let run = tuned.run(j[0].1, j[0].0, opts.seed);
             SweepPoint {
                 rate_hz: j[0].0,
                 configuration: c,
                 load_kg: load,
-                pid_mse_deg2: cost(&r[0]),
-                robust_mse_deg2: cost(&r[1]),
-                robust_spectral_radius: tuned.radii(c, j[0].0),
+                pid_mse_deg2: finished(&r[0]),
+                robust_mse_deg2: finished(&r[1]),
+                robust_spectral_radius: tuned.radii(Kind::Robust, &run, c),
             }
         })
         .collect())
 }
 
-/// Section 5.1: its own robot, so its own tuning, on the unloaded case;
-/// then the runs without and with load.
+/// Every scenario with every joint's friction scaled by each of
+/// [`FRICTION_SCALES`], the tuned laws unchanged: where, as the
+/// disturbance grows, the robust law overtakes the PID (or does not).
+fn disturbance_sweep(
+    catalog: &Catalog,
+    opts: &ThesisOptions,
+    tuned: &Tuned,
+) -> Result<Vec<DisturbancePoint>, Error> {
+    let laws = [Kind::Pid, Kind::PdFf, Kind::Robust];
+    let jobs: Vec<(f64, usize, Kind)> = FRICTION_SCALES
+        .iter()
+        .flat_map(|&x| (0..SCENARIOS.len()).flat_map(move |s| laws.map(|k| (x, s, k))))
+        .collect();
+    let runs: Vec<Option<Vec<f64>>> = jobs
+        .par_iter()
+        .map(|&(x, s, k)| {
+            let c = SCENARIOS[s].0;
+            let run = Run {
+                friction_scale: x,
+                ..tuned.run(s, opts.rate_hz, opts.seed)
+            };
+            if refusal(&tuned.radii(k, &run, c)).is_some() {
+                return Ok(None);
+            }
+            let r = simulate(catalog, &run, tuned.law(k), tuned.bounds_of(c))?;
+            Ok(r.reaction.is_none().then(|| cost(&r)).flatten())
+        })
+        .collect::<Result<_, Error>>()?;
+    Ok(jobs
+        .chunks(3)
+        .zip(runs.chunks(3))
+        .map(|(j, r)| {
+            let (c, _, load) = SCENARIOS[j[0].1];
+            DisturbancePoint {
+                friction_scale: j[0].0,
+                configuration: c,
+                load_kg: load,
+                pid_mse_deg2: r[0].clone(),
+                pd_ff_mse_deg2: r[1].clone(),
+                robust_mse_deg2: r[2].clone(),
+            }
+        })
+        .collect())
+}
+
+/// Section 5.1: its own robot, so its own tuning, on the unloaded case
+/// (its PD+FF, then its saturation term from table 5.7's third row), then
+/// the runs without and with load, supervised on the bounds' tube.
 fn single_joint(
     catalog: &Catalog,
     opts: &ThesisOptions,
@@ -506,29 +885,26 @@ fn single_joint(
     let rate = opts.rate_hz;
     let bench = model_of(catalog, "small-bench")?;
     let traj = single_joint_run(0.0, rate, 0).trajectory;
-    let bounds = bounds_for(catalog, &bench, &traj, 1, THESIS_LOAD_KG)?;
+    let bounds = opts.bounds(catalog, &bench, &traj, 1)?;
+    let supervised = |load| opts.plant(single_joint_run(load, rate, opts.seed), &bounds);
+    let tune_run = Run {
+        trace_every: 0,
+        ..supervised(0.0)
+    };
+    let start = with_delta_f(initial(Kind::PdFf, &bounds, &tune_run), opts.delta_f);
+    let pd_ff = tune(catalog, &tune_run, start, &bounds, None)?;
+    let k33 = [RobustParams::table_5_7()[2].k33];
     let tuning = tune(
         catalog,
-        &Run {
-            trace_every: 0,
-            ..single_joint_run(0.0, rate, opts.seed)
-        },
-        with_delta_f(
-            initial(
-                Kind::Robust,
-                &bounds,
-                &single_joint_run(0.0, rate, opts.seed),
-            ),
-            opts.delta_f,
-        ),
+        &tune_run,
+        robust_start(&pd_ff.law, &k33, &bounds, &tune_run),
         &bounds,
         None,
     )?;
     let runs = [0.0, THESIS_LOAD_KG]
         .par_iter()
         .map(|&load| {
-            let run = single_joint_run(load, rate, opts.seed);
-            simulate(catalog, &run, &tuning.law, &bounds).map(|result| SingleJoint {
+            simulate(catalog, &supervised(load), &tuning.law, &bounds).map(|result| SingleJoint {
                 load_kg: load,
                 result,
             })
@@ -539,23 +915,28 @@ fn single_joint(
 
 /// Chapter 5 in simulation: tune each controller once on configuration 1
 /// without load, then run the four scenarios with those parameters
-/// (`trials` seeds each), the rate sweep, and section 5.1.
+/// (`trials` seeds each, the four laws each), the rate sweep, the
+/// disturbance sweep and section 5.1.
 pub fn thesis(catalog: &Catalog, opts: &ThesisOptions) -> Result<ThesisResult, Error> {
     opts.check()?;
-    let tuned = tune_both(catalog, opts)?;
+    let tuned = tune_all(catalog, opts)?;
     let (jobs, results) = run_trials(catalog, opts, &tuned)?;
     let trials = trial_records(opts, &jobs, &results);
     let scenarios = scenario_tables(opts, &tuned, &jobs, &results);
     let sweep = sweep(catalog, opts, &tuned)?;
+    let disturbance_sweep = disturbance_sweep(catalog, opts, &tuned)?;
     let (single_joint_tuning, single_joint) = single_joint(catalog, opts)?;
     Ok(ThesisResult {
         rate_hz: opts.rate_hz,
         delta_f: opts.delta_f,
+        summary: summary(&scenarios),
         pid_tuning: tuned.pid,
+        pd_ff_tuning: tuned.pd_ff,
         robust_tuning: tuned.robust,
         scenarios,
         trials,
         sweep,
+        disturbance_sweep,
         single_joint_tuning,
         single_joint,
     })

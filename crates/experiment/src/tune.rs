@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 /// The tunable parameters of joint `i` of `law`: PID `[kp, ki, kd, tf]`,
-/// robust `[link_gain, k3, k4, k33]`.
+/// robust `[link_gain, k3, k4, k33, k32]`.
 fn params_of(law: &Law, i: usize) -> Vec<f64> {
     match law {
         Law::Pid(g) => vec![g[i].kp, g[i].ki, g[i].kd, g[i].tf],
-        Law::Robust(p) => vec![p[i].link_gain, p[i].k3, p[i].k4, p[i].k33],
+        Law::Robust(p) => vec![p[i].link_gain, p[i].k3, p[i].k4, p[i].k33, p[i].k32],
     }
 }
 
@@ -23,10 +23,19 @@ fn set_param(law: &mut Law, i: usize, k: usize, v: f64) {
         }
         Law::Robust(p) => {
             let p = &mut p[i];
-            *[&mut p.link_gain, &mut p.k3, &mut p.k4, &mut p.k33][k] = v;
+            *[
+                &mut p.link_gain,
+                &mut p.k3,
+                &mut p.k4,
+                &mut p.k33,
+                &mut p.k32,
+            ][k] = v;
         }
     }
 }
+
+/// The robust law's saturation term K33 is the fourth parameter.
+const K33: usize = 3;
 
 /// The PID's derivative filter in the experiment, s: the link encoder is
 /// the feedback, so a slow filter is right.
@@ -36,22 +45,104 @@ const PID_FILTER_S: f64 = 0.05;
 ///
 /// PID: [`PidGains::from_bounds`] at [`PID_POLE_HZ`] (poles of the largest
 /// link inertia `J_max` at 4 Hz with damping 0.7), derivative filter 50 ms.
-/// Robust: [`RobustParams::initial`] for `run`'s rate and encoders.
+/// Robust: [`RobustParams::initial`] for `run`'s rate and encoders;
+/// PD+FF: the same with K33 = 0; table 5.7: [`RobustParams::thesis_5_7`].
+///
+///
+/// Each joint's start is made stable first: where its sampled loop, with
+/// the run's delay and filter, has a spectral radius of 1 or more, the
+/// start slows down (PID: its poles halved, from [`PID_POLE_HZ`] down to
+/// 1/64 of it; robust: K4 halved with K3 = K4^2 / 2, and the link gain
+/// doubled up to 16 at each K4) until the radius is below 1; where none
+/// is, the slowest is kept, and the run is refused on its radius.
 pub fn initial(kind: Kind, bounds: &[JointBounds], run: &Run) -> Law {
+    let (rate, timing) = (run.rate_hz, run.timing());
     match kind {
         Kind::Pid => Law::Pid(
             bounds
                 .iter()
-                .map(|b| PidGains::from_bounds(b, PID_POLE_HZ, PID_FILTER_S))
+                .map(|b| {
+                    let mut hz = PID_POLE_HZ;
+                    let mut g = PidGains::from_bounds(b, hz, PID_FILTER_S);
+                    while mrr_control::worst_pid_spectral_radius(b, &g, rate, timing) >= 1.0
+                        && hz > PID_POLE_HZ / 64.0
+                    {
+                        hz /= 2.0;
+                        g = PidGains::from_bounds(b, hz, PID_FILTER_S);
+                    }
+                    g
+                })
                 .collect(),
         ),
-        Kind::Robust => Law::Robust(
+        Kind::Thesis57 => Law::Robust(RobustParams::thesis_5_7(bounds.len())),
+        Kind::PdFf | Kind::Robust => Law::Robust(
             bounds
                 .iter()
-                .map(|b| RobustParams::initial(b, &run.velocity_noise(b.ratio)))
+                .map(|b| {
+                    let mut p = RobustParams::initial(b, &run.velocity_noise(b.ratio));
+                    if kind == Kind::PdFf {
+                        p.k33 = 0.0;
+                    }
+                    stable_robust_start(b, p, run)
+                })
                 .collect(),
         ),
     }
+}
+
+/// [`initial`]'s search for a stable robust start from `p`.
+fn stable_robust_start(b: &JointBounds, p: RobustParams, run: &Run) -> RobustParams {
+    let (rate, timing) = (run.rate_hz, run.timing());
+    let stable = |p: &RobustParams| mrr_control::worst_spectral_radius(b, p, rate, timing) < 1.0;
+    let mut k4 = p.k4;
+    for _ in 0..8 {
+        for link_gain in [1.0, 2.0, 4.0, 8.0, 16.0] {
+            let mut c = RobustParams {
+                link_gain,
+                k4,
+                k3: k4 * k4 / 2.0,
+                ..p
+            };
+            c.k32 = run
+                .velocity_noise(b.ratio)
+                .boundary_layer(b, c.link_gain, c.k33);
+            if stable(&c) {
+                return c;
+            }
+        }
+        k4 /= 2.0;
+    }
+    RobustParams {
+        k4,
+        k3: k4 * k4 / 2.0,
+        ..p
+    }
+}
+
+/// The robust law's start from a tuned PD+FF (`pd_ff`, K33 = 0): each
+/// joint's K33 set to `k33[i]` (table 5.7's, the thesis's nonlinear
+/// parameters) and its boundary layer by the rule
+/// ([`mrr_control::VelocityNoise::boundary_layer`]), widened (doubled, at
+/// most 30 times) until the sampled loop is stable: inside the layer the
+/// term is a damping gain `K33 beta / K32`, which a delayed loop bounds.
+pub fn robust_start(pd_ff: &Law, k33: &[f64], bounds: &[JointBounds], run: &Run) -> Law {
+    let (rate, timing) = (run.rate_hz, run.timing());
+    let mut law = pd_ff.clone();
+    if let Law::Robust(p) = &mut law {
+        for ((p, b), k) in p.iter_mut().zip(bounds).zip(k33) {
+            p.k33 = *k;
+            p.k32 = run
+                .velocity_noise(b.ratio)
+                .boundary_layer(b, p.link_gain, p.k33);
+            for _ in 0..30 {
+                if mrr_control::worst_spectral_radius(b, p, rate, timing) < 1.0 {
+                    break;
+                }
+                p.k32 *= 2.0;
+            }
+        }
+    }
+    law
 }
 
 /// `law` with the robust law's compensation term set to `d` (a PID is unchanged).
@@ -117,6 +208,26 @@ fn better(a: &Option<Vec<f64>>, b: &Option<Vec<f64>>) -> bool {
 /// Most repeats of one round of factors.
 const ROUNDS: usize = 3;
 
+/// The spectral radius of each joint's sampled, linearized loop at the
+/// run's rate, with its delay and velocity filter
+/// ([`mrr_control::worst_spectral_radius`],
+/// [`mrr_control::worst_pid_spectral_radius`]).
+pub fn radii(law: &Law, bounds: &[JointBounds], run: &Run) -> Vec<f64> {
+    let (rate, timing) = (run.rate_hz, run.timing());
+    match law {
+        Law::Robust(p) => p
+            .iter()
+            .zip(bounds)
+            .map(|(p, b)| mrr_control::worst_spectral_radius(b, p, rate, timing))
+            .collect(),
+        Law::Pid(g) => g
+            .iter()
+            .zip(bounds)
+            .map(|(g, b)| mrr_control::worst_pid_spectral_radius(b, g, rate, timing))
+            .collect(),
+    }
+}
+
 /// The search's state: the scenario, the law so far and its cost.
 struct Search<'a> {
     catalog: &'a Catalog,
@@ -124,48 +235,34 @@ struct Search<'a> {
     bounds: &'a [JointBounds],
     law: Law,
     current: Option<Vec<f64>>,
-    /// Table 5.7's K33 per joint: where a K33 at 0 is tried from.
-    k33: Vec<f64>,
     /// Largest torque variation a candidate may have per joint, N m/s.
     cap: Option<&'a [f64]>,
-    /// Largest spectral radius a robust candidate may have per joint
-    /// ([`Search::judge`]).
-    rho_cap: Vec<f64>,
+    /// The bounds of the other configurations the tuned parameters will
+    /// run on unchanged: each joint's loop must be stable there too.
+    also: &'a [&'a [JointBounds]],
     runs: usize,
 }
 
-/// The spectral radius of each robust joint's sampled, linearized loop at
-/// the run's rate ([`mrr_control::worst_spectral_radius`]); empty for a PID.
-fn radii(law: &Law, bounds: &[JointBounds], rate_hz: f64) -> Vec<f64> {
-    match law {
-        Law::Robust(p) => p
-            .iter()
-            .zip(bounds)
-            .map(|(p, b)| {
-                mrr_control::worst_spectral_radius(b, p, rate_hz, mrr_control::Timing::Immediate)
-            })
-            .collect(),
-        Law::Pid(_) => Vec::new(),
-    }
-}
-
 impl Search<'_> {
-    /// A candidate's capped cost, with an infinite cost on each robust
-    /// joint whose linearized loop is less stable than allowed: a spectral
-    /// radius below 1, or, where the start is already at 1 or above, no
-    /// higher than the start's. The simulation's torque limit can hold an
-    /// unstable loop in the tuning scenario and let it oscillate in
-    /// another, so the tuning does not trade stability for error.
+    /// A candidate's capped cost, with an infinite cost on each joint
+    /// whose sampled, linearized loop (with the run's delay and filter) is
+    /// not stable, its spectral radius 1 or more ([`radii`]), and on every
+    /// joint of a run that ended in a supervision reaction (a joint left
+    /// its tube). The simulation's torque limit can hold an unstable loop
+    /// in the tuning scenario and let it oscillate in another, so the
+    /// tuning does not trade stability for error.
     fn judge(&self, law: &Law) -> Result<Option<Vec<f64>>, Error> {
-        let mut c = capped_cost(
-            &simulate(self.catalog, self.run, law, self.bounds)?,
-            self.cap,
-        );
+        let r = simulate(self.catalog, self.run, law, self.bounds)?;
+        if r.reaction.is_some() {
+            return Ok(None);
+        }
+        let mut c = capped_cost(&r, self.cap);
         if let Some(c) = c.as_mut() {
-            let rho = radii(law, self.bounds, self.run.rate_hz);
-            for ((c, r), cap) in c.iter_mut().zip(&rho).zip(&self.rho_cap) {
-                if r > cap {
-                    *c = f64::INFINITY;
+            for b in std::iter::once(self.bounds).chain(self.also.iter().copied()) {
+                for (c, rho) in c.iter_mut().zip(radii(law, b, self.run)) {
+                    if rho >= 1.0 {
+                        *c = f64::INFINITY;
+                    }
                 }
             }
         }
@@ -177,16 +274,14 @@ impl Search<'_> {
         self.judge(law)
     }
 
-    /// The robust law's boundary layers re-sized by their rule
-    /// ([`mrr_control::VelocityNoise::boundary_layer`]) for the gains of
-    /// `law`: the layer follows K1 and K33, it is not tuned.
-    fn relayer(&self, law: &mut Law) {
+    /// The robust law's boundary layers kept at or above the noise's
+    /// floor ([`mrr_control::VelocityNoise::noise_layer`]): below it,
+    /// noise alone flips the saturation term from sample to sample.
+    fn floor_layers(&self, law: &mut Law) {
         if let Law::Robust(p) = law {
             for (p, b) in p.iter_mut().zip(self.bounds) {
-                p.k32 = self
-                    .run
-                    .velocity_noise(b.ratio)
-                    .boundary_layer(b, p.link_gain, p.k33);
+                let floor = self.run.velocity_noise(b.ratio).noise_layer(b, p.link_gain);
+                p.k32 = p.k32.max(floor);
             }
         }
     }
@@ -202,29 +297,21 @@ impl Search<'_> {
     }
 
     /// The candidates for parameter `p`: every joint's value scaled by each
-    /// factor (a value at 0, K33 off, is scaled from its table value), and
-    /// for K33 also 0.
+    /// factor.
     fn candidates(&self, p: usize, factors: [f64; 2]) -> Vec<Law> {
         let m = self.run.controlled;
-        let scaled = factors.iter().map(|f| {
-            let mut l = self.law.clone();
-            for i in 0..m {
-                let v = params_of(&self.law, i)[p];
-                let v = if v == 0.0 { self.k33[i] } else { v };
-                set_param(&mut l, i, p, v * f);
-            }
-            self.relayer(&mut l);
-            l
-        });
-        let off = (p == 3).then(|| {
-            let mut l = self.law.clone();
-            for i in 0..m {
-                set_param(&mut l, i, p, 0.0);
-            }
-            self.relayer(&mut l);
-            l
-        });
-        scaled.chain(off).collect()
+        factors
+            .iter()
+            .map(|f| {
+                let mut l = self.law.clone();
+                for i in 0..m {
+                    let v = params_of(&self.law, i)[p];
+                    set_param(&mut l, i, p, v * f);
+                }
+                self.floor_layers(&mut l);
+                l
+            })
+            .collect()
     }
 
     /// One coordinate step on parameter `p`: the candidates run in
@@ -251,7 +338,7 @@ impl Search<'_> {
             }
         }
         if changed {
-            self.relayer(&mut mixed);
+            self.floor_layers(&mut mixed);
             self.offer(mixed)?;
         }
         Ok(())
@@ -265,15 +352,23 @@ impl Search<'_> {
 /// factor of the round (x1/4 and x4, then x1/2 and x2, then x0.7 and
 /// x1.4) in one run per factor; each joint keeps the value that gave its
 /// own lowest MSE; the combination is run and kept only if it is stable and
-/// the joints' mean MSE ratio to the current one is below 1. The robust
-/// law is tuned as section 5.3 says: first its linear gains with the
-/// nonlinear term off (K33 = 0), then K33 from table 5.7's value, with 0
-/// among its candidates. With `variation_cap`, a candidate whose torque
-/// variation exceeds the cap on any joint counts as unstable: the tuning
-/// lowers the error only as far as the command stays that smooth. A
-/// robust candidate must also keep each joint's sampled, linearized loop
-/// stable (spectral radius below 1), or no less stable than the start
-/// where the start is not.
+/// the joints' mean MSE ratio to the current one is below 1.
+///
+/// What is tuned depends on the start, as section 5.3 tuned the robust
+/// law in two steps:
+/// - a PID: kp, ki, kd and the derivative filter;
+/// - the robust law with K33 = 0 on every joint (PD+FF): its linear part,
+///   the link gain, K3 and K4;
+/// - the robust law with K33 > 0 (from [`robust_start`] on a tuned
+///   PD+FF): its nonlinear term alone, K33 and the boundary layer K32
+///   (never below the noise's floor); K33 is only ever scaled, so it stays
+///   above 0: a tuning that would switch the term off is the PD+FF's.
+///
+/// With `variation_cap`, a candidate whose torque variation exceeds the
+/// cap on a joint costs infinity there: the tuning lowers the error only
+/// as far as the command stays that smooth. Every candidate must keep
+/// every joint's sampled, linearized loop stable ([`radii`] below 1) and
+/// every joint in its tube (`run.tube`).
 pub fn tune(
     catalog: &Catalog,
     run: &Run,
@@ -281,60 +376,49 @@ pub fn tune(
     bounds: &[JointBounds],
     variation_cap: Option<&[f64]>,
 ) -> Result<Tuning, Error> {
+    tune_on(catalog, run, start, bounds, &[], variation_cap)
+}
+
+/// [`tune`], with every candidate's loops also stable on the bounds of
+/// `also`: the other configurations the parameters run on unchanged.
+pub fn tune_on(
+    catalog: &Catalog,
+    run: &Run,
+    start: Law,
+    bounds: &[JointBounds],
+    also: &[&[JointBounds]],
+    variation_cap: Option<&[f64]>,
+) -> Result<Tuning, Error> {
     let m = run.controlled;
-    let stages: Vec<Vec<usize>> = match start {
-        Law::Pid(_) => vec![vec![0, 1, 2, 3]],
-        Law::Robust(_) => vec![vec![0, 1, 2], vec![3]],
+    let params: Vec<usize> = match &start {
+        Law::Pid(_) => vec![0, 1, 2, 3],
+        Law::Robust(p) if p[..m].iter().all(|p| p.k33 == 0.0) => vec![0, 1, 2],
+        Law::Robust(_) => vec![K33, K33 + 1],
     };
-    let k33: Vec<f64> = (0..m)
-        .map(|i| params_of(&start, i).get(3).copied().unwrap_or(0.0))
-        .collect();
-    let mut law = start;
-    if matches!(law, Law::Robust(_)) {
-        for i in 0..m {
-            set_param(&mut law, i, 3, 0.0);
-        }
-    }
     let mut s = Search {
         catalog,
         run,
         bounds,
-        law,
+        law: start.clone(),
         current: None,
-        k33,
         cap: variation_cap,
-        rho_cap: Vec::new(),
+        also,
         runs: 0,
     };
-    let mut start = s.law.clone();
-    s.relayer(&mut start);
-    s.rho_cap = radii(&start, bounds, run.rate_hz)
-        .into_iter()
-        .map(|r| r.max(1.0 - 1e-9))
-        .collect();
-    s.law = start.clone();
-    s.current = s.cost_of(&start)?;
-    for (stage, params) in stages.iter().enumerate() {
-        if stage == 1 {
-            // K33 back at its table value, before its own search.
-            let mut with = s.law.clone();
-            for i in 0..m {
-                set_param(&mut with, i, 3, s.k33[i]);
+    let mut first = start;
+    s.floor_layers(&mut first);
+    s.current = s.cost_of(&first)?;
+    s.law = first;
+    for factors in [[0.25, 4.0], [0.5, 2.0], [0.7, 1.4]] {
+        // A round repeats while it still lowers the error (at most
+        // ROUNDS times), so the search can travel as far as it needs.
+        for _ in 0..ROUNDS {
+            let before = s.current.clone();
+            for &p in &params {
+                s.step(p, factors)?;
             }
-            s.relayer(&mut with);
-            s.offer(with)?;
-        }
-        for factors in [[0.25, 4.0], [0.5, 2.0], [0.7, 1.4]] {
-            // A round repeats while it still lowers the error (at most
-            // ROUNDS times), so the search can travel as far as it needs.
-            for _ in 0..ROUNDS {
-                let before = s.current.clone();
-                for &p in params {
-                    s.step(p, factors)?;
-                }
-                if s.current == before {
-                    break;
-                }
+            if s.current == before {
+                break;
             }
         }
     }
@@ -352,11 +436,10 @@ mod tests {
     use super::*;
 
     /// The stability rule rules out what the simulation alone would take:
-    /// at 50 Hz, the 1 kHz starting gains (spectral radius 8 to 13 there)
-    /// stay on track, held by the torque limit, so their capped cost is
-    /// finite; the rule, with the 50 Hz start's radii as its caps, makes
-    /// every joint's cost infinite. The 50 Hz start itself (K33 off, as the
-    /// tuning starts) passes.
+    /// at 50 Hz, the 1 kHz starting gains (spectral radius far above 1
+    /// there) stay on track, held by the torque limit, so their capped cost
+    /// is finite; the rule makes every joint's cost infinite. The 50 Hz
+    /// start itself (K33 off, as the tuning starts) passes.
     #[test]
     fn the_stability_rule_rejects_a_loop_the_torque_limit_holds() {
         let catalog = mrr_catalog::embedded().unwrap();
@@ -369,10 +452,7 @@ mod tests {
                 .unwrap();
         let bounds = crate::bounds_for(&catalog, &model, &run.trajectory, 3, 13.6).unwrap();
         // As the tuning starts: the saturation term off.
-        let mut start = initial(Kind::Robust, &bounds[..3], &run);
-        for i in 0..3 {
-            set_param(&mut start, i, 3, 0.0);
-        }
+        let start = initial(Kind::PdFf, &bounds[..3], &run);
         let fast = initial(
             Kind::Robust,
             &bounds[..3],
@@ -387,12 +467,8 @@ mod tests {
             bounds: &bounds,
             law: start.clone(),
             current: None,
-            k33: vec![0.0; 3],
             cap: None,
-            rho_cap: radii(&start, &bounds, run.rate_hz)
-                .into_iter()
-                .map(|r| r.max(1.0 - 1e-9))
-                .collect(),
+            also: &[],
             runs: 0,
         };
         let plain = capped_cost(&simulate(&catalog, &run, &fast, &bounds).unwrap(), None)

@@ -172,7 +172,7 @@ fn the_stability_analysis_predicts_the_simulated_loop() {
         let r = simulate(&cat, &run, &law, &b).unwrap();
         within_limits(&r);
         for i in 0..3 {
-            let rho = worst_spectral_radius(&b[i], &p[i], rate, Timing::Immediate);
+            let rho = worst_spectral_radius(&b[i], &p[i], rate, Timing::IMMEDIATE);
             let sat = r.saturated_fraction[i];
             if rho > 1.25 {
                 unstable += 1;
@@ -201,7 +201,7 @@ fn the_stability_analysis_predicts_the_simulated_loop() {
     // class begins at 500 Hz on every joint.
     let rates = [100.0, 125.0, 500.0, 1000.0];
     for i in 0..3 {
-        let lowest = lowest_stable_rate(&b[i], |_| p[i], &rates, Timing::Immediate);
+        let lowest = lowest_stable_rate(&b[i], |_| p[i], &rates, Timing::IMMEDIATE);
         assert_eq!(lowest, Some(500.0), "joint {}", i + 1);
     }
 }
@@ -221,8 +221,8 @@ fn one_period_of_delay_costs_margin() {
     };
     for rate in [250.0, 500.0, 1000.0] {
         for i in 0..3 {
-            let now = worst_spectral_radius(&b[i], &p[i], rate, Timing::Immediate);
-            let late = worst_spectral_radius(&b[i], &p[i], rate, Timing::OnePeriod);
+            let now = worst_spectral_radius(&b[i], &p[i], rate, Timing::IMMEDIATE);
+            let late = worst_spectral_radius(&b[i], &p[i], rate, Timing::ONE_PERIOD);
             assert!(
                 late >= now - 1e-9,
                 "{rate} Hz joint {}: {late} < {now}",

@@ -5,7 +5,7 @@
 
 use crate::{Error, MAX_RATE_HZ, default_settings};
 use mrr_catalog::Catalog;
-use mrr_control::{BoundsFile, DeltaF, LawKind, RobustParams, SineSpec};
+use mrr_control::{BoundsFile, DeltaF, LawKind, RobustParams, SineSpec, Tube};
 use mrr_kinematics::Model;
 
 /// What a bounds file is for; [`Default`] is `mrr bounds`'s defaults.
@@ -30,7 +30,17 @@ pub struct BoundsRequest {
     pub thesis_5_7: bool,
     /// The robust law's compensation term of eq. 4.21.
     pub delta_f: DeltaF,
+    /// The error tube of every joint, the region the bounds cover beyond
+    /// the desired motion; `None`: none, the desired motion alone.
+    pub tube: Option<Tube>,
+    /// Relative spread of the friction the bounds cover (each trial's or
+    /// each unit's friction within `1 +- spread` of the catalog's).
+    pub friction_spread: f64,
 }
+
+/// The friction spread of the experiment's trials (10 %), what `mrr
+/// bounds --friction-spread` is usually given.
+pub const FRICTION_SPREAD: f64 = 0.1;
 
 impl Default for BoundsRequest {
     fn default() -> Self {
@@ -47,7 +57,24 @@ impl Default for BoundsRequest {
             law: LawKind::Pid,
             thesis_5_7: false,
             delta_f: DeltaF::AsPrinted,
+            tube: None,
+            friction_spread: 0.0,
         }
+    }
+}
+
+impl BoundsRequest {
+    /// The tube every joint gets: the request's, or none.
+    pub fn tube(&self) -> Tube {
+        self.tube.unwrap_or(Tube::NONE)
+    }
+
+    /// The trajectory's default tube ([`Tube::for_sinusoid`]).
+    pub fn default_tube(&self) -> Tube {
+        Tube::for_sinusoid(
+            self.trajectory.amplitude_deg.to_radians(),
+            self.trajectory.period,
+        )
     }
 }
 
@@ -82,6 +109,17 @@ impl BoundsRequest {
                 ),
             ));
         }
+        if let Some(t) = &self.tube {
+            for why in t.problems("") {
+                p.push(("tube", why));
+            }
+        }
+        if !(self.friction_spread.is_finite() && (0.0..1.0).contains(&self.friction_spread)) {
+            p.push((
+                "friction_spread",
+                format!("{} must be in [0, 1)", self.friction_spread),
+            ));
+        }
         p
     }
 }
@@ -107,6 +145,8 @@ pub fn bounds_file(
         link_gain: request.link_gain,
         tolerance: request.tolerance,
         work: request.work,
+        tube: vec![request.tube(); model.dof()],
+        friction_spread: request.friction_spread,
     };
     let joints = mrr_control::joint_bounds(model, cat, &cfg)?;
     let preset = request

@@ -22,7 +22,7 @@ mod load;
 pub mod pdo;
 pub mod realtime;
 
-pub use bounds::{BoundsRequest, bounds_file};
+pub use bounds::{BoundsRequest, FRICTION_SPREAD, bounds_file};
 pub use controller::{
     BootFailure, ControlledJoint, Controller, ControllerConfig, MAX_RATE_HZ, Reaction,
     ReactionKind, SOFT_LIMIT_DEG, WALL_SDO_TIMEOUT_S, default_settings,
@@ -159,6 +159,7 @@ pub fn drive_velocity_noise(rate_hz: f64) -> mrr_control::VelocityNoise {
         link_resolution: r,
         motor_resolution: r,
         noise_std: s.noise_std,
+        velocity_filter: 0.0,
     }
 }
 
