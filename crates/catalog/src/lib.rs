@@ -28,7 +28,6 @@ pub use error::{Diagnostic, Error, Problem, Source};
 pub use locate::{Locator, Position};
 pub use model::*;
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The shipped catalog, compiled into every binary: `(file name, text)`.
@@ -190,7 +189,7 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
             loc: &loc,
             diags: &mut diags,
         };
-        merge_file(&mut ctx, &mut cat, &parsed);
+        ctx.merge(&mut cat, &parsed);
     }
     convert::cross_check(&cat, &unread, &mut diags);
     if diags.is_empty() {
@@ -213,122 +212,5 @@ fn strip_location(msg: &str) -> String {
     match msg.rfind(" at line ") {
         Some(i) => msg[..i].to_owned(),
         None => msg.to_owned(),
-    }
-}
-
-fn insert<T>(
-    ctx: &mut convert::Ctx<'_>,
-    map: &mut BTreeMap<String, T>,
-    kind: &'static str,
-    field: &str,
-    name: &str,
-    value: T,
-    first: impl Fn(&T) -> String,
-) {
-    if let Some(existing) = map.get(name) {
-        let first = first(existing);
-        ctx.err(
-            field,
-            Problem::Duplicate {
-                kind,
-                name: name.to_owned(),
-                first,
-            },
-        );
-    } else {
-        map.insert(name.to_owned(), value);
-    }
-}
-
-fn merge_file(ctx: &mut convert::Ctx<'_>, cat: &mut Catalog, f: &raw::File) {
-    for (name, i) in &f.interfaces {
-        let field = format!("interfaces.{name}");
-        let v = Interface {
-            name: name.clone(),
-            description: i.description.clone(),
-            source: ctx.at(&field),
-        };
-        insert(
-            ctx,
-            &mut cat.interfaces,
-            "interface",
-            &field,
-            name,
-            v,
-            |e| e.source.to_string(),
-        );
-    }
-    for (name, j) in &f.joints {
-        let m = ctx.joint(name, j);
-        insert(
-            ctx,
-            &mut cat.modules,
-            "module",
-            &format!("joints.{name}"),
-            name,
-            m,
-            |e| e.source.to_string(),
-        );
-    }
-    for (name, l) in &f.links {
-        let m = ctx.link(name, l);
-        insert(
-            ctx,
-            &mut cat.modules,
-            "module",
-            &format!("links.{name}"),
-            name,
-            m,
-            |e| e.source.to_string(),
-        );
-    }
-    for (name, l) in &f.layouts {
-        let v = ctx.layout(name, l);
-        insert(
-            ctx,
-            &mut cat.layouts,
-            "layout",
-            &format!("layouts.{name}"),
-            name,
-            v,
-            |e| e.source.to_string(),
-        );
-    }
-    for (name, a) in &f.assemblies {
-        if cat.layouts.contains_key(name) || f.layouts.contains_key(name) {
-            // Ids resolve layouts and assemblies in one namespace.
-            ctx.err(
-                &format!("assemblies.{name}"),
-                Problem::Duplicate {
-                    kind: "layout or assembly",
-                    name: name.clone(),
-                    first: "layouts".into(),
-                },
-            );
-            continue;
-        }
-        if let Some(v) = ctx.assembly(name, a) {
-            insert(
-                ctx,
-                &mut cat.assemblies,
-                "assembly",
-                &format!("assemblies.{name}"),
-                name,
-                v,
-                |e| e.source.to_string(),
-            );
-        }
-    }
-    for (name, t) in &f.tasks {
-        let v = ctx.task(name, t);
-        insert(
-            ctx,
-            &mut cat.tasks,
-            "task",
-            &format!("tasks.{name}"),
-            name,
-            v,
-            |_| "an earlier file".into(),
-        );
     }
 }

@@ -58,6 +58,33 @@ fn every_shipped_file_is_embedded_and_loads() {
     }
 }
 
+/// Tables 2.1, 2.3 and 2.5, a row per joint: motor rated torque (N m),
+/// speed (rpm) and power (W); drive model, max input speed (rpm), rated
+/// torque (N m) and inertia (kg m^2); output torque (N m) and speed (rpm);
+/// rotational and pivotal mass (kg); housing radius and length (m).
+type JointRow = (
+    &'static str,
+    f64,
+    f64,
+    f64,
+    &'static str,
+    f64,
+    f64,
+    f64,
+    f64,
+    f64,
+    f64,
+    f64,
+    f64,
+    f64,
+);
+#[rustfmt::skip]
+const THESIS_JOINTS: [JointRow; 3] = [
+    ("small", 0.81, 3500.0, 300.0, "CSF-32-100", 4800.0, 137.0, 1.72e-4, 81.0, 35.0, 10.5, 12.5, 0.060, 0.210),
+    ("medium", 1.96, 3000.0, 620.0, "CSF-40-100", 4000.0, 265.0, 4.59e-4, 196.0, 30.0, 16.0, 18.0, 0.085, 0.300),
+    ("large", 4.08, 2500.0, 1070.0, "CSF-50-100", 3500.0, 696.0, 27.9e-4, 408.0, 25.0, 23.0, 25.0, 0.100, 0.400),
+];
+
 /// Tables 2.1, 2.3 and 2.5: the output ratings are the motor's through the
 /// 100:1 drive (0.81 N m x 100 = 81 N m, 3500 rpm / 100 = 35 rpm, ...), and
 /// the figures are the printed ones.
@@ -65,57 +92,7 @@ fn every_shipped_file_is_embedded_and_loads() {
 fn thesis_joints_carry_the_published_figures() {
     let cat = embedded().unwrap();
     let rpm = std::f64::consts::PI / 30.0;
-    let table = [
-        (
-            "small",
-            0.81,
-            3500.0,
-            300.0,
-            "CSF-32-100",
-            4800.0,
-            137.0,
-            1.72e-4,
-            81.0,
-            35.0,
-            10.5,
-            12.5,
-            0.060,
-            0.210,
-        ),
-        (
-            "medium",
-            1.96,
-            3000.0,
-            620.0,
-            "CSF-40-100",
-            4000.0,
-            265.0,
-            4.59e-4,
-            196.0,
-            30.0,
-            16.0,
-            18.0,
-            0.085,
-            0.300,
-        ),
-        (
-            "large",
-            4.08,
-            2500.0,
-            1070.0,
-            "CSF-50-100",
-            3500.0,
-            696.0,
-            27.9e-4,
-            408.0,
-            25.0,
-            23.0,
-            25.0,
-            0.100,
-            0.400,
-        ),
-    ];
-    for (name, mt, ms, mp, hd, hs, ht, hi, ot, os, mr, mpiv, r, l) in table {
+    for (name, mt, ms, mp, hd, hs, ht, hi, ot, os, mr, mpiv, r, l) in THESIS_JOINTS {
         let m = cat.module(name).unwrap();
         assert_eq!(m.role, Role::Joint);
         let j = m.joint.as_ref().unwrap();
