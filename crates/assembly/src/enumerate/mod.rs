@@ -7,9 +7,9 @@
 //! `sum_j c_j prod_{k > j} r_k`: the first joint is the most significant
 //! digit, so index order is the lexical order of ids.
 
-use crate::error::{Diagnostic, Error, Problem};
+use crate::error::Error;
 use crate::graph::{Assembly, Draft, DraftMate, twist_allowed};
-use mrr_catalog::{Catalog, Element, Layout, Module, Port, PortKind, Role, SequenceRule, Side};
+use mrr_catalog::{Catalog, Layout, Module, Port, PortKind, Role, Side};
 use std::ops::Range;
 
 mod rule;
@@ -24,8 +24,8 @@ use sequence::{Sequence, fixed_port, fixed_sequence, layout_modules};
 pub const MAX_SEQUENCES: usize = 1_000_000;
 
 /// All port assemblies of one layout: of its one module sequence, or, for
-/// a layout with a [`SequenceRule`], of every sequence the rule allows, one
-/// after another.
+/// a layout with a [`mrr_catalog::SequenceRule`], of every sequence the
+/// rule allows, one after another.
 ///
 /// A rule's sequences come in the lexical order of (joint 1, what joins it
 /// to the base, joint 2, what joins it to joint 1, ..., what joins the
