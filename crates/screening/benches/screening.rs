@@ -2,22 +2,67 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mrr_assembly::Enumeration;
-use mrr_screening::{Config, classify, screen_range};
+use mrr_catalog::Catalog;
+use mrr_screening::{COARSE_SAMPLES, Config, Stage, classify, screen_assembly, screen_range};
+use rayon::prelude::*;
 use std::time::Duration;
 
-fn screening(c: &mut Criterion) {
-    let cat = mrr_catalog::embedded().unwrap();
+/// 2048 samples with collision and the `back-seat` task points.
+fn full(cat: &Catalog) -> Config {
     let pts: Vec<_> = cat.tasks["back-seat"]
         .points
         .iter()
         .map(|p| (p.name.clone(), p.position))
         .collect();
-    let thesis = Enumeration::new(&cat, "thesis").unwrap();
-    let full = Config {
+    Config {
         samples: 2048,
         task_points: pts,
         ..Config::default()
+    }
+}
+
+/// 512 samples without collision or task.
+fn light() -> Config {
+    Config {
+        samples: 512,
+        collision: false,
+        ..Config::default()
+    }
+}
+
+/// The sum of the task ranks of the assemblies `indices` of `e`, screened
+/// in parallel.
+fn screen_all(e: &Enumeration<'_>, indices: &[u64], cfg: &Config) -> usize {
+    indices
+        .par_iter()
+        .map(|&i| {
+            let asm = e.get(i).unwrap();
+            screen_assembly(&asm, i, cfg).unwrap().task_rank
+        })
+        .sum::<usize>()
+}
+
+/// The assemblies `indices` of `e` that the coarse stage finds structurally
+/// singular under `cfg`, in order (found in parallel).
+fn coarse_rejections(e: &Enumeration<'_>, indices: &[u64], cfg: &Config) -> Vec<u64> {
+    let cfg = Config {
+        coarse: COARSE_SAMPLES,
+        ..cfg.clone()
     };
+    indices
+        .par_iter()
+        .copied()
+        .filter(|&i| {
+            let asm = e.get(i).unwrap();
+            screen_assembly(&asm, i, &cfg).unwrap().stage == Stage::Coarse
+        })
+        .collect()
+}
+
+fn thesis(c: &mut Criterion) {
+    let cat = mrr_catalog::embedded().unwrap();
+    let thesis = Enumeration::new(&cat, "thesis").unwrap();
+    let full = full(&cat);
     let mut g = c.benchmark_group("screen");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.throughput(Throughput::Elements(64));
@@ -29,7 +74,7 @@ fn screening(c: &mut Criterion) {
     });
     // The same with the coarse stage, as `mrr screen` runs it.
     let full_coarse = Config {
-        coarse: mrr_screening::COARSE_SAMPLES,
+        coarse: COARSE_SAMPLES,
         ..full.clone()
     };
     g.bench_function(
@@ -41,14 +86,21 @@ fn screening(c: &mut Criterion) {
             });
         },
     );
+    g.finish();
+}
+
+fn wrist(c: &mut Criterion) {
+    let cat = mrr_catalog::embedded().unwrap();
+    let coarse = Config {
+        coarse: COARSE_SAMPLES,
+        ..full(&cat)
+    };
+    let light = light();
+    let mut g = c.benchmark_group("screen");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
     // The 6-module layout has 4096 assemblies; a 256-assembly slice of it
     // gives the throughput without a minute per iteration.
     let wrist = Enumeration::new(&cat, "thesis-wrist").unwrap();
-    let light = Config {
-        samples: 512,
-        collision: false,
-        ..Config::default()
-    };
     g.throughput(Throughput::Elements(256));
     g.bench_function(
         "thesis_wrist_256_assemblies_512_samples_no_collision",
@@ -59,41 +111,13 @@ fn screening(c: &mut Criterion) {
     // The coarse stage: what a structurally singular assembly costs (its
     // model, 16 random Jacobians and the coarse record), over every such
     // assembly of thesis-wrist, on both cores as `screen` runs it.
-    let singular: Vec<u64> = screen_range(
-        &wrist,
-        0..wrist.len(),
-        &Config {
-            coarse: mrr_screening::COARSE_SAMPLES,
-            ..light.clone()
-        },
-        &|| {},
-    )
-    .unwrap()
-    .into_iter()
-    .filter(|r| r.stage == mrr_screening::Stage::Coarse)
-    .map(|r| r.index)
-    .collect();
-    let coarse = Config {
-        coarse: mrr_screening::COARSE_SAMPLES,
-        ..full.clone()
-    };
+    let all: Vec<u64> = (0..wrist.len()).collect();
+    let singular = coarse_rejections(&wrist, &all, &light);
     g.throughput(Throughput::Elements(singular.len() as u64));
     g.bench_function("thesis_wrist_coarse_rejections", |b| {
-        use rayon::prelude::*;
-        b.iter(|| {
-            singular
-                .par_iter()
-                .map(|&i| {
-                    let asm = wrist.get(i).unwrap();
-                    mrr_screening::screen_assembly(&asm, i, &coarse)
-                        .unwrap()
-                        .task_rank
-                })
-                .sum::<usize>()
-        });
+        b.iter(|| screen_all(&wrist, &singular, &coarse));
     });
-    // The whole layout with collision and task, with the coarse stage
-    // and without it.
+    // The whole layout with collision and task, with the coarse stage.
     g.throughput(Throughput::Elements(wrist.len()));
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     g.bench_function("thesis_wrist_4096_512_samples_collision_task_coarse", |b| {
@@ -107,40 +131,23 @@ fn screening(c: &mut Criterion) {
                 .len()
         });
     });
+    g.finish();
+}
+
+fn arm6(c: &mut Criterion) {
+    let cat = mrr_catalog::embedded().unwrap();
+    let full = full(&cat);
+    let coarse = Config {
+        coarse: COARSE_SAMPLES,
+        ..full.clone()
+    };
+    let mut g = c.benchmark_group("screen");
     // The 6-joint sequence layout `arm6` (86,016 assemblies in 21 module
     // sequences): every 67th assembly, 1,284 spread over every sequence
     // and, 67 being prime to 4, over every joint's port choices.
     let arm6 = Enumeration::new(&cat, "arm6").unwrap();
     let spread: Vec<u64> = (0..arm6.len()).step_by(67).collect();
-    let screen_all = |e: &Enumeration<'_>, indices: &[u64], cfg: &Config| -> usize {
-        use rayon::prelude::*;
-        indices
-            .par_iter()
-            .map(|&i| {
-                let asm = e.get(i).unwrap();
-                mrr_screening::screen_assembly(&asm, i, cfg)
-                    .unwrap()
-                    .task_rank
-            })
-            .sum::<usize>()
-    };
-    let arm6_singular: Vec<u64> = spread
-        .iter()
-        .copied()
-        .filter(|&i| {
-            let asm = arm6.get(i).unwrap();
-            let r = mrr_screening::screen_assembly(
-                &asm,
-                i,
-                &Config {
-                    coarse: mrr_screening::COARSE_SAMPLES,
-                    ..light.clone()
-                },
-            )
-            .unwrap();
-            r.stage == mrr_screening::Stage::Coarse
-        })
-        .collect();
+    let arm6_singular = coarse_rejections(&arm6, &spread, &light());
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.throughput(Throughput::Elements(arm6_singular.len() as u64));
     g.bench_function("arm6_coarse_rejections", |b| {
@@ -153,7 +160,7 @@ fn screening(c: &mut Criterion) {
     };
     g.throughput(Throughput::Elements(spread.len() as u64));
     g.bench_function("arm6_every_67th_512_samples_collision_task_coarse", |b| {
-        let cfg = arm6_cfg(mrr_screening::COARSE_SAMPLES);
+        let cfg = arm6_cfg(COARSE_SAMPLES);
         b.iter(|| screen_all(&arm6, &spread, &cfg));
     });
     g.measurement_time(Duration::from_secs(60));
@@ -164,5 +171,5 @@ fn screening(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, screening);
+criterion_group!(benches, thesis, wrist, arm6);
 criterion_main!(benches);

@@ -135,6 +135,22 @@ fn write_rows<W: Write + Send>(
         }
         .into());
     }
+    let mut w = writer(out, header, width)?;
+    for (g, chunk) in results.chunks(ROW_GROUP).enumerate() {
+        let first = g * ROW_GROUP;
+        write_group(&mut w, chunk, first, &keys[first..first + chunk.len()])?;
+    }
+    w.close()?;
+    Ok(())
+}
+
+/// A writer of the shard schema, its class keys `width` bytes, with the
+/// header in the file's metadata.
+fn writer<W: Write + Send>(
+    out: W,
+    header: &Header,
+    width: usize,
+) -> Result<SerializedFileWriter<W>, Failed> {
     let schema = parse_message_type(&format!(
         "message mrr_shard {{
             REQUIRED INT64 index;
@@ -154,80 +170,90 @@ fn write_rows<W: Write + Send>(
         .set_compression(Compression::SNAPPY)
         .set_key_value_metadata(Some(vec![KeyValue::new(HEADER_KEY.to_owned(), head)]))
         .build();
-    let mut w = SerializedFileWriter::new(out, Arc::new(schema), Arc::new(props))?;
-    for (g, chunk) in results.chunks(ROW_GROUP).enumerate() {
-        let first = g * ROW_GROUP;
-        let text = |f: &dyn Fn(&AssemblyResult) -> String| -> Vec<ByteArray> {
-            chunk
-                .iter()
-                .map(|r| ByteArray::from(f(r).as_str()))
-                .collect()
-        };
-        let records = chunk
+    Ok(SerializedFileWriter::new(
+        out,
+        Arc::new(schema),
+        Arc::new(props),
+    )?)
+}
+
+/// One row group: the rows `chunk`, the first of them row `first` (from
+/// 0), with their class keys.
+fn write_group<W: Write + Send>(
+    w: &mut SerializedFileWriter<W>,
+    chunk: &[AssemblyResult],
+    first: usize,
+    keys: &[String],
+) -> Result<(), Failed> {
+    let text = |f: &dyn Fn(&AssemblyResult) -> String| -> Vec<ByteArray> {
+        chunk
             .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                serde_json::to_string(r)
-                    .map(|s| ByteArray::from(s.as_str()))
-                    .map_err(|e| Error::Json {
-                        what: format!("row {}'s record", first + i + 1),
-                        why: e.to_string(),
-                    })
-            })
-            .collect::<Result<Vec<_>, Error>>()?;
-        let mut rg = w.next_row_group()?;
-        let mut column = 0;
-        while let Some(mut c) = rg.next_column()? {
-            match column {
-                0 => {
-                    let v: Vec<i64> = chunk.iter().map(|r| r.index as i64).collect();
-                    c.typed::<Int64Type>().write_batch(&v, None, None)?;
-                }
-                1 => {
-                    c.typed::<ByteArrayType>()
-                        .write_batch(&text(&|r| r.id.clone()), None, None)?;
-                }
-                2 => {
-                    c.typed::<ByteArrayType>().write_batch(
-                        &text(&|r| shard_verdict(r).to_owned()),
-                        None,
-                        None,
-                    )?;
-                }
-                3 => {
-                    c.typed::<ByteArrayType>().write_batch(
-                        &text(&|r| stage(r).to_owned()),
-                        None,
-                        None,
-                    )?;
-                }
-                4 => {
-                    let v: Vec<f64> = chunk.iter().map(|r| r.mass_kg).collect();
-                    c.typed::<DoubleType>().write_batch(&v, None, None)?;
-                }
-                5 => {
-                    let v: Vec<FixedLenByteArray> = keys[first..first + chunk.len()]
-                        .iter()
-                        .map(|k| FixedLenByteArray::from(k.as_bytes().to_vec()))
-                        .collect();
-                    c.typed::<FixedLenByteArrayType>()
-                        .write_batch(&v, None, None)?;
-                }
-                _ => {
-                    c.typed::<ByteArrayType>()
-                        .write_batch(&records, None, None)?;
-                }
+            .map(|r| ByteArray::from(f(r).as_str()))
+            .collect()
+    };
+    let records = chunk
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            serde_json::to_string(r)
+                .map(|s| ByteArray::from(s.as_str()))
+                .map_err(|e| Error::Json {
+                    what: format!("row {}'s record", first + i + 1),
+                    why: e.to_string(),
+                })
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let mut rg = w.next_row_group()?;
+    let mut column = 0;
+    while let Some(mut c) = rg.next_column()? {
+        match column {
+            0 => {
+                let v: Vec<i64> = chunk.iter().map(|r| r.index as i64).collect();
+                c.typed::<Int64Type>().write_batch(&v, None, None)?;
             }
-            c.close()?;
-            column += 1;
+            1 => {
+                c.typed::<ByteArrayType>()
+                    .write_batch(&text(&|r| r.id.clone()), None, None)?;
+            }
+            2 => {
+                c.typed::<ByteArrayType>().write_batch(
+                    &text(&|r| shard_verdict(r).to_owned()),
+                    None,
+                    None,
+                )?;
+            }
+            3 => {
+                c.typed::<ByteArrayType>().write_batch(
+                    &text(&|r| stage(r).to_owned()),
+                    None,
+                    None,
+                )?;
+            }
+            4 => {
+                let v: Vec<f64> = chunk.iter().map(|r| r.mass_kg).collect();
+                c.typed::<DoubleType>().write_batch(&v, None, None)?;
+            }
+            5 => {
+                let v: Vec<FixedLenByteArray> = keys
+                    .iter()
+                    .map(|k| FixedLenByteArray::from(k.as_bytes().to_vec()))
+                    .collect();
+                c.typed::<FixedLenByteArrayType>()
+                    .write_batch(&v, None, None)?;
+            }
+            _ => {
+                c.typed::<ByteArrayType>()
+                    .write_batch(&records, None, None)?;
+            }
         }
-        rg.close()?;
+        c.close()?;
+        column += 1;
     }
-    w.close()?;
+    rg.close()?;
     Ok(())
 }
 
-/// Read one shard written by [`write`]; `name` is for messages.
+/// Read one shard written by [`write()`]; `name` is for messages.
 pub fn read<R: ChunkReader + 'static>(name: &str, input: R) -> Result<ShardFile, Error> {
     let (header, rows) = open(name, input)?;
     Ok(ShardFile {
@@ -240,7 +266,7 @@ pub fn read<R: ChunkReader + 'static>(name: &str, input: R) -> Result<ShardFile,
 /// A shard's rows, read one row group at a time.
 pub type Rows = Box<dyn Iterator<Item = Result<AssemblyResult, Error>>>;
 
-/// Open one shard written by [`write`]: its header, and its results as
+/// Open one shard written by [`write()`]: its header, and its results as
 /// they are read, one row group in memory at a time.
 pub fn open<R: ChunkReader + 'static>(name: &str, input: R) -> Result<(Header, Rows), Error> {
     let named = |e: Failed| match e {

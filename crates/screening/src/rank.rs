@@ -208,6 +208,29 @@ fn manipulability(r: &AssemblyResult) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The ranking's reason: each term's value and, in brackets, its cost.
+fn why(v: &[Option<f64>; 5], cost: &[f64; 5]) -> String {
+    let show = |k: usize, text: String| format!("{text} ({:.2})", cost[k]);
+    let opt = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_owned(), f);
+    [
+        show(0, opt(v[0], &|x| format!("mass {x:.1} kg"))),
+        show(1, opt(v[1], &|x| format!("{x:.0} modules"))),
+        show(
+            2,
+            format!("torque margin {}", opt(v[2], &|x| format!("{x:.2}"))),
+        ),
+        show(
+            3,
+            format!("manipulability {}", opt(v[3], &|x| format!("{x:.4}"))),
+        ),
+        show(
+            4,
+            format!("reach margin {}", opt(v[4], &|x| format!("{x:.3} m"))),
+        ),
+    ]
+    .join(", ")
+}
+
 /// Rank the accepted assemblies of classified `results` by `w`.
 pub fn rank_accepted(results: &[AssemblyResult], w: &Weights) -> Ranking {
     let acc: Vec<&AssemblyResult> = results
@@ -248,25 +271,7 @@ pub fn rank_accepted(results: &[AssemblyResult], w: &Weights) -> Ranking {
                 value: v[k],
                 cost: cost[k],
             };
-            let show = |k: usize, text: String| format!("{text} ({:.2})", cost[k]);
-            let opt = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".to_owned(), f);
-            let why = [
-                show(0, opt(v[0], &|x| format!("mass {x:.1} kg"))),
-                show(1, opt(v[1], &|x| format!("{x:.0} modules"))),
-                show(
-                    2,
-                    format!("torque margin {}", opt(v[2], &|x| format!("{x:.2}"))),
-                ),
-                show(
-                    3,
-                    format!("manipulability {}", opt(v[3], &|x| format!("{x:.4}"))),
-                ),
-                show(
-                    4,
-                    format!("reach margin {}", opt(v[4], &|x| format!("{x:.3} m"))),
-                ),
-            ]
-            .join(", ");
+            let why = why(v, &cost);
             Ranked {
                 rank: 0,
                 id: r.id.clone(),

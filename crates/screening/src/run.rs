@@ -57,29 +57,8 @@ impl Settings {
                 ),
             );
         }
-        let task = match self.task.as_deref() {
-            None => None,
-            Some("position") => Some(Task::Position),
-            Some("pose") => Some(Task::Pose),
-            Some(other) => {
-                return bad("task", format!("`{other}` is not `position` or `pose`"));
-            }
-        };
-        let found = match self.task_points.as_str() {
-            "none" => None,
-            name => match cat.tasks.get(name) {
-                Some(t) => Some(t),
-                None => {
-                    return bad(
-                        "task_points",
-                        format!(
-                            "the catalog has no task `{name}` (tasks: {}; or `none`)",
-                            cat.tasks.keys().cloned().collect::<Vec<_>>().join(", ")
-                        ),
-                    );
-                }
-            },
-        };
+        let task = self.task_rows()?;
+        let found = self.named_task(cat)?;
         let task_points = found.map_or_else(Vec::new, |t| {
             t.points
                 .iter()
@@ -121,6 +100,33 @@ impl Settings {
             twist_search: self.twist_search,
             ..Config::default()
         })
+    }
+
+    /// The task rows asked for: `None` (by joint count), position or pose.
+    fn task_rows(&self) -> Result<Option<Task>, Error> {
+        match self.task.as_deref() {
+            None => Ok(None),
+            Some("position") => Ok(Some(Task::Position)),
+            Some("pose") => Ok(Some(Task::Pose)),
+            Some(other) => Err(Error::Config {
+                name: "task",
+                why: format!("`{other}` is not `position` or `pose`"),
+            }),
+        }
+    }
+
+    /// The catalog task the task points name, `None` for `none`.
+    fn named_task<'c>(&self, cat: &'c Catalog) -> Result<Option<&'c mrr_catalog::Task>, Error> {
+        match self.task_points.as_str() {
+            "none" => Ok(None),
+            name => cat.tasks.get(name).map(Some).ok_or_else(|| Error::Config {
+                name: "task_points",
+                why: format!(
+                    "the catalog has no task `{name}` (tasks: {}; or `none`)",
+                    cat.tasks.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            }),
+        }
     }
 }
 
