@@ -7,10 +7,16 @@
 //! `sum_j c_j prod_{k > j} r_k`: the first joint is the most significant
 //! digit, so index order is the lexical order of ids.
 
-use crate::error::{Diagnostic, Error, Problem};
+use crate::error::Error;
 use crate::graph::{Assembly, Draft, DraftMate, twist_allowed};
-use mrr_catalog::{Catalog, Element, Layout, Module, Port, PortKind, Role, SequenceRule, Side};
+use mrr_catalog::{Catalog, Layout, Module, Port, PortKind, Role, Side};
 use std::ops::Range;
+
+mod rule;
+mod sequence;
+
+use rule::rule_sequences;
+use sequence::{Sequence, fixed_port, fixed_sequence, layout_modules};
 
 /// The most module sequences a rule may expand to before enumeration is
 /// refused: each costs a few hundred bytes, and a million sequences of six
@@ -18,8 +24,8 @@ use std::ops::Range;
 pub const MAX_SEQUENCES: usize = 1_000_000;
 
 /// All port assemblies of one layout: of its one module sequence, or, for
-/// a layout with a [`SequenceRule`], of every sequence the rule allows, one
-/// after another.
+/// a layout with a [`mrr_catalog::SequenceRule`], of every sequence the
+/// rule allows, one after another.
 ///
 /// A rule's sequences come in the lexical order of (joint 1, what joins it
 /// to the base, joint 2, what joins it to joint 1, ..., what joins the
@@ -33,72 +39,6 @@ pub struct Enumeration<'c> {
     seqs: Vec<Sequence<'c>>,
     /// First index of each sequence, then the count.
     starts: Vec<u64>,
-}
-
-/// One module sequence of a layout and its port choices.
-#[derive(Debug, Clone)]
-struct Sequence<'c> {
-    /// Its part of an id: the modules between the flanges joined by `.`;
-    /// empty for a fixed layout, whose ids need none.
-    code: String,
-    elements: Vec<&'c Element>,
-    modules: Vec<&'c Module>,
-    /// Element index of each joint.
-    joints: Vec<usize>,
-    /// Per joint: (input ports, output ports), in catalog order.
-    options: Vec<(Vec<&'c Port>, Vec<&'c Port>)>,
-    /// Key twist of each mate `k` (element k to k + 1), rad.
-    twists: Vec<f64>,
-    count: u64,
-}
-
-fn fixed_port(m: &Module, side: Side) -> Option<&Port> {
-    m.ports_on(side).next()
-}
-
-impl<'c> Sequence<'c> {
-    fn new(
-        code: String,
-        elements: Vec<&'c Element>,
-        modules: Vec<&'c Module>,
-        twists: Vec<f64>,
-        name: &str,
-    ) -> Result<Self, Error> {
-        let joints: Vec<usize> = (0..modules.len())
-            .filter(|&i| modules[i].role == Role::Joint)
-            .collect();
-        let options: Vec<_> = joints
-            .iter()
-            .map(|&i| {
-                (
-                    side_options(modules[i], Side::Input),
-                    side_options(modules[i], Side::Output),
-                )
-            })
-            .collect();
-        let count = options
-            .iter()
-            .try_fold(1u64, |acc, (i, o)| {
-                acc.checked_mul((i.len() * o.len()) as u64)
-            })
-            .ok_or_else(|| too_many(name))?;
-        Ok(Sequence {
-            code,
-            elements,
-            modules,
-            joints,
-            options,
-            twists,
-            count,
-        })
-    }
-}
-
-fn too_many(layout: &str) -> Error {
-    Error::BadId {
-        id: layout.to_owned(),
-        reason: "more port assemblies than fit in 64 bits".into(),
-    }
 }
 
 impl<'c> Enumeration<'c> {
@@ -482,16 +422,6 @@ impl<'c> Enumeration<'c> {
     }
 }
 
-/// The ports a module offers on `side`: every one of a joint's, the one
-/// fixed port of a tube or flange.
-fn side_options(m: &Module, side: Side) -> Vec<&Port> {
-    if m.role == Role::Joint {
-        m.ports_on(side).collect()
-    } else {
-        fixed_port(m, side).into_iter().collect()
-    }
-}
-
 fn find_layout<'c>(catalog: &'c Catalog, layout: &str) -> Result<&'c Layout, Error> {
     catalog
         .layouts
@@ -501,317 +431,6 @@ fn find_layout<'c>(catalog: &'c Catalog, layout: &str) -> Result<&'c Layout, Err
         })
 }
 
-/// The one sequence of a fixed layout, with `twists` (from an id) in place
-/// of its own where given.
-fn fixed_sequence<'c>(
-    layout: &'c Layout,
-    modules: Vec<&'c Module>,
-    twists: Option<&[f64]>,
-) -> Result<Sequence<'c>, Error> {
-    let elements: Vec<&Element> = layout.elements.iter().collect();
-    let twists = given_twists(&layout.name, &elements, twists)?;
-    let diags = mate_mismatches(&elements, &modules, &twists.0, twists.1);
-    if !diags.is_empty() {
-        return Err(Error::Invalid { diagnostics: diags });
-    }
-    Sequence::new(
-        String::new(),
-        layout.elements.iter().collect(),
-        modules,
-        twists.0,
-        &layout.name,
-    )
-}
-
-/// The twists of a sequence: `given` (one per mate) or its elements' own;
-/// and whether they were given.
-fn given_twists(
-    name: &str,
-    elements: &[&Element],
-    given: Option<&[f64]>,
-) -> Result<(Vec<f64>, bool), Error> {
-    let mates = elements.len().saturating_sub(1);
-    match given {
-        Some(t) if t.len() == mates => Ok((t.to_vec(), true)),
-        Some(t) => Err(Error::BadId {
-            id: name.to_owned(),
-            reason: format!("{} twists given, the layout has {mates} mates", t.len()),
-        }),
-        None => Ok((elements.iter().skip(1).map(|e| e.twist).collect(), false)),
-    }
-}
-
-/// Whether every port `a` offers on its output fits every port `b` offers
-/// on its input at twist 0: the same interface and a pair of keyways.
-fn mate_fits(a: &Module, b: &Module) -> bool {
-    side_options(a, Side::Output).iter().all(|pp| {
-        side_options(b, Side::Input)
-            .iter()
-            .all(|cp| pp.interface == cp.interface && twist_allowed(pp, cp, 0.0))
-    })
-}
-
 /// The input and the output port of each element of a sequence (`None`
 /// for a flange's missing side).
 type Ports<'c> = (Vec<Option<&'c Port>>, Vec<Option<&'c Port>>);
-
-/// A module of a sequence and the element that names it.
-type Part<'c> = (&'c Module, &'c Element);
-
-/// Every sequence `rule` allows (only the one named `only`, when given),
-/// in the order [`Enumeration`] states; a rule that allows none, or more
-/// than [`MAX_SEQUENCES`], is an error.
-fn rule_sequences<'c>(
-    catalog: &'c Catalog,
-    layout: &'c Layout,
-    rule: &'c SequenceRule,
-    only: Option<&str>,
-    twists: Option<&[f64]>,
-) -> Result<Vec<Sequence<'c>>, Error> {
-    let module = |e: &'c Element| -> Result<Part<'c>, Error> {
-        catalog
-            .module(&e.module)
-            .map(|m| (m, e))
-            .ok_or_else(|| Error::Invalid {
-                diagnostics: vec![Diagnostic {
-                    source: Some(e.source.clone()),
-                    problem: Problem::UnknownModule {
-                        instance: e.module.clone(),
-                        module: e.module.clone(),
-                    },
-                }],
-            })
-    };
-    let base = module(&rule.base)?;
-    let tool = module(&rule.tool)?;
-    let joints = rule
-        .joints
-        .iter()
-        .map(module)
-        .collect::<Result<Vec<_>, _>>()?;
-    let tubes = rule
-        .tubes
-        .iter()
-        .map(module)
-        .collect::<Result<Vec<_>, _>>()?;
-    // What may join `a` to `b`: nothing (a direct mate), then each tube.
-    let links = |a: &Module, b: &Module| -> Vec<Option<Part<'c>>> {
-        let direct = mate_fits(a, b).then_some(None);
-        direct
-            .into_iter()
-            .chain(
-                tubes
-                    .iter()
-                    .filter(|(t, _)| mate_fits(a, t) && mate_fits(t, b))
-                    .map(|&t| Some(t)),
-            )
-            .collect()
-    };
-    // Depth-first, in the stated order; `path` holds (module, element).
-    let mut found: Vec<Vec<Part<'c>>> = Vec::new();
-    let mut too_many_seqs = false;
-    fn walk<'c>(
-        path: &mut Vec<Part<'c>>,
-        left: usize,
-        ctx: &Walk<'_, 'c>,
-        found: &mut Vec<Vec<Part<'c>>>,
-        overflow: &mut bool,
-    ) {
-        if *overflow {
-            return;
-        }
-        let last = path.last().expect("the base is first").0;
-        let next: &[Part<'c>] = if left == 0 {
-            std::slice::from_ref(ctx.tool)
-        } else {
-            ctx.joints
-        };
-        for &(m, e) in next {
-            for link in (ctx.links)(last, m) {
-                let mark = path.len();
-                path.extend(link);
-                path.push((m, e));
-                if left == 0 {
-                    if found.len() == MAX_SEQUENCES {
-                        *overflow = true;
-                        return;
-                    }
-                    found.push(path.clone());
-                } else {
-                    walk(path, left - 1, ctx, found, overflow);
-                }
-                path.truncate(mark);
-            }
-        }
-    }
-    struct Walk<'a, 'c> {
-        joints: &'a [Part<'c>],
-        tool: &'a Part<'c>,
-        links: &'a dyn Fn(&Module, &Module) -> Vec<Option<Part<'c>>>,
-    }
-    let ctx = Walk {
-        joints: &joints,
-        tool: &tool,
-        links: &links,
-    };
-    walk(
-        &mut vec![base],
-        rule.count,
-        &ctx,
-        &mut found,
-        &mut too_many_seqs,
-    );
-    if too_many_seqs {
-        return Err(Error::BadId {
-            id: layout.name.clone(),
-            reason: format!(
-                "its rule allows more than {MAX_SEQUENCES} module sequences; choose fewer joints or fewer modules"
-            ),
-        });
-    }
-    let code_of = |path: &[(&Module, &Element)]| -> String {
-        let names: Vec<&str> = path[1..path.len() - 1]
-            .iter()
-            .map(|(m, _)| m.name.as_str())
-            .collect();
-        names.join(".")
-    };
-    if let Some(code) = only {
-        found.retain(|p| code_of(p) == code);
-        if found.is_empty() {
-            return Err(Error::BadId {
-                id: format!("{}/{code}", layout.name),
-                reason: format!(
-                    "`{code}` is not a module sequence of layout `{}`: {} joints from {}, joined directly or by {}, between `{}` and `{}`",
-                    layout.name,
-                    rule.count,
-                    names(&rule.joints),
-                    if rule.tubes.is_empty() {
-                        "no tube".to_owned()
-                    } else {
-                        names(&rule.tubes)
-                    },
-                    rule.base.module,
-                    rule.tool.module
-                ),
-            });
-        }
-    }
-    if found.is_empty() {
-        return Err(Error::Invalid {
-            diagnostics: vec![Diagnostic {
-                source: Some(rule.source.clone()),
-                problem: Problem::LayoutMismatch {
-                    element: 0,
-                    message: format!(
-                        "no sequence of {} joints from {} fits between `{}` and `{}`: no interface chain joins them with the tubes listed",
-                        rule.count,
-                        names(&rule.joints),
-                        rule.base.module,
-                        rule.tool.module
-                    ),
-                },
-            }],
-        });
-    }
-    found
-        .into_iter()
-        .map(|path| {
-            let elements: Vec<&'c Element> = path.iter().map(|(_, e)| *e).collect();
-            let modules = path.iter().map(|(m, _)| *m).collect();
-            let (twists, given) = given_twists(&layout.name, &elements, twists)?;
-            if given {
-                let modules: Vec<&Module> = path.iter().map(|(m, _)| *m).collect();
-                let diags = mate_mismatches(&elements, &modules, &twists, true);
-                if !diags.is_empty() {
-                    return Err(Error::Invalid { diagnostics: diags });
-                }
-            }
-            Sequence::new(code_of(&path), elements, modules, twists, &layout.name)
-        })
-        .collect()
-}
-
-fn names(list: &[Element]) -> String {
-    let v: Vec<String> = list.iter().map(|e| format!("`{}`", e.module)).collect();
-    v.join(", ")
-}
-
-/// A layout's modules, every unknown one and an empty layout reported.
-fn layout_modules<'c>(catalog: &'c Catalog, layout: &'c Layout) -> Result<Vec<&'c Module>, Error> {
-    let mut diags = Vec::new();
-    let mut modules = Vec::with_capacity(layout.elements.len());
-    for e in &layout.elements {
-        match catalog.module(&e.module) {
-            Some(m) => modules.push(m),
-            None => diags.push(Diagnostic {
-                source: Some(e.source.clone()),
-                problem: Problem::UnknownModule {
-                    instance: e.module.clone(),
-                    module: e.module.clone(),
-                },
-            }),
-        }
-    }
-    if layout.elements.is_empty() {
-        diags.push(Diagnostic {
-            source: Some(layout.source.clone()),
-            problem: Problem::Empty,
-        });
-    }
-    if diags.is_empty() {
-        Ok(modules)
-    } else {
-        Err(Error::Invalid { diagnostics: diags })
-    }
-}
-
-/// Every port choice of every mate that does not fit: interfaces that
-/// differ, or a twist no pair of keyways allows. A twist `given` by the
-/// caller (an id's `@` list) is blamed on the id, not on the layout's file;
-/// each problem is reported once, however many port pairs share it.
-fn mate_mismatches(
-    elements: &[&Element],
-    modules: &[&Module],
-    twists: &[f64],
-    given: bool,
-) -> Vec<Diagnostic> {
-    let mut diags: Vec<Diagnostic> = Vec::new();
-    for k in 0..modules.len() - 1 {
-        let (a, b) = (modules[k], modules[k + 1]);
-        for pp in side_options(a, Side::Output) {
-            for cp in side_options(b, Side::Input) {
-                let message = if pp.interface != cp.interface {
-                    format!(
-                        "`{}` port `{}` ({}) does not fit `{}` port `{}` ({}); every port choice of a layout must fit",
-                        a.name, pp.name, pp.interface, b.name, cp.name, cp.interface
-                    )
-                } else if !twist_allowed(pp, cp, twists[k]) {
-                    let whose = if given {
-                        format!("the id's twist {} ({} deg)", k + 1, twists[k].to_degrees())
-                    } else {
-                        format!("key twist {} deg", twists[k].to_degrees())
-                    };
-                    format!(
-                        "{whose} between `{}` and `{}` matches no pair of keyways",
-                        a.name, b.name
-                    )
-                } else {
-                    continue;
-                };
-                let d = Diagnostic {
-                    source: (!given || pp.interface != cp.interface)
-                        .then(|| elements[k + 1].source.clone()),
-                    problem: Problem::LayoutMismatch {
-                        element: k + 1,
-                        message,
-                    },
-                };
-                if !diags.contains(&d) {
-                    diags.push(d);
-                }
-            }
-        }
-    }
-    diags
-}
