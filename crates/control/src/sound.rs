@@ -23,30 +23,46 @@
 //!    but gravity): every body it involves turns rigidly with it; those
 //!    angles are left out. The tests check the representation against the
 //!    rigid-body dynamics of `mrr-dynamics` at random points.
-//! 3. **Over a box, Taylor's theorem with a global second-derivative bound
-//!    encloses the term**: `|T(c + h) - T(c) - grad T(c) . h| <= 1/2
-//!    sum_km S_km |h_k| |h_m|`, with `S_km = sum |coefficient| f_k f_m` over
-//!    the coefficients, `f` their frequencies (0, 1, 2). The error is
-//!    quadratic in the box width, and no interval wraps.
-//! 4. **Over the velocity box**, `|qd^T H qd| <= max(U, -L)` with `U =
-//!    sum_j max(H_jj, 0) v_j^2 + 2 sum_{j<k} |H_jk| v_j v_k` and `L` its
-//!    mirror, for `H` entries anywhere in their enclosures; the acceleration
-//!    part is linear, so its maximum is `sum_{j != i} |M_ij| a_j`.
+//! 3. **Over a box, a second-order Taylor model encloses the term.** The
+//!    coefficients are contracted one angle at a time, each basis function
+//!    written about the box's centre as `a + b h + q h^2 + e` with `|e|`
+//!    bounded from the Taylor remainders of cos and sin (`local_basis`).
+//!    The value, gradient and every second-order coefficient at the centre
+//!    are carried exactly; the third-order products and the `e`s go into a
+//!    remainder bounded in absolute value; the quadratic model's range is
+//!    bounded per angle (a parabola) plus its mixed terms. The error is
+//!    cubic in the box width, and no interval wraps. The result is
+//!    intersected with Taylor's theorem with a global second-derivative
+//!    bound, `|T(c + h) - T(c) - grad T(c) . h| <= 1/2 sum_km S_km |h_k|
+//!    |h_m|`, `S_km = sum |coefficient| f_k f_m`, `f` the frequencies.
+//!    An angle a term does not depend on (every coefficient with a nonzero
+//!    frequency in it is round-off) is left out, those coefficients counted
+//!    in the round-off allowance (a basis product is at most 1).
+//! 4. **Over the velocity box**, with `qd_j = s_j u_j v_j`, `s_j = +-1`,
+//!    `u_j in [0, 1]`, `qd^T H qd` is at most the sum of the positive parts
+//!    of its coefficients `H_jj v_j^2` and `2 s_j s_k H_jk v_j v_k`; the
+//!    largest such sum over the sign patterns `s` bounds the maximum, for
+//!    `H` entries anywhere in their enclosures, and its mirror the minimum.
+//!    The acceleration part is linear, so its maximum is `sum_{j != i}
+//!    |M_ij| a_j`.
 //! 5. **The payload** is a point mass at the tool centre point. Every term
 //!    is affine in its mass, and the coupling for fixed `q` is a maximum of
 //!    convex functions of it, so the extremes over the payload range are at
 //!    its two ends, each searched on its own.
 //!
 //! A branch and bound keeps the boxes in a max-heap by their upper bound
-//! and splits the highest along its relatively widest angle, until that
-//! bound is within the tolerance of the largest value found at a box's
-//! centre, or the box budget is spent. Either way the result is the highest
-//! upper bound left, so the budget trades tightness, never soundness.
+//! and splits the highest along the angle with the largest share of its
+//! enclosure's width (the terms' first- and second-order parts, weighted as
+//! they enter the bound), until that bound is within the tolerance of the
+//! largest value found at a box's centre, or the box budget is spent.
+//! Either way the result is the highest upper bound left, so the budget
+//! trades tightness, never soundness.
 //! Round-off is covered by widening every enclosure by 1e-10 of the term's
 //! coefficient sum plus 1e-12 (the sampled values carry relative errors of
 //! about 1e-15 and the transform sums at most 5^6 of them; a term that is
 //! zero, the gravity torque about a vertical axis, is round-off in any
-//! library).
+//! library); the Taylor model's enclosure by ten times that, plus 1e-10 of
+//! its own sums.
 
 use mrr_kinematics::Model;
 use nalgebra::{Matrix3, Vector3};
@@ -224,8 +240,9 @@ impl Frames {
     }
 
     /// The terms quantity `q` of joint `i` is made of: `M_ii`; `g_i`; or
-    /// `M_ij` for every `j` followed by the Coriolis form `H_jk = Gamma_ijk`
-    /// (row-major, `n x n`).
+    /// `M_ij` for every `j` (0 in place of `M_ii`, which the coupling
+    /// leaves out) followed by the Coriolis form `H_jk = Gamma_ijk`, packed
+    /// upper triangle ([`tri`]).
     fn terms(&self, i: usize, q: Quantity, out: &mut Vec<f64>) {
         out.clear();
         let n = self.z.len();
@@ -233,14 +250,10 @@ impl Frames {
             Quantity::InertiaMax | Quantity::InertiaMin => out.push(self.m(i, i)),
             Quantity::Gravity => out.push(self.gravity(i)),
             Quantity::Coupling => {
-                out.extend((0..n).map(|j| self.m(i, j)));
-                let base = out.len();
-                out.resize(base + n * n, 0.0);
-                for j in 0..n {
-                    for k in j..n {
-                        let v = 0.5 * (self.dm(i, j, k) + self.dm(i, k, j) - self.dm(j, k, i));
-                        out[base + j * n + k] = v;
-                        out[base + k * n + j] = v;
+                out.extend((0..n).map(|j| if j == i { 0.0 } else { self.m(i, j) }));
+                for k in 0..n {
+                    for j in 0..=k {
+                        out.push(0.5 * (self.dm(i, j, k) + self.dm(i, k, j) - self.dm(j, k, i)));
                     }
                 }
             }
@@ -250,13 +263,16 @@ impl Frames {
 
 /// A trigonometric polynomial of degree at most 2 in each of `d` angles:
 /// coefficients on the basis `1, cos x, sin x, cos 2x, sin 2x` per angle,
-/// index `sum_k b_k 5^k`.
+/// index `sum_k b_k 5^k`. The angles are `vars` of the search's box; the
+/// ones a term does not depend on are left out (their coefficients are
+/// round-off, counted in `pad`).
 struct TrigPoly {
     d: usize,
+    vars: Vec<usize>,
     c: Vec<f64>,
     /// Global bounds of the second derivatives, `d x d`.
     s2: Vec<f64>,
-    /// Round-off allowance.
+    /// Round-off allowance, plus the coefficients left out.
     pad: f64,
 }
 
@@ -268,6 +284,104 @@ fn basis(x: f64) -> ([f64; 5], [f64; 5]) {
 }
 
 const FREQ: [f64; 5] = [0.0, 1.0, 1.0, 2.0, 2.0];
+
+/// One basis function of one angle near a centre `c`: `phi(c + h) = a +
+/// b h + q h^2 + e` with `|e| <= e_max` for `|h| <= r`, and `|phi| <=
+/// size` there.
+#[derive(Clone, Copy, Default)]
+struct Local {
+    a: f64,
+    b: f64,
+    q: f64,
+    e_max: f64,
+    size: f64,
+}
+
+/// The basis of one angle about `c` with half-width `r`.
+///
+/// With `u = f h`, `cos(f c + u) = cos(f c) (1 - u^2 / 2 + C(u)) - sin(f
+/// c) (u + S(u))` and `sin(f c + u) = sin(f c) (1 - u^2 / 2 + C(u)) +
+/// cos(f c) (u + S(u))`, where `C(u) = cos u - 1 + u^2 / 2` lies in `[0,
+/// min(u^4 / 24, u^2 / 2)]` and `|S(u)| = |sin u - u|` is at most
+/// `min(|u|^3 / 6, |u| + 1)`; both bounds grow with `|u|`, so `u = f r`
+/// gives the largest.
+fn local_basis(c: f64, r: f64) -> [Local; 5] {
+    let mut out = [Local {
+        a: 1.0,
+        size: 1.0,
+        ..Local::default()
+    }; 5];
+    for (f, cos_at, sin_at) in [(1.0, 1, 2), (2.0, 3, 4)] {
+        let (s, co) = (f * c).sin_cos();
+        let u = f * r;
+        let big_c = (u.powi(4) / 24.0).min(0.5 * u * u);
+        let big_s = (u.powi(3) / 6.0).min(u + 1.0);
+        let ff = f * f;
+        let cos_e = co.abs() * big_c + s.abs() * big_s;
+        let sin_e = s.abs() * big_c + co.abs() * big_s;
+        let size = |l: &Local| (l.a.abs() + l.b.abs() * r + l.q.abs() * r * r + l.e_max).min(1.0);
+        let mut lc = Local {
+            a: co,
+            b: -f * s,
+            q: -0.5 * ff * co,
+            e_max: cos_e,
+            size: 1.0,
+        };
+        lc.size = size(&lc);
+        let mut ls = Local {
+            a: s,
+            b: f * co,
+            q: -0.5 * ff * s,
+            e_max: sin_e,
+            size: 1.0,
+        };
+        ls.size = size(&ls);
+        out[cos_at] = lc;
+        out[sin_at] = ls;
+    }
+    out
+}
+
+/// Index of `h_m h_p`, `m <= p`, among the quadratic terms.
+fn tri(m: usize, p: usize) -> usize {
+    p * (p + 1) / 2 + m
+}
+
+/// Scratch space of [`TrigPoly::enclose`]: two layers of second-order
+/// Taylor models.
+pub(crate) struct Workspace {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    bases: Vec<[Local; 5]>,
+    rad: Vec<f64>,
+}
+
+/// Floats in one Taylor model: value, gradient, quadratic terms,
+/// remainder.
+const fn stride(d: usize) -> usize {
+    2 + d + d * (d + 1) / 2
+}
+
+impl Workspace {
+    pub fn new() -> Workspace {
+        let d = MAX_ANGLES;
+        let len = 5usize.pow(d as u32 - 1) * stride(d);
+        Workspace {
+            a: vec![0.0; len],
+            b: vec![0.0; len],
+            bases: vec![[Local::default(); 5]; d],
+            rad: vec![0.0; d],
+        }
+    }
+}
+
+/// An enclosure of a term over a box: `lo <= T <= hi` anywhere in it,
+/// `mid` its value at the centre.
+pub(crate) struct Enclosure {
+    pub lo: f64,
+    pub hi: f64,
+    pub mid: f64,
+}
 
 impl TrigPoly {
     /// From the values on the grid `2 pi j / 5` in every angle (index `sum_k
@@ -290,35 +404,76 @@ impl TrigPoly {
                 }
             }
         }
+        let total: f64 = v.iter().map(|c| c.abs()).sum();
+        // An angle the term does not depend on: every coefficient with a
+        // nonzero frequency in it is round-off. Leave those coefficients
+        // out and count them in the pad (a basis product is at most 1).
+        let negligible = 1e-13 * total;
+        let mut dropped = 0.0;
+        let mut keep: Vec<usize> = Vec::with_capacity(d);
+        let mut digits: Vec<usize> = (0..d).collect();
+        let mut c = v;
+        let mut dd = d;
+        let mut axis = 0;
+        while axis < dd {
+            let stride = 5usize.pow(axis as u32);
+            let outside: f64 = c
+                .iter()
+                .enumerate()
+                .filter(|(idx, _)| !(idx / stride).is_multiple_of(5))
+                .map(|(_, x)| x.abs())
+                .sum();
+            if outside <= negligible {
+                dropped += outside;
+                c = c
+                    .iter()
+                    .enumerate()
+                    .filter(|(idx, _)| (idx / stride).is_multiple_of(5))
+                    .map(|(_, &x)| x)
+                    .collect();
+                digits.remove(axis);
+                dd -= 1;
+            } else {
+                keep.push(digits[axis]);
+                axis += 1;
+            }
+        }
+        let d = dd;
         let mut s2 = vec![0.0; d * d];
-        let mut total = 0.0;
-        for (idx, &c) in v.iter().enumerate() {
-            total += c.abs();
+        for (idx, &x) in c.iter().enumerate() {
             let f: Vec<f64> = (0..d)
                 .map(|k| FREQ[(idx / 5usize.pow(k as u32)) % 5])
                 .collect();
             for k in 0..d {
                 for m in 0..d {
-                    s2[k * d + m] += c.abs() * f[k] * f[m];
+                    s2[k * d + m] += x.abs() * f[k] * f[m];
                 }
             }
         }
         TrigPoly {
             d,
-            c: v,
+            vars: keep,
+            c,
             s2,
-            pad: 1e-10 * total + 1e-12,
+            pad: 1e-10 * total + 1e-12 + dropped * (1.0 + 1e-12),
         }
     }
 
-    /// Value and gradient at `x`, contracting one angle at a time (the
-    /// first angle is the fastest index).
+    /// Coefficients a box evaluation passes over.
+    fn len(&self) -> usize {
+        self.c.len()
+    }
+
+    /// Value and gradient (over this term's own angles) at the point `x`
+    /// of the search's box, contracting one angle at a time (the first
+    /// angle is the fastest index).
+    #[cfg(test)]
     fn eval(&self, x: &[f64], grad: &mut [f64]) -> f64 {
         // tensors[0]: contracted with the basis so far; tensors[1 + k]: with
         // the derivative's basis on angle k.
         let mut tensors: Vec<Vec<f64>> = vec![self.c.clone()];
-        for (axis, &xa) in x.iter().enumerate().take(self.d) {
-            let (b, db) = basis(xa);
+        for (axis, &var) in self.vars.iter().enumerate() {
+            let (b, db) = basis(x[var]);
             let len = tensors[0].len() / 5;
             let contract = |t: &[f64], w: &[f64; 5]| -> Vec<f64> {
                 (0..len)
@@ -339,36 +494,200 @@ impl TrigPoly {
         tensors[0].first().copied().unwrap_or(0.0)
     }
 
-    /// An enclosure `[lo, hi]` over the box with centre `x` and half-widths `r`.
-    fn enclose(&self, x: &[f64], r: &[f64], grad: &mut [f64]) -> (f64, f64, f64) {
-        let value = self.eval(x, grad);
-        let mut spread = self.pad;
-        for k in 0..self.d {
-            spread += grad[k].abs() * r[k];
-            for m in 0..self.d {
-                spread += 0.5 * self.s2[k * self.d + m] * r[k] * r[m];
+    /// An enclosure over the box with centre `x` and half-widths `r` (the
+    /// search's angles); `share[var]` gains each angle's part of the width,
+    /// times `weight`.
+    ///
+    /// A second-order Taylor model is carried through the contraction, one
+    /// angle at a time: each basis function is `a + b h + q h^2 + e`
+    /// ([`local_basis`]), the value, gradient and quadratic terms at the
+    /// centre are kept exactly, and every third-order product and every
+    /// `e` goes into a remainder bounded in absolute value. The quadratic
+    /// model's range over the box is bounded per angle (a parabola) plus
+    /// the mixed terms in absolute value. The result is intersected with
+    /// the global Taylor bound (`s2`): both are proofs.
+    fn enclose(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        ws: &mut Workspace,
+        weight: f64,
+        share: &mut [f64],
+    ) -> Enclosure {
+        let d = self.d;
+        if d == 0 {
+            let v = self.c[0];
+            return Enclosure {
+                lo: v - self.pad,
+                hi: v + self.pad,
+                mid: v,
+            };
+        }
+        let st = stride(d);
+        let rem = st - 1;
+        for (k, &var) in self.vars.iter().enumerate() {
+            ws.bases[k] = local_basis(x[var], r[var]);
+            ws.rad[k] = r[var];
+        }
+        let rad = &ws.rad[..d];
+        // Angle 0, from the coefficients.
+        {
+            let l = &ws.bases[0];
+            let count = self.c.len() / 5;
+            for g in 0..count {
+                let rec = &mut ws.a[g * st..(g + 1) * st];
+                let (mut v, mut g0, mut h00, mut e) = (0.0, 0.0, 0.0, 0.0);
+                for (j, &cj) in self.c[5 * g..5 * g + 5].iter().enumerate() {
+                    v += cj * l[j].a;
+                    g0 += cj * l[j].b;
+                    h00 += cj * l[j].q;
+                    e += cj.abs() * l[j].e_max;
+                }
+                rec[0] = v;
+                rec[1] = g0;
+                rec[1 + d + tri(0, 0)] = h00;
+                rec[rem] = e;
             }
         }
-        (value - spread, value + spread, value)
+        let mut count = self.c.len() / 5;
+        let (mut src, mut dst) = (&mut ws.a, &mut ws.b);
+        for k in 1..d {
+            let l = &ws.bases[k];
+            let rk = rad[k];
+            let nq = k * (k + 1) / 2;
+            count /= 5;
+            for g in 0..count {
+                let out = &mut dst[g * st..(g + 1) * st];
+                out.iter_mut().for_each(|o| *o = 0.0);
+                for (j, lj) in l.iter().enumerate() {
+                    let rec = &src[(5 * g + j) * st..(5 * g + j + 1) * st];
+                    let v = rec[0];
+                    let grad = &rec[1..1 + k];
+                    let quad = &rec[1 + d..1 + d + nq];
+                    out[0] += v * lj.a;
+                    let mut lbox = 0.0;
+                    for m in 0..k {
+                        out[1 + m] += grad[m] * lj.a;
+                        out[1 + d + tri(m, k)] += grad[m] * lj.b;
+                        lbox += grad[m].abs() * rad[m];
+                    }
+                    out[1 + k] += v * lj.b;
+                    out[1 + d + tri(k, k)] += v * lj.q;
+                    let mut qbox = 0.0;
+                    for p in 0..k {
+                        for m in 0..=p {
+                            let h = quad[tri(m, p)];
+                            out[1 + d + tri(m, p)] += h * lj.a;
+                            qbox += h.abs() * rad[m] * rad[p];
+                        }
+                    }
+                    let qr2 = lj.q.abs() * rk * rk;
+                    out[rem] += lbox * qr2
+                        + qbox * (lj.b.abs() * rk + qr2)
+                        + (v.abs() + lbox + qbox) * lj.e_max
+                        + rec[rem] * lj.size;
+                }
+            }
+            std::mem::swap(&mut src, &mut dst);
+        }
+        let rec = &src[..st];
+        let v = rec[0];
+        let (mut up, mut down) = (0.0, 0.0);
+        let mut taylor = self.pad;
+        for m in 0..d {
+            let g = rec[1 + m];
+            let h = rec[1 + d + tri(m, m)];
+            let rm = rad[m];
+            // max and min of g t + h t^2 over |t| <= rm.
+            let corner_up = g.abs() * rm + h * rm * rm;
+            let corner_down = -g.abs() * rm + h * rm * rm;
+            up += if h < 0.0 && g.abs() < -2.0 * h * rm {
+                g * g / (-4.0 * h)
+            } else {
+                corner_up
+            };
+            down += if h > 0.0 && g.abs() < 2.0 * h * rm {
+                -g * g / (4.0 * h)
+            } else {
+                corner_down
+            };
+            let mut part = g.abs() * rm + h.abs() * rm * rm;
+            taylor += g.abs() * rm;
+            for p in 0..d {
+                taylor += 0.5 * self.s2[m * d + p] * rm * rad[p];
+                if p > m {
+                    let mixed = rec[1 + d + tri(m, p)].abs() * rm * rad[p];
+                    up += mixed;
+                    down -= mixed;
+                    part += 0.5 * mixed;
+                } else if p < m {
+                    part += 0.5 * rec[1 + d + tri(p, m)].abs() * rm * rad[p];
+                }
+            }
+            share[self.vars[m]] += weight * part;
+        }
+        // Round-off: the model's sums are relative errors of at most about
+        // 1e-12 (5^6 terms); the pad covers the centre's sums.
+        let pad = 10.0 * self.pad + (up.abs() + down.abs()) * 1e-10;
+        let spread = rec[rem] * (1.0 + 1e-10) + pad;
+        Enclosure {
+            lo: (v + down - spread).max(v - taylor),
+            hi: (v + up + spread).min(v + taylor),
+            mid: v,
+        }
     }
 }
 
 /// A proven upper bound of `max |qd^T H qd|` over `|qd_j| <= v_j`, for `H`
-/// entries anywhere in `[lo, hi]`.
+/// entries anywhere in `[lo, hi]` (packed upper triangle, [`tri`]).
+///
+/// With `qd_j = s_j u_j v_j`, `s_j = +-1`, `u_j in [0, 1]`: `qd^T H qd =
+/// sum_j H_jj v_j^2 u_j^2 + 2 sum_{j<k} s_j s_k H_jk v_j v_k u_j u_k`, at
+/// most the sum of the positive parts of its coefficients; so the maximum
+/// over the box is at most the largest of these sums over the sign
+/// patterns `s` (`s` and `-s` give the same), and the minimum mirrors it.
+/// Above 7 joints every pair takes its worst sign.
 fn form_bound(lo: &[f64], hi: &[f64], v: &[f64]) -> f64 {
     let n = v.len();
-    let (mut up, mut down) = (0.0, 0.0);
+    let (mut diag_up, mut diag_down) = (0.0, 0.0);
     for j in 0..n {
-        up += hi[j * n + j].max(0.0) * v[j] * v[j];
-        down += lo[j * n + j].min(0.0) * v[j] * v[j];
-        for k in j + 1..n {
-            let t = 2.0 * lo[j * n + k].abs().max(hi[j * n + k].abs()) * v[j] * v[k];
-            up += t;
-            down -= t;
+        diag_up += hi[tri(j, j)].max(0.0) * v[j] * v[j];
+        diag_down += (-lo[tri(j, j)]).max(0.0) * v[j] * v[j];
+    }
+    let patterns = if n <= 7 { 1usize << (n.max(1) - 1) } else { 0 };
+    let pair = |j: usize, k: usize, same: bool, up: bool| -> f64 {
+        let (l, h) = (lo[tri(j, k)], hi[tri(j, k)]);
+        let c = match (same, up) {
+            (true, true) | (false, false) => h.max(0.0),
+            _ => (-l).max(0.0),
+        };
+        2.0 * c * v[j] * v[k]
+    };
+    let mut best = 0.0f64;
+    if patterns == 0 {
+        let (mut up, mut down) = (diag_up, diag_down);
+        for k in 0..n {
+            for j in 0..k {
+                let t = 2.0 * lo[tri(j, k)].abs().max(hi[tri(j, k)].abs()) * v[j] * v[k];
+                up += t;
+                down += t;
+            }
         }
+        best = up.max(down);
+    }
+    for s in 0..patterns {
+        let (mut up, mut down) = (diag_up, diag_down);
+        for k in 0..n {
+            for j in 0..k {
+                let same = ((s >> j) & 1) == ((s >> k) & 1);
+                up += pair(j, k, same, true);
+                down += pair(j, k, same, false);
+            }
+        }
+        best = best.max(up).max(down);
     }
     // Relative round-off of the sums.
-    up.max(-down) * (1.0 + 1e-12)
+    best * (1.0 + 1e-12)
 }
 
 /// `|qd^T H qd|` at the best of the points with every `qd_j` in `{-v_j, 0,
@@ -465,6 +784,7 @@ pub(crate) struct Search<'a> {
 
 struct Node {
     upper: f64,
+    split: usize,
     lo: Vec<f64>,
     hi: Vec<f64>,
 }
@@ -551,22 +871,48 @@ impl Chain {
         let d = angles.len();
         let polys = self.polys(i, quantity, &angles, payload);
         // The work budget: a box costs a pass over every coefficient.
-        let per_box = polys.len() * 5usize.pow(d as u32);
-        let boxes = (s.work / per_box).max(16);
-        let mut grad = vec![0.0; d];
+        let per_box: usize = polys.iter().map(TrigPoly::len).sum();
+        let boxes = (s.work / per_box.max(1)).max(16);
+        // Each term's weight in the bound: 1, or the acceleration and
+        // velocity bounds it is multiplied by in the coupling.
+        let weights: Vec<f64> = match quantity {
+            Quantity::Coupling => (0..n)
+                .map(|j| if j == i { 0.0 } else { s.acceleration[j] })
+                .chain((0..n).flat_map(|k| {
+                    (0..=k).map(move |j| {
+                        let twice = if j == k { 1.0 } else { 2.0 };
+                        twice * s.velocity[j] * s.velocity[k]
+                    })
+                }))
+                .collect(),
+            _ => vec![1.0],
+        };
+        let mut ws = Workspace::new();
         let (mut lo_t, mut hi_t, mut mid_t) = (
             vec![0.0; polys.len()],
             vec![0.0; polys.len()],
             vec![0.0; polys.len()],
         );
+        let mut full = vec![0.0; n * n];
         let mut qd = vec![0.0; n];
-        let mut evaluate = |lo: &[f64], hi: &[f64]| -> (f64, f64) {
-            let c: Vec<f64> = lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect();
-            let r: Vec<f64> = lo.iter().zip(hi).map(|(a, b)| 0.5 * (b - a)).collect();
-            for (t, p) in polys.iter().enumerate() {
-                (lo_t[t], hi_t[t], mid_t[t]) = p.enclose(&c, &r, &mut grad);
+        let (mut c, mut r, mut share) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
+        // The upper bound and the centre's value over a box, and the angle
+        // to split it along: the one with the largest share of the width.
+        let mut evaluate = |lo: &[f64], hi: &[f64]| -> (f64, f64, usize) {
+            for k in 0..d {
+                c[k] = 0.5 * (lo[k] + hi[k]);
+                r[k] = 0.5 * (hi[k] - lo[k]);
             }
-            match quantity {
+            share.iter_mut().for_each(|x| *x = 0.0);
+            for (t, p) in polys.iter().enumerate() {
+                let e = p.enclose(&c, &r, &mut ws, weights[t], &mut share);
+                (lo_t[t], hi_t[t], mid_t[t]) = (e.lo, e.hi, e.mid);
+            }
+            let split = (0..d)
+                .filter(|&k| r[k] > 0.0)
+                .max_by(|&a, &b| share[a].total_cmp(&share[b]))
+                .unwrap_or(0);
+            let (upper, found) = match quantity {
                 Quantity::InertiaMax => (hi_t[0], mid_t[0]),
                 Quantity::InertiaMin => (-lo_t[0], -mid_t[0]),
                 Quantity::Gravity => (lo_t[0].abs().max(hi_t[0].abs()), mid_t[0].abs()),
@@ -577,17 +923,24 @@ impl Chain {
                         found += mid_t[j].abs() * s.acceleration[j];
                     }
                     upper = upper * (1.0 + 1e-12) + form_bound(&lo_t[n..], &hi_t[n..], s.velocity);
-                    (upper, found + form_found(&mid_t[n..], s.velocity, &mut qd))
+                    for k in 0..n {
+                        for j in 0..=k {
+                            full[j * n + k] = mid_t[n + tri(j, k)];
+                            full[k * n + j] = mid_t[n + tri(j, k)];
+                        }
+                    }
+                    (upper, found + form_found(&full, s.velocity, &mut qd))
                 }
-            }
+            };
+            (upper, found, split)
         };
         let lo0: Vec<f64> = angles.iter().map(|&k| s.limits[k].0).collect();
         let hi0: Vec<f64> = angles.iter().map(|&k| s.limits[k].1).collect();
-        let initial: Vec<f64> = lo0.iter().zip(&hi0).map(|(a, b)| b - a).collect();
-        let (upper, mut found) = evaluate(&lo0, &hi0);
+        let (upper, mut found, split) = evaluate(&lo0, &hi0);
         let mut heap = BinaryHeap::new();
         heap.push(Node {
             upper,
+            split,
             lo: lo0,
             hi: hi0,
         });
@@ -600,23 +953,25 @@ impl Chain {
                 break;
             }
             let Some(node) = heap.pop() else { break };
-            let widest = (0..d).filter(|&k| initial[k] > 0.0).max_by(|&a, &b| {
-                ((node.hi[a] - node.lo[a]) / initial[a])
-                    .total_cmp(&((node.hi[b] - node.lo[b]) / initial[b]))
-            });
-            let Some(k) = widest else {
+            let k = node.split;
+            if d == 0 || node.hi[k] <= node.lo[k] {
                 heap.push(node);
                 break;
-            };
+            }
             let mid = 0.5 * (node.lo[k] + node.hi[k]);
             for (a, b) in [(node.lo[k], mid), (mid, node.hi[k])] {
                 let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
                 (lo[k], hi[k]) = (a, b);
-                let (upper, value) = evaluate(&lo, &hi);
+                let (upper, value, split) = evaluate(&lo, &hi);
                 evaluations += 1;
                 found = found.max(value);
                 if upper > found {
-                    heap.push(Node { upper, lo, hi });
+                    heap.push(Node {
+                        upper,
+                        split,
+                        lo,
+                        hi,
+                    });
                 }
             }
         }
@@ -678,7 +1033,7 @@ mod tests {
                         "{id} g{i}"
                     );
                     let xc = at(&ac);
-                    for j in 0..n {
+                    for j in (0..n).filter(|&j| j != i) {
                         let mij = ci[j].eval(&xc, &mut grad);
                         assert!(
                             (mij - m[(i, j)]).abs() < 1e-9 * (1.0 + m[(i, j)].abs()),
@@ -687,7 +1042,9 @@ mod tests {
                     }
                     let form: f64 = (0..n)
                         .flat_map(|j| (0..n).map(move |k| (j, k)))
-                        .map(|(j, k)| ci[n + j * n + k].eval(&xc, &mut grad) * qd[j] * qd[k])
+                        .map(|(j, k)| {
+                            ci[n + tri(j.min(k), j.max(k))].eval(&xc, &mut grad) * qd[j] * qd[k]
+                        })
                         .sum();
                     assert!(
                         (form - c[i]).abs() < 1e-9 * (1.0 + c[i].abs()),
@@ -708,11 +1065,14 @@ mod tests {
         let a = chain.angles(1, Quantity::Gravity);
         let p = &chain.polys(1, Quantity::Gravity, &a, 13.6)[0];
         let mut grad = vec![0.0; a.len()];
+        let mut ws = Workspace::new();
         let centre = vec![0.2; a.len()];
         let mut spreads = Vec::new();
         for r in [0.2, 0.1, 0.05] {
             let half = vec![r; a.len()];
-            let (lo, hi, _) = p.enclose(&centre, &half, &mut grad);
+            let mut share = vec![0.0; a.len()];
+            let e = p.enclose(&centre, &half, &mut ws, 1.0, &mut share);
+            let (lo, hi) = (e.lo, e.hi);
             for s in 0..27 {
                 let x: Vec<f64> = (0..a.len())
                     .map(|k| 0.2 + r * (((s / 3usize.pow(k as u32)) % 3) as f64 - 1.0))
@@ -727,6 +1087,152 @@ mod tests {
         assert!(
             spreads[1] < 0.6 * spreads[0] && spreads[2] < 0.6 * spreads[1],
             "{spreads:?}"
+        );
+    }
+
+    /// One box's enclosure of every term holds the term's values at random
+    /// points inside it: the representation's own values, and the mass
+    /// matrix, gravity torques and Coriolis torque of `mrr-dynamics`
+    /// (through the velocity form's bound), on boxes from the whole joint
+    /// box down to a few degrees.
+    #[test]
+    fn one_box_encloses_the_terms_at_random_points_inside_it() {
+        let cat = mrr_catalog::embedded().unwrap();
+        let mut state = 99u64;
+        let mut rand = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (id, points) in [("puma6", 40), ("puma", 200)] {
+            let model = Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
+            let n = model.dof();
+            let limits: Vec<(f64, f64)> = model.limits().collect();
+            let chain = Chain::new(&model, Vector3::new(0.0, 0.0, -mrr_dynamics::G0));
+            let payload = 13.6;
+            let mut rigid = Rigid::new(&model, Some(&Payload::point(payload)));
+            let mut ws = Workspace::new();
+            let velocity = vec![0.8; n];
+            for i in 0..n {
+                for quantity in [Quantity::InertiaMax, Quantity::Gravity, Quantity::Coupling] {
+                    let angles = chain.angles(i, quantity);
+                    let d = angles.len();
+                    let polys = chain.polys(i, quantity, &angles, payload);
+                    for scale in [1.0, 0.4, 0.05] {
+                        // A random box of `scale` times the joint box.
+                        let (mut lo, mut hi) = (vec![0.0; d], vec![0.0; d]);
+                        for (k, &a) in angles.iter().enumerate() {
+                            let (l, h) = limits[a];
+                            let w = scale * (h - l);
+                            lo[k] = l + (h - l - w) * rand();
+                            hi[k] = lo[k] + w;
+                        }
+                        let c: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
+                        let r: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (b - a)).collect();
+                        let mut share = vec![0.0; d];
+                        let e: Vec<Enclosure> = polys
+                            .iter()
+                            .map(|p| p.enclose(&c, &r, &mut ws, 1.0, &mut share))
+                            .collect();
+                        let lo_t: Vec<f64> = e.iter().map(|e| e.lo).collect();
+                        let hi_t: Vec<f64> = e.iter().map(|e| e.hi).collect();
+                        let mut grad = vec![0.0; d];
+                        for _ in 0..points {
+                            let x: Vec<f64> =
+                                (0..d).map(|k| lo[k] + (hi[k] - lo[k]) * rand()).collect();
+                            for (t, p) in polys.iter().enumerate() {
+                                let v = p.eval(&x, &mut grad);
+                                assert!(
+                                    lo_t[t] <= v && v <= hi_t[t],
+                                    "{id} joint {i} {quantity:?} term {t} scale {scale}: {v} outside [{}, {}]",
+                                    lo_t[t],
+                                    hi_t[t]
+                                );
+                            }
+                            let mut q: Vec<f64> = (0..n).map(|_| 6.0 * rand() - 3.0).collect();
+                            for (k, &a) in angles.iter().enumerate() {
+                                q[a] = x[k];
+                            }
+                            let m = rigid.mass_matrix(&q).clone();
+                            let inside = |t: usize, v: f64| {
+                                let tol = 1e-9 * (1.0 + v.abs());
+                                lo_t[t] - tol <= v && v <= hi_t[t] + tol
+                            };
+                            match quantity {
+                                Quantity::InertiaMax => {
+                                    assert!(inside(0, m[(i, i)]), "{id} M{i}{i}")
+                                }
+                                Quantity::Gravity => {
+                                    let mut g = vec![0.0; n];
+                                    rigid.gravity_torques(&q, &mut g);
+                                    let b = lo_t[0].abs().max(hi_t[0].abs());
+                                    assert!(g[i].abs() <= b + 1e-9 * (1.0 + b), "{id} g{i}");
+                                }
+                                _ => {
+                                    for j in (0..n).filter(|&j| j != i) {
+                                        assert!(inside(j, m[(i, j)]), "{id} M{i}{j}");
+                                    }
+                                    let qd: Vec<f64> =
+                                        velocity.iter().map(|v| v * (2.0 * rand() - 1.0)).collect();
+                                    let mut cor = vec![0.0; n];
+                                    rigid.coriolis(&q, &qd, &mut cor);
+                                    let b = form_bound(&lo_t[n..], &hi_t[n..], &velocity);
+                                    assert!(
+                                        cor[i].abs() <= b + 1e-9 * (1.0 + b),
+                                        "{id} c{i}: {} > {b}",
+                                        cor[i]
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The sign-pattern bound of the velocity form is exact for a fixed
+    /// matrix whose maximum is at a vertex, and never below a brute-force
+    /// search over a grid of the box.
+    #[test]
+    fn the_form_bound_holds_and_is_exact_at_vertices() {
+        let n = 3;
+        // H = [[1, -2, 0.5], [-2, 0, 1], [0.5, 1, -1]], packed upper.
+        let full = [1.0, -2.0, 0.5, -2.0, 0.0, 1.0, 0.5, 1.0, -1.0];
+        let mut packed = vec![0.0; 6];
+        for k in 0..n {
+            for j in 0..=k {
+                packed[tri(j, k)] = full[j * n + k];
+            }
+        }
+        let v = [1.0, 0.5, 2.0];
+        let b = form_bound(&packed, &packed, &v);
+        let mut best = 0.0f64;
+        let steps = 40;
+        for a in 0..=steps {
+            for bb in 0..=steps {
+                for cc in 0..=steps {
+                    let t = [a, bb, cc].map(|s| 2.0 * s as f64 / steps as f64 - 1.0);
+                    let qd: Vec<f64> = (0..n).map(|j| t[j] * v[j]).collect();
+                    let f: f64 = (0..n)
+                        .flat_map(|j| (0..n).map(move |k| (j, k)))
+                        .map(|(j, k)| full[j * n + k] * qd[j] * qd[k])
+                        .sum();
+                    best = best.max(f.abs());
+                }
+            }
+        }
+        assert!(best <= b, "{best} > {b}");
+        // Every pair's worst sign at once would give 1 + 2 * (1 + 2 + 2) = 11
+        // for the maximum, or 4 + 11 = 15 with the negative diagonal; the
+        // sign patterns find the vertex (1, -1, -1)'s value.
+        assert!(b < 15.0 * (1.0 - 1e-9), "{b}");
+        let mut qd = vec![0.0; n];
+        let found = form_found(&full, &v, &mut qd);
+        assert!(
+            found <= b * (1.0 + 1e-12) && found > 0.8 * b,
+            "{found} vs {b}"
         );
     }
 }
