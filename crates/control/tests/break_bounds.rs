@@ -184,21 +184,34 @@ fn no_climb_passes_a_bound_on_the_thesis_assemblies() {
 #[test]
 fn no_climb_passes_a_bound_on_puma_puma6_and_the_esi_arms() {
     let cat = mrr_catalog::embedded().unwrap();
-    for id in ["puma", "puma6", "esi-config1", "esi-config2"] {
+    for id in ["puma", "esi-config1", "esi-config2"] {
         let model = Model::new(&mrr_assembly::resolve(&cat, id).unwrap()).unwrap();
         let cfg = config(&model);
         let b = joint_bounds(&model, &cat, &cfg).unwrap();
         let ratio = try_to_break(&model, &cfg, &b, 6);
         // The 3- and 4-joint arms' bounds are within a few tens of percent
-        // of what a climb reaches; 6 joints get looser within the default
-        // work (the bound is proven either way).
-        if model.dof() <= 4 {
-            assert!(
-                ratio > 0.5,
-                "{id}: the best climb reaches only {ratio} of a bound"
-            );
-        }
+        // of what a climb reaches.
+        assert!(
+            ratio > 0.5,
+            "{id}: the best climb reaches only {ratio} of a bound"
+        );
     }
+}
+
+/// `puma6`'s terms depend on five or six angles, where a loose enclosure
+/// or a missed corner would hide best: many more starts, and every bound
+/// within 2x of what the climbs reach.
+#[test]
+fn no_climb_passes_a_bound_on_puma6() {
+    let cat = mrr_catalog::embedded().unwrap();
+    let model = Model::new(&mrr_assembly::resolve(&cat, "puma6").unwrap()).unwrap();
+    let cfg = config(&model);
+    let b = joint_bounds(&model, &cat, &cfg).unwrap();
+    let ratio = try_to_break(&model, &cfg, &b, 32);
+    assert!(
+        ratio > 0.5,
+        "puma6: the best climb reaches only {ratio} of a bound"
+    );
 }
 
 /// A search that is stopped at once still proves a bound, just a looser one:
