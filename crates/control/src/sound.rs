@@ -48,15 +48,17 @@
 //! 5. **The payload** is a point mass at the tool centre point. Every term
 //!    is affine in its mass, and the coupling for fixed `q` is a maximum of
 //!    convex functions of it, so the extremes over the payload range are at
-//!    its two ends, each searched on its own.
+//!    its two ends. One search covers both: its boxes carry their end.
 //!
-//! A branch and bound keeps the boxes in a max-heap by their upper bound
-//! and splits the highest along the angle with the largest share of its
-//! enclosure's width (the terms' first- and second-order parts, weighted as
-//! they enter the bound), until that bound is within the tolerance of the
-//! largest value found at a box's centre, or the box budget is spent.
-//! Either way the result is the highest upper bound left, so the budget
-//! trades tightness, never soundness.
+//! A branch and bound keeps the boxes of both payload ends in a max-heap by
+//! their upper bound and splits the highest along the angle with the
+//! largest share of its enclosure's width (the terms' first- and
+//! second-order parts, weighted as they enter the bound), until that bound
+//! is within a quarter of the tolerance of the largest value found at a
+//! box's centre, or the box budget (the work per end) is spent; a box
+//! below the value found is dropped, so an end that does not hold the
+//! maximum costs little. Either way the result is the highest upper bound
+//! left, so the budget trades tightness, never soundness.
 //! Round-off is covered by widening every enclosure by 1e-10 of the term's
 //! coefficient sum plus 1e-12 (the sampled values carry relative errors of
 //! about 1e-15 and the transform sums at most 5^6 of them; a term that is
@@ -784,6 +786,8 @@ pub(crate) struct Search<'a> {
 
 struct Node {
     upper: f64,
+    /// The payload end.
+    end: usize,
     split: usize,
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -848,31 +852,34 @@ impl Chain {
     /// Branch and bound for `quantity` of joint `i` (a term may depend on at
     /// most [`MAX_ANGLES`] angles).
     pub fn extreme(&self, i: usize, quantity: Quantity, s: &Search) -> Extreme {
-        let mut best = Extreme {
-            bound: f64::NEG_INFINITY,
-            found: f64::NEG_INFINITY,
-        };
         let ends: &[f64] = if s.payload_max > 0.0 {
             &[0.0, s.payload_max]
         } else {
             &[0.0]
         };
-        for &payload in ends {
-            let e = self.search(i, quantity, s, payload);
-            best.bound = best.bound.max(e.bound);
-            best.found = best.found.max(e.found);
-        }
-        best
+        self.search(i, quantity, s, ends)
     }
 
-    fn search(&self, i: usize, quantity: Quantity, s: &Search, payload: f64) -> Extreme {
+    /// One branch and bound over the boxes of every payload end: a box of
+    /// an end whose bound falls below what another end reaches is never
+    /// split, so the budget goes where the maximum is.
+    fn search(&self, i: usize, quantity: Quantity, s: &Search, ends: &[f64]) -> Extreme {
         let n = self.n;
         let angles = self.angles(i, quantity);
         let d = angles.len();
-        let polys = self.polys(i, quantity, &angles, payload);
-        // The work budget: a box costs a pass over every coefficient.
-        let per_box: usize = polys.iter().map(TrigPoly::len).sum();
-        let boxes = (s.work / per_box.max(1)).max(16);
+        let ends: Vec<Vec<TrigPoly>> = ends
+            .iter()
+            .map(|&payload| self.polys(i, quantity, &angles, payload))
+            .collect();
+        // The work budget, per payload end: a box costs a pass over every
+        // coefficient.
+        let per_box: usize = ends
+            .iter()
+            .map(|polys| polys.iter().map(TrigPoly::len).sum::<usize>())
+            .max()
+            .unwrap_or(1);
+        let boxes = ends.len() * (s.work / per_box.max(1)).max(16);
+        let terms = ends[0].len();
         // Each term's weight in the bound: 1, or the acceleration and
         // velocity bounds it is multiplied by in the coupling.
         let weights: Vec<f64> = match quantity {
@@ -888,23 +895,20 @@ impl Chain {
             _ => vec![1.0],
         };
         let mut ws = Workspace::new();
-        let (mut lo_t, mut hi_t, mut mid_t) = (
-            vec![0.0; polys.len()],
-            vec![0.0; polys.len()],
-            vec![0.0; polys.len()],
-        );
+        let (mut lo_t, mut hi_t, mut mid_t) =
+            (vec![0.0; terms], vec![0.0; terms], vec![0.0; terms]);
         let mut full = vec![0.0; n * n];
         let mut qd = vec![0.0; n];
         let (mut c, mut r, mut share) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
         // The upper bound and the centre's value over a box, and the angle
         // to split it along: the one with the largest share of the width.
-        let mut evaluate = |lo: &[f64], hi: &[f64]| -> (f64, f64, usize) {
+        let mut evaluate = |end: usize, lo: &[f64], hi: &[f64]| -> (f64, f64, usize) {
             for k in 0..d {
                 c[k] = 0.5 * (lo[k] + hi[k]);
                 r[k] = 0.5 * (hi[k] - lo[k]);
             }
             share.iter_mut().for_each(|x| *x = 0.0);
-            for (t, p) in polys.iter().enumerate() {
+            for (t, p) in ends[end].iter().enumerate() {
                 let e = p.enclose(&c, &r, &mut ws, weights[t], &mut share);
                 (lo_t[t], hi_t[t], mid_t[t]) = (e.lo, e.hi, e.mid);
             }
@@ -936,20 +940,30 @@ impl Chain {
         };
         let lo0: Vec<f64> = angles.iter().map(|&k| s.limits[k].0).collect();
         let hi0: Vec<f64> = angles.iter().map(|&k| s.limits[k].1).collect();
-        let (upper, mut found, split) = evaluate(&lo0, &hi0);
         let mut heap = BinaryHeap::new();
-        heap.push(Node {
-            upper,
-            split,
-            lo: lo0,
-            hi: hi0,
-        });
-        let mut evaluations = 1;
+        let mut found = f64::NEG_INFINITY;
+        let mut evaluations = 0;
+        for end in 0..ends.len() {
+            let (upper, value, split) = evaluate(end, &lo0, &hi0);
+            evaluations += 1;
+            found = found.max(value);
+            heap.push(Node {
+                upper,
+                end,
+                split,
+                lo: lo0.clone(),
+                hi: hi0.clone(),
+            });
+        }
         // A quantity that is zero (gravity about a vertical axis) is bounded
         // to this absolute tolerance.
         let atol = 1e-9;
+        // The search refines to a quarter of the tolerance while the budget
+        // lasts: a box is cheap where a term has few angles, and the bound
+        // lands well inside the tolerance instead of at its edge.
+        let gap = 0.25 * s.tolerance;
         while let Some(top) = heap.peek() {
-            if top.upper - found <= s.tolerance * found.abs() + atol || evaluations + 2 > boxes {
+            if top.upper - found <= gap * found.abs() + atol || evaluations + 2 > boxes {
                 break;
             }
             let Some(node) = heap.pop() else { break };
@@ -962,12 +976,13 @@ impl Chain {
             for (a, b) in [(node.lo[k], mid), (mid, node.hi[k])] {
                 let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
                 (lo[k], hi[k]) = (a, b);
-                let (upper, value, split) = evaluate(&lo, &hi);
+                let (upper, value, split) = evaluate(node.end, &lo, &hi);
                 evaluations += 1;
                 found = found.max(value);
                 if upper > found {
                     heap.push(Node {
                         upper,
+                        end: node.end,
                         split,
                         lo,
                         hi,
