@@ -71,5 +71,39 @@ fn kinematics(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, kinematics);
+/// Per-pose IK by the solver built once per model: the three 6-joint
+/// assemblies of docs/benchmarks.md, each over 64 seeded reachable poses
+/// (the FK of Halton samples within the limits), all solutions, no
+/// collision check.
+fn ik(c: &mut Criterion) {
+    use mrr_kinematics::{IkSolver, IkTarget, PoseIkOptions};
+    let cat = mrr_catalog::embedded().unwrap();
+    for (name, label) in [
+        ("thesis-wrist:AA-RA-RA-RA-RR-AA", "spherical_wrist"),
+        ("puma6", "puma6_search"),
+        ("thesis-wrist:AA-RA-RR-RR-AA-RR", "two_intersecting_search"),
+    ] {
+        let m = Model::new(&resolve(&cat, name).unwrap()).unwrap();
+        let limits: Vec<(f64, f64)> = m.limits().collect();
+        let mut q = vec![0.0; 6];
+        let targets: Vec<IkTarget> = (0..64)
+            .map(|k| {
+                mrr_kinematics::sample::joint_sample(900 + k, &limits, &mut q);
+                IkTarget::Pose(m.tool_pose(&q))
+            })
+            .collect();
+        let mut solver = IkSolver::new(&m, &PoseIkOptions::default(), 1e-9);
+        let mut k = 0;
+        c.bench_function(&format!("ik_pose/{label}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % targets.len();
+                solver
+                    .solve(black_box(&targets[k]), &mut |_| true)
+                    .solutions
+            })
+        });
+    }
+}
+
+criterion_group!(benches, kinematics, ik);
 criterion_main!(benches);

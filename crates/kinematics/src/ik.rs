@@ -1,5 +1,15 @@
-//! Inverse kinematics of the tool position: damped least squares within the
-//! joint limits, from a seed.
+//! Inverse kinematics: damped least squares within the joint limits, from
+//! a seed or many ([`Model::ik_position`], [`Model::ik_pose`],
+//! [`Model::ik_numeric`]), and the geometric decomposition into canonical
+//! subproblems that [`IkSolver`] chooses once per model and
+//! [`Model::ik_solve`] uses (`geo`: the families; `sp`: the subproblems).
+
+mod geo;
+mod solver;
+mod sp;
+
+pub use geo::{Family, GEO_TOL};
+pub use solver::{Decomposition, IkReport, IkSolver, SolutionInfo};
 
 use crate::model::Model;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
@@ -253,19 +263,28 @@ pub enum IkTarget {
 /// How [`Model::ik_solve`] found its solutions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IkMethod {
-    /// The wrist's three angles in closed form, after a search for the
-    /// first three that place the wrist centre.
-    SphericalWrist,
-    /// Damped least squares on all joints from many starts.
+    /// Every solution in closed form, by the model's decomposition into
+    /// subproblems ([`Family::SphericalWrist`], [`Family::Position3`]).
+    ClosedForm,
+    /// A 1-D search over one angle, the other five in closed form at each
+    /// value ([`Family::TwoIntersecting`]).
+    Search,
+    /// Damped least squares on all joints from many starts (an arm with no
+    /// decomposition, or a target kind it does not cover).
     Numeric,
+    /// The decomposition found no exact solution and the numeric search
+    /// found these.
+    Fallback,
 }
 
 impl IkMethod {
-    /// `spherical-wrist` or `numeric`.
+    /// `closed-form`, `search-1d`, `numeric` or `numeric-fallback`.
     pub fn as_str(self) -> &'static str {
         match self {
-            IkMethod::SphericalWrist => "spherical-wrist",
+            IkMethod::ClosedForm => "closed-form",
+            IkMethod::Search => "search-1d",
             IkMethod::Numeric => "numeric",
+            IkMethod::Fallback => "numeric-fallback",
         }
     }
 }
@@ -280,6 +299,9 @@ pub struct IkSolution {
     /// Angle between the tool orientation and the target's, rad (0 for a
     /// position target).
     pub orientation_error_rad: f64,
+    /// One of a continuum (a singular configuration where an angle does
+    /// not matter: one value of it is given).
+    pub singular: bool,
 }
 
 impl Model {
@@ -373,23 +395,44 @@ impl Model {
             // quadratic convergence near a solution.
             let lambda = opts.damping * err.min(1.0);
             let d = lambda * lambda + 1e-300;
-            let dq = if !matches!(orient, Orient::Free) {
+            // J^T (J J^T + d I)^-1 e, the normal matrix summed in place:
+            // no temporary matrix, so no allocation.
+            let n = q.len();
+            if !matches!(orient, Orient::Free) {
                 let e = nalgebra::Vector6::new(ep.x, ep.y, ep.z, eo.x, eo.y, eo.z);
-                let jjt = &*jac * jac.transpose() + nalgebra::Matrix6::identity() * d;
-                let Some(chol) = nalgebra::Cholesky::new(jjt) else {
+                let mut jjt = nalgebra::Matrix6::identity() * d;
+                for i in 0..n {
+                    let c = jac.fixed_view::<6, 1>(0, i);
+                    jjt += c * c.transpose();
+                }
+                // At an exact singularity J J^T is only semidefinite: a
+                // floor under the damping keeps the factorisation.
+                let Some(chol) = nalgebra::Cholesky::new(jjt).or_else(|| {
+                    nalgebra::Cholesky::new(jjt + nalgebra::Matrix6::identity() * 1e-12)
+                }) else {
                     return;
                 };
-                jac.transpose() * chol.solve(&e)
+                let y = chol.solve(&e);
+                for (i, (qi, j)) in q.iter_mut().zip(&self.joints).enumerate() {
+                    let dq = jac.fixed_view::<6, 1>(0, i).dot(&y);
+                    *qi = (*qi + dq).clamp(j.lower, j.upper);
+                }
             } else {
-                let jv = jac.fixed_rows::<3>(0);
-                let jjt: Matrix3<f64> = jv * jv.transpose() + Matrix3::identity() * d;
-                let Some(chol) = nalgebra::Cholesky::new(jjt) else {
+                let mut jjt = Matrix3::identity() * d;
+                for i in 0..n {
+                    let c = jac.fixed_view::<3, 1>(0, i);
+                    jjt += c * c.transpose();
+                }
+                let Some(chol) = nalgebra::Cholesky::new(jjt)
+                    .or_else(|| nalgebra::Cholesky::new(jjt + Matrix3::identity() * 1e-12))
+                else {
                     return;
                 };
-                jv.transpose() * chol.solve(&ep)
-            };
-            for (i, (qi, j)) in q.iter_mut().zip(&self.joints).enumerate() {
-                *qi = (*qi + dq[i]).clamp(j.lower, j.upper);
+                let y = chol.solve(&ep);
+                for (i, (qi, j)) in q.iter_mut().zip(&self.joints).enumerate() {
+                    let dq = jac.fixed_view::<3, 1>(0, i).dot(&y);
+                    *qi = (*qi + dq).clamp(j.lower, j.upper);
+                }
             }
         }
     }
@@ -410,10 +453,10 @@ impl Model {
         self.ik_solve(target, opts, tolerance, accept).0
     }
 
-    /// [`Model::ik_solutions`], and how they were found: for a full pose
-    /// on an arm with a spherical wrist ([`Model::spherical_wrist`]), the
-    /// wrist in closed form ([`Model::ik_spherical`]); the numeric search
-    /// otherwise, and where that route finds nothing.
+    /// [`Model::ik_solutions`], and how they were found: by the model's
+    /// decomposition into subproblems where it has one ([`IkSolver`]), the
+    /// numeric search otherwise, and where the decomposition finds nothing
+    /// exact. A caller with many targets builds one [`IkSolver`] instead.
     pub fn ik_solve(
         &self,
         target: &IkTarget,
@@ -421,18 +464,20 @@ impl Model {
         tolerance: f64,
         accept: &mut dyn FnMut(&[f64]) -> bool,
     ) -> (Vec<IkSolution>, IkMethod) {
-        if let IkTarget::Pose(t) = target
-            && let Some(w) = self.spherical_wrist()
-        {
-            let found = self.ik_spherical(&w, t, opts, tolerance, accept);
-            if !found.is_empty() {
-                return (found, IkMethod::SphericalWrist);
-            }
-        }
-        (
-            self.ik_numeric(target, opts, tolerance, accept),
-            IkMethod::Numeric,
-        )
+        let mut solver = IkSolver::new(self, opts, tolerance);
+        let report = solver.solve(target, accept);
+        let sols = (0..report.solutions)
+            .map(|i| {
+                let (q, info) = solver.solution(i);
+                IkSolution {
+                    q: q.to_vec(),
+                    position_error_m: info.position_error_m,
+                    orientation_error_rad: info.orientation_error_rad,
+                    singular: info.singular,
+                }
+            })
+            .collect();
+        (sols, report.method)
     }
 
     /// The numeric multi-start search of [`Model::ik_solve`], for any
@@ -471,6 +516,7 @@ impl Model {
                 q: q.clone(),
                 position_error_m: pe,
                 orientation_error_rad: oe,
+                singular: false,
             };
             if !accept(&q) {
                 // Asked once per distinct solution.

@@ -30,8 +30,8 @@ mod wrist;
 pub use dh::{Convention, DhRow, DhTable, modified_link, standard_link};
 pub use error::Error;
 pub use ik::{
-    IkMethod, IkOptions, IkOutcome, IkSolution, IkStop, IkTarget, PoseIkOptions, axis_turn,
-    pose_errors, rotation_vector,
+    Decomposition, Family, GEO_TOL, IkMethod, IkOptions, IkOutcome, IkReport, IkSolution, IkSolver,
+    IkStop, IkTarget, PoseIkOptions, SolutionInfo, axis_turn, pose_errors, rotation_vector,
 };
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;

@@ -226,6 +226,7 @@ impl Model {
                         q,
                         position_error_m: pe,
                         orientation_error_rad: oe,
+                        singular: false,
                     });
                 } else {
                     refused.push(q);

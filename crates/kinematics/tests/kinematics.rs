@@ -491,7 +491,7 @@ fn spherical_wrist_ik_solves_random_reachable_poses_in_closed_form() {
             }
             let target = m.tool_pose(&q);
             let (sols, method) = m.ik_solve(&IkTarget::Pose(target), &opts, 1e-9, &mut |_| true);
-            assert_eq!(method, IkMethod::SphericalWrist, "{id} target {k}");
+            assert_eq!(method, IkMethod::ClosedForm, "{id} target {k}");
             // FK confirms every solution, within the limits.
             for s in &sols {
                 let (pe, oe) = pose_errors(&m.tool_pose(&s.q), &target);

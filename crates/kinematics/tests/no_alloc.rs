@@ -32,3 +32,38 @@ fn fk_jacobian_and_frames_do_not_allocate() {
         assert!(tool.max_diff(&m.tool_pose(&q)) == 0.0);
     }
 }
+
+/// `IkSolver::solve` allocates nothing per target, on every route: the
+/// closed form, the 1-D search, the 3-joint position, the numeric search.
+#[test]
+fn the_ik_solver_does_not_allocate_per_target() {
+    use mrr_kinematics::{IkSolver, IkTarget, PoseIkOptions};
+    let cat = mrr_catalog::embedded().unwrap();
+    for (name, position) in [
+        ("thesis-wrist:AA-RA-RA-RA-RR-AA", false),
+        ("puma6", false),
+        ("puma", true),
+        ("esi-config1", false),
+    ] {
+        let m = Model::new(&mrr_assembly::resolve(&cat, name).unwrap()).unwrap();
+        let n = m.dof();
+        let q: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
+        let tool = m.tool_pose(&q);
+        let target = if position {
+            IkTarget::Position(tool.pos)
+        } else {
+            IkTarget::Pose(tool)
+        };
+        let opts = PoseIkOptions {
+            starts: 8,
+            ..PoseIkOptions::default()
+        };
+        let mut solver = IkSolver::new(&m, &opts, 1e-9);
+        let found = assert_no_alloc(|| {
+            let a = solver.solve(&target, &mut |_| true).solutions;
+            let b = solver.solve(&target, &mut |_| true).solutions;
+            a.min(b)
+        });
+        assert!(found > 0, "{name}");
+    }
+}
