@@ -585,3 +585,124 @@ fn ik_prints_its_solutions_and_exits_5_when_there_is_none() {
     let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(doc["solutions"], serde_json::json!([]));
 }
+
+/// `mrr ik --poses`: one JSON line per pose, in order, each the document
+/// `mrr ik` prints for that pose alone; a 16-number line and a 6-number
+/// line; blank and comment lines skipped.
+#[test]
+fn ik_poses_solves_a_file_line_by_line_as_single_runs_do() {
+    let dir = std::env::temp_dir().join(format!("mrr-ik-poses-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fk = json(&["fk", "--assembly", "puma6", "--q", "0.3,0.2,-0.4,0.5,0.3,1.0"]);
+    let rows: Vec<f64> = fk["tool"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect();
+    let matrix = rows.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
+    let rpy = "-0.4491,-0.5235,1.7732,-0.7348,1.0321,3.0661";
+    let file = dir.join("poses.csv");
+    std::fs::write(&file, format!("# two poses\n{matrix}\n\n{rpy}\n")).unwrap();
+    let lines = common::json_lines(&[
+        "--format",
+        "json",
+        "ik",
+        "--assembly",
+        "puma6",
+        "--poses",
+        file.to_str().unwrap(),
+        "--no-collision",
+    ]);
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0]["line"], 2);
+    assert_eq!(lines[1]["line"], 4);
+    let single = [
+        json(&["ik", "--assembly", "puma6", "--target", &fk["tool"].to_string(), "--no-collision"]),
+        json(&["ik", "--assembly", "puma6", &format!("--pose={rpy}"), "--no-collision"]),
+    ];
+    for (l, s) in lines.iter().zip(&single) {
+        assert_eq!(l["solutions"], s["solutions"]);
+        assert_eq!(l["family"], "two-intersecting");
+        assert!(!l["solutions"].as_array().unwrap().is_empty());
+    }
+    // The generating joint values are among the first pose's solutions.
+    let want = [0.3, 0.2, -0.4, 0.5, 0.3, 1.0];
+    assert!(lines[0]["solutions"].as_array().unwrap().iter().any(|s| {
+        s["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(want)
+            .all(|(a, b)| (a.as_f64().unwrap() - b).abs() < 1e-7)
+    }));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every bad line of a `--poses` file is named with its field, at once,
+/// and nothing is solved (exit 2).
+#[test]
+fn ik_poses_reports_every_bad_line_with_file_line_and_field() {
+    let dir = std::env::temp_dir().join(format!("mrr-ik-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.csv");
+    let not_rigid = "2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1";
+    std::fs::write(
+        &file,
+        format!("0.5,0,1,0,0,0\n0.5,abc,1,0,0,0\n1,2,3\n{not_rigid}\n0.5,0,1,0,nan,0\n"),
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let (code, out, err) = mrr(&["ik", "--assembly", "puma6", "--poses", path]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(err.contains("4 bad line(s)"), "{err}");
+    for want in [
+        format!("{path}:2: field 2 (`abc`)"),
+        format!("{path}:3: 3 fields"),
+        format!("{path}:4:"),
+        format!("{path}:5: field 5 (`nan`)"),
+    ] {
+        assert!(err.contains(&want), "{want} missing from: {err}");
+    }
+    assert!(!err.contains(&format!("{path}:1:")), "{err}");
+    let (code, _, err) = mrr(&["ik", "--assembly", "puma6", "--poses", "/nonexistent/poses.csv"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("/nonexistent/poses.csv"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--explain`: the family, the axes and the subproblems, without a
+/// target; the document carries them with one.
+#[test]
+fn ik_explain_names_the_family_and_its_subproblems() {
+    let v = json(&["ik", "--assembly", "thesis-wrist:AA-RA-RA-RA-RR-AA", "--explain"]);
+    assert_eq!(v["family"], "spherical-wrist");
+    assert_eq!(v["max_solutions"], 8);
+    let steps: Vec<&str> = v["subproblems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert!(steps[0].starts_with("SP3") && steps.iter().any(|s| s.starts_with("SP2")), "{steps:?}");
+    let v = json(&["ik", "--assembly", "puma6", "--explain"]);
+    assert_eq!(v["family"], "two-intersecting");
+    assert_eq!(v["axes"][3], serde_json::json!([4, 5, "skew"]));
+    let v = json(&["ik", "--assembly", "esi-config1", "--explain"]);
+    assert_eq!(v["family"], "general");
+    let fk = json(&["fk", "--assembly", "puma6", "--q", "0.3,0.2,-0.4,0.5,0.3,1.0"]);
+    let doc = json(&[
+        "ik",
+        "--assembly",
+        "puma6",
+        "--target",
+        &fk["tool"].to_string(),
+        "--explain",
+    ]);
+    assert_eq!(doc["method"], "search-1d");
+    assert_eq!(doc["decomposition"]["family"], "two-intersecting");
+    // No target and no --explain: refused.
+    let (code, _, err) = mrr(&["ik", "--assembly", "puma6"]);
+    assert_eq!(code, 2, "{err}");
+}

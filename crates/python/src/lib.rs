@@ -676,6 +676,15 @@ impl Model {
         tolerance: f64,
         collision: bool,
     ) -> PyResult<Bound<'py, PyList>> {
+        if let Some(poses) = poses {
+            if pose.is_some() || position.is_some() {
+                return Err(input_error(
+                    "poses",
+                    "give poses, or one of pose= and position=",
+                ));
+            }
+            return self.ik_many(py, &poses, starts, seed, tolerance, collision);
+        }
         let target = match (pose, position) {
             (Some(p), None) => IkTarget::Pose(target_pose(&p)?),
             (None, Some(p)) => {
@@ -737,6 +746,107 @@ impl Model {
 
     fn __repr__(&self) -> String {
         format!("Model({}, {} joints)", self.id, self.inner.dof())
+    }
+}
+
+impl Model {
+    /// `ik(poses)`: one list of solutions per pose of an (n, 4, 4) array.
+    fn ik_many<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        starts: i64,
+        seed: i64,
+        tolerance: f64,
+        collision: bool,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let arr = poses
+            .extract::<numpy::PyArrayLike3<'_, f64, AllowTypeChange>>()
+            .map_err(|_| input_error("poses", "an (n, 4, 4) array of numbers is needed"))?;
+        let a = arr.as_array();
+        let (n, r, c) = a.dim();
+        if (r, c) != (4, 4) {
+            return Err(input_error(
+                "poses",
+                format!("an (n, 4, 4) array is needed, ({n}, {r}, {c}) given"),
+            ));
+        }
+        let mut targets = Vec::with_capacity(n);
+        let (mut problems, mut texts) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let mut m = [[0.0; 4]; 4];
+            for (i, row) in m.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = a[(k, i, j)];
+                }
+            }
+            match Pose::try_from_rows(&m) {
+                Ok(p) => targets.push(IkTarget::Pose(p)),
+                Err(e) => {
+                    let field = format!("poses[{k}]");
+                    texts.push(format!("{field}: {}", e.join("; ")));
+                    problems.push(Problem::at(Some(&field), e.join("; ")));
+                }
+            }
+        }
+        if !problems.is_empty() {
+            return Err(raise::<InputError>(texts.join("; "), problems));
+        }
+        let (Some(starts), Ok(seed)) = (
+            usize::try_from(starts)
+                .ok()
+                .filter(|s| (1..=MAX_STARTS).contains(s)),
+            u64::try_from(seed),
+        ) else {
+            return Err(input_error(
+                "starts",
+                format!("starts {starts} must be 1 to {MAX_STARTS}, seed {seed} not negative"),
+            ));
+        };
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(input_error(
+                "tolerance",
+                format!("{tolerance}: must be positive"),
+            ));
+        }
+        let opts = PoseIkOptions {
+            starts,
+            seed,
+            ..PoseIkOptions::default()
+        };
+        let model = &*self.inner;
+        let all: Vec<Vec<(Vec<f64>, f64, f64)>> = py.detach(|| {
+            let mut solver = mrr_kinematics::IkSolver::new(model, &opts, tolerance);
+            let mut collider = collision
+                .then(|| mrr_screening::Collider::new(model, mrr_screening::DEFAULT_MARGIN));
+            targets
+                .iter()
+                .map(|t| {
+                    let r = solver.solve(t, &mut |q| {
+                        collider.as_mut().is_none_or(|c| c.check(model, q).is_none())
+                    });
+                    (0..r.solutions)
+                        .map(|i| {
+                            let (q, info) = solver.solution(i);
+                            (q.to_vec(), info.position_error_m, info.orientation_error_rad)
+                        })
+                        .collect()
+                })
+                .collect()
+        });
+        let out = PyList::empty(py);
+        for sols in all {
+            let list = PyList::empty(py);
+            for (q, pe, oe) in sols {
+                let d = PyDict::new(py);
+                d.set_item("q", Array1::from(q).into_pyarray(py))?;
+                d.set_item("position_error_m", pe)?;
+                d.set_item("orientation_error_rad", oe)?;
+                list.append(d)?;
+            }
+            out.append(list)?;
+        }
+        Ok(out)
     }
 }
 

@@ -118,6 +118,31 @@ def test_ik_solutions_equal_the_clis_and_reproduce_the_target(catalog, cli_json,
         assert np.abs(got - target).max() < 1e-9
 
 
+@pytest.mark.parametrize("aid", ["puma6", "thesis-wrist:AA-RA-RA-RA-RR-AA"])
+def test_ik_of_many_poses_equals_one_at_a_time_and_contains_the_generating_q(catalog, aid):
+    m = mrr.Model(catalog, aid)
+    qs = samples(m, 6, 9)
+    poses = m.fk_many(qs)
+    assert poses.shape == (6, 4, 4)
+    many = m.ik(poses)
+    assert len(many) == 6
+    for q0, t, sols in zip(qs, poses, many):
+        one = m.ik(pose=t)
+        assert [list(s["q"]) for s in sols] == [list(s["q"]) for s in one]
+        for s in sols:
+            assert np.abs(m.fk(s["q"]) - t).max() < 1e-9
+    # Bad poses are named, all at once.
+    bad = poses.copy()
+    bad[1] *= 2.0
+    bad[4, 3, 3] = 0.5
+    with pytest.raises(mrr.InputError) as e:
+        m.ik(bad)
+    fields = [p["field"] for p in e.value.problems]
+    assert fields == ["poses[1]", "poses[4]"], fields
+    with pytest.raises(mrr.InputError):
+        m.ik(np.zeros((2, 3, 4)))
+
+
 def test_a_pose_as_xyz_rpy_is_urdfs_convention(catalog):
     m = mrr.Model(catalog, "puma6")
     q0 = samples(m, 1, 5)[0]

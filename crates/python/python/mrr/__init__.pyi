@@ -128,6 +128,7 @@ class Model:
         """The URDF text, robot named `name` or the id made a ROS name."""
     def ik(
         self,
+        poses: Optional[ArrayLike] = None,
         *,
         pose: Optional[ArrayLike] = None,
         position: Optional[ArrayLike] = None,
@@ -135,8 +136,10 @@ class Model:
         seed: int = 0,
         tolerance: float = 1e-9,
         collision: bool = True,
-    ) -> List[IkSolutionDict]:
-        """Every distinct IK solution a seeded multi-start search finds, sorted by q."""
+    ) -> Any:
+        """Every IK solution, sorted by q (by the assembly's decomposition into
+        subproblems where it has one, else a seeded multi-start search); with
+        `poses`, an (n, 4, 4) array, one such list per pose."""
 
 class Dynamics:
     """Rigid-body dynamics of a model with a point-mass payload at the tool (kg)."""
