@@ -589,11 +589,11 @@ pub(crate) struct TwoMeet {
 }
 
 /// Samples of the first angle over its range.
-pub(crate) const SAMPLES: usize = 128;
+pub(crate) const SAMPLES: usize = 256;
 
 /// The largest turn of a branch's angle between two samples before the
 /// interval is cut finer, rad.
-const MAX_SWING: f64 = 0.05;
+const MAX_SWING: f64 = 0.03;
 
 /// `a` wrapped into `[-pi, pi]`.
 #[inline]
@@ -601,6 +601,9 @@ fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     a - (a / t).round() * t
 }
+
+/// A sample of the four branches: errors, least-squares flags, angles.
+type Samples = ([f64; 4], [bool; 4], [[f64; 3]; 4]);
 
 /// Sub-samples between a sample and the end of its branch.
 const EDGE_SAMPLES: usize = 12;
@@ -709,6 +712,7 @@ impl TwoMeet {
             ([0.0; 4], [false; 4], [[0.0; 3]; 4]),
         );
         let mut cur = ([0.0; 4], [false; 4], [[0.0; 3]; 4]);
+        let mut before = cur;
         let last = if full { SAMPLES } else { SAMPLES - 1 };
         for i in 0..=last {
             let x = at(i);
@@ -748,7 +752,7 @@ impl TwoMeet {
                                 .map(|k| wrap(cur.2[b][k] - prev.2[b][k]).abs())
                                 .fold(0.0, f64::max);
                             if swing > MAX_SWING {
-                                let m = ((swing / MAX_SWING).ceil() as usize).min(64);
+                                let m = ((swing / MAX_SWING).ceil() as usize).min(128);
                                 let (mut px, mut pe) = (xa, ea);
                                 let mut sub = [Branch::default(); 4];
                                 let mut se = [0.0; 4];
@@ -808,6 +812,18 @@ impl TwoMeet {
                     self.root_at(&g, &rt, b, root, tol, out, &mut n);
                 }
             }
+            if i >= 2 {
+                self.dips(
+                    &g,
+                    &rt,
+                    [at(i - 2), at(i - 1), x],
+                    [&before, &prev, &cur],
+                    tol,
+                    out,
+                    &mut n,
+                );
+            }
+            before = prev;
             prev = cur;
         }
         if n == 0 {
@@ -818,6 +834,63 @@ impl TwoMeet {
             n = 1;
         }
         n
+    }
+
+    /// Two roots, or a double one, between three samples whose errors keep
+    /// one sign but dip towards zero in the middle: where the parabola
+    /// through them turns, the error is evaluated; a sign change there
+    /// brackets a root on each side, a near-zero value is a double root.
+    #[allow(clippy::too_many_arguments)]
+    fn dips(
+        &self,
+        g: &Vector3<f64>,
+        rt: &Matrix3<f64>,
+        x: [f64; 3],
+        s: [&Samples; 3],
+        tol: f64,
+        out: &mut [Candidate; 16],
+        n: &mut usize,
+    ) {
+        for b in 0..4 {
+            if (0..b).any(|o| (0..3).all(|k| s[k].0[o] == s[k].0[b])) {
+                continue;
+            }
+            let y = [s[0].0[b], s[1].0[b], s[2].0[b]];
+            if s.iter().any(|v| v.1[b])
+                || (y[0] < 0.0) != (y[1] < 0.0)
+                || (y[1] < 0.0) != (y[2] < 0.0)
+                || y[1].abs() >= y[0].abs()
+                || y[1].abs() >= y[2].abs()
+            {
+                continue;
+            }
+            let curv = y[0] - 2.0 * y[1] + y[2];
+            if curv == 0.0 {
+                continue;
+            }
+            let h = x[1] - x[0];
+            let yv = y[1] - (y[0] - y[2]) * (y[0] - y[2]) / (8.0 * curv);
+            // Only a dip that the parabola takes to zero or near it.
+            if (yv < 0.0) == (y[1] < 0.0) && yv.abs() > 0.25 * y[1].abs() {
+                continue;
+            }
+            let xv = (x[1] + h * (y[0] - y[2]) / (2.0 * curv)).clamp(x[0], x[2]);
+            let mut br = [Branch::default(); 4];
+            let mut e = [0.0; 4];
+            self.errors(g, rt, xv, tol, &mut br, &mut e, Some(b));
+            if br[b].ls {
+                continue;
+            }
+            let ev = e[b];
+            if (ev < 0.0) != (y[1] < 0.0) {
+                let r1 = self.refine(g, rt, b, x[0], xv, y[0], ev, tol);
+                self.root_at(g, rt, b, r1, tol, out, n);
+                let r2 = self.refine(g, rt, b, xv, x[2], ev, y[2], tol);
+                self.root_at(g, rt, b, r2, tol, out, n);
+            } else if ev.abs() < 1e-9 {
+                self.root_at(g, rt, b, xv, tol, out, n);
+            }
+        }
     }
 
     /// The solution on branch `b` at `x`, into `out[*n]` unless the branch
