@@ -593,14 +593,24 @@ fn ik_prints_its_solutions_and_exits_5_when_there_is_none() {
 fn ik_poses_solves_a_file_line_by_line_as_single_runs_do() {
     let dir = std::env::temp_dir().join(format!("mrr-ik-poses-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let fk = json(&["fk", "--assembly", "puma6", "--q", "0.3,0.2,-0.4,0.5,0.3,1.0"]);
+    let fk = json(&[
+        "fk",
+        "--assembly",
+        "puma6",
+        "--q",
+        "0.3,0.2,-0.4,0.5,0.3,1.0",
+    ]);
     let rows: Vec<f64> = fk["tool"]
         .as_array()
         .unwrap()
         .iter()
         .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
         .collect();
-    let matrix = rows.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
+    let matrix = rows
+        .iter()
+        .map(|x| format!("{x:?}"))
+        .collect::<Vec<_>>()
+        .join(",");
     let rpy = "-0.4491,-0.5235,1.7732,-0.7348,1.0321,3.0661";
     let file = dir.join("poses.csv");
     std::fs::write(&file, format!("# two poses\n{matrix}\n\n{rpy}\n")).unwrap();
@@ -618,8 +628,21 @@ fn ik_poses_solves_a_file_line_by_line_as_single_runs_do() {
     assert_eq!(lines[0]["line"], 2);
     assert_eq!(lines[1]["line"], 4);
     let single = [
-        json(&["ik", "--assembly", "puma6", "--target", &fk["tool"].to_string(), "--no-collision"]),
-        json(&["ik", "--assembly", "puma6", &format!("--pose={rpy}"), "--no-collision"]),
+        json(&[
+            "ik",
+            "--assembly",
+            "puma6",
+            "--target",
+            &fk["tool"].to_string(),
+            "--no-collision",
+        ]),
+        json(&[
+            "ik",
+            "--assembly",
+            "puma6",
+            &format!("--pose={rpy}"),
+            "--no-collision",
+        ]),
     ];
     for (l, s) in lines.iter().zip(&single) {
         assert_eq!(l["solutions"], s["solutions"]);
@@ -666,7 +689,13 @@ fn ik_poses_reports_every_bad_line_with_file_line_and_field() {
         assert!(err.contains(&want), "{want} missing from: {err}");
     }
     assert!(!err.contains(&format!("{path}:1:")), "{err}");
-    let (code, _, err) = mrr(&["ik", "--assembly", "puma6", "--poses", "/nonexistent/poses.csv"]);
+    let (code, _, err) = mrr(&[
+        "ik",
+        "--assembly",
+        "puma6",
+        "--poses",
+        "/nonexistent/poses.csv",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/poses.csv"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
@@ -676,7 +705,12 @@ fn ik_poses_reports_every_bad_line_with_file_line_and_field() {
 /// target; the document carries them with one.
 #[test]
 fn ik_explain_names_the_family_and_its_subproblems() {
-    let v = json(&["ik", "--assembly", "thesis-wrist:AA-RA-RA-RA-RR-AA", "--explain"]);
+    let v = json(&[
+        "ik",
+        "--assembly",
+        "thesis-wrist:AA-RA-RA-RA-RR-AA",
+        "--explain",
+    ]);
     assert_eq!(v["family"], "spherical-wrist");
     assert_eq!(v["max_solutions"], 8);
     let steps: Vec<&str> = v["subproblems"]
@@ -685,13 +719,22 @@ fn ik_explain_names_the_family_and_its_subproblems() {
         .iter()
         .map(|s| s.as_str().unwrap())
         .collect();
-    assert!(steps[0].starts_with("SP3") && steps.iter().any(|s| s.starts_with("SP2")), "{steps:?}");
+    assert!(
+        steps[0].starts_with("SP3") && steps.iter().any(|s| s.starts_with("SP2")),
+        "{steps:?}"
+    );
     let v = json(&["ik", "--assembly", "puma6", "--explain"]);
     assert_eq!(v["family"], "two-intersecting");
     assert_eq!(v["axes"][3], serde_json::json!([4, 5, "skew"]));
     let v = json(&["ik", "--assembly", "esi-config1", "--explain"]);
     assert_eq!(v["family"], "general");
-    let fk = json(&["fk", "--assembly", "puma6", "--q", "0.3,0.2,-0.4,0.5,0.3,1.0"]);
+    let fk = json(&[
+        "fk",
+        "--assembly",
+        "puma6",
+        "--q",
+        "0.3,0.2,-0.4,0.5,0.3,1.0",
+    ]);
     let doc = json(&[
         "ik",
         "--assembly",

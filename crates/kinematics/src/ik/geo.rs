@@ -648,6 +648,7 @@ impl TwoMeet {
 
     /// The four branch errors at first angle `q0`, with the branches.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn errors(
         &self,
         g: &Vector3<f64>,

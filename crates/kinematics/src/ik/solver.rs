@@ -219,11 +219,11 @@ impl<'m> IkSolver<'m> {
         self.refused.clear();
         self.nearest_info = None;
         let mut refused = 0;
-        let analytic = match (&self.plan, target) {
-            (Plan::Position3(_), IkTarget::Position(_)) => true,
-            (Plan::Spherical(_) | Plan::TwoMeet(_), IkTarget::Pose(_)) => true,
-            _ => false,
-        };
+        let analytic = matches!(
+            (&self.plan, target),
+            (Plan::Position3(_), IkTarget::Position(_))
+                | (Plan::Spherical(_) | Plan::TwoMeet(_), IkTarget::Pose(_))
+        );
         let mut method = IkMethod::Numeric;
         if analytic {
             method = match self.plan {
@@ -412,7 +412,7 @@ impl<'m> IkSolver<'m> {
                 .zip(b)
                 .map(|(x, y)| x.total_cmp(y))
                 .find(|o| o.is_ne())
-                .is_some_and(|o| o.is_lt())
+                .is_some_and(std::cmp::Ordering::is_lt)
         };
         for i in 1..m {
             let mut j = i;
