@@ -163,9 +163,9 @@ impl Table for IkDoc {
             .as_ref()
             .map(Table::table)
             .unwrap_or_default();
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "{}{}: {} solution(s) of the {} target ({}, family {}{}){}\n",
+            "{}{}: {} solution(s) of the {} target ({}, family {}{}){}",
             self.assembly,
             self.line.map(|l| format!(" line {l}")).unwrap_or_default(),
             self.solutions.len(),
