@@ -9,7 +9,7 @@ For each assembly: N joint vectors uniform within the URDF's limits
   process for all N: the child's CPU time over N (start-up, catalog and
   JSON output included; the wall time too, which a busy machine inflates);
 - TRAC-IK (pytracik, Speed, epsilon 1e-6, a 20 ms budget, seeded at the
-  middle of the limits): one solve per pose, its CPU time (thread_time);
+  middle of the limits): one solve per pose, its CPU time (process_time: TRAC-IK runs two solvers in two threads, both counted);
 - EAIK (from its URDF parser; its end effector is the last joint's frame
   with the base's orientation, so each target is moved onto that frame):
   one `IK` per pose (CPU time), its solutions kept when within the URDF's limits
@@ -151,9 +151,9 @@ def run_assembly(args, aid, work):
     seed = 0.5 * (chk.lo + chk.hi)
     times, counts, found = [], [], 0
     for q, t in zip(qs, targets):
-        t0 = time.thread_time()
+        t0 = time.process_time()
         sol = tr.ik(t[:3, 3], t[:3, :3], seed)
-        times.append(time.thread_time() - t0)
+        times.append(time.process_time() - t0)
         good = [sol] if sol is not None and chk.ok(sol, t, args.tol) else []
         counts.append(len(good))
         found += any(wrapped_close(g, q) for g in good)
@@ -172,9 +172,9 @@ def run_assembly(args, aid, work):
     times, counts, found = [], [], 0
     for q, t in zip(qs, targets):
         goal = t @ xinv
-        t0 = time.thread_time()
+        t0 = time.process_time()
         sol = bot.IK(goal)
-        times.append(time.thread_time() - t0)
+        times.append(time.process_time() - t0)
         good = []
         for qi, ls in zip(sol.Q, sol.is_LS):
             if ls:
