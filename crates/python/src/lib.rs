@@ -656,19 +656,23 @@ impl Model {
         })
     }
 
-    /// Every distinct joint solution a seeded multi-start search finds for
-    /// a tool target, within the limits and (unless `collision=False`)
-    /// free of self-collision and of the floor. Give one of `pose` (a 4 x 4
-    /// homogeneous transform, or x, y, z, roll, pitch, yaw with URDF's
-    /// R = Rz(yaw) Ry(pitch) Rx(roll)) and `position` (x, y, z: the tool
-    /// centre point only). Returns a list of {"q", "position_error_m",
-    /// "orientation_error_rad"}, sorted by q, as `mrr ik`'s `solutions`.
-    /// Releases the GIL while it searches.
-    #[pyo3(signature = (*, pose = None, position = None, starts = 64, seed = 0, tolerance = 1e-9, collision = true))]
+    /// Every joint solution of a tool target, within the limits and
+    /// (unless `collision=False`) free of self-collision and of the floor,
+    /// as `mrr ik` finds them (the assembly's decomposition into
+    /// subproblems where it has one, else a seeded multi-start search).
+    /// Give one of `pose` (a 4 x 4 homogeneous transform, or x, y, z, roll,
+    /// pitch, yaw with URDF's R = Rz(yaw) Ry(pitch) Rx(roll)) and `position`
+    /// (x, y, z: the tool centre point only). Returns a list of {"q",
+    /// "position_error_m", "orientation_error_rad"}, sorted by q, as
+    /// `mrr ik`'s `solutions`. Or give `poses`, an (n, 4, 4) array of tool
+    /// poses: one such list per pose, in order, by one solver built once
+    /// (`mrr ik --poses`). Releases the GIL while it searches.
+    #[pyo3(signature = (poses = None, *, pose = None, position = None, starts = 64, seed = 0, tolerance = 1e-9, collision = true))]
     #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn ik<'py>(
         &self,
         py: Python<'py>,
+        poses: Option<Bound<'py, PyAny>>,
         pose: Option<Bound<'py, PyAny>>,
         position: Option<Bound<'py, PyAny>>,
         starts: i64,
@@ -785,7 +789,7 @@ impl Model {
                 Err(e) => {
                     let field = format!("poses[{k}]");
                     texts.push(format!("{field}: {}", e.join("; ")));
-                    problems.push(Problem::at(Some(&field), e.join("; ")));
+                    problems.push(Problem::at(Some(field.as_str()), e.join("; ")));
                 }
             }
         }
