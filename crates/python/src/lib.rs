@@ -656,19 +656,23 @@ impl Model {
         })
     }
 
-    /// Every distinct joint solution a seeded multi-start search finds for
-    /// a tool target, within the limits and (unless `collision=False`)
-    /// free of self-collision and of the floor. Give one of `pose` (a 4 x 4
-    /// homogeneous transform, or x, y, z, roll, pitch, yaw with URDF's
-    /// R = Rz(yaw) Ry(pitch) Rx(roll)) and `position` (x, y, z: the tool
-    /// centre point only). Returns a list of {"q", "position_error_m",
-    /// "orientation_error_rad"}, sorted by q, as `mrr ik`'s `solutions`.
-    /// Releases the GIL while it searches.
-    #[pyo3(signature = (*, pose = None, position = None, starts = 64, seed = 0, tolerance = 1e-9, collision = true))]
+    /// Every joint solution of a tool target, within the limits and
+    /// (unless `collision=False`) free of self-collision and of the floor,
+    /// as `mrr ik` finds them (the assembly's decomposition into
+    /// subproblems where it has one, else a seeded multi-start search).
+    /// Give one of `pose` (a 4 x 4 homogeneous transform, or x, y, z, roll,
+    /// pitch, yaw with URDF's R = Rz(yaw) Ry(pitch) Rx(roll)) and `position`
+    /// (x, y, z: the tool centre point only). Returns a list of {"q",
+    /// "position_error_m", "orientation_error_rad"}, sorted by q, as
+    /// `mrr ik`'s `solutions`. Or give `poses`, an (n, 4, 4) array of tool
+    /// poses: one such list per pose, in order, by one solver built once
+    /// (`mrr ik --poses`). Releases the GIL while it searches.
+    #[pyo3(signature = (poses = None, *, pose = None, position = None, starts = 64, seed = 0, tolerance = 1e-9, collision = true))]
     #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn ik<'py>(
         &self,
         py: Python<'py>,
+        poses: Option<Bound<'py, PyAny>>,
         pose: Option<Bound<'py, PyAny>>,
         position: Option<Bound<'py, PyAny>>,
         starts: i64,
@@ -676,6 +680,15 @@ impl Model {
         tolerance: f64,
         collision: bool,
     ) -> PyResult<Bound<'py, PyList>> {
+        if let Some(poses) = poses {
+            if pose.is_some() || position.is_some() {
+                return Err(input_error(
+                    "poses",
+                    "give poses, or one of pose= and position=",
+                ));
+            }
+            return self.ik_many(py, &poses, starts, seed, tolerance, collision);
+        }
         let target = match (pose, position) {
             (Some(p), None) => IkTarget::Pose(target_pose(&p)?),
             (None, Some(p)) => {
@@ -737,6 +750,107 @@ impl Model {
 
     fn __repr__(&self) -> String {
         format!("Model({}, {} joints)", self.id, self.inner.dof())
+    }
+}
+
+impl Model {
+    /// `ik(poses)`: one list of solutions per pose of an (n, 4, 4) array.
+    fn ik_many<'py>(
+        &self,
+        py: Python<'py>,
+        poses: &Bound<'py, PyAny>,
+        starts: i64,
+        seed: i64,
+        tolerance: f64,
+        collision: bool,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let arr = poses
+            .extract::<numpy::PyArrayLike3<'_, f64, AllowTypeChange>>()
+            .map_err(|_| input_error("poses", "an (n, 4, 4) array of numbers is needed"))?;
+        let a = arr.as_array();
+        let (n, r, c) = a.dim();
+        if (r, c) != (4, 4) {
+            return Err(input_error(
+                "poses",
+                format!("an (n, 4, 4) array is needed, ({n}, {r}, {c}) given"),
+            ));
+        }
+        let mut targets = Vec::with_capacity(n);
+        let (mut problems, mut texts) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let mut m = [[0.0; 4]; 4];
+            for (i, row) in m.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = a[(k, i, j)];
+                }
+            }
+            match Pose::try_from_rows(&m) {
+                Ok(p) => targets.push(IkTarget::Pose(p)),
+                Err(e) => {
+                    let field = format!("poses[{k}]");
+                    texts.push(format!("{field}: {}", e.join("; ")));
+                    problems.push(Problem::at(Some(field.as_str()), e.join("; ")));
+                }
+            }
+        }
+        if !problems.is_empty() {
+            return Err(raise::<InputError>(texts.join("; "), problems));
+        }
+        let (Some(starts), Ok(seed)) = (
+            usize::try_from(starts)
+                .ok()
+                .filter(|s| (1..=MAX_STARTS).contains(s)),
+            u64::try_from(seed),
+        ) else {
+            return Err(input_error(
+                "starts",
+                format!("starts {starts} must be 1 to {MAX_STARTS}, seed {seed} not negative"),
+            ));
+        };
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(input_error(
+                "tolerance",
+                format!("{tolerance}: must be positive"),
+            ));
+        }
+        let opts = PoseIkOptions {
+            starts,
+            seed,
+            ..PoseIkOptions::default()
+        };
+        let model = &*self.inner;
+        let all: Vec<Vec<(Vec<f64>, f64, f64)>> = py.detach(|| {
+            let mut solver = mrr_kinematics::IkSolver::new(model, &opts, tolerance);
+            let mut collider = collision
+                .then(|| mrr_screening::Collider::new(model, mrr_screening::DEFAULT_MARGIN));
+            targets
+                .iter()
+                .map(|t| {
+                    let r = solver.solve(t, &mut |q| {
+                        collider.as_mut().is_none_or(|c| c.check(model, q).is_none())
+                    });
+                    (0..r.solutions)
+                        .map(|i| {
+                            let (q, info) = solver.solution(i);
+                            (q.to_vec(), info.position_error_m, info.orientation_error_rad)
+                        })
+                        .collect()
+                })
+                .collect()
+        });
+        let out = PyList::empty(py);
+        for sols in all {
+            let list = PyList::empty(py);
+            for (q, pe, oe) in sols {
+                let d = PyDict::new(py);
+                d.set_item("q", Array1::from(q).into_pyarray(py))?;
+                d.set_item("position_error_m", pe)?;
+                d.set_item("orientation_error_rad", oe)?;
+                list.append(d)?;
+            }
+            out.append(list)?;
+        }
+        Ok(out)
     }
 }
 
