@@ -219,6 +219,15 @@ pub enum Error {
         /// Count.
         count: u64,
     },
+    /// A Timor database that does not fit the Science2019 space, or
+    /// settings it cannot take.
+    #[error("database `{database}`: {reason}")]
+    Space {
+        /// The database's name.
+        database: String,
+        /// Why.
+        reason: String,
+    },
     /// The graph breaks the assembly rules; every problem found.
     #[error("{}", render(diagnostics))]
     Invalid {

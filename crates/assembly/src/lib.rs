@@ -26,8 +26,10 @@ mod enumerate;
 mod error;
 mod graph;
 mod id;
+pub mod timor_space;
 
 pub use enumerate::Enumeration;
 pub use error::{Diagnostic, Error, Problem};
 pub use graph::{Assembly, JointKind, Mate, Node, Visit, twist_allowed};
 pub use id::{from_def, parse_ports, resolve, validate_catalog};
+pub use timor_space::{Science2019, SpaceSettings, TimorChain};

@@ -22,6 +22,7 @@ mod error;
 mod locate;
 mod model;
 mod raw;
+pub mod timor;
 
 pub use convert::frame_from;
 pub use error::{Diagnostic, Error, Problem, Source};
@@ -94,8 +95,15 @@ pub fn load_dir(dir: &Path) -> Result<Catalog, Error> {
     load_sources(&sources)
 }
 
-/// Load one catalog file, or a folder of them.
+/// Load one catalog file, or a folder of them; a Timor module database
+/// (`modules.json`, or the folder that holds one) is told by its content.
 pub fn load_path(path: &Path) -> Result<Catalog, Error> {
+    if let Some(file) = timor::locate(path) {
+        return Ok(Catalog {
+            timor: Some(timor::load(&file)?),
+            ..Catalog::default()
+        });
+    }
     if path.is_dir() {
         return load_dir(path);
     }

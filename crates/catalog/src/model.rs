@@ -592,6 +592,8 @@ pub struct Catalog {
     pub assemblies: BTreeMap<String, AssemblyDef>,
     /// Tasks by name.
     pub tasks: BTreeMap<String, Task>,
+    /// A Timor module database, when the catalog is one (`modules.json`).
+    pub timor: Option<crate::timor::ModuleDb>,
 }
 
 impl Catalog {

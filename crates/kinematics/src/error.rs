@@ -4,6 +4,17 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
+    /// A module the model cannot represent (a prismatic joint, a joint
+    /// off the serial chain).
+    #[error("assembly `{assembly}`: module `{module}`: {reason}")]
+    Unsupported {
+        /// Assembly id.
+        assembly: String,
+        /// The module.
+        module: String,
+        /// Why.
+        reason: String,
+    },
     /// The assembly branches: kinematic chains, DH tables and a single tool
     /// need a serial chain from the base to one tool flange.
     #[error(

@@ -24,6 +24,7 @@ mod ik;
 mod model;
 mod pose;
 pub mod sample;
+mod timor;
 mod trig;
 mod wrist;
 
@@ -36,5 +37,6 @@ pub use ik::{
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
 pub use pose::{JointOrigin, Pose};
+pub use timor::pose_of;
 pub use trig::sin_cos;
 pub use wrist::SphericalWrist;
