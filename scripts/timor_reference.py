@@ -61,6 +61,8 @@ def main():
         results = []
         for chain, qs in zip(req["chains"], req["qs"]):
             robot = ModuleAssembly.from_serial_modules(db, chain).to_pin_robot()
+            # mrr's standard gravity (pinocchio's default is 9.81).
+            robot.model.gravity.linear = np.array([0.0, 0.0, -9.80665])
             res = {"chain": chain, "dof": robot.dof, "tcp": [], "jacobian": [], "rnea": [],
                    "lower": robot.joint_limits[0].tolist(), "upper": robot.joint_limits[1].tolist(),
                    "names": [robot.model.names[i] for i in range(1, robot.model.njoints)]}

@@ -23,7 +23,9 @@ pub fn load_catalog(g: &Global) -> Result<Catalog, Failure> {
 /// `--assembly ID`.
 #[derive(Debug, Args)]
 pub struct AssemblyArg {
-    /// A named assembly (puma), an id (thesis:AA-RR-RR) or LAYOUT#INDEX.
+    /// A named assembly (puma), an id (thesis:AA-RR-RR) or LAYOUT#INDEX;
+    /// with a Timor module database, a chain of module ids
+    /// (modules:1,21,4,22,5,23,12).
     #[arg(long, short = 'a', value_name = "ID")]
     pub assembly: String,
 }
@@ -34,6 +36,22 @@ impl AssemblyArg {
         let asm = mrr_assembly::resolve(cat, &self.assembly)?;
         let model = Model::new(&asm)?;
         Ok((asm, model))
+    }
+
+    /// The assembly's id and model, for a catalog of either kind: a Timor
+    /// database's chain of module ids, or what [`AssemblyArg::model`] takes.
+    pub fn id_and_model(&self, cat: &Catalog) -> Result<(String, Option<String>, Model), Failure> {
+        match &cat.timor {
+            Some(db) => {
+                let chain = mrr_assembly::TimorChain::parse(db, &self.assembly)?;
+                let model = Model::from_timor(&chain)?;
+                Ok((chain.id, None, model))
+            }
+            None => {
+                let (asm, model) = self.model(cat)?;
+                Ok((asm.id, asm.name, model))
+            }
+        }
     }
 }
 

@@ -50,6 +50,19 @@ impl Table for ValidateDoc {
 }
 
 fn validate(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    // A Timor database was checked whole when it was read.
+    if let Some(db) = &cat.timor {
+        return emit(
+            g.format,
+            &ValidateDoc {
+                valid: true,
+                modules: db.modules.len(),
+                layouts: 0,
+                assemblies: 0,
+                tasks: 0,
+            },
+        );
+    }
     let errors = mrr_assembly::validate_catalog(cat);
     if !errors.is_empty() {
         let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
@@ -169,7 +182,7 @@ fn role(r: Role) -> &'static str {
 }
 
 fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
-    let modules = cat
+    let mut modules: Vec<ModuleEntry> = cat
         .modules
         .values()
         .map(|m| ModuleEntry {
@@ -181,6 +194,27 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             description: m.description.clone(),
         })
         .collect();
+    // A Timor database's modules: by header ID, with Timor's classes.
+    for m in cat.timor.iter().flat_map(|db| &db.modules) {
+        use mrr_assembly::timor_space::{ModuleClass, classify};
+        modules.push(ModuleEntry {
+            name: m.id.clone(),
+            family: cat
+                .timor
+                .as_ref()
+                .map_or(String::new(), |db| db.name.clone()),
+            role: match classify(m) {
+                Ok(ModuleClass::Base) => "base",
+                Ok(ModuleClass::Link) => "link",
+                Ok(ModuleClass::Joint) => "joint",
+                Ok(ModuleClass::EndEffector) => "end-effector",
+                Err(_) => "unclassified",
+            },
+            mass_kg: m.bodies.iter().map(|b| b.mass).sum(),
+            ports: m.connectors().map(|(_, c)| c.id.clone()).collect(),
+            description: m.name.clone(),
+        });
+    }
     let mut layouts = Vec::new();
     for l in cat.layouts.values() {
         layouts.push(LayoutEntry {

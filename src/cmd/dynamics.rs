@@ -74,7 +74,7 @@ impl Table for DynamicsDoc {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    let (asm, model) = a.assembly.model(cat)?;
+    let (id, _, model) = a.assembly.id_and_model(cat)?;
     let n = model.dof();
     let q = a.q.per_joint("--q", n, a.deg)?;
     if !a.ignore_limits {
@@ -98,7 +98,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     emit(
         g.format,
         &DynamicsDoc {
-            assembly: asm.id,
+            assembly: id,
             payload_kg: a.payload,
             q,
             qd,

@@ -1,11 +1,16 @@
-//! `mrr enumerate`: every port assembly of a layout.
+//! `mrr enumerate`: every port assembly of a layout, or the Science2019
+//! space of a Timor module database.
 
 use crate::Failure;
 use crate::cli::Global;
 use crate::output::{Table, emit};
+use anyhow::anyhow;
 use mrr_assembly::{Assembly, Enumeration, JointKind};
+use mrr_assembly::{Science2019, SpaceSettings};
 use mrr_catalog::Catalog;
-use serde::Serialize;
+use mrr_catalog::timor::ModuleDb;
+use serde::ser::SerializeSeq as _;
+use serde::{Serialize, Serializer};
 use std::fmt::Write as _;
 
 #[derive(Debug, clap::Args)]
@@ -13,6 +18,136 @@ pub struct Args {
     /// Layout name.
     #[arg(long, default_value = "thesis")]
     pub layout: String,
+    /// Timor database: the fewest degrees of freedom.
+    #[arg(long, value_name = "N")]
+    pub min_dof: Option<usize>,
+    /// Timor database: the most degrees of freedom [default: 6].
+    #[arg(long, value_name = "N")]
+    pub max_dof: Option<usize>,
+    /// Timor database: the fewest links between two joint modules [default: 0].
+    #[arg(long, value_name = "K")]
+    pub min_links_between: Option<usize>,
+    /// Timor database: the most links between two joint modules [default: 3].
+    #[arg(long, value_name = "K")]
+    pub max_links_between: Option<usize>,
+    /// Timor database: the most links between the base and the first joint [default: 0].
+    #[arg(long, value_name = "K")]
+    pub max_links_before: Option<usize>,
+    /// Timor database: the most links between the last joint and the end-effector [default: 0].
+    #[arg(long, value_name = "K")]
+    pub max_links_after: Option<usize>,
+    /// Timor database: list every assembly's module ids, not just the count.
+    #[arg(long)]
+    pub list: bool,
+}
+
+impl Args {
+    fn timor_flags(&self) -> bool {
+        self.min_dof.is_some()
+            || self.max_dof.is_some()
+            || self.min_links_between.is_some()
+            || self.max_links_between.is_some()
+            || self.max_links_before.is_some()
+            || self.max_links_after.is_some()
+            || self.list
+    }
+
+    fn settings(&self) -> SpaceSettings {
+        let d = SpaceSettings::default();
+        SpaceSettings {
+            min_dof: self.min_dof.unwrap_or(d.min_dof),
+            max_dof: self.max_dof.unwrap_or(d.max_dof),
+            min_links_between: self.min_links_between.unwrap_or(d.min_links_between),
+            max_links_between: self.max_links_between.unwrap_or(d.max_links_between),
+            max_links_before: self.max_links_before.unwrap_or(d.max_links_before),
+            max_links_after: self.max_links_after.unwrap_or(d.max_links_after),
+        }
+    }
+}
+
+/// The settings, as the JSON names them.
+#[derive(Debug, Serialize)]
+pub struct SpaceDoc {
+    pub min_dof: usize,
+    pub max_dof: usize,
+    pub min_links_between: usize,
+    pub max_links_between: usize,
+    pub max_links_before: usize,
+    pub max_links_after: usize,
+}
+
+/// A Timor database's Science2019 space: the count and, with `--list`,
+/// the module ids of each assembly in Timor's order, written as the
+/// space is walked.
+#[derive(Debug, Serialize)]
+pub struct TimorEnumerateDoc<'s> {
+    pub database: String,
+    pub settings: SpaceDoc,
+    pub count: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assemblies: Option<Listing<'s>>,
+}
+
+#[derive(Debug)]
+pub struct Listing<'s>(&'s Science2019<'s>);
+
+impl Serialize for Listing<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let db = self.0.db();
+        let mut seq = s.serialize_seq(usize::try_from(self.0.count()).ok())?;
+        let mut cursor = self.0.cursor();
+        let mut ids: Vec<&str> = Vec::new();
+        while let Some(modules) = cursor.next() {
+            ids.clear();
+            ids.extend(modules.iter().map(|&i| db.modules[i].id.as_str()));
+            seq.serialize_element(&ids)?;
+        }
+        seq.end()
+    }
+}
+
+impl Table for TimorEnumerateDoc<'_> {
+    fn table(&self) -> String {
+        let mut s = format!(
+            "database {}: {} assemblies (Science2019, {}..={} DoF, <= {} links between joints)\n",
+            self.database,
+            self.count,
+            self.settings.min_dof,
+            self.settings.max_dof,
+            self.settings.max_links_between
+        );
+        if let Some(l) = &self.assemblies {
+            let db = l.0.db();
+            let mut cursor = l.0.cursor();
+            while let Some(modules) = cursor.next() {
+                let ids: Vec<&str> = modules.iter().map(|&i| db.modules[i].id.as_str()).collect();
+                s.push_str(&ids.join(","));
+                s.push('\n');
+            }
+        }
+        s
+    }
+}
+
+fn run_timor(g: &Global, db: &ModuleDb, a: &Args) -> Result<(), Failure> {
+    let st = a.settings();
+    let space = Science2019::new(db, st)?;
+    emit(
+        g.format,
+        &TimorEnumerateDoc {
+            database: db.name.clone(),
+            settings: SpaceDoc {
+                min_dof: st.min_dof,
+                max_dof: st.max_dof,
+                min_links_between: st.min_links_between,
+                max_links_between: st.max_links_between,
+                max_links_before: st.max_links_before,
+                max_links_after: st.max_links_after,
+            },
+            count: u64::try_from(space.count()).unwrap_or(u64::MAX),
+            assemblies: a.list.then_some(Listing(&space)),
+        },
+    )
 }
 
 #[derive(Debug, Serialize)]
@@ -64,6 +199,15 @@ fn joint_ports(asm: &Assembly<'_>) -> Vec<JointPorts> {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    if let Some(db) = &cat.timor {
+        return run_timor(g, db, a);
+    }
+    if a.timor_flags() {
+        return Err(anyhow!(
+            "--min-dof, --max-dof, --*-links-* and --list walk a Timor module database's space; pass --catalog PATH/modules.json"
+        )
+        .into());
+    }
     let e = Enumeration::new(cat, &a.layout)?;
     let mut assemblies = Vec::with_capacity(e.len() as usize);
     for (index, asm) in (0..e.len()).zip(e.iter()) {

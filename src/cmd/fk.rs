@@ -38,7 +38,7 @@ impl Table for FkDoc {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    let (asm, model) = a.assembly.model(cat)?;
+    let (id, _, model) = a.assembly.id_and_model(cat)?;
     let q = a.q.values(&model)?;
     let mut frames = vec![Pose::IDENTITY; model.dof()];
     let mut poses = vec![Pose::IDENTITY; model.parts.len()];
@@ -53,7 +53,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     emit(
         g.format,
         &FkDoc {
-            assembly: asm.id,
+            assembly: id,
             q,
             tool: rows(&tool),
             tool_link: "tcp".into(),

@@ -36,7 +36,7 @@ impl Table for JacobianDoc {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    let (asm, model) = a.assembly.model(cat)?;
+    let (id, _, model) = a.assembly.id_and_model(cat)?;
     let q = a.q.values(&model)?;
     let mut jac = Matrix6xX::zeros(model.dof());
     model.jacobian(&q, &mut jac);
@@ -46,7 +46,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     emit(
         g.format,
         &JacobianDoc {
-            assembly: asm.id,
+            assembly: id,
             q,
             jacobian: rows,
         },

@@ -278,3 +278,14 @@ fn science2019_spaces_equal_timors() {
         None,
     );
 }
+
+#[test]
+fn a_hand_written_database_gives_timors_robots() {
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/timor/good/modules.json");
+    let db = timor::load(&file).unwrap();
+    check_robots(
+        &db,
+        &[&["base", "R", "L", "R", "E"], &["base", "R", "R", "E"]],
+    );
+}
