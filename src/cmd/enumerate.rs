@@ -39,6 +39,11 @@ pub struct Args {
     /// Timor database: list every assembly's module ids, not just the count.
     #[arg(long)]
     pub list: bool,
+    /// Timor database: also build every assembly's model and compute its
+    /// tool pose at N Halton samples within the joint limits (the work of
+    /// a design search per candidate; scripts/timor-anchors.py times it).
+    #[arg(long, value_name = "N")]
+    pub fk_poses: Option<usize>,
 }
 
 impl Args {
@@ -50,6 +55,7 @@ impl Args {
             || self.max_links_before.is_some()
             || self.max_links_after.is_some()
             || self.list
+            || self.fk_poses.is_some()
     }
 
     fn settings(&self) -> SpaceSettings {
@@ -85,7 +91,22 @@ pub struct TimorEnumerateDoc<'s> {
     pub settings: SpaceDoc,
     pub count: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub fk: Option<FkDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub assemblies: Option<Listing<'s>>,
+}
+
+/// What `--fk-poses` did.
+#[derive(Debug, Serialize)]
+pub struct FkDoc {
+    /// Assemblies walked.
+    pub assemblies: u64,
+    /// Assemblies modelled (the others have a prismatic joint).
+    pub built: u64,
+    /// Tool poses computed.
+    pub poses: u64,
+    /// The sum of all tool positions' coordinates, m.
+    pub checksum: f64,
 }
 
 #[derive(Debug)]
@@ -116,6 +137,13 @@ impl Table for TimorEnumerateDoc<'_> {
             self.settings.max_dof,
             self.settings.max_links_between
         );
+        if let Some(f) = &self.fk {
+            let _ = writeln!(
+                s,
+                "{} assemblies walked, {} modelled, {} tool poses, checksum {:.12}",
+                f.assemblies, f.built, f.poses, f.checksum
+            );
+        }
         if let Some(l) = &self.assemblies {
             let db = l.0.db();
             let mut cursor = l.0.cursor();
@@ -132,6 +160,15 @@ impl Table for TimorEnumerateDoc<'_> {
 fn run_timor(g: &Global, db: &ModuleDb, a: &Args) -> Result<(), Failure> {
     let st = a.settings();
     let space = Science2019::new(db, st)?;
+    let fk = a.fk_poses.map(|n| {
+        let r = mrr_kinematics::space_fk(&space, n);
+        FkDoc {
+            assemblies: r.assemblies,
+            built: r.built,
+            poses: r.poses,
+            checksum: r.checksum,
+        }
+    });
     emit(
         g.format,
         &TimorEnumerateDoc {
@@ -145,6 +182,7 @@ fn run_timor(g: &Global, db: &ModuleDb, a: &Args) -> Result<(), Failure> {
                 max_links_after: st.max_links_after,
             },
             count: u64::try_from(space.count()).unwrap_or(u64::MAX),
+            fk,
             assemblies: a.list.then_some(Listing(&space)),
         },
     )

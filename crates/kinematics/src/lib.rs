@@ -37,6 +37,6 @@ pub use ik::{
 pub use model::{Geometry, Joint, MassProps, Model, Part, PartJoint, mate_transform};
 pub use mrr_catalog::Shape;
 pub use pose::{JointOrigin, Pose};
-pub use timor::pose_of;
+pub use timor::{SpaceFk, pose_of, sample_within, space_fk};
 pub use trig::sin_cos;
 pub use wrist::SphericalWrist;

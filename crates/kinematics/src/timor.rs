@@ -364,3 +364,65 @@ impl Model {
         })
     }
 }
+
+/// What [`space_fk`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpaceFk {
+    /// Assemblies walked.
+    pub assemblies: u64,
+    /// Of them, modelled (the others have a joint the model refuses).
+    pub built: u64,
+    /// Tool poses computed.
+    pub poses: u64,
+    /// The sum of every tool position's coordinates: the same sum from
+    /// another implementation of the same work says it did the same work.
+    pub checksum: f64,
+}
+
+/// The joint values of sample `k` of a chain with these limits: the
+/// Halton sample ([`crate::sample::joint_sample`]) within the limits, an
+/// unlimited side taken at one half turn.
+pub fn sample_within(k: usize, limits: &[(f64, f64)], q: &mut [f64]) {
+    use std::f64::consts::PI;
+    let mut clamped = [(0.0, 0.0); crate::sample::PRIMES.len()];
+    for (c, &(lo, hi)) in clamped.iter_mut().zip(limits) {
+        *c = (lo.max(-PI), hi.min(PI));
+    }
+    crate::sample::joint_sample(k, &clamped[..limits.len()], q);
+}
+
+/// Walk a Science2019 space, build every assembly's model and compute its
+/// tool pose at `poses` samples ([`sample_within`]): the work a design
+/// search does per candidate, and the one Timor is measured on.
+pub fn space_fk(space: &mrr_assembly::Science2019<'_>, poses: usize) -> SpaceFk {
+    let db = space.db();
+    let mut out = SpaceFk {
+        assemblies: 0,
+        built: 0,
+        poses: 0,
+        checksum: 0.0,
+    };
+    let mut limits = Vec::new();
+    let mut q = Vec::new();
+    let mut cursor = space.cursor();
+    while let Some(modules) = cursor.next() {
+        out.assemblies += 1;
+        let Ok(model) = TimorChain::from_serial(db, modules)
+            .map_err(|_| ())
+            .and_then(|c| Model::from_timor(&c).map_err(|_| ()))
+        else {
+            continue;
+        };
+        out.built += 1;
+        limits.clear();
+        limits.extend(model.limits());
+        q.resize(model.dof(), 0.0);
+        for k in 0..poses {
+            sample_within(k, &limits, &mut q);
+            let t = model.tool_pose(&q);
+            out.checksum += t.pos.x + t.pos.y + t.pos.z;
+            out.poses += 1;
+        }
+    }
+    out
+}

@@ -92,7 +92,7 @@ fn check_robots(db: &ModuleDb, chains: &[&[&str]]) {
     let mut models = Vec::new();
     let mut qs = Vec::new();
     for (k, chain) in chains.iter().enumerate() {
-        let ids: Vec<String> = chain.iter().map(|s| s.to_string()).collect();
+        let ids: Vec<String> = chain.iter().map(ToString::to_string).collect();
         let c = TimorChain::parse(db, &ids.join(",")).unwrap();
         let m = Model::from_timor(&c).unwrap();
         qs.push(joint_values(&m, 17 + k as u64, 5));
