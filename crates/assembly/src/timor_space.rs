@@ -306,6 +306,9 @@ pub struct Science2019<'c> {
 /// The most link combinations the space sets up (Timor refuses 1e8).
 const MAX_LINK_COMBINATIONS: f64 = 1e8;
 
+/// The most joint-module sequences the space tries while it sets up.
+const MAX_JOINT_SEQUENCES: u64 = 20_000_000;
+
 impl<'c> Science2019<'c> {
     /// Set up the space: classify the modules, find which follows which,
     /// and the link and joint combinations.
@@ -445,6 +448,9 @@ impl<'c> Science2019<'c> {
         };
         let dof: Vec<usize> = (0..n).map(|i| db.modules[i].dof()).collect();
         let mut joint_combinations = Vec::new();
+        // Sequences of joint modules tried: a --max-dof far beyond the
+        // modules' would otherwise run for ever.
+        let mut tried = 0u64;
         for len in 0..=settings.max_dof {
             let mut combo = Vec::with_capacity(len);
             sequences(
@@ -452,7 +458,9 @@ impl<'c> Science2019<'c> {
                 len,
                 &mut combo,
                 &mut |c| {
-                    c.iter().map(|&j| dof[j]).sum::<usize>() <= settings.max_dof
+                    tried += 1;
+                    tried <= MAX_JOINT_SEQUENCES
+                        && c.iter().map(|&j| dof[j]).sum::<usize>() <= settings.max_dof
                         && c.windows(2)
                             .all(|w| !between[joint_pos(w[0]) * nj + joint_pos(w[1])].is_empty())
                 },
@@ -467,6 +475,13 @@ impl<'c> Science2019<'c> {
                     }
                 },
             );
+        }
+        if tried > MAX_JOINT_SEQUENCES {
+            return Err(space(format!(
+                "{} joint modules up to {} DoF: more than {MAX_JOINT_SEQUENCES} joint sequences to set up",
+                joints.len(),
+                settings.max_dof
+            )));
         }
         let mut augmented_bases = Vec::new();
         for &b in &bases {

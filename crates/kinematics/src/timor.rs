@@ -370,7 +370,8 @@ impl Model {
 pub struct SpaceFk {
     /// Assemblies walked.
     pub assemblies: u64,
-    /// Of them, modelled (the others have a joint the model refuses).
+    /// Of them, modelled and sampled (the others have a joint the model
+    /// refuses, or more joints than the Halton sequence has dimensions).
     pub built: u64,
     /// Tool poses computed.
     pub poses: u64,
@@ -413,6 +414,10 @@ pub fn space_fk(space: &mrr_assembly::Science2019<'_>, poses: usize) -> SpaceFk 
         else {
             continue;
         };
+        if model.dof() > crate::sample::PRIMES.len() {
+            // Beyond the Halton sequence's dimensions: not sampled.
+            continue;
+        }
         out.built += 1;
         limits.clear();
         limits.extend(model.limits());
