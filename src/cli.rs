@@ -1,10 +1,12 @@
 //! The top-level command line: global options and one enum arm per
 //! subcommand. A new subcommand is one file in `cmd/` and one arm here.
+//! The options every command shares live in `args.rs`, below both this
+//! file and `cmd/`, so that no import points back up.
 
-use crate::Failure;
+use crate::args::Global;
 use crate::cmd;
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use std::path::PathBuf;
+use crate::failure::Failure;
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Modular and reconfigurable robots: module catalog, port assemblies,
 /// kinematic models, DH tables and URDF.
@@ -15,28 +17,6 @@ pub struct Cli {
     pub global: Global,
     #[command(subcommand)]
     pub command: Command,
-}
-
-/// Options every command takes.
-#[derive(Debug, Args)]
-pub struct Global {
-    /// Output format.
-    #[arg(long, global = true, value_enum, default_value_t = Format::Table)]
-    pub format: Format,
-    /// A catalog folder (or file) to use instead of the embedded one.
-    #[arg(long, global = true, value_name = "DIR")]
-    pub catalog: Option<PathBuf>,
-}
-
-/// Output formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// Aligned text for people.
-    Table,
-    /// JSON, field names as documented in docs/json.md.
-    Json,
-    /// The same structure as JSON, in YAML.
-    Yaml,
 }
 
 #[derive(Debug, Subcommand)]
@@ -84,6 +64,26 @@ pub enum Command {
     /// ros2_control, SRDF, controllers, joint limits, launch file, and for
     /// CANopen hardware the bus description and the drives' EDS files.
     Ros2(cmd::ros2::Args),
+}
+
+/// Every option that takes a value takes a negative number too, in every
+/// subcommand: `--samples -5` then reaches the option's range check and
+/// hears its limits, where clap alone would call `-5` an unknown argument.
+fn negatives(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_action().takes_values() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(negatives)
+}
+
+/// The command line of this process; clap's own errors exit 2.
+pub fn parse() -> Cli {
+    let matches = negatives(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }
 
 impl Cli {

@@ -1,9 +1,9 @@
 //! Shared input helpers: the catalog, assemblies and their models, joint
 //! lists, files. The leaf module every command reads its input through.
 
-use crate::Failure;
-use crate::cli::Global;
-use anyhow::{Context, anyhow};
+use crate::args::Global;
+use crate::failure::Failure;
+use anyhow::anyhow;
 use clap::Args;
 use mrr_assembly::Assembly;
 use mrr_catalog::Catalog;
@@ -31,10 +31,63 @@ pub struct AssemblyArg {
 impl AssemblyArg {
     /// The assembly and its kinematic model.
     pub fn model<'c>(&self, cat: &'c Catalog) -> Result<(Assembly<'c>, Model), Failure> {
-        let asm = mrr_assembly::resolve(cat, &self.assembly)?;
+        let asm = mrr_assembly::resolve(cat, &self.assembly).map_err(|e| named(cat, e))?;
         let model = Model::new(&asm)?;
         Ok((asm, model))
     }
+}
+
+/// An assembly error, with the catalog's closest name where a name was not
+/// found: `PUMA` and `pumaa` hear "did you mean `puma`?".
+pub fn named(cat: &Catalog, e: mrr_assembly::Error) -> Failure {
+    let (given, pool): (&str, Vec<&str>) = match &e {
+        mrr_assembly::Error::UnknownAssembly { id } => (
+            id,
+            cat.assemblies
+                .keys()
+                .chain(cat.layouts.keys())
+                .map(String::as_str)
+                .collect(),
+        ),
+        mrr_assembly::Error::UnknownLayout { name } => {
+            (name, cat.layouts.keys().map(String::as_str).collect())
+        }
+        _ => return e.into(),
+    };
+    match closest(given, &pool) {
+        Some(c) => Failure::Input(anyhow!("{e}; did you mean `{c}`?")),
+        None => e.into(),
+    }
+}
+
+/// The name of `pool` nearest `given`: the same but for case, else within
+/// an edit distance of a third of its length (at least 1).
+fn closest<'p>(given: &str, pool: &[&'p str]) -> Option<&'p str> {
+    let g = given.to_lowercase();
+    if let Some(same) = pool.iter().find(|p| p.to_lowercase() == g) {
+        return Some(same);
+    }
+    pool.iter()
+        .map(|p| (edit_distance(&g, &p.to_lowercase()), *p))
+        .filter(|(d, p)| *d <= (p.chars().count() / 3).max(1))
+        .min()
+        .map(|(_, p)| p)
+}
+
+/// Levenshtein distance, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (up + 1).min(row[j] + 1).min(diag + usize::from(ca != *cb));
+            diag = up;
+        }
+    }
+    row[b.len()]
 }
 
 /// A comma-separated list of finite numbers: `--q 0.1,-0.2,0`.
@@ -108,9 +161,25 @@ impl JointArgs {
     pub fn values(&self, model: &Model) -> Result<Vec<f64>, Failure> {
         let q = self.q.per_joint("--q", model.dof(), self.deg)?;
         if !self.ignore_limits {
-            model
-                .check_limits(&q)
-                .map_err(|e| anyhow!("{e}; pass --ignore-limits to accept"))?;
+            model.check_limits(&q).map_err(|e| {
+                let why = match e {
+                    // In the unit the values were given in.
+                    mrr_kinematics::Error::OutsideRange {
+                        joint,
+                        value,
+                        lower,
+                        upper,
+                        kind,
+                    } if self.deg => format!(
+                        "joint {joint} = {:.4} deg is outside its range [{:.4}, {:.4}] deg ({kind} joint)",
+                        value.to_degrees(),
+                        lower.to_degrees(),
+                        upper.to_degrees()
+                    ),
+                    e => e.to_string(),
+                };
+                anyhow!("{why}; pass --ignore-limits to accept")
+            })?;
         }
         Ok(q)
     }
@@ -136,8 +205,7 @@ pub fn positive(values: &[(&str, f64)]) -> Result<(), Failure> {
 
 /// A file's text, or an error naming it.
 pub fn read_text(path: &Path) -> Result<String, Failure> {
-    Ok(std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read `{}`", path.display()))?)
+    std::fs::read_to_string(path).map_err(|e| Failure::read(path, e))
 }
 
 /// `--bus`: `HOST:PORT` of a socketcand server (`mrr bus serve`), or
@@ -182,41 +250,46 @@ pub trait OnBus {
     ) -> Result<Self::Out, mrr_nodes::Error>;
 }
 
-/// Connect to a socketcand server, retrying for up to 5 s while it starts.
+/// How long a node waits for the bus server to start listening.
+pub const CONNECT_WAIT_S: u64 = 5;
+
+/// Connect to a socketcand server, retrying for up to
+/// [`CONNECT_WAIT_S`] while it starts; a bus that never answers stops the
+/// start (exit 4), its address named.
 fn connect(addr: std::net::SocketAddr) -> Result<mrr_transport::socketcand::Client, Failure> {
     use std::time::{Duration, Instant};
-    let until = Instant::now() + Duration::from_secs(5);
+    let until = Instant::now() + Duration::from_secs(CONNECT_WAIT_S);
     loop {
         match mrr_transport::socketcand::Client::connect(addr, "can0") {
             Ok(c) => return Ok(c),
             Err(e) if Instant::now() >= until => {
-                return Err(anyhow::Error::new(e)
-                    .context(format!("--bus {addr}: cannot connect"))
-                    .into());
+                return Err(Failure::NotStarted(anyhow::Error::new(e).context(format!(
+                    "--bus {addr}: no bus answers there after {CONNECT_WAIT_S} s (is `mrr bus serve --listen {addr}` running?)"
+                ))));
             }
             Err(_) => std::thread::sleep(Duration::from_millis(50)),
         }
     }
 }
 
-/// A transport that failed mid-run is internal (exit 1); anything else the
-/// nodes refuse is the user's input (exit 2).
-fn classify(e: mrr_nodes::Error) -> Failure {
-    match e {
-        e @ mrr_nodes::Error::Transport(_) => Failure::Internal(anyhow::Error::new(e)),
-        e => Failure::Input(anyhow::Error::new(e)),
-    }
-}
-
-/// Open the bus `spec` names and run `v` on it.
-pub fn on_bus<V: OnBus>(spec: &BusSpec, v: V) -> Result<V::Out, Failure> {
+/// Open the bus `spec` names, call `ready` once it is open, and run `v`
+/// on it. A bus that cannot be opened stops the start (exit 4).
+pub fn on_bus<V: OnBus>(spec: &BusSpec, ready: impl FnOnce(), v: V) -> Result<V::Out, Failure> {
     match spec {
-        BusSpec::Socketcand(addr) => v.run(&mut connect(*addr)?).map_err(classify),
+        BusSpec::Socketcand(addr) => {
+            let mut bus = connect(*addr)?;
+            ready();
+            Ok(v.run(&mut bus)?)
+        }
         #[cfg(all(feature = "socketcan", target_os = "linux"))]
         BusSpec::SocketCan(ifname) => {
-            let mut bus = mrr_transport::socketcan::SocketCan::open(ifname)
-                .with_context(|| format!("--bus socketcan:{ifname}: cannot open"))?;
-            v.run(&mut bus).map_err(classify)
+            let mut bus = mrr_transport::socketcan::SocketCan::open(ifname).map_err(|e| {
+                Failure::NotStarted(
+                    anyhow::Error::new(e).context(format!("--bus socketcan:{ifname}: cannot open")),
+                )
+            })?;
+            ready();
+            Ok(v.run(&mut bus)?)
         }
     }
 }
@@ -224,8 +297,7 @@ pub fn on_bus<V: OnBus>(spec: &BusSpec, v: V) -> Result<V::Out, Failure> {
 /// Read a bounds file: YAML or JSON (JSON is YAML); a syntax or type
 /// error names the line and column.
 pub fn read_bounds(path: &Path) -> Result<mrr_control::BoundsFile, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow!("cannot read `{}`: {e}", path.display()))?;
+    let text = read_text(path)?;
     serde_yaml::from_str(&text).map_err(|e| {
         let at = e
             .location()
@@ -363,5 +435,21 @@ impl RtArgs {
         for w in &r.warnings {
             eprintln!("warning: {w}");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_close_to_a_catalog_name_are_suggested() {
+        let pool = ["puma", "puma6", "scara", "thesis"];
+        assert_eq!(closest("PUMA", &pool), Some("puma"));
+        assert_eq!(closest("pumaa", &pool), Some("puma"));
+        assert_eq!(closest("thesys", &pool), Some("thesis"));
+        assert_eq!(closest("robot", &pool), None);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
     }
 }

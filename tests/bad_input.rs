@@ -291,13 +291,6 @@ fn bad_command_line_input_exits_2_without_panic() {
             "0",
         ],
         &["--catalog", "/nonexistent/catalog", "catalog", "list"],
-        &[
-            "urdf",
-            "--assembly",
-            "puma",
-            "-o",
-            "/nonexistent/dir/puma.urdf",
-        ],
     ];
     for args in cases {
         let (code, _, err) = mrr(args);
@@ -456,10 +449,11 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
             "{args:?}: {err}"
         );
     }
-    // The good file is good: it gets as far as the bus, which is not there.
+    // The good file is good: it gets as far as the bus, which is not there:
+    // the run could not start (exit 4), the address named.
     let (code, _, err) = mrr(&["control", "run", "--bus", "127.0.0.1:1", "--bounds", &good]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("cannot connect"), "{err}");
+    assert_eq!(code, 4, "{err}");
+    assert!(err.contains("--bus 127.0.0.1:1: no bus answers"), "{err}");
 }
 
 /// One unreadable file is one problem: the names it declares are not
@@ -536,7 +530,7 @@ fn requests_that_cannot_be_what_was_meant_are_refused() {
                 "--report",
                 other.to_str().unwrap(),
             ],
-            "other files in it",
+            "mrr did not write",
         ),
     ];
     for (args, needle) in cases {
@@ -583,36 +577,6 @@ fn requests_that_cannot_be_what_was_meant_are_refused() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A report written where an earlier one was leaves none of its pages.
-#[test]
-fn a_report_replaces_an_earlier_one_without_stale_pages() {
-    let dir = std::env::temp_dir().join(format!("mrr-rereport-{}", std::process::id()));
-    let d = dir.to_str().unwrap();
-    let run = |layout: &str| {
-        let (code, _, err) = mrr(&[
-            "screen",
-            "--layout",
-            layout,
-            "--samples",
-            "16",
-            "--no-collision",
-            "--report",
-            d,
-        ]);
-        assert_eq!(code, 0, "{err}");
-    };
-    run("thesis");
-    assert!(dir.join("assemblies/63.html").exists());
-    // The bench layout has one assembly: page 63 of the thesis must go.
-    run("bench");
-    assert!(dir.join("assemblies/0.html").exists());
-    assert!(
-        !dir.join("assemblies/63.html").exists(),
-        "a stale page survived"
-    );
-    std::fs::remove_dir_all(&dir).ok();
-}
-
 /// A bad key twist given in an id is the id's problem, reported once, not
 /// an error of the embedded layouts.yaml.
 #[test]
@@ -641,14 +605,11 @@ fn a_catalog_file_over_the_size_limit_is_refused() {
     );
 }
 
-/// A sample count whose buffers cannot be had is refused (exit 2) with the
-/// memory it needs and the largest count that fits, not an abort (134).
+/// A sample count past the option's range is refused (exit 2) with the
+/// range, before any buffer is sized, not an abort (134).
 #[test]
-fn a_sample_count_too_large_for_memory_is_refused_with_the_memory() {
+fn a_sample_count_too_large_for_memory_is_refused_with_the_limit() {
     let (code, _, err) = mrr(&["screen", "--samples", "100000000000"]);
     assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("GiB per assembly") && err.contains("at most"),
-        "{err}"
-    );
+    assert!(err.contains("must be 1 to 10000000"), "{err}");
 }

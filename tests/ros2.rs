@@ -35,8 +35,11 @@ fn temp(name: &str) -> PathBuf {
     d
 }
 
+const WHO: [&str; 2] = ["--maintainer", "Ada Lovelace <ada@lab.org>"];
+
 fn package(assembly: &str, dir: &Path, extra: &[&str]) {
     let mut args = vec!["ros2", "--assembly", assembly, "-o", dir.to_str().unwrap()];
+    args.extend(WHO);
     args.extend(extra);
     let (code, out, err) = mrr(&args);
     assert_eq!(code, 0, "{args:?}: {err}");
@@ -209,8 +212,6 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
         bad.to_str().unwrap(),
         "--hardware",
         "canopen",
-        "--samples",
-        "0",
         "--maintainer",
         "nobody",
         "--nodes",
@@ -218,7 +219,6 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
     ]);
     assert_eq!(code, 2, "{err}");
     for want in [
-        "--samples 0",
         "--maintainer `nobody`",
         "--hardware canopen needs --bounds",
         "--nodes: 2 ids given",
@@ -241,6 +241,8 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
         "canopen",
         "--bounds",
         f.to_str().unwrap(),
+        WHO[0],
+        WHO[1],
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("it is for"), "{err}");
@@ -253,12 +255,12 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
         out,
         "--bounds",
         "/nonexistent/bounds.yaml",
-        "--samples",
-        "0",
+        "--maintainer",
+        "mrr user <user@example.com>",
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("--samples 0") && err.contains("/nonexistent/bounds.yaml"),
+        err.contains("reserved for examples") && err.contains("/nonexistent/bounds.yaml"),
         "{err}"
     );
     for d in [a, b] {

@@ -1,8 +1,8 @@
 //! `mrr bounds`: joint bounds and control-law constants, for the
 //! controller to load.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, LawArg, ParamsArg};
 use crate::output::{Table, emit};
 use mrr_catalog::Catalog;
@@ -13,7 +13,8 @@ use std::fmt::Write as _;
 pub struct Args {
     #[command(flatten)]
     pub assembly: AssemblyArg,
-    /// Largest payload at the tool centre point, kg.
+    /// Largest payload at the tool centre point, kg, 0 to 1000 (the cap
+    /// `screen --payload` has).
     #[arg(
         long,
         value_name = "KG",
@@ -36,7 +37,7 @@ pub struct Args {
     /// The bound search's work per bound, in coefficient passes (the default
     /// is 4e7); more work gives tighter bounds on 5- and
     /// 6-joint robots.
-    #[arg(long, default_value_t = mrr_control::Config::WORK)]
+    #[arg(long, default_value_t = mrr_control::Config::WORK, value_parser = crate::args::count(1, u64::MAX))]
     pub work: usize,
     /// Control rate the controller's parameters are for, Hz (the file
     /// configures the whole controller: law, gains, rate, supervision).
@@ -105,6 +106,14 @@ impl Table for BoundsFile {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    let max = mrr_screening::MAX_PAYLOAD_KG;
+    if !(a.payload.is_finite() && (0.0..=max).contains(&a.payload)) {
+        return Err(anyhow::anyhow!(
+            "--payload {} kg: a payload is a mass from 0 to {max} kg, as `screen` takes it",
+            a.payload
+        )
+        .into());
+    }
     let (asm, model) = a.assembly.model(cat)?;
     let request = mrr_nodes::BoundsRequest {
         payload_kg: a.payload,

@@ -1,7 +1,7 @@
 //! `mrr bus serve`: a virtual CAN bus for several processes.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::output::stdout;
 use anyhow::anyhow;
 use clap::Subcommand;
@@ -46,9 +46,15 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
         ref rt,
     } = a.action;
     if !(bitrate.is_finite() && bitrate > 0.0) {
-        return Err(anyhow!("--bitrate must be positive").into());
+        return Err(anyhow!("--bitrate {bitrate}: must be > 0").into());
     }
-    let listener = socketcand::bind(listen, allow_remote)?;
+    let listener = socketcand::bind(listen, allow_remote).map_err(|e| match e {
+        e @ socketcand::Error::NotLoopback { .. } => Failure::Input(e.into()),
+        // The address taken, or not ours to bind: the bus cannot start.
+        e => Failure::NotStarted(
+            anyhow::Error::new(e).context(format!("--listen {listen}: cannot listen there")),
+        ),
+    })?;
     // Before the relay and client threads start: they inherit it.
     rt.apply();
     let addr = listener.local_addr().map_err(Failure::internal)?;
@@ -56,7 +62,7 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
     let stop = Arc::new(AtomicBool::new(false));
     if let Some(d) = duration {
         if !(d.is_finite() && d > 0.0) {
-            return Err(anyhow!("--duration must be positive").into());
+            return Err(anyhow!("--duration {d}: must be > 0").into());
         }
         let s = Arc::clone(&stop);
         std::thread::spawn(move || {

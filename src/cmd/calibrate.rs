@@ -1,8 +1,8 @@
 //! `mrr calibrate stiffness|friction|synth`: fits from measurements, and
 //! synthetic measurements to fit.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::read_text;
 use crate::output::{Table, emit, to_file_or_stdout, write_svg};
 use anyhow::anyhow;
@@ -55,8 +55,8 @@ pub struct SynthArgs {
     /// Which data.
     #[arg(long, value_enum)]
     pub kind: CalibrationKind,
-    /// Number of points.
-    #[arg(long, default_value_t = 61)]
+    /// Number of points, 4 to 10^6.
+    #[arg(long, default_value_t = 61, value_parser = crate::args::count(4, 1_000_000))]
     pub points: usize,
     /// Largest torsion (rad) or velocity (rad/s).
     #[arg(long)]
@@ -65,7 +65,7 @@ pub struct SynthArgs {
     #[arg(long)]
     pub noise: Option<f64>,
     /// Seed.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Output CSV; standard output without it.
     #[arg(short, long, value_name = "FILE")]

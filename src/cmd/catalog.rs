@@ -1,7 +1,7 @@
 //! `mrr catalog validate|list`.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::output::{Table, emit};
 use anyhow::anyhow;
 use clap::Subcommand;

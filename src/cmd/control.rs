@@ -1,7 +1,7 @@
 //! `mrr control run`: the CANopen controller node on a bus.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus, positive, read_bounds};
 use crate::output::{Table, emit};
 use anyhow::Context;
@@ -68,11 +68,20 @@ pub struct RunArgs {
     /// (default: the file's).
     #[arg(long, value_name = "SECONDS")]
     pub sdo_timeout: Option<f64>,
+    /// The share of control cycles that may miss their deadline or be
+    /// skipped, percent, 0 to 100: a run over it exits 3 and says to use
+    /// `--rt` (default 1 %: `--rt` on a loaded 2-core machine misses
+    /// 0.40 %, docs/benchmarks.md).
+    #[arg(long, value_name = "PERCENT", default_value_t = MISS_BUDGET_PCT, value_parser = crate::args::real(0.0, 100.0, false))]
+    pub miss_budget: f64,
     #[command(flatten)]
     pub limits: crate::input::ErrorLimits,
     #[command(flatten)]
     pub rt: crate::input::RtArgs,
 }
+
+/// The default `--miss-budget`, percent of the control cycles.
+pub const MISS_BUDGET_PCT: f64 = 1.0;
 
 pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     let Action::Run(a) = &a.action;
@@ -109,9 +118,33 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
         duration: a.duration,
     };
     a.rt.apply();
-    let r = on_bus(&a.bus, run)?;
+    let r = on_bus(&a.bus, || {}, run)?;
     emit(g.format, &r)?;
-    crate::output::outcome(r.reaction.as_ref(), r.cycles)
+    crate::output::outcome(r.reaction.as_ref(), r.cycles)?;
+    over_budget(&r, a.miss_budget, a.rt.rt)
+}
+
+/// A run whose missed and skipped cycles passed `--miss-budget` did not
+/// control at the rate asked: exit 3, with the remedy.
+fn over_budget(r: &ControlReport, budget_pct: f64, rt: bool) -> Result<(), Failure> {
+    let late = r.deadline_misses + r.skipped_cycles;
+    let total = r.cycles + r.skipped_cycles;
+    let pct = if total == 0 {
+        0.0
+    } else {
+        100.0 * late as f64 / total as f64
+    };
+    if pct <= budget_pct {
+        return Ok(());
+    }
+    let remedy = if rt {
+        "a quieter machine, --cpu N, or a lower --rate"
+    } else {
+        "--rt (and --cpu N), or a lower --rate"
+    };
+    Err(Failure::Reaction(anyhow::anyhow!(
+        "{late} of {total} cycles ({pct:.2} %) missed their deadline or were skipped, over the --miss-budget of {budget_pct} %: use {remedy}",
+    )))
 }
 
 struct Control<'a> {
@@ -161,6 +194,11 @@ impl Table for ControlReport {
             None => s.push_str("reaction: none\n"),
         }
         for c in &self.joints {
+            if self.boot_s.is_none() && c.counts_per_rev == 0.0 {
+                // Nothing was read from this drive: no figure to show.
+                let _ = writeln!(s, "node {}: never answered", c.node);
+                continue;
+            }
             let _ = writeln!(
                 s,
                 "node {}: rated {:.3} N m, {} counts/rev, MSE {} deg^2, max |error| {} deg",

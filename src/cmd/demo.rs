@@ -1,7 +1,7 @@
 //! `mrr demo`: the closed loop over the simulated CAN bus.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::LawArg;
 use crate::output::{Table, emit};
 use anyhow::{Context as _, anyhow};
@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1e6)]
     pub bitrate: f64,
     /// Seed of sensor noise and bus faults.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Cycles without feedback (controller) or command (drive) before a
     /// quick stop. Raise it on a lossy bus.

@@ -1,7 +1,7 @@
 //! `mrr dh`: an assembly's DH table, standard or modified.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::AssemblyArg;
 use crate::output::{Matrix4, Table, emit, matrix, rows, snap};
 use mrr_catalog::Catalog;

@@ -1,7 +1,7 @@
 //! `mrr drive emulate|eds`: the emulated CiA 402 drives.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus};
 use crate::output::{Table, emit, to_file_or_stdout};
 use anyhow::anyhow;
@@ -51,7 +51,7 @@ pub struct EmulateArgs {
     #[arg(long)]
     pub duration: Option<f64>,
     /// Seed of the plant's sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// SYNCs without a fresh command before a drive quick-stops itself
     /// (50: 100 ms at 500 Hz, 50 ms at 1 kHz, over the stalls of up to
@@ -104,8 +104,31 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
     };
     cfg.check(cat)?;
     a.rt.apply();
-    let r = on_bus(&a.bus, Emulate { cat, cfg: &cfg })?;
+    let nodes = cfg.nodes.clone();
+    let ready = || {
+        // The line a script or a controller waits for, on standard error
+        // so that standard output stays the report.
+        let ids = nodes.map_or_else(
+            || "1..n".to_owned(),
+            |v| v.iter().map(u8::to_string).collect::<Vec<_>>().join(","),
+        );
+        eprintln!(
+            "ready: drives {ids} of `{}` on the bus {}",
+            cfg.assembly,
+            bus_name(&a.bus)
+        );
+    };
+    let r = on_bus(&a.bus, ready, Emulate { cat, cfg: &cfg })?;
     emit(g.format, &r)
+}
+
+/// The bus as the user gave it.
+fn bus_name(b: &BusSpec) -> String {
+    match b {
+        BusSpec::Socketcand(addr) => addr.to_string(),
+        #[cfg(all(feature = "socketcan", target_os = "linux"))]
+        BusSpec::SocketCan(i) => format!("socketcan:{i}"),
+    }
 }
 
 fn eds(

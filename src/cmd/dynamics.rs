@@ -1,7 +1,7 @@
 //! `mrr dynamics`: rigid-body dynamics at one state.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, NumberList, payload, per_joint_or_zero};
 use crate::output::{Table, emit, snap};
 use anyhow::anyhow;

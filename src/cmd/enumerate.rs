@@ -1,7 +1,7 @@
 //! `mrr enumerate`: every port assembly of a layout.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::output::{Table, emit};
 use mrr_assembly::{Assembly, Enumeration, JointKind};
 use mrr_catalog::Catalog;
@@ -64,7 +64,7 @@ fn joint_ports(asm: &Assembly<'_>) -> Vec<JointPorts> {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    let e = Enumeration::new(cat, &a.layout)?;
+    let e = Enumeration::new(cat, &a.layout).map_err(|e| crate::input::named(cat, e))?;
     let mut assemblies = Vec::with_capacity(e.len() as usize);
     for (index, asm) in (0..e.len()).zip(e.iter()) {
         let asm = asm?;

@@ -1,9 +1,10 @@
 //! `mrr experiment thesis`: chapter 5 in simulation, as tables, JSON and an
 //! HTML report.
 
-use crate::Failure;
-use crate::cli::Global;
-use crate::output::{Table, emit, write_file};
+use crate::args::Global;
+use crate::failure::Failure;
+use crate::output::folder::Folder;
+use crate::output::{Table, emit};
 use clap::Subcommand;
 use mrr_catalog::Catalog;
 use mrr_control::DeltaF;
@@ -41,7 +42,7 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub load: f64,
     /// Seed of the trial: encoder noise and friction spread.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::seed)]
     pub seed: u64,
 }
 
@@ -54,7 +55,7 @@ pub struct ThesisArgs {
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub trials: u32,
     /// Seed of the first trial.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Rates of the sweep, Hz (each divides 10 kHz).
     #[arg(
@@ -64,9 +65,15 @@ pub struct ThesisArgs {
         value_name = "HZ,..."
     )]
     pub sweep: Vec<f64>,
-    /// Write the tables and figures as HTML into this directory.
+    /// Write the tables and figures as HTML into this folder: checked and
+    /// created before the experiment; one with files mrr did not write is
+    /// refused (docs/cli.md, "Folders mrr writes").
     #[arg(long, value_name = "DIR")]
     pub report: Option<PathBuf>,
+    /// Write the report even where its folder holds files mrr did not
+    /// write or that were edited since (files mrr did not write are kept).
+    #[arg(long, requires = "report")]
+    pub force: bool,
     /// The robust law's compensation term of eq. 4.21: `printed` (Delta f
     /// of 4.15, K10 with a fixed sign) or `saturated[:EPS]` (K10 with the
     /// sign of the link velocity error, the reading that makes 4.20 hold).
@@ -168,11 +175,14 @@ fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
         delta_f: a.delta_f,
     };
     opts.check()?;
+    let folder = match &a.report {
+        Some(dir) => Some(Folder::prepare(dir, "--report", a.force)?),
+        None => None,
+    };
     let r = mrr_experiment::thesis(cat, &opts).map_err(Failure::internal)?;
-    if let Some(dir) = &a.report {
-        crate::output::fresh_report_dir(dir, &["index.html"])?;
+    if let Some(mut f) = folder {
         let page = mrr_report::experiment::page(&r).map_err(Failure::internal)?;
-        write_file(&dir.join("index.html"), &page)?;
+        f.write("index.html", &page)?;
     }
     emit(g.format, &r)
 }

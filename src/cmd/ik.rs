@@ -1,8 +1,8 @@
 //! `mrr ik`: every distinct joint solution a seeded multi-start search
 //! finds for a tool pose or position, within limits and free of collision.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, NumberList};
 use crate::output::{Matrix4, Table, emit};
 use anyhow::anyhow;
@@ -26,11 +26,12 @@ pub struct Args {
     /// Tool centre point position only: x,y,z (m).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub position: Option<NumberList>,
-    /// Starts of the multi-start search (Halton samples of the joint box).
-    #[arg(long, default_value_t = 64)]
+    /// Starts of the multi-start search (Halton samples of the joint box),
+    /// 1 to 10^6.
+    #[arg(long, default_value_t = 64, value_parser = crate::args::count(1, MAX_STARTS as u64))]
     pub starts: usize,
     /// Seed: the starts begin at Halton index seed x starts.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// A solution's largest error, m and rad.
     #[arg(long, default_value_t = 1e-9)]

@@ -1,7 +1,7 @@
 //! `mrr jacobian`: the 6 x n geometric Jacobian at the tool.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::AtJoints;
 use crate::output::{Table, emit, snap};
 use mrr_catalog::Catalog;

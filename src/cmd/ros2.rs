@@ -1,12 +1,15 @@
 //! `mrr ros2`: a ROS 2 description package for an assembly.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, read_bounds};
-use anyhow::{Context, anyhow};
+use crate::output::folder::Folder;
+use anyhow::anyhow;
 use mrr_catalog::Catalog;
+use mrr_kinematics::Model;
 use mrr_screening::PairReason;
-use mrr_urdf::ros2::{Bus, Drive, Package, PackageHardware};
+use mrr_urdf::ros2::request::MAX_SAMPLES;
+use mrr_urdf::ros2::{BoundsFit, Bus, Drive, Package, PackageHardware, Request};
 use mrr_urdf::srdf::{DisabledPair, Reason};
 use std::path::PathBuf;
 
@@ -27,10 +30,15 @@ pub enum HardwareArg {
 pub struct Args {
     #[command(flatten)]
     pub assembly: AssemblyArg,
-    /// Directory to write the package into (created; files in it are
-    /// replaced).
+    /// Folder to write the package into: created when missing; one with
+    /// files mrr did not write, or edited since, is refused (docs/cli.md,
+    /// "Folders mrr writes").
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
+    /// Write into --output even where it holds files mrr did not write or
+    /// that were edited since (files mrr did not write are still kept).
+    #[arg(long)]
+    pub force: bool,
     /// What the ros2_control system drives.
     #[arg(long, value_enum, default_value_t = HardwareArg::Mock)]
     pub hardware: HardwareArg,
@@ -39,11 +47,11 @@ pub struct Args {
     /// controller's PID gains and the joints' acceleration limits.
     #[arg(long, value_name = "FILE")]
     pub bounds: Option<PathBuf>,
-    /// Joint-space samples for the SRDF's never-colliding pairs.
-    #[arg(long, default_value_t = 10_000)]
+    /// Joint-space samples for the SRDF's never-colliding pairs, 1 to 10^7.
+    #[arg(long, default_value_t = 10_000, value_parser = crate::args::count(1, MAX_SAMPLES as u64))]
     pub samples: usize,
     /// Seed of those samples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// SocketCAN interface of the bus.
     #[arg(long, default_value = "can0")]
@@ -54,132 +62,128 @@ pub struct Args {
     /// The CANopen master's node id.
     #[arg(long, default_value_t = 127)]
     pub master_node: u8,
-    /// package.xml's maintainer: `"Name <e-mail>"`.
-    #[arg(long, default_value = "mrr user <user@example.com>")]
+    /// package.xml's maintainer, `"Name <e-mail>"`: whoever answers for
+    /// the package (no default: mrr does not guess it, and refuses the
+    /// example domains).
+    #[arg(long, value_name = "\"NAME <E-MAIL>\"")]
     pub maintainer: String,
-}
-
-/// Samples above which the collision search is refused (10^7 samples of a
-/// 6-joint arm take minutes).
-const MAX_SAMPLES: usize = 10_000_000;
-
-fn maintainer(s: &str) -> Result<(String, String), String> {
-    let bad = || format!("--maintainer `{s}`: expected \"Name <e-mail>\"");
-    let (name, rest) = s.split_once('<').ok_or_else(bad)?;
-    let mail = rest.strip_suffix('>').ok_or_else(bad)?.trim();
-    let name = name.trim();
-    if name.is_empty() || !mail.contains('@') {
-        return Err(bad());
-    }
-    Ok((name.to_owned(), mail.to_owned()))
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     crate::output::only_native(g.format, "ros2", "a package directory")?;
     let (asm, model) = a.assembly.model(cat)?;
-    let mut problems = Vec::new();
-    if a.samples == 0 || a.samples > MAX_SAMPLES {
-        problems.push(format!(
-            "--samples {}: must be 1 to {MAX_SAMPLES}",
-            a.samples
-        ));
-    }
-    let maint = maintainer(&a.maintainer);
-    if let Err(e) = &maint {
-        problems.push(e.clone());
-    }
     let n = model.dof();
-    let nodes: Vec<u8> = a
-        .nodes
-        .clone()
-        .unwrap_or_else(|| (1..=n).map(|i| i as u8).collect());
-    if let Some(ids) = &a.nodes
-        && ids.len() != n
-    {
-        problems.push(format!(
-            "--nodes: {} ids given, the assembly has {n} joints",
-            ids.len()
-        ));
-    }
-    if a.hardware == HardwareArg::Canopen && a.bounds.is_none() {
-        problems.push(
-            "--hardware canopen needs --bounds FILE (from `mrr bounds`): the SYNC period, the heartbeat timeout and the trajectory controller's gains come from it".into(),
-        );
-    }
     // An unreadable bounds file is one more problem, reported with the rest.
-    let file = match a.bounds.as_ref().map(|p| (p, read_bounds(p))) {
-        Some((
-            _,
-            Err(
-                Failure::Input(e)
-                | Failure::Internal(e)
-                | Failure::Reaction(e)
-                | Failure::NotStarted(e)
-                | Failure::NotFound(e),
-            ),
-        )) => {
-            problems.push(e.to_string());
-            None
-        }
-        Some((p, Ok(f))) => {
-            let mut bad = f.problems();
-            if f.assembly != asm.id {
-                bad.push(format!("it is for `{}`, not `{}`", f.assembly, asm.id));
-            }
-            if f.joints.len() != n || f.controller.pid.len() != n {
-                bad.push(format!("{} joints, the assembly has {n}", f.joints.len()));
-            }
-            if !bad.is_empty() {
-                problems.push(format!("--bounds `{}`: {}", p.display(), bad.join("; ")));
-            }
-            Some(f)
-        }
-        None => None,
+    let (file, unreadable) = match a.bounds.as_deref().map(read_bounds) {
+        Some(Ok(f)) => (Some(f), None),
+        Some(Err(e)) => (None, Some(format!("{:#}", e.error()))),
+        None => (None, None),
     };
-    if !problems.is_empty() {
+    let path = a.bounds.as_ref().map(|p| p.display().to_string());
+    let request = Request {
+        assembly: &asm.id,
+        dof: n,
+        maintainer: &a.maintainer,
+        nodes: a.nodes.as_deref(),
+        canopen: a.hardware == HardwareArg::Canopen,
+        has_bounds: a.bounds.is_some(),
+        samples: a.samples,
+    };
+    let fit = file.as_ref().map(|f| BoundsFit {
+        path: path.as_deref().unwrap_or_default(),
+        assembly: &f.assembly,
+        joints: f.joints.len(),
+        gains: f.controller.pid.len(),
+        problems: f.problems(),
+    });
+    let (mut problems, maintainer, nodes) = request.check(fit);
+    problems.extend(unreadable);
+    let Some(maintainer) = maintainer.filter(|_| problems.is_empty()) else {
         return Err(anyhow!(problems.join("\n")).into());
-    }
+    };
+    // The folder is checked before the collision search.
+    let mut out = Folder::prepare(&a.output, "--output", a.force)?;
     let hardware = match (&a.hardware, &file) {
         (HardwareArg::Canopen, Some(f)) => {
-            let cpr = mrr_nodes::MOTOR_COUNTS_PER_REV;
-            let mut drives = Vec::with_capacity(n);
-            let mut eds: Vec<(String, String)> = Vec::new();
-            for (i, j) in model.joints.iter().enumerate() {
-                let spec = cat
-                    .module(&j.module)
-                    .and_then(|m| m.joint.as_ref())
-                    .ok_or_else(|| anyhow!("`{}` is not a joint module", j.module))?;
-                let eds_file = format!("{}.eds", j.module);
-                if !eds.iter().any(|(f, _)| *f == eds_file) {
-                    eds.push((
-                        eds_file.clone(),
-                        mrr_nodes::drive_eds(*nodes.get(i).unwrap_or(&1), &j.module, spec),
-                    ));
-                }
-                let p = &f.controller.pid[i];
-                drives.push(Drive {
-                    node: nodes.get(i).copied().unwrap_or(0),
-                    eds_file,
-                    counts_per_rev: cpr,
-                    ratio: spec.drive.ratio,
-                    rated_motor_torque: spec.motor.rated_torque,
-                    gains: [p.kp, p.ki, p.kd],
-                });
-            }
-            PackageHardware::Canopen(Bus {
-                can_interface: a.can_interface.clone(),
-                master_node: a.master_node,
-                rate_hz: f.controller.rate_hz,
-                heartbeat_ms: mrr_nodes::HEARTBEAT_MS,
-                heartbeat_timeout_s: f.controller.supervision.heartbeat_timeout_s,
-                drives,
-                eds,
-            })
+            PackageHardware::Canopen(bus(cat, &model, f, &nodes, a)?)
         }
         _ => PackageHardware::Mock,
     };
-    let m = mrr_screening::collision_matrix(&model, a.samples, a.seed, SRDF_PADDING_M);
-    let disabled: Vec<DisabledPair> = m
+    let (disabled, note) = disabled_pairs(&model, a.samples, a.seed);
+    // A named assembly keeps its name (`puma`), as `mrr urdf` does.
+    let id = asm.name.clone().unwrap_or_else(|| asm.id.clone());
+    let pkg = Package {
+        model: &model,
+        id: &id,
+        hardware,
+        disabled: &disabled,
+        collision_note: note.clone(),
+        acceleration: file.as_ref().map(|f| vec![f.motion.acceleration; n]),
+        maintainer,
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+    };
+    let files = pkg.files()?;
+    for f in &files {
+        out.write(&f.path, &f.text)?;
+    }
+    crate::output::stdout(&format!(
+        "wrote ROS 2 package `{}` ({} files) to {}\n{note}\n",
+        pkg.name(),
+        files.len(),
+        a.output.display()
+    ))
+}
+
+/// The CANopen bus of the package: one drive per joint, each with its
+/// catalog module's EDS.
+fn bus(
+    cat: &Catalog,
+    model: &Model,
+    f: &mrr_control::BoundsFile,
+    nodes: &[u8],
+    a: &Args,
+) -> Result<Bus, Failure> {
+    let cpr = mrr_nodes::MOTOR_COUNTS_PER_REV;
+    let mut drives = Vec::with_capacity(model.dof());
+    let mut eds: Vec<(String, String)> = Vec::new();
+    for (i, j) in model.joints.iter().enumerate() {
+        let spec = cat
+            .module(&j.module)
+            .and_then(|m| m.joint.as_ref())
+            .ok_or_else(|| anyhow!("`{}` is not a joint module", j.module))?;
+        let eds_file = format!("{}.eds", j.module);
+        if !eds.iter().any(|(f, _)| *f == eds_file) {
+            eds.push((
+                eds_file.clone(),
+                mrr_nodes::drive_eds(*nodes.get(i).unwrap_or(&1), &j.module, spec),
+            ));
+        }
+        let p = &f.controller.pid[i];
+        drives.push(Drive {
+            node: nodes.get(i).copied().unwrap_or(0),
+            eds_file,
+            counts_per_rev: cpr,
+            ratio: spec.drive.ratio,
+            rated_motor_torque: spec.motor.rated_torque,
+            gains: [p.kp, p.ki, p.kd],
+        });
+    }
+    Ok(Bus {
+        can_interface: a.can_interface.clone(),
+        master_node: a.master_node,
+        rate_hz: f.controller.rate_hz,
+        heartbeat_ms: mrr_nodes::HEARTBEAT_MS,
+        heartbeat_timeout_s: f.controller.supervision.heartbeat_timeout_s,
+        drives,
+        eds,
+    })
+}
+
+/// The SRDF's disabled pairs, found on `samples` seeded samples, and the
+/// note on how.
+fn disabled_pairs(model: &Model, samples: usize, seed: u64) -> (Vec<DisabledPair>, String) {
+    let m = mrr_screening::collision_matrix(model, samples, seed, SRDF_PADDING_M);
+    let disabled = m
         .pairs
         .iter()
         .map(|&(x, y, r)| DisabledPair {
@@ -193,44 +197,11 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         })
         .collect();
     let count = |r| m.pairs.iter().filter(|p| p.2 == r).count();
-    let note = format!(
-        "Disabled collision pairs by mrr: of {} pairs of links with geometry, {} adjacent, {} in collision at home, {} in collision at none of {} samples (seed {}, shapes padded {} mm); the other {} stay checked.",
-        m.total,
+    let counts = (
         count(PairReason::Adjacent),
         count(PairReason::Default),
         count(PairReason::Never),
-        m.samples,
-        m.seed,
-        m.padding * 1000.0,
-        m.total - m.pairs.len()
     );
-    // A named assembly keeps its name (`puma`), as `mrr urdf` does.
-    let id = asm.name.clone().unwrap_or_else(|| asm.id.clone());
-    let pkg = Package {
-        model: &model,
-        id: &id,
-        hardware,
-        disabled: &disabled,
-        collision_note: note.clone(),
-        acceleration: file.as_ref().map(|f| vec![f.motion.acceleration; n]),
-        maintainer: maint.map_err(|e| anyhow!(e))?,
-        version: env!("CARGO_PKG_VERSION").to_owned(),
-    };
-    let files = pkg.files().map_err(|e| anyhow!("{e}"))?;
-    for f in &files {
-        let path = a.output.join(&f.path);
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create `{}`", dir.display()))?;
-        }
-        std::fs::write(&path, &f.text)
-            .with_context(|| format!("cannot write `{}`", path.display()))?;
-    }
-    println!(
-        "wrote ROS 2 package `{}` ({} files) to {}\n{note}",
-        pkg.name(),
-        files.len(),
-        a.output.display()
-    );
-    Ok(())
+    let note = mrr_urdf::ros2::collision_note(m.total, counts, m.samples, m.seed, m.padding);
+    (disabled, note)
 }

@@ -1,7 +1,7 @@
 //! `mrr simulate`: the flexible-joint plant under open-loop motor torques.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, NumberList, payload, per_joint_or_zero, positive};
 use crate::output::{Table, emit, write_file, write_svg};
 use anyhow::anyhow;
@@ -44,7 +44,7 @@ pub struct Args {
     )]
     pub payload: f64,
     /// Seed of the sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// CSV of the states, one row per sample.
     #[arg(short, long, value_name = "FILE")]

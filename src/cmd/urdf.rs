@@ -1,7 +1,7 @@
 //! `mrr urdf`: an assembly's URDF.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::AssemblyArg;
 use crate::output::{only_native, to_file_or_stdout};
 use mrr_catalog::Catalog;

@@ -2,12 +2,13 @@
 //! number formatting every document uses. Each command's document type and
 //! its text table live with the command.
 
-use crate::Failure;
-use crate::cli::Format;
-use anyhow::Context;
+use crate::args::Format;
+use crate::failure::Failure;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
+
+pub mod folder;
 
 /// A row-major 4x4 homogeneous transform, metres.
 pub type Matrix4 = [[f64; 4]; 4];
@@ -62,15 +63,37 @@ pub fn stdout(text: &str) -> Result<(), Failure> {
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(Failure::Internal(
-            anyhow::Error::new(e).context("cannot write to standard output"),
-        )),
+        Err(e) => Err(stdout_failed(e)),
     }
+}
+
+/// A failed write to standard output: the environment's, as a failed
+/// write to a file is (exit 6).
+pub fn stdout_failed(e: std::io::Error) -> Failure {
+    Failure::Io(anyhow::Error::new(e).context("cannot write to standard output"))
 }
 
 /// Write `text` to `path`, or an error naming it.
 pub fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
-    std::fs::write(path, text).with_context(|| format!("cannot write `{}`", path.display()))?;
+    std::fs::write(path, text).map_err(|e| Failure::write(path, e))
+}
+
+/// Check, before any work, that `path` can be written: its folder exists
+/// and the file can be created (an existing file is left as it is until
+/// the real write replaces it).
+pub fn check_writable(flag: &str, path: &Path) -> Result<(), Failure> {
+    if path.is_dir() {
+        return Err(anyhow::anyhow!("{flag} `{}` is a folder, not a file", path.display()).into());
+    }
+    let existed = path.exists();
+    std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(|e| Failure::write(path, e))?;
+    if !existed {
+        let _ = std::fs::remove_file(path);
+    }
     Ok(())
 }
 
@@ -121,42 +144,4 @@ pub fn only_native(format: Format, command: &str, what: &str) -> Result<(), Fail
         }
     )
     .into())
-}
-
-/// The file that marks a folder as a report of ours.
-const REPORT_MARK: &str = ".mrr-report";
-
-/// Make `dir` ready for a fresh report: created if missing; a previous
-/// report of ours (it has the marker) is cleared of its pages first, so no
-/// stale page survives; a folder with anything else in it is refused.
-pub fn fresh_report_dir(dir: &Path, pages: &[&str]) -> Result<(), Failure> {
-    use anyhow::anyhow;
-    if dir.exists() {
-        let mut entries =
-            std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))?;
-        let ours = dir.join(REPORT_MARK).exists();
-        if !ours && entries.next().is_some() {
-            return Err(anyhow!(
-                "--report `{}` is a folder with other files in it; give a new or empty folder, or one an earlier report wrote",
-                dir.display()
-            )
-            .into());
-        }
-        for page in pages {
-            let p = dir.join(page);
-            let gone = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else if p.exists() {
-                std::fs::remove_file(&p)
-            } else {
-                Ok(())
-            };
-            gone.with_context(|| format!("cannot clear the old report's `{}`", p.display()))?;
-        }
-    }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
-    write_file(
-        &dir.join(REPORT_MARK),
-        "written by mrr; the next report here replaces this one\n",
-    )
 }

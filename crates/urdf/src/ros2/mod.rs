@@ -8,6 +8,10 @@
 //! directory in their place, as ros2_canopen's own `@BUS_CONFIG_PATH@` is
 //! put in at build time.
 
+pub mod request;
+
+pub use request::{BoundsFit, Maintainer, Request, collision_note};
+
 use crate::srdf::DisabledPair;
 use crate::{Error, Hardware, Ros2Control};
 use mrr_kinematics::Model;
@@ -76,8 +80,8 @@ pub struct Package<'a> {
     pub collision_note: String,
     /// Each joint's acceleration limit, rad/s^2, where the bounds give one.
     pub acceleration: Option<Vec<f64>>,
-    /// The maintainer line of package.xml: a name and an e-mail address.
-    pub maintainer: (String, String),
+    /// The maintainer line of package.xml.
+    pub maintainer: Maintainer,
     /// The package's version.
     pub version: String,
 }
@@ -220,7 +224,11 @@ impl Package<'_> {
     }
 
     fn package_xml(&self, name: &str) -> String {
+        // Everything launch/control.launch.py imports or starts.
         let mut deps = vec![
+            "launch",
+            "launch_ros",
+            "ament_index_python",
             "robot_state_publisher",
             "controller_manager",
             "joint_state_broadcaster",
@@ -242,7 +250,7 @@ impl Package<'_> {
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<?xml-model href=\"http://download.ros.org/schema/package_format3.xsd\" schematypens=\"http://www.w3.org/2001/XMLSchema\"?>\n<package format=\"3\">\n",
         );
-        let (who, mail) = &self.maintainer;
+        let (who, mail) = (&self.maintainer.name, &self.maintainer.email);
         let _ = writeln!(s, "  <name>{name}</name>");
         let _ = writeln!(s, "  <version>{}</version>", xml_text(&self.version));
         let _ = writeln!(
