@@ -62,7 +62,12 @@ fn a_new_robot_leaves_no_file_of_the_old_one() {
             .any(|f| f.contains("puma.") || f.contains("puma_")),
         "{now:?}"
     );
-    assert!(now.iter().any(|f| f.contains("puma6.urdf")), "{now:?}");
+    assert!(now.iter().any(|f| f == "puma6/urdf/puma6.urdf"), "{now:?}");
+    assert!(
+        now.iter()
+            .any(|f| f == "puma6_moveit_config/launch/demo.launch.py"),
+        "{now:?}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

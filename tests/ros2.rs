@@ -2,8 +2,12 @@
 //! SRDF readers load them, coal (through pinocchio) finds no collision of
 //! a never-colliding pair on fresh samples of the URDF's own geometry, and
 //! the YAML files name the URDF's joints (`tests/ros2/check_package.py`).
-//! urdfdom's `check_urdf` accepts each URDF. A checker that cannot fail is
-//! no check: a pair that does collide, marked "Never" by hand, must fail it.
+//! urdfdom's `check_urdf` accepts each URDF. Each `<robot>_moveit_config`
+//! beside it parses (YAML, RViz, package.xml, the launch file as Python),
+//! names the SRDF's group and the URDF's joints, and declares every package
+//! its launch file uses. No file is xacro, so none needs expanding. A
+//! checker that cannot fail is no check: a pair that does collide, marked
+//! "Never" by hand, and a dependency cut from package.xml must fail it.
 //!
 //! pinocchio (PyPI `pin`, pinned) and PyYAML are installed by `.ci/run`;
 //! without them the test says so and skips, except under CI.
@@ -44,6 +48,18 @@ fn package(assembly: &str, dir: &Path, extra: &[&str]) {
     let (code, out, err) = mrr(&args);
     assert_eq!(code, 0, "{args:?}: {err}");
     assert!(out.contains("wrote ROS 2 package"), "{out}");
+}
+
+/// The robot package `mrr ros2 -o DIR` wrote into DIR (beside it, its
+/// `_moveit_config`).
+fn robot_pkg(dir: &Path) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.join("package.xml").is_file() && !p.to_string_lossy().ends_with("_moveit_config")
+        })
+        .unwrap_or_else(|| panic!("no robot package in {}", dir.display()))
 }
 
 fn check(dirs: &[PathBuf]) -> (bool, String) {
@@ -98,13 +114,13 @@ fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
         "config/bus/large.eds",
         "config/bus/small.eds",
     ] {
-        assert!(canopen.join(f).is_file(), "{f}");
+        assert!(robot_pkg(&canopen).join(f).is_file(), "{f}");
     }
     dirs.push(canopen);
     // urdfdom reads every URDF with its ros2_control block.
     if Command::new("check_urdf").arg("--help").output().is_ok() {
         for d in &dirs {
-            let urdf = std::fs::read_dir(d.join("urdf"))
+            let urdf = std::fs::read_dir(robot_pkg(d).join("urdf"))
                 .unwrap()
                 .next()
                 .unwrap()
@@ -131,11 +147,16 @@ fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
     let (ok, text) = check(&dirs);
     assert!(ok, "{text}");
     assert_eq!(text.matches(": ok").count(), dirs.len(), "{text}");
+    assert_eq!(
+        text.matches(": moveit config ok").count(),
+        dirs.len(),
+        "{text}"
+    );
 
     // esi-config1 leaves pairs checked (they collide somewhere in its
     // range): call one "Never" by hand, and the checker must catch it.
     let esi = &dirs[2];
-    let srdf_path = std::fs::read_dir(esi.join("srdf"))
+    let srdf_path = std::fs::read_dir(robot_pkg(esi).join("srdf"))
         .unwrap()
         .next()
         .unwrap()
@@ -143,7 +164,7 @@ fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
         .path();
     let srdf = std::fs::read_to_string(&srdf_path).unwrap();
     let urdf = std::fs::read_to_string(
-        std::fs::read_dir(esi.join("urdf"))
+        std::fs::read_dir(robot_pkg(esi).join("urdf"))
             .unwrap()
             .next()
             .unwrap()
@@ -182,6 +203,20 @@ fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
     .unwrap();
     let (ok, text) = check(std::slice::from_ref(esi));
     assert!(!ok && text.contains("'Never' pair"), "{text}");
+
+    // A MoveIt package whose package.xml leaves out a package its launch
+    // file starts must fail the checker too.
+    let puma = &dirs[0];
+    let xml = puma.join("puma_moveit_config/package.xml");
+    let text = std::fs::read_to_string(&xml).unwrap();
+    let cut = text.replace("  <exec_depend>moveit_ros_move_group</exec_depend>\n", "");
+    assert_ne!(cut, text);
+    std::fs::write(&xml, cut).unwrap();
+    let (ok, text) = check(std::slice::from_ref(puma));
+    assert!(
+        !ok && text.contains("needs moveit_ros_move_group, which package.xml does not declare"),
+        "{text}"
+    );
     std::fs::remove_dir_all(&root).ok();
 }
 
@@ -191,9 +226,11 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
     package("puma6", &a, &["--samples", "500", "--seed", "3"]);
     package("puma6", &b, &["--samples", "500", "--seed", "3"]);
     for f in [
-        "srdf/puma6.srdf",
-        "urdf/puma6.urdf",
-        "config/joint_limits.yaml",
+        "puma6/srdf/puma6.srdf",
+        "puma6/urdf/puma6.urdf",
+        "puma6/config/joint_limits.yaml",
+        "puma6_moveit_config/config/joint_limits.yaml",
+        "puma6_moveit_config/launch/demo.launch.py",
     ] {
         assert_eq!(
             std::fs::read_to_string(a.join(f)).unwrap(),

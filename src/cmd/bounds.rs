@@ -37,7 +37,7 @@ pub struct Args {
     /// The bound search's work per bound, in coefficient passes (the default
     /// is 4e7); more work gives tighter bounds on 5- and
     /// 6-joint robots.
-    #[arg(long, default_value_t = mrr_control::Config::WORK, value_parser = crate::args::count(1, u64::MAX))]
+    #[arg(long, default_value_t = mrr_control::Config::WORK)]
     pub work: usize,
     /// Control rate the controller's parameters are for, Hz (the file
     /// configures the whole controller: law, gains, rate, supervision).
@@ -106,8 +106,10 @@ impl Table for BoundsFile {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    // Negative and non-finite payloads the library refuses with the other
+    // settings, all at once; the cap is the screening's.
     let max = mrr_screening::MAX_PAYLOAD_KG;
-    if !(a.payload.is_finite() && (0.0..=max).contains(&a.payload)) {
+    if a.payload.is_finite() && a.payload > max {
         return Err(anyhow::anyhow!(
             "--payload {} kg: a payload is a mass from 0 to {max} kg, as `screen` takes it",
             a.payload

@@ -48,6 +48,9 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
     if !(bitrate.is_finite() && bitrate > 0.0) {
         return Err(anyhow!("--bitrate {bitrate}: must be > 0").into());
     }
+    if let Some(d) = duration.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(anyhow!("--duration {d}: must be > 0").into());
+    }
     let listener = socketcand::bind(listen, allow_remote).map_err(|e| match e {
         e @ socketcand::Error::NotLoopback { .. } => Failure::Input(e.into()),
         // The address taken, or not ours to bind: the bus cannot start.
@@ -61,9 +64,6 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
     stdout(&format!("listening on {addr}\n"))?;
     let stop = Arc::new(AtomicBool::new(false));
     if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(anyhow!("--duration {d}: must be > 0").into());
-        }
         let s = Arc::clone(&stop);
         std::thread::spawn(move || {
             std::thread::sleep(std::time::Duration::from_secs_f64(d));

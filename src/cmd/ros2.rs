@@ -30,9 +30,10 @@ pub enum HardwareArg {
 pub struct Args {
     #[command(flatten)]
     pub assembly: AssemblyArg,
-    /// Folder to write the package into: created when missing; one with
-    /// files mrr did not write, or edited since, is refused (docs/cli.md,
-    /// "Folders mrr writes").
+    /// The workspace's `src` folder: the robot package goes to DIR/NAME,
+    /// its MoveIt configuration to DIR/NAME_moveit_config. Created when
+    /// missing; one with files mrr did not write, or edited since, is
+    /// refused (docs/cli.md, "Folders mrr writes").
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
     /// Write into --output even where it holds files mrr did not write or
@@ -127,8 +128,9 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         out.write(&f.path, &f.text)?;
     }
     crate::output::stdout(&format!(
-        "wrote ROS 2 package `{}` ({} files) to {}\n{note}\n",
+        "wrote ROS 2 packages `{}` and `{}` ({} files) to {}\n{note}\n",
         pkg.name(),
+        pkg.moveit_name(),
         files.len(),
         a.output.display()
     ))

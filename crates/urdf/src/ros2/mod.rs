@@ -1,13 +1,16 @@
 //! A ROS 2 description package for a model: `package.xml`,
 //! `CMakeLists.txt`, the URDF with its `<ros2_control>` block, the SRDF,
 //! the controllers and joint limits, a launch file, and for CANopen
-//! hardware the bus description with each drive's EDS.
+//! hardware the bus description with each drive's EDS; beside it a
+//! `<name>_moveit_config` package (`moveit.rs`). `request.rs` checks a
+//! request before anything is built.
 //!
 //! File paths that only exist once the package is installed are written as
 //! `@PACKAGE_SHARE@/...`; the launch file puts the package's share
 //! directory in their place, as ros2_canopen's own `@BUS_CONFIG_PATH@` is
 //! put in at build time.
 
+mod moveit;
 pub mod request;
 
 pub use request::{BoundsFit, Maintainer, Request, collision_note};
@@ -149,8 +152,28 @@ impl Package<'_> {
         p
     }
 
-    /// Every file of the package.
+    /// Every file of both packages, paths relative to the workspace's
+    /// `src` folder: the robot package under `<name>/`, the MoveIt
+    /// configuration under `<name>_moveit_config/`.
     pub fn files(&self) -> Result<Vec<File>, Error> {
+        let (robot, moveit) = (self.name(), self.moveit_name());
+        let mut files: Vec<File> = self
+            .robot_files()?
+            .into_iter()
+            .map(|f| File {
+                path: format!("{robot}/{}", f.path),
+                text: f.text,
+            })
+            .collect();
+        files.extend(self.moveit_files().into_iter().map(|f| File {
+            path: format!("{moveit}/{}", f.path),
+            text: f.text,
+        }));
+        Ok(files)
+    }
+
+    /// Every file of the robot package, paths relative to its root.
+    pub fn robot_files(&self) -> Result<Vec<File>, Error> {
         let name = self.name();
         let problems = self.problems();
         if !problems.is_empty() {
@@ -247,24 +270,13 @@ impl Package<'_> {
                 ]);
             }
         }
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<?xml-model href=\"http://download.ros.org/schema/package_format3.xsd\" schematypens=\"http://www.w3.org/2001/XMLSchema\"?>\n<package format=\"3\">\n",
+        let mut s = self.package_xml_head(
+            name,
+            &format!(
+                "Description of the modular arm {}: URDF, SRDF and ros2_control configuration, written by mrr.",
+                self.id
+            ),
         );
-        let (who, mail) = (&self.maintainer.name, &self.maintainer.email);
-        let _ = writeln!(s, "  <name>{name}</name>");
-        let _ = writeln!(s, "  <version>{}</version>", xml_text(&self.version));
-        let _ = writeln!(
-            s,
-            "  <description>Description of the modular arm {}: URDF, SRDF and ros2_control configuration, written by mrr.</description>",
-            xml_text(self.id)
-        );
-        let _ = writeln!(
-            s,
-            "  <maintainer email=\"{}\">{}</maintainer>",
-            xml_text(mail),
-            xml_text(who)
-        );
-        s.push_str("  <license>MIT OR Apache-2.0</license>\n\n  <buildtool_depend>ament_cmake</buildtool_depend>\n");
         for d in build {
             let _ = writeln!(s, "  <build_depend>{d}</build_depend>");
         }
@@ -274,6 +286,26 @@ impl Package<'_> {
         s.push_str(
             "\n  <export>\n    <build_type>ament_cmake</build_type>\n  </export>\n</package>\n",
         );
+        s
+    }
+
+    /// package.xml up to its dependencies: name, version, description,
+    /// maintainer, license and the build tool.
+    fn package_xml_head(&self, name: &str, description: &str) -> String {
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<?xml-model href=\"http://download.ros.org/schema/package_format3.xsd\" schematypens=\"http://www.w3.org/2001/XMLSchema\"?>\n<package format=\"3\">\n",
+        );
+        let (who, mail) = (&self.maintainer.name, &self.maintainer.email);
+        let _ = writeln!(s, "  <name>{name}</name>");
+        let _ = writeln!(s, "  <version>{}</version>", xml_text(&self.version));
+        let _ = writeln!(s, "  <description>{}</description>", xml_text(description));
+        let _ = writeln!(
+            s,
+            "  <maintainer email=\"{}\">{}</maintainer>",
+            xml_text(mail),
+            xml_text(who)
+        );
+        s.push_str("  <license>MIT OR Apache-2.0</license>\n\n  <buildtool_depend>ament_cmake</buildtool_depend>\n");
         s
     }
 
@@ -337,7 +369,7 @@ impl Package<'_> {
             if self.acceleration.is_some() {
                 " (acceleration from the bounds file)"
             } else {
-                ""
+                "; no acceleration limits without `mrr ros2 --bounds FILE`\n# (the catalog has none; the bounds file's motion box gives them)"
             }
         );
         for (i, j) in self.model.joints.iter().enumerate() {
