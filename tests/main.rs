@@ -18,5 +18,6 @@ mod experiment_cli;
 mod folders;
 mod pipeline_fuzz;
 mod python;
+mod readme;
 mod ros2;
 mod screen_cli;
