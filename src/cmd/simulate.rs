@@ -145,17 +145,12 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     );
     sim.set_rest(&q0);
     sim.set_end_stops_at_limits(&model);
-    let limit = sim.step_limit();
-    if 1.0 / a.rate > limit.max_step {
-        return Err(anyhow!(
-            "--rate {} Hz: RK4 is unstable for this plant below {:.0} Hz (its stiffest mode is {:.0} rad/s and its friction slope {:.0} 1/s, and a step must keep h (slope + mode) <= {})",
-            a.rate,
-            limit.min_rate().ceil(),
-            limit.omega_max,
-            limit.damping_max,
-            mrr_dynamics::RK4_RADIUS
-        )
-        .into());
+    stable(&mut sim, a.rate)?;
+    // Every output is checked before the run.
+    for (flag, path) in [("--output", &a.output), ("--svg", &a.svg)] {
+        if let Some(p) = path {
+            crate::output::check_writable(flag, p)?;
+        }
     }
     let e0 = sim.energy();
     let steps = (a.duration * a.rate).round() as u64;
@@ -181,18 +176,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         write_file(path, &csv)?;
     }
     if let Some(path) = &a.svg {
-        let chart = Chart {
-            title: format!("{}: link angles", asm.id),
-            x_label: "time (s)".into(),
-            y_label: "q (rad)".into(),
-            series: series
-                .into_iter()
-                .enumerate()
-                .map(|(i, pts)| Series::line(&format!("q{}", i + 1), pts))
-                .collect(),
-            ..Chart::default()
-        };
-        write_svg(path, &chart)?;
+        write_svg(path, &angles(&asm.id, series))?;
     }
     emit(
         g.format,
@@ -211,4 +195,36 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             svg: a.svg.as_ref().map(|p| p.display().to_string()),
         },
     )
+}
+
+/// Refuse a rate below RK4's stability limit for this plant, with the
+/// lowest rate that works.
+fn stable(sim: &mut Simulator, rate: f64) -> Result<(), Failure> {
+    let limit = sim.step_limit();
+    if 1.0 / rate <= limit.max_step {
+        return Ok(());
+    }
+    Err(anyhow!(
+        "--rate {rate} Hz: RK4 is unstable for this plant below {:.0} Hz (its stiffest mode is {:.0} rad/s and its friction slope {:.0} 1/s, and a step must keep h (slope + mode) <= {})",
+        limit.min_rate().ceil(),
+        limit.omega_max,
+        limit.damping_max,
+        mrr_dynamics::RK4_RADIUS
+    )
+    .into())
+}
+
+/// The link angles over time, one line per joint.
+fn angles(id: &str, series: Vec<Vec<(f64, f64)>>) -> Chart {
+    Chart {
+        title: format!("{id}: link angles"),
+        x_label: "time (s)".into(),
+        y_label: "q (rad)".into(),
+        series: series
+            .into_iter()
+            .enumerate()
+            .map(|(i, pts)| Series::line(&format!("q{}", i + 1), pts))
+            .collect(),
+        ..Chart::default()
+    }
 }
