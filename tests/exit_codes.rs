@@ -64,6 +64,31 @@ fn a_bus_that_cannot_be_reached_or_bound_is_4_with_its_address() {
 }
 
 #[test]
+fn drive_emulate_says_when_it_is_on_the_bus() {
+    let (server, addr) = common::serve("10");
+    let (code, out, err) = mrr(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        "puma",
+        "--duration",
+        "0.3",
+    ]);
+    common::stop(server);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains(&format!("ready: drives 1,2,3 of `puma` on the bus {addr}")),
+        "{err}"
+    );
+    assert!(
+        !out.contains("ready:"),
+        "the report stays on standard output alone"
+    );
+}
+
+#[test]
 fn control_run_with_no_drives_prints_no_figures_it_never_read() {
     let dir = std::env::temp_dir().join(format!("mrr-nofig-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -121,14 +121,22 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     let r = on_bus(&a.bus, || {}, run)?;
     emit(g.format, &r)?;
     crate::output::outcome(r.reaction.as_ref(), r.cycles)?;
-    over_budget(&r, a.miss_budget, a.rt.rt)
+    over_budget(
+        (r.cycles, r.deadline_misses, r.skipped_cycles),
+        a.miss_budget,
+        a.rt.rt,
+    )
 }
 
 /// A run whose missed and skipped cycles passed `--miss-budget` did not
 /// control at the rate asked: exit 3, with the remedy.
-fn over_budget(r: &ControlReport, budget_pct: f64, rt: bool) -> Result<(), Failure> {
-    let late = r.deadline_misses + r.skipped_cycles;
-    let total = r.cycles + r.skipped_cycles;
+fn over_budget(
+    (cycles, misses, skipped): (u64, u64, u64),
+    budget_pct: f64,
+    rt: bool,
+) -> Result<(), Failure> {
+    let late = misses + skipped;
+    let total = cycles + skipped;
     let pct = if total == 0 {
         0.0
     } else {
@@ -212,5 +220,31 @@ impl Table for ControlReport {
             );
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_past_its_miss_budget_ends_3_and_names_the_remedy() {
+        // 8646 cycles, 2102 misses and 1320 skipped: 32 % of 9966 slots.
+        let f = over_budget((8646, 2102, 1320), MISS_BUDGET_PCT, false).unwrap_err();
+        let (code, e) = f.into_parts();
+        assert_eq!(code, 3);
+        let text = e.to_string();
+        assert!(
+            text.contains("3422 of 9966 cycles (34.34 %)") && text.contains("--rt"),
+            "{text}"
+        );
+        // 1 % of the slots is within the default budget; none at all too.
+        assert!(over_budget((990, 0, 10), MISS_BUDGET_PCT, false).is_ok());
+        assert!(over_budget((0, 0, 0), MISS_BUDGET_PCT, false).is_ok());
+        // Already with --rt, the advice is another.
+        let (_, e) = over_budget((100, 50, 0), 1.0, true)
+            .unwrap_err()
+            .into_parts();
+        assert!(!e.to_string().contains("use --rt"), "{e}");
     }
 }

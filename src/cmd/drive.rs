@@ -104,14 +104,23 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
     };
     cfg.check(cat)?;
     a.rt.apply();
-    let nodes = cfg.nodes.clone();
+    // The checked assembly resolves; its joints number the default ids.
+    let dof = mrr_assembly::resolve(cat, &a.assembly)
+        .ok()
+        .and_then(|asm| mrr_kinematics::Model::new(&asm).ok())
+        .map_or(0, |m| m.dof());
+    let nodes: Vec<u8> = cfg
+        .nodes
+        .clone()
+        .unwrap_or_else(|| (1..=dof).filter_map(|i| u8::try_from(i).ok()).collect());
     let ready = || {
         // The line a script or a controller waits for, on standard error
         // so that standard output stays the report.
-        let ids = nodes.map_or_else(
-            || "1..n".to_owned(),
-            |v| v.iter().map(u8::to_string).collect::<Vec<_>>().join(","),
-        );
+        let ids = nodes
+            .iter()
+            .map(u8::to_string)
+            .collect::<Vec<_>>()
+            .join(",");
         eprintln!(
             "ready: drives {ids} of `{}` on the bus {}",
             cfg.assembly,
