@@ -194,6 +194,21 @@ fn numbers_outside_their_range_are_refused_with_the_limit() {
             "must be 4 to 1000000",
         ),
         (&["demo", "--seed", "-1"], "must be 0 to"),
+        // Options whose negative value clap used to call an unknown
+        // argument: now they reach their range.
+        (
+            &["simulate", "-a", "puma", "--sine", "-1"],
+            "must be a number > 0",
+        ),
+        (
+            &["calibrate", "synth", "--kind", "stiffness", "--max", "-1"],
+            "must be a number > 0",
+        ),
+        (
+            &["calibrate", "synth", "--kind", "stiffness", "--noise", "-1"],
+            "must be a number >= 0",
+        ),
+        (&["bus", "serve", "--cpu", "-1"], "must be 0 to 4095"),
         (&["demo", "--duration", "-1"], "-1 must be positive"),
         (&["bus", "serve", "--duration", "-1"], "must be > 0"),
         (

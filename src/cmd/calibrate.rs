@@ -58,11 +58,11 @@ pub struct SynthArgs {
     /// Number of points, 4 to 10^6.
     #[arg(long, default_value_t = 61, value_parser = crate::args::count(4, 1_000_000))]
     pub points: usize,
-    /// Largest torsion (rad) or velocity (rad/s).
-    #[arg(long)]
+    /// Largest torsion (rad) or velocity (rad/s), above 0.
+    #[arg(long, value_parser = crate::args::real(0.0, f64::MAX, true))]
     pub max: Option<f64>,
-    /// Noise standard deviation, N m.
-    #[arg(long)]
+    /// Noise standard deviation, N m, 0 or more.
+    #[arg(long, value_parser = crate::args::real(0.0, f64::MAX, false))]
     pub noise: Option<f64>,
     /// Seed.
     #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]

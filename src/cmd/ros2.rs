@@ -60,8 +60,8 @@ pub struct Args {
     /// Node ids of the joints' drives, in chain order (default 1..n).
     #[arg(long, value_delimiter = ',', value_name = "ID,...")]
     pub nodes: Option<Vec<u8>>,
-    /// The CANopen master's node id.
-    #[arg(long, default_value_t = 127)]
+    /// The CANopen master's node id, 1 to 127.
+    #[arg(long, default_value_t = 127, value_parser = clap::value_parser!(u8).range(1..=127))]
     pub master_node: u8,
     /// package.xml's maintainer, `"Name <e-mail>"`: whoever answers for
     /// the package (no default: mrr does not guess it, and refuses the

@@ -28,8 +28,8 @@ pub struct Args {
     /// Motor torques, motor side, N m; zeros if absent.
     #[arg(long, value_name = "T1,...", allow_hyphen_values = true)]
     pub torque: Option<NumberList>,
-    /// Modulate the torques by sin(2 pi f t) at this frequency, Hz.
-    #[arg(long, value_name = "HZ")]
+    /// Modulate the torques by sin(2 pi f t) at this frequency, Hz, above 0.
+    #[arg(long, value_name = "HZ", value_parser = crate::args::real(0.0, f64::MAX, true))]
     pub sine: Option<f64>,
     /// Hold the motors at the torques that balance gravity at the start,
     /// added to --torque.

@@ -102,8 +102,8 @@ pub struct RtArgs {
     /// SCHED_FIFO priority with --rt, 1 to 99.
     #[arg(long, default_value_t = mrr_transport::rt::DEFAULT_PRIORITY, value_parser = clap::value_parser!(u8).range(1..=99))]
     pub rt_priority: u8,
-    /// Pin the node to this CPU (with or without --rt).
-    #[arg(long, value_name = "N")]
+    /// Pin the node to this CPU (with or without --rt), 0 to 4095.
+    #[arg(long, value_name = "N", value_parser = crate::args::count(0, 4095))]
     pub cpu: Option<usize>,
 }
 
