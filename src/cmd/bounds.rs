@@ -1,8 +1,8 @@
 //! `mrr bounds`: joint bounds and control-law constants, for the
 //! controller to load.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, LawArg, ParamsArg};
 use crate::output::{Table, emit};
 use mrr_catalog::Catalog;
@@ -13,7 +13,8 @@ use std::fmt::Write as _;
 pub struct Args {
     #[command(flatten)]
     pub assembly: AssemblyArg,
-    /// Largest payload at the tool centre point, kg.
+    /// Largest payload at the tool centre point, kg, 0 to 1000 (the cap
+    /// `screen --payload` has).
     #[arg(
         long,
         value_name = "KG",
@@ -166,6 +167,16 @@ impl Table for BoundsFile {
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
+    // Negative and non-finite payloads the library refuses with the other
+    // settings, all at once; the cap is the screening's.
+    let max = mrr_screening::MAX_PAYLOAD_KG;
+    if a.payload.is_finite() && a.payload > max {
+        return Err(anyhow::anyhow!(
+            "--payload {} kg: a payload is a mass from 0 to {max} kg, as `screen` takes it",
+            a.payload
+        )
+        .into());
+    }
     let (asm, model) = a.assembly.model(cat)?;
     let mut request = mrr_nodes::BoundsRequest {
         payload_kg: a.payload,

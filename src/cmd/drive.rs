@@ -1,7 +1,7 @@
 //! `mrr drive emulate|eds`: the emulated CiA 402 drives.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus};
 use crate::output::{Table, emit, to_file_or_stdout};
 use anyhow::anyhow;
@@ -59,7 +59,7 @@ pub struct EmulateArgs {
     #[arg(long)]
     pub duration: Option<f64>,
     /// Seed of the plant's sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// SYNCs without a fresh command before a drive quick-stops itself
     /// (50: 100 ms at 500 Hz, 50 ms at 1 kHz, over the stalls of up to
@@ -112,8 +112,40 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
     };
     cfg.check(cat)?;
     a.rt.apply();
-    let r = on_bus(&a.bus, Emulate { cat, cfg: &cfg })?;
+    // The checked assembly resolves; its joints number the default ids.
+    let dof = mrr_assembly::resolve(cat, &a.assembly)
+        .ok()
+        .and_then(|asm| mrr_kinematics::Model::new(&asm).ok())
+        .map_or(0, |m| m.dof());
+    let nodes: Vec<u8> = cfg
+        .nodes
+        .clone()
+        .unwrap_or_else(|| (1..=dof).filter_map(|i| u8::try_from(i).ok()).collect());
+    let ready = || {
+        // The line a script or a controller waits for, on standard error
+        // so that standard output stays the report.
+        let ids = nodes
+            .iter()
+            .map(u8::to_string)
+            .collect::<Vec<_>>()
+            .join(",");
+        eprintln!(
+            "ready: drives {ids} of `{}` on the bus {}",
+            cfg.assembly,
+            bus_name(&a.bus)
+        );
+    };
+    let r = on_bus(&a.bus, ready, Emulate { cat, cfg: &cfg })?;
     emit(g.format, &r)
+}
+
+/// The bus as the user gave it.
+fn bus_name(b: &BusSpec) -> String {
+    match b {
+        BusSpec::Socketcand(addr) => addr.to_string(),
+        #[cfg(all(feature = "socketcan", target_os = "linux"))]
+        BusSpec::SocketCan(i) => format!("socketcan:{i}"),
+    }
 }
 
 fn eds(

@@ -1,8 +1,8 @@
 //! `mrr enumerate`: every port assembly of a layout, or the Science2019
 //! space of a Timor module database.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::output::{Table, emit};
 use anyhow::anyhow;
 use mrr_assembly::{Assembly, Enumeration, JointKind};
@@ -246,7 +246,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         )
         .into());
     }
-    let e = Enumeration::new(cat, &a.layout)?;
+    let e = Enumeration::new(cat, &a.layout).map_err(|e| crate::input::named(cat, e))?;
     let mut assemblies = Vec::with_capacity(e.len() as usize);
     for (index, asm) in (0..e.len()).zip(e.iter()) {
         let asm = asm?;

@@ -3,8 +3,8 @@
 //! subproblems where it has one (`--explain` shows it), else by a seeded
 //! multi-start search; one target, or a file of poses (`--poses`).
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{AssemblyArg, NumberList};
 use crate::output::{Matrix4, Table, emit};
 use anyhow::anyhow;
@@ -29,11 +29,12 @@ pub struct Args {
     /// Tool centre point position only: x,y,z (m).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub position: Option<NumberList>,
-    /// Starts of the multi-start search (Halton samples of the joint box).
-    #[arg(long, default_value_t = 64)]
+    /// Starts of the multi-start search (Halton samples of the joint box),
+    /// 1 to 10^6.
+    #[arg(long, default_value_t = 64, value_parser = crate::args::count(1, MAX_STARTS as u64))]
     pub starts: usize,
     /// Seed: the starts begin at Halton index seed x starts.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::seed)]
     pub seed: u64,
     /// A solution's largest error, m and rad.
     #[arg(long, default_value_t = 1e-9)]
@@ -419,15 +420,15 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
             );
             missed += usize::from(doc.solutions.is_empty());
             match g.format {
-                crate::cli::Format::Json => {
+                crate::args::Format::Json => {
                     out.push_str(&serde_json::to_string(&doc).map_err(Failure::internal)?);
                     out.push('\n');
                 }
-                crate::cli::Format::Yaml => {
+                crate::args::Format::Yaml => {
                     out.push_str("---\n");
                     out.push_str(&serde_yaml::to_string(&doc).map_err(Failure::internal)?);
                 }
-                crate::cli::Format::Table => out.push_str(&doc.table()),
+                crate::args::Format::Table => out.push_str(&doc.table()),
             }
             if out.len() > 1 << 16 || k + 1 == poses.len() {
                 crate::output::stdout(&out)?;
