@@ -82,10 +82,23 @@ fn every_line_of_the_readme_tour_runs_as_written() {
         bin.display(),
         std::env::var("PATH").unwrap_or_default()
     );
-    let mut ran = 0;
+    let timor = link_timor_samples(&dir);
+    // The batch-IK line reads poses.csv, a pose per line (the README says
+    // so): the tour's own --pose.
+    std::fs::write(
+        dir.join("poses.csv"),
+        "-0.4491,-0.5235,1.7732,-0.7348,1.0321,3.0661\n",
+    )
+    .unwrap();
+    let (mut ran, mut skips) = (0, 0);
     for line in &lines {
-        if let Some(why) = skipped(line) {
+        let why = skipped(line).or_else(|| {
+            (line.contains("timor_sample_robots/") && !timor)
+                .then(|| "needs timor-python's sample databases (MRR_TIMOR_PYTHON)".to_string())
+        });
+        if let Some(why) = why {
             eprintln!("skipped: {line}\n  because it {why}");
+            skips += 1;
             continue;
         }
         let out = Command::new("sh")
@@ -103,6 +116,38 @@ fn every_line_of_the_readme_tour_runs_as_written() {
         );
         ran += 1;
     }
-    assert!(ran >= lines.len() - 3, "{ran} of {} lines ran", lines.len());
+    assert_eq!(ran + skips, lines.len());
+    assert!(skips <= 5, "{ran} of {} lines ran", lines.len());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The tour's Timor lines read `timor_sample_robots/`, the folder the
+/// timor-python wheel ships: linked into `dir` from the interpreter
+/// `MRR_TIMOR_PYTHON` (or `python3`) names. `false` when it has none; under
+/// CI (`CI` set) that is a failure, since `.ci/run` installs it.
+fn link_timor_samples(dir: &std::path::Path) -> bool {
+    let python = std::env::var("MRR_TIMOR_PYTHON").unwrap_or_else(|_| "python3".into());
+    let found = Command::new(&python)
+        .args([
+            "-c",
+            "import timor_sample_robots as t; print(list(t.__path__)[0])",
+        ])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .filter(|p| !p.is_empty());
+    match found {
+        Some(src) => {
+            std::os::unix::fs::symlink(&src, dir.join("timor_sample_robots")).unwrap();
+            true
+        }
+        None => {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "no timor_sample_robots from `{python}` under CI"
+            );
+            false
+        }
+    }
 }

@@ -200,7 +200,18 @@ fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
         let page = mrr_report::experiment::page(&r).map_err(Failure::internal)?;
         f.write("index.html", &page)?;
     }
-    emit(g.format, &r)
+    emit(g.format, &r)?;
+    // A trial that diverged or ended in a reaction (a joint left its tube)
+    // is a run that did not do what was asked: its cell is null with the
+    // reason, and the command says so by its exit code.
+    let unfinished = r.trials.iter().filter(|t| !t.stable).count();
+    if unfinished > 0 {
+        return Err(Failure::Reaction(anyhow::anyhow!(
+            "{unfinished} of {} trials did not run to their end (diverged, or a joint left its tube): see each cell's `ablation` reason",
+            r.trials.len()
+        )));
+    }
+    Ok(())
 }
 
 impl Table for ThesisResult {
