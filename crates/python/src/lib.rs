@@ -827,12 +827,18 @@ impl Model {
                 .iter()
                 .map(|t| {
                     let r = solver.solve(t, &mut |q| {
-                        collider.as_mut().is_none_or(|c| c.check(model, q).is_none())
+                        collider
+                            .as_mut()
+                            .is_none_or(|c| c.check(model, q).is_none())
                     });
                     (0..r.solutions)
                         .map(|i| {
                             let (q, info) = solver.solution(i);
-                            (q.to_vec(), info.position_error_m, info.orientation_error_rad)
+                            (
+                                q.to_vec(),
+                                info.position_error_m,
+                                info.orientation_error_rad,
+                            )
                         })
                         .collect()
                 })
