@@ -17,6 +17,7 @@
 pub mod bus;
 pub mod cia402;
 mod frame;
+pub mod lss;
 mod nmt;
 pub mod od;
 pub mod pdo;
