@@ -66,6 +66,13 @@ pub struct EmulateArgs {
     /// about 15 ms measured here; docs/benchmarks.md).
     #[arg(long, default_value_t = mrr_nodes::DRIVE_WATCHDOG_CYCLES, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub watchdog: u32,
+    /// Boot the drives without node ids (0xFF): they answer CiA 305 LSS
+    /// only until a master (`mrr discover`, say) configures them.
+    #[arg(long, conflicts_with = "nodes")]
+    pub unconfigured: bool,
+    /// Serial numbers of the joints' drives, in chain order (default 1..n).
+    #[arg(long, value_delimiter = ',', value_name = "SERIAL,...")]
+    pub serials: Option<Vec<u32>>,
     #[command(flatten)]
     pub rt: crate::input::RtArgs,
 }
@@ -109,6 +116,8 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
         duration: a.duration,
         seed: a.seed,
         watchdog_cycles: a.watchdog,
+        unconfigured: a.unconfigured,
+        serials: a.serials.clone(),
     };
     cfg.check(cat)?;
     a.rt.apply();

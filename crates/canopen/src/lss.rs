@@ -203,7 +203,7 @@ impl LssSlave {
         let mut out = Outcome::default();
         match d[0] {
             cs::SWITCH_STATE_GLOBAL => match d[1] {
-                0 => out.activate = self.to_waiting(),
+                0 => out.activate = self.enter_waiting(),
                 1 => self.state = State::Configuration,
                 _ => {}
             },
@@ -218,7 +218,7 @@ impl LssSlave {
     }
 
     /// Switch to waiting; an unconfigured node given an id activates it.
-    fn to_waiting(&mut self) -> Option<u8> {
+    fn enter_waiting(&mut self) -> Option<u8> {
         self.state = State::Waiting;
         self.selective = 0;
         if self.active == UNCONFIGURED && self.pending != UNCONFIGURED {
@@ -579,7 +579,7 @@ mod tests {
     #[test]
     fn fastscan_finds_every_slave_lowest_address_first_and_numbers_them() {
         let mut addresses = [
-            addr(0x8000_0001),
+            addr((1 << 31) | 1),
             addr(7),
             Address {
                 vendor: 0x4C,
@@ -682,7 +682,7 @@ mod tests {
 
     #[test]
     fn configuration_services_and_their_error_replies() {
-        let a = addr(0xDEAD_BEEF);
+        let a = addr(3_735_928_559);
         let mut s = LssSlave::new(a, None);
         let ask = |s: &mut LssSlave, r: Request| {
             s.receive(&r.encode())

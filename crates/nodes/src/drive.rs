@@ -7,14 +7,21 @@
 //! Stale commands: a target torque takes effect at the SYNC after it
 //! arrives and only for that cycle. A cycle without a fresh RPDO applies
 //! zero torque; three in a row make the drive quick-stop on its own.
+//!
+//! LSS (CiA 305): every drive is an LSS slave with its identity as the
+//! address. A drive built [`unconfigured`](DriveNode::unconfigured) has
+//! node id 0xFF and speaks LSS only (no heartbeat, SDO, PDO or NMT) until a
+//! master gives it a node id and switches it back to waiting; it then
+//! resets communication with that id and sends its boot-up.
 
 use embedded_can::Frame;
 use mrr_canopen::cia402::{Drive, State};
+use mrr_canopen::lss::{self, Address, LssSlave};
 use mrr_canopen::od::entries::{
     ADDITIONAL_POSITION_ACTUAL_VALUE, COMMUNICATION_CYCLE_PERIOD, CONTROLWORD, ERROR_CODE,
-    ERROR_REGISTER, MODES_OF_OPERATION, MODES_OF_OPERATION_DISPLAY, POSITION_ACTUAL_VALUE,
-    POSITION_ENCODER_RESOLUTION, RPDO, SOFTWARE_POSITION_LIMIT, STATUSWORD, TARGET_TORQUE,
-    TORQUE_ACTUAL_VALUE, TPDO, VELOCITY_ACTUAL_VALUE, error_code,
+    ERROR_REGISTER, IDENTITY, MODES_OF_OPERATION, MODES_OF_OPERATION_DISPLAY,
+    POSITION_ACTUAL_VALUE, POSITION_ENCODER_RESOLUTION, RPDO, SOFTWARE_POSITION_LIMIT, STATUSWORD,
+    TARGET_TORQUE, TORQUE_ACTUAL_VALUE, TPDO, VELOCITY_ACTUAL_VALUE, error_code,
 };
 use mrr_canopen::od::{ObjectDictionary, drive_dictionary};
 use mrr_canopen::pdo::PdoMap;
@@ -47,8 +54,10 @@ pub enum Nmt {
 /// One emulated drive.
 #[derive(Debug, Clone)]
 pub struct DriveNode {
-    /// CANopen node id.
+    /// CANopen node id ([`lss::UNCONFIGURED`] while it has none).
     pub node: u8,
+    /// Its LSS slave (CiA 305), addressed by its identity.
+    pub lss: LssSlave,
     /// Its object dictionary.
     pub od: ObjectDictionary,
     /// CiA 402 state machine.
@@ -78,8 +87,10 @@ impl DriveNode {
     pub fn new(node: u8, rated_torque: f64, counts_per_rev: u32) -> Self {
         let mut od = drive_dictionary(node, (rated_torque * 1000.0).round() as u32);
         od.set_value(POSITION_ENCODER_RESOLUTION[1], counts_per_rev);
+        let lss = LssSlave::new(identity_of(&od), Some(node));
         DriveNode {
             node,
+            lss,
             od,
             cia402: Drive::new(),
             nmt: Nmt::PreOperational,
@@ -97,6 +108,63 @@ impl DriveNode {
             next_heartbeat: 0.0,
             heartbeat_period: 0.1,
             silent: false,
+        }
+    }
+
+    /// The drive with identity `address` (its [`IDENTITY`] object and its
+    /// LSS address).
+    pub fn with_identity(mut self, address: Address) -> Self {
+        let [_, vendor, product, revision, serial] = IDENTITY;
+        for (o, v) in [vendor, product, revision, serial]
+            .into_iter()
+            .zip(address.parts())
+        {
+            self.od.set_value(o, v);
+        }
+        self.lss = LssSlave::new(address, self.lss.node_id());
+        self
+    }
+
+    /// The drive booted without a node id (0xFF): LSS only until a master
+    /// configures it.
+    pub fn unconfigured(mut self) -> Self {
+        self.lss = LssSlave::new(self.lss.address(), None);
+        self.node = lss::UNCONFIGURED;
+        self
+    }
+
+    /// Whether it has a node id.
+    pub fn configured(&self) -> bool {
+        self.lss.node_id().is_some()
+    }
+
+    /// Take node id `node` (reset communication): the PDOs' COB-IDs follow
+    /// it, NMT is pre-operational, and the boot-up message goes out.
+    fn take_node_id(&mut self, node: u8, out: &mut Vec<CanFrame>) {
+        for (params, cobs) in [(RPDO, cob::RPDO), (TPDO, cob::TPDO)] {
+            for (p, base) in (0..4u8).zip(cobs) {
+                self.od.set_value(params.cob_id(p), base + u32::from(node));
+            }
+        }
+        self.node = node;
+        self.nmt = Nmt::PreOperational;
+        out.push(
+            Message::Heartbeat {
+                node,
+                state: HeartbeatState::BootUp,
+            }
+            .encode(),
+        );
+    }
+
+    /// An LSS request: the answer, and the node id it activates.
+    fn receive_lss(&mut self, f: &CanFrame, out: &mut Vec<CanFrame>) {
+        let o = self.lss.receive(f.data());
+        if let Some(reply) = o.reply {
+            out.push(CanFrame::standard(lss::SLAVE_TO_MASTER, &reply).expect("valid LSS frame"));
+        }
+        if let Some(id) = o.activate {
+            self.take_node_id(id, out);
         }
     }
 
@@ -197,15 +265,27 @@ impl DriveNode {
             return;
         }
         let id = f.raw_id();
+        if id == u32::from(lss::MASTER_TO_SLAVE) {
+            return self.receive_lss(f, out);
+        }
+        if !self.configured() {
+            return;
+        }
         let n = u32::from(self.node);
         match Message::decode(f) {
             Ok(Some(Message::Nmt { command, node })) if node == 0 || node == self.node => {
                 self.nmt = match command {
                     NmtCommand::Start => Nmt::Operational,
                     NmtCommand::Stop => Nmt::Stopped,
-                    NmtCommand::PreOperational
-                    | NmtCommand::ResetNode
-                    | NmtCommand::ResetCommunication => Nmt::PreOperational,
+                    NmtCommand::PreOperational => Nmt::PreOperational,
+                    NmtCommand::ResetNode | NmtCommand::ResetCommunication => {
+                        // A node id configured by LSS takes effect now.
+                        match self.lss.reset_communication() {
+                            Some(new) if new != self.node => self.take_node_id(new, out),
+                            _ => {}
+                        }
+                        Nmt::PreOperational
+                    }
                 };
             }
             Ok(Some(Message::Sync)) if self.nmt == Nmt::Operational => {
@@ -357,7 +437,7 @@ impl DriveNode {
                 .apply(mrr_canopen::cia402::controlword::QUICK_STOP);
             self.cia402.quick_stop_done();
         }
-        if self.silent || now < self.next_heartbeat {
+        if self.silent || !self.configured() || now < self.next_heartbeat {
             return;
         }
         self.next_heartbeat = now + self.heartbeat_period;
@@ -379,4 +459,10 @@ impl DriveNode {
     pub fn angle_of(&self, counts: i32) -> f64 {
         f64::from(counts) / self.counts_per_rad
     }
+}
+
+/// The LSS address a dictionary's identity object holds.
+fn identity_of(od: &ObjectDictionary) -> Address {
+    let [_, vendor, product, revision, serial] = IDENTITY;
+    Address::from_parts([vendor, product, revision, serial].map(|o| od.value(o).unwrap_or(0)))
 }

@@ -18,6 +18,7 @@ mod controller;
 mod demo;
 mod drive;
 mod fault;
+pub mod identity;
 mod load;
 pub mod pdo;
 pub mod realtime;

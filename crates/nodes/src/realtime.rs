@@ -36,6 +36,12 @@ pub struct EmulateConfig {
     pub seed: u64,
     /// SYNCs without a fresh command after which a drive quick-stops itself.
     pub watchdog_cycles: u32,
+    /// Boot every drive without a node id (0xFF): LSS only until a master
+    /// configures it (CiA 305). `nodes` is then not used.
+    pub unconfigured: bool,
+    /// Each joint's drive's serial number, in chain order (default
+    /// [`SERIAL_BASE`](crate::identity::SERIAL_BASE) + the joint's index).
+    pub serials: Option<Vec<u32>>,
 }
 
 impl EmulateConfig {
@@ -63,10 +69,26 @@ impl EmulateConfig {
         Ok(nodes)
     }
 
+    /// The serial numbers for `n` joints: given (one per joint), or derived
+    /// from the joint's index.
+    pub fn serials(&self, n: usize) -> Result<Vec<u32>, Error> {
+        match &self.serials {
+            Some(s) if s.len() != n => Err(Error::Config {
+                name: "serials",
+                why: format!("{} serial numbers for {n} joints", s.len()),
+            }),
+            Some(s) => Ok(s.clone()),
+            None => Ok((0..n as u32)
+                .map(|i| crate::identity::SERIAL_BASE + i)
+                .collect()),
+        }
+    }
+
     /// Check the settings against the catalog before any bus is opened.
     pub fn check(&self, catalog: &mrr_catalog::Catalog) -> Result<(), Error> {
         let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(catalog, &self.assembly)?)?;
         mrr_dynamics::flex_joints(&model, catalog)?;
+        self.serials(model.dof())?;
         self.node_ids(model.dof()).map(|_| ())
     }
 }
@@ -76,8 +98,10 @@ impl EmulateConfig {
 pub struct EmulateReport {
     /// Assembly id.
     pub assembly: String,
-    /// Node ids, in chain order.
+    /// Node ids, in chain order, at the end (255: still unconfigured).
     pub nodes: Vec<u8>,
+    /// Each drive's identity (its LSS address), in chain order.
+    pub identities: Vec<DriveIdentity>,
     /// Wall-clock seconds run.
     pub seconds: f64,
     /// Plant steps integrated.
@@ -97,6 +121,21 @@ pub struct EmulateReport {
     pub final_q: Vec<f64>,
 }
 
+/// One drive's identity object, as an emulation reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DriveIdentity {
+    /// The catalog joint module the product code names.
+    pub module: String,
+    /// Vendor id.
+    pub vendor_id: u32,
+    /// Product code.
+    pub product_code: u32,
+    /// Revision number.
+    pub revision: u32,
+    /// Serial number.
+    pub serial: u32,
+}
+
 /// Run one emulated drive per joint of `cfg.assembly`, around its plant,
 /// on `bus`, until the duration has passed or `stop` is set.
 pub fn emulate<B: CanBus>(
@@ -114,8 +153,32 @@ pub fn emulate<B: CanBus>(
     } = Plant::build(catalog, &cfg.assembly, cfg.seed)?;
     let n = model.dof();
     let nodes = cfg.node_ids(n)?;
+    let serials = cfg.serials(n)?;
+    let identities: Vec<DriveIdentity> = (0..n)
+        .map(|i| {
+            let module = model.joints[i].module.clone();
+            let a = crate::identity::identity(&module, serials[i]);
+            DriveIdentity {
+                module,
+                vendor_id: a.vendor,
+                product_code: a.product,
+                revision: a.revision,
+                serial: a.serial,
+            }
+        })
+        .collect();
     let drives: Vec<DriveNode> = (0..n)
-        .map(|i| DriveNode::new(nodes[i], rated[i], cpr).with_missed_limit(cfg.watchdog_cycles))
+        .map(|i| {
+            let id = &identities[i];
+            let d = DriveNode::new(nodes[i], rated[i], cpr)
+                .with_missed_limit(cfg.watchdog_cycles)
+                .with_identity(crate::identity::identity(&id.module, id.serial));
+            if cfg.unconfigured {
+                d.unconfigured()
+            } else {
+                d
+            }
+        })
         .collect();
     let mut em = Emulation {
         dt: sim.dt(),
@@ -137,6 +200,7 @@ pub fn emulate<B: CanBus>(
             break;
         }
         em.advance(now, &mut out);
+        merge_lss_answers(&mut out);
         for f in out.drain(..) {
             bus.send(&f).map_err(transport)?;
             frames_out += 1;
@@ -163,7 +227,8 @@ pub fn emulate<B: CanBus>(
     let drives = &em.drives;
     Ok(EmulateReport {
         assembly: cfg.assembly.clone(),
-        nodes,
+        nodes: drives.iter().map(|d| d.node).collect(),
+        identities,
         seconds: start.elapsed().as_secs_f64(),
         plant_steps: em.steps,
         max_lag_ms: max_lag * 1e3,
@@ -219,6 +284,29 @@ impl Emulation {
         }
         for (i, d) in self.drives.iter_mut().enumerate() {
             d.receive(f, now, (self.theta[i], self.sim.q()[i]), out);
+        }
+    }
+}
+
+/// Identical LSS answers sent at once by several drives are one frame on
+/// a CAN bus (same identifier, same data: no arbitration is lost, the bits
+/// are the same): keep the first of each, as the wire would. Fastscan
+/// relies on it: every slave whose address matches answers the same
+/// "identify slave".
+fn merge_lss_answers(out: &mut Vec<CanFrame>) {
+    use embedded_can::Frame as _;
+    let lss = u32::from(mrr_canopen::lss::SLAVE_TO_MASTER);
+    let mut k = 0;
+    while k < out.len() {
+        let f = out[k];
+        let dup = f.raw_id() == lss
+            && out[..k]
+                .iter()
+                .any(|g| g.raw_id() == lss && g.data() == f.data());
+        if dup {
+            out.remove(k);
+        } else {
+            k += 1;
         }
     }
 }

@@ -1,0 +1,174 @@
+//! CiA 305 LSS against independent code: python-canopen's LSS master
+//! (`network.lss`), over python-can's socketcand interface and
+//! `mrr bus serve` on 127.0.0.1, fast-scans drives that `mrr drive emulate
+//! --unconfigured` booted without node ids in another process, finds one
+//! identity per joint module, and configures them; the drives then boot up
+//! and answer SDO at their new ids (`tests/conformance/lss_master.py`).
+//!
+//! A test binary of its own (it keeps wall-clock timeouts); every wait is
+//! bounded and every process it starts is killed when it ends, pass or
+//! fail. Without python-can and canopen it says so and skips (and fails
+//! under CI, which installs them).
+
+mod common;
+
+use serde_json::Value;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The pinned packages `.ci/run` installs for the conformance tests.
+const PY_PACKAGES: [&str; 2] = ["python-can==4.6.1", "canopen==2.4.1"];
+
+/// The emulated drives' vendor id (`mrr_nodes::identity::VENDOR_ID`).
+const VENDOR_ID: u64 = 0x0A5E;
+
+/// Kills the processes it holds when dropped, so a failed assertion
+/// leaves none behind.
+struct Processes(Vec<Child>);
+
+impl Drop for Processes {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            c.kill().ok();
+            c.wait().ok();
+        }
+    }
+}
+
+fn have_python_canopen() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import can, canopen"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install {PY_PACKAGES:?} for the LSS conformance test"
+        );
+        eprintln!("python-can or canopen missing ({PY_PACKAGES:?}): skipping");
+    }
+    ok
+}
+
+/// Wait at most `limit` for `child`; its exit code and standard output
+/// (`None` for the code when it had to be killed).
+fn wait_bounded(mut child: Child, limit: Duration) -> (Option<i32>, String, String) {
+    use std::io::Read as _;
+    let start = Instant::now();
+    let code = loop {
+        match child.try_wait().expect("try_wait") {
+            Some(s) => break s.code(),
+            None if start.elapsed() > limit => {
+                child.kill().ok();
+                child.wait().ok();
+                break None;
+            }
+            None => std::thread::sleep(Duration::from_millis(50)),
+        }
+    };
+    let (mut out, mut err) = (String::new(), String::new());
+    if let Some(mut s) = child.stdout.take() {
+        s.read_to_string(&mut out).ok();
+    }
+    if let Some(mut s) = child.stderr.take() {
+        s.read_to_string(&mut err).ok();
+    }
+    (code, out, err)
+}
+
+/// The python-canopen LSS master against `assembly`'s drives, booted
+/// unconfigured: its report.
+fn python_lss_master(assembly: &str, joints: usize, modules: &str) -> Value {
+    let (server, addr) = common::serve("150");
+    let mut procs = Processes(vec![server]);
+    let (host, port) = addr.rsplit_once(':').unwrap();
+    procs.0.push(common::spawn(&[
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        assembly,
+        "--unconfigured",
+        "--duration",
+        "140",
+        "--format",
+        "json",
+    ]));
+    // Give the drives' process a moment to join the bus.
+    std::thread::sleep(Duration::from_millis(500));
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/conformance/lss_master.py"
+    );
+    let master = Command::new("python3")
+        .arg(script)
+        .args([host, port, &joints.to_string(), "10", "0.2", modules])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (code, out, err) = wait_bounded(master, Duration::from_secs(120));
+    drop(procs);
+    assert_eq!(
+        code,
+        Some(0),
+        "LSS master (None: killed at 120 s): {out}\n{err}"
+    );
+    let last = out.lines().last().unwrap_or_default();
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("{e}: {out}\n{err}"))
+}
+
+#[test]
+fn python_canopen_lss_master_finds_and_configures_unconfigured_drives() {
+    if !have_python_canopen() {
+        return;
+    }
+    // puma: one drive per joint, of the large, medium and small modules.
+    let m = python_lss_master("puma", 3, "small,medium,large,esi_j1,esi_j2");
+    assert_eq!(m["ok"], true, "{m}");
+    let seen = &m["seen"];
+    assert_eq!(seen["none_left"], true, "a fourth scan found nobody: {m}");
+    let found = seen["found"].as_array().unwrap();
+    assert_eq!(found.len(), 3, "{m}");
+    let mut modules: Vec<&str> = found
+        .iter()
+        .map(|f| f["module"].as_str().unwrap_or("(unknown product code)"))
+        .collect();
+    modules.sort_unstable();
+    assert_eq!(modules, ["large", "medium", "small"], "{m}");
+    let mut serials = Vec::new();
+    for (k, f) in found.iter().enumerate() {
+        let ident = [&f["vendor"], &f["product"], &f["revision"], &f["serial"]];
+        assert_eq!(f["vendor"], VENDOR_ID, "{f}");
+        assert_eq!(f["revision"], 1, "{f}");
+        // The scan, the inquiries and the SDO reads at the new id agree.
+        assert_eq!(
+            f["inquired"].as_array().unwrap().iter().collect::<Vec<_>>(),
+            ident
+        );
+        assert_eq!(
+            f["sdo_identity"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .collect::<Vec<_>>(),
+            ident
+        );
+        assert_eq!(f["node_id_before"], 0xFF, "unconfigured: {f}");
+        assert_eq!(f["out_of_range"], "LSS Error: 1", "{f}");
+        assert_eq!(f["node_id"], 10 + k, "{f}");
+        assert_eq!(f["bootup"], true, "boot-up at the new id: {f}");
+        serials.push(f["serial"].as_u64().unwrap());
+    }
+    // Fastscan finds the lowest address first.
+    let products: Vec<u64> = found
+        .iter()
+        .map(|f| f["product"].as_u64().unwrap())
+        .collect();
+    assert!(products.windows(2).all(|w| w[0] <= w[1]), "{products:?}");
+    serials.sort_unstable();
+    serials.dedup();
+    assert_eq!(serials.len(), 3, "each drive its own serial");
+    assert_eq!(seen["selected_node_id"], 10, "switch state selective: {m}");
+}
