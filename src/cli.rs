@@ -73,6 +73,9 @@ pub enum Command {
     Bus(cmd::bus::Args),
     /// The emulated CiA 402 drive.
     Drive(cmd::drive::Args),
+    /// Find the unconfigured drives on a bus (CiA 305 LSS), number them in
+    /// chain order and name the assembly they form.
+    Discover(cmd::discover::Args),
     /// The CANopen controller node.
     Control(cmd::control::Args),
     /// Every distinct joint solution for a tool pose or position, within
@@ -106,6 +109,7 @@ impl Cli {
             Command::Experiment(a) => cmd::experiment::run(g, cat, a),
             Command::Bus(a) => cmd::bus::run(g, a),
             Command::Drive(a) => cmd::drive::run(g, cat, a),
+            Command::Discover(a) => cmd::discover::run(g, cat, a),
             Command::Control(a) => cmd::control::run(g, a),
             Command::Ik(a) => cmd::ik::run(g, cat, a),
             Command::Urdf(a) => cmd::urdf::run(g, cat, a),

@@ -121,6 +121,7 @@ fn python_lss_master(assembly: &str, joints: usize, modules: &str) -> Value {
 
 #[test]
 fn python_canopen_lss_master_finds_and_configures_unconfigured_drives() {
+    let _one_at_a_time = common::exclusive();
     if !have_python_canopen() {
         return;
     }
@@ -171,4 +172,69 @@ fn python_canopen_lss_master_finds_and_configures_unconfigured_drives() {
     serials.dedup();
     assert_eq!(serials.len(), 3, "each drive its own serial");
     assert_eq!(seen["selected_node_id"], 10, "switch state selective: {m}");
+}
+
+/// `mrr discover` against `mrr drive emulate --unconfigured` in another
+/// process: its exit code and standard output.
+fn discover_across_processes(assembly: &str, extra: &[&str]) -> (Option<i32>, String, String) {
+    let (server, addr) = common::serve("60");
+    let mut procs = Processes(vec![server]);
+    let args = [
+        "drive",
+        "emulate",
+        "--bus",
+        &addr,
+        "--assembly",
+        assembly,
+        "--unconfigured",
+        "--duration",
+        "55",
+    ];
+    procs.0.push(common::spawn(&[&args[..], extra].concat()));
+    std::thread::sleep(Duration::from_millis(500));
+    let d = common::spawn(&[
+        "discover",
+        "--bus",
+        &addr,
+        "--timeout",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    let r = wait_bounded(d, Duration::from_secs(50));
+    drop(procs);
+    r
+}
+
+#[test]
+fn mrr_discover_returns_the_assembly_the_drives_were_started_with_across_processes() {
+    let _one_at_a_time = common::exclusive();
+    for (name, id) in [
+        ("puma", "thesis:AA-RR-RR"),
+        ("scara", "thesis:AR-RR-RA@0,0,0,0,180,0"),
+    ] {
+        let (code, out, err) = discover_across_processes(name, &[]);
+        assert_eq!(code, Some(0), "{name}: {out}\n{err}");
+        let d: Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(d["assembly"], id, "{d}");
+        let nodes = d["nodes"].as_array().unwrap();
+        let ids: Vec<u64> = nodes
+            .iter()
+            .map(|n| n["node_id"].as_u64().unwrap())
+            .collect();
+        assert_eq!(ids, [1, 2, 3], "{d}");
+        let modules: Vec<&str> = nodes
+            .iter()
+            .map(|n| n["module"].as_str().unwrap())
+            .collect();
+        assert_eq!(modules, ["large", "medium", "small"], "{d}");
+    }
+}
+
+#[test]
+fn mrr_discover_refuses_two_drives_with_one_serial_with_exit_2() {
+    let _one_at_a_time = common::exclusive();
+    let (code, out, err) = discover_across_processes("puma", &["--serials", "5,5,6"]);
+    assert_eq!(code, Some(2), "{out}\n{err}");
+    assert!(err.contains("two nodes have serial number 5"), "{err}");
 }

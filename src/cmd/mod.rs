@@ -7,6 +7,7 @@ pub mod catalog;
 pub mod control;
 pub mod demo;
 pub mod dh;
+pub mod discover;
 pub mod drive;
 pub mod dynamics;
 pub mod enumerate;

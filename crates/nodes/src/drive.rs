@@ -80,6 +80,8 @@ pub struct DriveNode {
     next_heartbeat: f64,
     heartbeat_period: f64,
     silent: bool,
+    /// Whether it serves SDO (a faulty node may answer LSS only).
+    sdo: bool,
 }
 
 impl DriveNode {
@@ -108,6 +110,7 @@ impl DriveNode {
             next_heartbeat: 0.0,
             heartbeat_period: 0.1,
             silent: false,
+            sdo: true,
         }
     }
 
@@ -130,6 +133,13 @@ impl DriveNode {
     pub fn unconfigured(mut self) -> Self {
         self.lss = LssSlave::new(self.lss.address(), None);
         self.node = lss::UNCONFIGURED;
+        self
+    }
+
+    /// A faulty drive that answers LSS but never SDO (to test a master's
+    /// refusal of it).
+    pub fn without_sdo(mut self) -> Self {
+        self.sdo = false;
         self
     }
 
@@ -282,7 +292,9 @@ impl DriveNode {
                         // A node id configured by LSS takes effect now.
                         match self.lss.reset_communication() {
                             Some(new) if new != self.node => self.take_node_id(new, out),
-                            _ => {}
+                            Some(_) => {}
+                            // Unconfigured by LSS: back to LSS only.
+                            None => self.node = lss::UNCONFIGURED,
                         }
                         Nmt::PreOperational
                     }
@@ -293,7 +305,7 @@ impl DriveNode {
             }
             _ => {}
         }
-        if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped {
+        if id == cob::SDO_RX + n && self.nmt != Nmt::Stopped && self.sdo {
             // A master reads the values as they are now, not as of the last
             // SYNC; a controlword it writes takes effect at once.
             self.refresh(angles);

@@ -16,7 +16,9 @@
 mod bounds;
 mod controller;
 mod demo;
+pub mod discover;
 mod drive;
+pub mod drive_bus;
 mod fault;
 pub mod identity;
 mod load;
@@ -173,10 +175,21 @@ pub const MOTOR_COUNTS_PER_REV: u32 = mrr_dynamics::SensorConfig::DEFAULT_MOTOR_
 pub const HEARTBEAT_MS: u16 = (HEARTBEAT_S * 1000.0) as u16;
 
 /// The EDS file (CiA 306) of the emulated drive for catalog joint module
-/// `module` at node `node`: its motor's rated torque in
+/// `module` at node `node`: the module's product code in its identity
+/// ([`identity::product_code`]), its motor's rated torque in
 /// [`MOTOR_RATED_TORQUE`](mrr_canopen::od::entries::MOTOR_RATED_TORQUE).
 pub fn drive_eds(node: u8, module: &str, spec: &mrr_catalog::JointSpec) -> String {
     let rated_mnm = (spec.motor.rated_torque * 1000.0).round() as u32;
-    mrr_canopen::od::drive_dictionary(node, rated_mnm)
-        .eds(&format!("mrr emulated CiA 402 drive for `{module}`"), "mrr")
+    let mut od = mrr_canopen::od::drive_dictionary(node, rated_mnm);
+    // The identity's defaults: this vendor, the module's product code.
+    let [_, vendor, product, revision, _] = mrr_canopen::od::entries::IDENTITY;
+    let id = identity::identity(module, identity::SERIAL_BASE);
+    for (o, v) in [
+        (vendor, id.vendor),
+        (product, id.product),
+        (revision, id.revision),
+    ] {
+        od.set_value(o, v);
+    }
+    od.eds(&format!("mrr emulated CiA 402 drive for `{module}`"), "mrr")
 }

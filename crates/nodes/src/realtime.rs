@@ -167,12 +167,15 @@ pub fn emulate<B: CanBus>(
             }
         })
         .collect();
+    let mates =
+        crate::discover::mates_of(&mrr_assembly::resolve(catalog, &cfg.assembly)?, &serials);
     let drives: Vec<DriveNode> = (0..n)
         .map(|i| {
             let id = &identities[i];
             let d = DriveNode::new(nodes[i], rated[i], cpr)
                 .with_missed_limit(cfg.watchdog_cycles)
-                .with_identity(crate::identity::identity(&id.module, id.serial));
+                .with_identity(crate::identity::identity(&id.module, id.serial))
+                .with_mates(mates[i]);
             if cfg.unconfigured {
                 d.unconfigured()
             } else {
@@ -293,7 +296,7 @@ impl Emulation {
 /// are the same): keep the first of each, as the wire would. Fastscan
 /// relies on it: every slave whose address matches answers the same
 /// "identify slave".
-fn merge_lss_answers(out: &mut Vec<CanFrame>) {
+pub(crate) fn merge_lss_answers(out: &mut Vec<CanFrame>) {
     use embedded_can::Frame as _;
     let lss = u32::from(mrr_canopen::lss::SLAVE_TO_MASTER);
     let mut k = 0;

@@ -12,6 +12,7 @@ pub fn drive_dictionary(node: u8, rated_torque_mnm: u32) -> ObjectDictionary {
     for (object, value) in communication(node)
         .into_iter()
         .chain(pdo_parameters(node))
+        .chain(mated_ports())
         .chain(profile(rated_torque_mnm))
     {
         od.insert_object(object, value);
@@ -43,6 +44,17 @@ fn communication(node: u8) -> [(Object, u32); 9] {
         (revision, 1),
         (serial, u32::from(node)),
     ]
+}
+
+/// The manufacturer-specific mated-port records, empty (no neighbour)
+/// until the drive knows its mates.
+fn mated_ports() -> Vec<(Object, u32)> {
+    let mut v = Vec::new();
+    for record in [MATED_PORT_INPUT, MATED_PORT_OUTPUT] {
+        v.push((record[0], 4));
+        v.extend(record[1..].iter().map(|o| (*o, 0)));
+    }
+    v
 }
 
 /// Four RPDOs and four TPDOs, on the predefined connection set's COB-IDs,

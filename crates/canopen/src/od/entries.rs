@@ -181,6 +181,30 @@ impl PdoParameters {
     }
 }
 
+// ---- Manufacturer-specific area -----------------------------------------
+
+/// 0x2100: the mated port on the drive's input side (towards the base), as
+/// a connector id line would report it: sub 0 (count); 1 the serial number
+/// of the nearest drive that way (0: none, the base flange); 2 that drive's
+/// port, by its letter (`A` axial, `R` radial, ASCII; the base flange's
+/// port when there is no drive); 3 this drive's own port, likewise; 4 the
+/// key twist of the mate, in whole degrees (0 to 359).
+pub const MATED_PORT_INPUT: [Object; 5] = mated_port(0x2100, "Mated port, input side");
+/// 0x2101: the mated port on the drive's output side (towards the tool),
+/// with the sub-indices of [`MATED_PORT_INPUT`] (a serial of 0: no drive
+/// further on, the tool flange's port).
+pub const MATED_PORT_OUTPUT: [Object; 5] = mated_port(0x2101, "Mated port, output side");
+
+const fn mated_port(index: u16, name: &'static str) -> [Object; 5] {
+    [
+        Object::new(index, 0, U8, Const, false, name),
+        Object::new(index, 1, U32, Ro, false, "Neighbour serial number"),
+        Object::new(index, 2, U8, Ro, false, "Neighbour port"),
+        Object::new(index, 3, U8, Ro, false, "Own port"),
+        Object::new(index, 4, U16, Ro, false, "Key twist, deg"),
+    ]
+}
+
 // ---- CiA 402 drive profile ----------------------------------------------
 
 /// 0x603F: the code of the last error.

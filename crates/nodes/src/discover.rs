@@ -1,0 +1,743 @@
+//! Plug and play: the robot tells the controller what it is. [`discover`]
+//! finds the unconfigured drives on a bus by CiA 305 fastscan, numbers
+//! them, reads each one's identity and mated ports by SDO, puts them in
+//! chain order from the base, renumbers them in that order from the base
+//! id, and names the assembly they form in the catalog's usual naming.
+//!
+//! Each drive reports its two mates ([`MATED_PORT_INPUT`],
+//! [`MATED_PORT_OUTPUT`]): the neighbouring drive's serial and port, its
+//! own port and the key twist. On hardware this is a connector id line;
+//! the emulated drives carry it from the assembly they were started with
+//! ([`mates_of`]).
+//!
+//! A bad bus is refused with a [`DiscoverError`] naming the node and the
+//! step, and leaves no node half configured: every node this run numbered
+//! is unconfigured again (node id 0xFF) before the error returns.
+
+use crate::drive::DriveNode;
+use crate::identity;
+use embedded_can::Frame as _;
+use mrr_canopen::lss::{self, Address, FastScan, Request, Response, Step};
+use mrr_canopen::od::entries::{IDENTITY, MATED_PORT_INPUT, MATED_PORT_OUTPUT, Object};
+use mrr_canopen::od::{SdoResponse, sdo_decode_response, sdo_upload_request};
+use mrr_canopen::transport::{CanBus, Received};
+use mrr_canopen::{CanFrame, Message, NmtCommand, cob};
+use serde::Serialize;
+use std::time::Duration;
+
+/// One side's mate, as a drive reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct MatedPort {
+    /// The serial number of the nearest drive on that side; 0: none (a
+    /// flange).
+    pub neighbour_serial: u32,
+    /// That drive's port (or the flange's), `A` or `R`.
+    pub neighbour_port: char,
+    /// The drive's own port on that side, `A` or `R`.
+    pub own_port: char,
+    /// The mate's key twist, whole degrees.
+    pub twist_deg: u16,
+}
+
+impl MatedPort {
+    fn values(self) -> [u32; 4] {
+        [
+            self.neighbour_serial,
+            u32::from(self.neighbour_port as u8),
+            u32::from(self.own_port as u8),
+            u32::from(self.twist_deg),
+        ]
+    }
+    fn from_values(v: [u32; 4]) -> MatedPort {
+        let letter = |x: u32| char::from(x as u8);
+        MatedPort {
+            neighbour_serial: v[0],
+            neighbour_port: letter(v[1]),
+            own_port: letter(v[2]),
+            twist_deg: v[3] as u16,
+        }
+    }
+}
+
+/// Each joint's (input, output) mates in `assembly`, whose joints' drives
+/// have `serials` (chain order).
+pub fn mates_of(assembly: &mrr_assembly::Assembly, serials: &[u32]) -> Vec<(MatedPort, MatedPort)> {
+    use mrr_catalog::Role;
+    let visits: Vec<_> = assembly.walk().collect();
+    let joint_of: Vec<Option<usize>> = {
+        let mut k = 0;
+        visits
+            .iter()
+            .map(|v| {
+                (v.node.module.role == Role::Joint).then(|| {
+                    k += 1;
+                    k - 1
+                })
+            })
+            .collect()
+    };
+    let n = joint_of.iter().flatten().count();
+    // Each joint's input mate (its parent's) and output mate (its child's).
+    let mut input = vec![None; n];
+    let mut output = vec![None; n];
+    for v in &visits {
+        if let Some((p, mate)) = v.parent {
+            if let Some(j) = joint_of[v.index] {
+                input[j] = Some(*mate);
+            }
+            if let Some(j) = joint_of[p] {
+                output[j] = Some(*mate);
+            }
+        }
+    }
+    let deg = |t: f64| t.to_degrees().round().rem_euclid(360.0) as u16;
+    let letter = |p: &mrr_catalog::Port| p.kind.letter();
+    (0..n)
+        .map(|j| {
+            let up = input[j].map_or(MatedPort::from_values([0; 4]), |m| MatedPort {
+                neighbour_serial: if j > 0 { serials[j - 1] } else { 0 },
+                neighbour_port: match (j > 0).then(|| output[j - 1]).flatten() {
+                    Some(prev) => letter(prev.parent_port),
+                    None => letter(m.parent_port),
+                },
+                own_port: letter(m.child_port),
+                twist_deg: deg(m.twist),
+            });
+            let down = output[j].map_or(MatedPort::from_values([0; 4]), |m| MatedPort {
+                neighbour_serial: serials.get(j + 1).copied().unwrap_or(0),
+                neighbour_port: match input.get(j + 1).copied().flatten() {
+                    Some(next) => letter(next.child_port),
+                    None => letter(m.child_port),
+                },
+                own_port: letter(m.parent_port),
+                twist_deg: deg(m.twist),
+            });
+            (up, down)
+        })
+        .collect()
+}
+
+impl DriveNode {
+    /// The drive that reports these mates in its mated-port objects.
+    pub fn with_mates(mut self, (input, output): (MatedPort, MatedPort)) -> Self {
+        for (record, m) in [(MATED_PORT_INPUT, input), (MATED_PORT_OUTPUT, output)] {
+            for (o, v) in record[1..].iter().zip(m.values()) {
+                self.od.set_value(*o, v);
+            }
+        }
+        self
+    }
+}
+
+/// The drives of `assembly`, one per joint, booted unconfigured, with
+/// their identities (`serials`, chain order) and mates: what
+/// `mrr drive emulate --unconfigured` puts on a bus, without the plant.
+pub fn unconfigured_drives(
+    catalog: &mrr_catalog::Catalog,
+    assembly: &str,
+    serials: &[u32],
+) -> Result<Vec<DriveNode>, crate::Error> {
+    let a = mrr_assembly::resolve(catalog, assembly)?;
+    let model = mrr_kinematics::Model::new(&a)?;
+    if serials.len() != model.dof() {
+        return Err(crate::Error::Config {
+            name: "serials",
+            why: format!(
+                "{} serial numbers for {} joints",
+                serials.len(),
+                model.dof()
+            ),
+        });
+    }
+    let mates = mates_of(&a, serials);
+    Ok(model
+        .joints
+        .iter()
+        .zip(serials)
+        .zip(mates)
+        .map(|((j, &s), m)| {
+            DriveNode::new(1, 1.0, crate::MOTOR_COUNTS_PER_REV)
+                .with_identity(identity::identity(&j.module, s))
+                .with_mates(m)
+                .unconfigured()
+        })
+        .collect())
+}
+
+/// Settings of [`discover`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscoverConfig {
+    /// The node id of the drive nearest the base; the others follow.
+    pub base_id: u8,
+    /// How long to wait for each answer (an unanswered fastscan bit costs
+    /// one timeout).
+    pub timeout: Duration,
+}
+
+impl Default for DiscoverConfig {
+    fn default() -> Self {
+        DiscoverConfig {
+            base_id: 1,
+            timeout: Duration::from_millis(20),
+        }
+    }
+}
+
+/// One drive found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Node {
+    /// Its node id now, in chain order from the base id.
+    pub node_id: u8,
+    /// The catalog joint module its product code names.
+    pub module: String,
+    /// Vendor id.
+    pub vendor_id: u32,
+    /// Product code.
+    pub product_code: u32,
+    /// Revision number.
+    pub revision: u32,
+    /// Serial number.
+    pub serial: u32,
+    /// Its mate towards the base.
+    pub input: MatedPort,
+    /// Its mate towards the tool.
+    pub output: MatedPort,
+}
+
+/// What [`discover`] found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Discovery {
+    /// The assembly's id, in the usual naming (`thesis:AA-RR-RR`).
+    pub assembly: String,
+    /// The drives, in chain order from the base.
+    pub nodes: Vec<Node>,
+}
+
+/// Why a discovery failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DiscoverError {
+    /// No unconfigured drive answered the fastscan reset.
+    #[error("no unconfigured node answered the LSS fastscan reset within {timeout_s} s")]
+    NoNodes {
+        /// The timeout, s.
+        timeout_s: f64,
+    },
+    /// A node stopped answering.
+    #[error("no answer to {step} within {timeout_s} s")]
+    Silent {
+        /// The step.
+        step: String,
+        /// The timeout, s.
+        timeout_s: f64,
+    },
+    /// A node answered LSS but not SDO.
+    #[error(
+        "node {node} (serial {serial}) answers LSS but not SDO: no answer to the read of {object} within {timeout_s} s"
+    )]
+    NoSdo {
+        /// Its node id then.
+        node: u8,
+        /// Its serial.
+        serial: u32,
+        /// The object read, by name.
+        object: String,
+        /// The timeout, s.
+        timeout_s: f64,
+    },
+    /// An SDO read was refused or its answer made no sense.
+    #[error("node {node}: reading {object}: {why}")]
+    Sdo {
+        /// Node id.
+        node: u8,
+        /// Object.
+        object: String,
+        /// Why.
+        why: String,
+    },
+    /// Two nodes have one serial number.
+    #[error("two nodes have serial number {serial}: {} and {}", modules.0, modules.1)]
+    DuplicateSerial {
+        /// The serial.
+        serial: u32,
+        /// Their modules.
+        modules: (String, String),
+    },
+    /// A product code no catalog joint module has.
+    #[error(
+        "the node with serial {serial} has product code 0x{code:08X}, which names no joint module of the catalog"
+    )]
+    UnknownProduct {
+        /// Serial.
+        serial: u32,
+        /// Product code.
+        code: u32,
+    },
+    /// The mates do not make one chain from the base.
+    #[error("the drives' mates are not a chain from the base: {why}")]
+    NotAChain {
+        /// What is wrong.
+        why: String,
+    },
+    /// No layout of the catalog has this chain.
+    #[error("no layout of the catalog has the joints {modules} on ports {ports} with these twists")]
+    NoAssembly {
+        /// The modules, `.`-joined, in chain order.
+        modules: String,
+        /// The ports, `AA-RR-..`.
+        ports: String,
+    },
+    /// More drives than node ids from the base id.
+    #[error("{count} drives from base id {base}: node ids past 127")]
+    TooMany {
+        /// Drives found so far.
+        count: usize,
+        /// The base id.
+        base: u8,
+    },
+    /// The transport failed.
+    #[error("CAN transport")]
+    Transport(#[source] Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// Find, number and name the unconfigured drives on `bus`.
+pub fn discover<B: CanBus>(
+    bus: &mut B,
+    catalog: &mrr_catalog::Catalog,
+    cfg: &DiscoverConfig,
+) -> Result<Discovery, DiscoverError> {
+    let mut m = Master {
+        bus,
+        timeout: cfg.timeout,
+        numbered: Vec::new(),
+    };
+    let r = m.run(catalog, cfg.base_id);
+    if r.is_err() {
+        // Leave no node half configured. A failure here is not the one to report.
+        let _ = m.unconfigure_all();
+    }
+    r
+}
+
+struct Master<'b, B> {
+    bus: &'b mut B,
+    timeout: Duration,
+    /// (address, node id) of every node this run numbered.
+    numbered: Vec<(Address, u8)>,
+}
+
+impl<B: CanBus> Master<'_, B> {
+    fn timeout_s(&self) -> f64 {
+        self.timeout.as_secs_f64()
+    }
+
+    fn send(&mut self, f: CanFrame) -> Result<(), DiscoverError> {
+        self.bus
+            .send(&f)
+            .map_err(|e| DiscoverError::Transport(Box::new(e)))
+    }
+
+    fn lss(&mut self, r: Request) -> Result<(), DiscoverError> {
+        self.send(CanFrame::standard(lss::MASTER_TO_SLAVE, &r.encode()).expect("8 bytes"))
+    }
+
+    /// Send `r` and wait for its answer; `None` at the timeout.
+    fn ask(&mut self, r: Request) -> Result<Option<Response>, DiscoverError> {
+        self.lss(r)?;
+        self.wait_for(|f| {
+            (f.raw_id() == u32::from(lss::SLAVE_TO_MASTER))
+                .then(|| Response::decode(f.data()).ok())
+                .flatten()
+                .filter(|a| r.is_answered_by(*a))
+        })
+    }
+
+    /// Frames until `pick` takes one, or the timeout.
+    fn wait_for<T>(
+        &mut self,
+        mut pick: impl FnMut(&CanFrame) -> Option<T>,
+    ) -> Result<Option<T>, DiscoverError> {
+        let start = std::time::Instant::now();
+        let mut budget = self.timeout;
+        loop {
+            match self
+                .bus
+                .recv(budget)
+                .map_err(|e| DiscoverError::Transport(Box::new(e)))?
+            {
+                Received::Frame(f) => {
+                    if let Some(t) = pick(&f) {
+                        return Ok(Some(t));
+                    }
+                }
+                Received::Bad(_) => {}
+                Received::Timeout => return Ok(None),
+            }
+            // What is left of the timeout, in wall-clock time. (On a
+            // simulated bus, whose time is virtual, an unrelated frame
+            // restarts the wait: its timeouts run in bus time.)
+            budget = self.timeout.saturating_sub(start.elapsed());
+            if budget.is_zero() {
+                return Ok(None);
+            }
+        }
+    }
+
+    fn run(
+        &mut self,
+        catalog: &mrr_catalog::Catalog,
+        base: u8,
+    ) -> Result<Discovery, DiscoverError> {
+        self.lss(Request::SwitchGlobal(false))?;
+        // 1. Fastscan and temporary ids in scan order.
+        loop {
+            let Some(address) = self.fastscan()? else {
+                break;
+            };
+            let id = self.next_id(base)?;
+            self.configure(address, id, false)?;
+            self.lss(Request::SwitchGlobal(false))?;
+            self.numbered.push((address, id));
+        }
+        if self.numbered.is_empty() {
+            return Err(DiscoverError::NoNodes {
+                timeout_s: self.timeout_s(),
+            });
+        }
+        // 2. Identity and mates by SDO.
+        let mut nodes = Vec::new();
+        for (address, id) in self.numbered.clone() {
+            nodes.push(self.read_node(catalog, address, id)?);
+        }
+        check_serials(&nodes)?;
+        // 3. Chain order, then ids in that order.
+        let order = chain_order(&nodes)?;
+        let mut chain: Vec<Node> = order.iter().map(|&k| nodes[k].clone()).collect();
+        self.renumber(&mut chain, base)?;
+        let assembly = assembly_id(catalog, &chain)?;
+        Ok(Discovery {
+            assembly,
+            nodes: chain,
+        })
+    }
+
+    fn next_id(&self, base: u8) -> Result<u8, DiscoverError> {
+        let id = usize::from(base) + self.numbered.len();
+        if id > 127 {
+            return Err(DiscoverError::TooMany {
+                count: self.numbered.len() + 1,
+                base,
+            });
+        }
+        Ok(id as u8)
+    }
+
+    /// One fastscan: the address found (that slave now in configuration
+    /// state), or `None` when no unconfigured slave is left.
+    fn fastscan(&mut self) -> Result<Option<Address>, DiscoverError> {
+        let mut scan = FastScan::new();
+        loop {
+            self.send(CanFrame::standard(lss::MASTER_TO_SLAVE, &scan.request()).expect("8 bytes"))?;
+            let answered = self
+                .wait_for(|f| {
+                    (f.raw_id() == u32::from(lss::SLAVE_TO_MASTER)
+                        && Response::decode(f.data()) == Ok(Response::Identify))
+                    .then_some(())
+                })?
+                .is_some();
+            match scan.answer(answered) {
+                Step::Continue => {}
+                Step::Found(a) => return Ok(Some(a)),
+                Step::NoneLeft => return Ok(None),
+                Step::Lost { sub } => {
+                    return Err(DiscoverError::Silent {
+                        step: format!(
+                            "the LSS fastscan confirmation of {} (node {} of the scan)",
+                            [
+                                "the vendor id",
+                                "the product code",
+                                "the revision",
+                                "the serial number"
+                            ][usize::from(sub)],
+                            self.numbered.len() + 1
+                        ),
+                        timeout_s: self.timeout_s(),
+                    });
+                }
+            }
+        }
+    }
+
+    /// Give the slave at `address` (in configuration state unless
+    /// `select`) node id `id`.
+    fn configure(&mut self, address: Address, id: u8, select: bool) -> Result<(), DiscoverError> {
+        let silent = |what: &str, me: &Self| DiscoverError::Silent {
+            step: format!("LSS {what} of serial {}", address.serial),
+            timeout_s: me.timeout_s(),
+        };
+        if select {
+            for (k, part) in address.parts().into_iter().enumerate().take(3) {
+                self.lss(Request::SwitchSelective(k as u8, part))?;
+            }
+            if self
+                .ask(Request::SwitchSelective(3, address.serial))?
+                .is_none()
+            {
+                return Err(silent("switch state selective", self));
+            }
+        }
+        match self.ask(Request::ConfigureNodeId(id))? {
+            Some(Response::Configured(0)) => Ok(()),
+            Some(Response::Configured(code)) => Err(DiscoverError::Silent {
+                step: format!(
+                    "LSS configure node id {id} of serial {} (error {code})",
+                    address.serial
+                ),
+                timeout_s: self.timeout_s(),
+            }),
+            _ => Err(silent("configure node id", self)),
+        }
+    }
+
+    fn sdo_read(&mut self, node: u8, serial: u32, o: Object) -> Result<u32, DiscoverError> {
+        let req = sdo_upload_request(o.index, o.sub);
+        let tx = cob::SDO_TX + u32::from(node);
+        for _try in 0..3 {
+            self.send(
+                CanFrame::standard((cob::SDO_RX + u32::from(node)) as u16, &req).expect("8 bytes"),
+            )?;
+            let got = self.wait_for(|f| {
+                (f.raw_id() == tx)
+                    .then(|| sdo_decode_response(tx, f.data(), o.index, o.sub).ok())
+                    .flatten()
+            })?;
+            match got {
+                Some(SdoResponse::Uploaded(v, _)) => return Ok(v),
+                Some(other) => {
+                    return Err(DiscoverError::Sdo {
+                        node,
+                        object: o.name.into(),
+                        why: format!("{other:?}"),
+                    });
+                }
+                None => {}
+            }
+        }
+        Err(DiscoverError::NoSdo {
+            node,
+            serial,
+            object: o.name.into(),
+            timeout_s: self.timeout_s(),
+        })
+    }
+
+    fn read_node(
+        &mut self,
+        catalog: &mrr_catalog::Catalog,
+        address: Address,
+        id: u8,
+    ) -> Result<Node, DiscoverError> {
+        let [_, vendor, product, revision, serial] = IDENTITY;
+        let mut ident = [0u32; 4];
+        for (v, o) in ident.iter_mut().zip([vendor, product, revision, serial]) {
+            *v = self.sdo_read(id, address.serial, o)?;
+        }
+        if Address::from_parts(ident) != address {
+            return Err(DiscoverError::Sdo {
+                node: id,
+                object: "Identity".into(),
+                why: format!(
+                    "SDO gives {:?}, LSS gave {address:?}",
+                    Address::from_parts(ident)
+                ),
+            });
+        }
+        let mut mates = [[0u32; 4]; 2];
+        for (m, record) in mates.iter_mut().zip([MATED_PORT_INPUT, MATED_PORT_OUTPUT]) {
+            for (v, o) in m.iter_mut().zip(&record[1..]) {
+                *v = self.sdo_read(id, address.serial, *o)?;
+            }
+        }
+        let module =
+            identity::module_of(catalog, address.product).ok_or(DiscoverError::UnknownProduct {
+                serial: address.serial,
+                code: address.product,
+            })?;
+        Ok(Node {
+            node_id: id,
+            module: module.into(),
+            vendor_id: address.vendor,
+            product_code: address.product,
+            revision: address.revision,
+            serial: address.serial,
+            input: MatedPort::from_values(mates[0]),
+            output: MatedPort::from_values(mates[1]),
+        })
+    }
+
+    /// Node ids in chain order from `base`: every node whose id changes is
+    /// configured by switch state selective, then all reset communication.
+    fn renumber(&mut self, chain: &mut [Node], base: u8) -> Result<(), DiscoverError> {
+        let mut resets = Vec::new();
+        for (p, n) in chain.iter_mut().enumerate() {
+            let want = base + p as u8;
+            if n.node_id != want {
+                let a = Address {
+                    vendor: n.vendor_id,
+                    product: n.product_code,
+                    revision: n.revision,
+                    serial: n.serial,
+                };
+                self.configure(a, want, true)?;
+                self.lss(Request::SwitchGlobal(false))?;
+                resets.push(n.node_id);
+                if let Some(e) = self.numbered.iter_mut().find(|(x, _)| *x == a) {
+                    e.1 = want;
+                }
+                n.node_id = want;
+            }
+        }
+        for old in resets {
+            self.send(
+                Message::Nmt {
+                    command: NmtCommand::ResetCommunication,
+                    node: old,
+                }
+                .encode(),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Every node numbered here back to node id 0xFF.
+    fn unconfigure_all(&mut self) -> Result<(), DiscoverError> {
+        self.lss(Request::SwitchGlobal(false))?;
+        for (a, id) in std::mem::take(&mut self.numbered) {
+            // It may be the one that is silent; go on with the others.
+            let _ = self.configure(a, lss::UNCONFIGURED, true);
+            self.lss(Request::SwitchGlobal(false))?;
+            self.send(
+                Message::Nmt {
+                    command: NmtCommand::ResetCommunication,
+                    node: id,
+                }
+                .encode(),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn check_serials(nodes: &[Node]) -> Result<(), DiscoverError> {
+    for (i, a) in nodes.iter().enumerate() {
+        if let Some(b) = nodes[i + 1..].iter().find(|b| b.serial == a.serial) {
+            return Err(DiscoverError::DuplicateSerial {
+                serial: a.serial,
+                modules: (a.module.clone(), b.module.clone()),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The nodes' order from the base: the one drive with no drive on its
+/// input side, then each drive's output neighbour, which must name it back.
+fn chain_order(nodes: &[Node]) -> Result<Vec<usize>, DiscoverError> {
+    let not = |why: String| DiscoverError::NotAChain { why };
+    let firsts: Vec<usize> = (0..nodes.len())
+        .filter(|&k| nodes[k].input.neighbour_serial == 0)
+        .collect();
+    let &[first] = firsts.as_slice() else {
+        return Err(not(format!(
+            "{} drives have no drive on their input side (serials {:?}); a chain has one",
+            firsts.len(),
+            firsts.iter().map(|&k| nodes[k].serial).collect::<Vec<_>>()
+        )));
+    };
+    let mut order = vec![first];
+    let mut at = first;
+    while nodes[at].output.neighbour_serial != 0 {
+        let s = nodes[at].output.neighbour_serial;
+        let Some(next) = nodes.iter().position(|n| n.serial == s) else {
+            return Err(not(format!(
+                "serial {} names serial {s} on its output side, which is not on the bus",
+                nodes[at].serial
+            )));
+        };
+        if nodes[next].input.neighbour_serial != nodes[at].serial || order.contains(&next) {
+            return Err(not(format!(
+                "serial {} names serial {s} on its output side, which names serial {} on its input side",
+                nodes[at].serial, nodes[next].input.neighbour_serial
+            )));
+        }
+        order.push(next);
+        at = next;
+    }
+    if order.len() != nodes.len() {
+        let off: Vec<u32> = (0..nodes.len())
+            .filter(|k| !order.contains(k))
+            .map(|k| nodes[k].serial)
+            .collect();
+        return Err(not(format!(
+            "serials {off:?} are not on the chain from the base"
+        )));
+    }
+    Ok(order)
+}
+
+/// The id of the catalog assembly that `chain` forms: the first layout
+/// (in name order) whose joints are the chain's modules on its ports,
+/// with the mates' twists the drives report.
+fn assembly_id(catalog: &mrr_catalog::Catalog, chain: &[Node]) -> Result<String, DiscoverError> {
+    let ports: Vec<String> = chain
+        .iter()
+        .map(|n| format!("{}{}", n.input.own_port, n.output.own_port))
+        .collect();
+    let ports = ports.join("-");
+    let modules: Vec<&str> = chain.iter().map(|n| n.module.as_str()).collect();
+    for layout in catalog.layouts.keys() {
+        let Ok(a) = mrr_assembly::resolve(catalog, &format!("{layout}:{ports}")) else {
+            continue;
+        };
+        let joints: Vec<&str> = a
+            .joints()
+            .iter()
+            .map(|(n, _)| n.module.name.as_str())
+            .collect();
+        if joints != modules {
+            continue;
+        }
+        // The twists of the layout's mates, in walk order, as the drives
+        // on either side report them.
+        let visits: Vec<_> = a.walk().collect();
+        let mut joint_at = vec![None; visits.len()];
+        let mut k = 0;
+        for v in &visits {
+            if v.node.module.role == mrr_catalog::Role::Joint {
+                joint_at[v.index] = Some(k);
+                k += 1;
+            }
+        }
+        let twists: Vec<String> = visits
+            .iter()
+            .filter_map(|v| v.parent.map(|(p, mate)| (v.index, p, mate)))
+            .map(|(child, parent, mate)| {
+                let t = match (joint_at[child], joint_at[parent]) {
+                    (Some(j), _) => f64::from(chain[j].input.twist_deg),
+                    (None, Some(j)) => f64::from(chain[j].output.twist_deg),
+                    (None, None) => mate.twist.to_degrees(),
+                };
+                format!("{t}")
+            })
+            .collect();
+        if let Ok(b) =
+            mrr_assembly::resolve(catalog, &format!("{layout}:{ports}@{}", twists.join(",")))
+        {
+            return Ok(b.id);
+        }
+    }
+    Err(DiscoverError::NoAssembly {
+        modules: modules.join("."),
+        ports,
+    })
+}
