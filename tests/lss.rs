@@ -176,7 +176,11 @@ fn python_canopen_lss_master_finds_and_configures_unconfigured_drives() {
 
 /// `mrr discover` against `mrr drive emulate --unconfigured` in another
 /// process: its exit code and standard output.
-fn discover_across_processes(assembly: &str, extra: &[&str]) -> (Option<i32>, String, String) {
+fn discover_across_processes(
+    assembly: &str,
+    extra: &[&str],
+    discover_extra: &[&str],
+) -> (Option<i32>, String, String) {
     let (server, addr) = common::serve("60");
     let mut procs = Processes(vec![server]);
     let args = [
@@ -192,7 +196,7 @@ fn discover_across_processes(assembly: &str, extra: &[&str]) -> (Option<i32>, St
     ];
     procs.0.push(common::spawn(&[&args[..], extra].concat()));
     std::thread::sleep(Duration::from_millis(500));
-    let d = common::spawn(&[
+    let args = [
         "discover",
         "--bus",
         &addr,
@@ -200,7 +204,8 @@ fn discover_across_processes(assembly: &str, extra: &[&str]) -> (Option<i32>, St
         "0.1",
         "--format",
         "json",
-    ]);
+    ];
+    let d = common::spawn(&[&args[..], discover_extra].concat());
     let r = wait_bounded(d, Duration::from_secs(50));
     drop(procs);
     r
@@ -213,7 +218,8 @@ fn mrr_discover_returns_the_assembly_the_drives_were_started_with_across_process
         ("puma", "thesis:AA-RR-RR"),
         ("scara", "thesis:AR-RR-RA@0,0,0,0,180,0"),
     ] {
-        let (code, out, err) = discover_across_processes(name, &[]);
+        let dir = std::env::temp_dir().join(format!("mrr-discover-{name}-{}", std::process::id()));
+        let (code, out, err) = discover_across_processes(name, &[], &["-o", dir.to_str().unwrap()]);
         assert_eq!(code, Some(0), "{name}: {out}\n{err}");
         let d: Value = serde_json::from_str(&out).unwrap();
         assert_eq!(d["assembly"], id, "{d}");
@@ -228,13 +234,32 @@ fn mrr_discover_returns_the_assembly_the_drives_were_started_with_across_process
             .map(|n| n["module"].as_str().unwrap())
             .collect();
         assert_eq!(modules, ["large", "medium", "small"], "{d}");
+        // -o DIR: the URDF (urdf-rs reads it: three revolute joints), the
+        // bounds file of the assembly found, and bus.yml at the ids given.
+        let urdf = urdf_rs::read_file(dir.join("robot.urdf")).unwrap();
+        let revolute = urdf
+            .joints
+            .iter()
+            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
+            .count();
+        assert_eq!(revolute, 3);
+        let bounds = std::fs::read_to_string(dir.join("bounds.yaml")).unwrap();
+        assert!(bounds.contains(id), "the bounds file names {id}");
+        let bus = std::fs::read_to_string(dir.join("bus.yml")).unwrap();
+        for k in 1..=3 {
+            assert!(bus.contains(&format!("j{k}:\n  node_id: {k}\n")), "{bus}");
+        }
+        for m in ["large", "medium", "small"] {
+            assert!(dir.join(format!("{m}.eds")).is_file());
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
 
 #[test]
 fn mrr_discover_refuses_two_drives_with_one_serial_with_exit_2() {
     let _one_at_a_time = common::exclusive();
-    let (code, out, err) = discover_across_processes("puma", &["--serials", "5,5,6"]);
+    let (code, out, err) = discover_across_processes("puma", &["--serials", "5,5,6"], &[]);
     assert_eq!(code, Some(2), "{out}\n{err}");
     assert!(err.contains("two nodes have serial number 5"), "{err}");
 }

@@ -18,9 +18,14 @@ pub struct Args {
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=127))]
     pub base_id: u8,
     /// How long to wait for each answer, s (an unanswered fastscan bit
-    /// costs one).
-    #[arg(long, default_value_t = 0.02)]
+    /// costs one; 50 ms covers a loaded machine's socketcand round trip).
+    #[arg(long, default_value_t = 0.05)]
     pub timeout: f64,
+    /// Write DIR/robot.urdf, DIR/bounds.yaml (`mrr bounds`' defaults) and
+    /// ros2_canopen's DIR/bus.yml with the drives' EDS files, for the
+    /// assembly found and the node ids given.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<std::path::PathBuf>,
 }
 
 struct Run<'a> {
@@ -46,10 +51,82 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         base_id: a.base_id,
         timeout: Duration::from_secs_f64(a.timeout),
     };
-    match on_bus(&a.bus, Run { cat, cfg })? {
-        Ok(d) => emit(g.format, &d),
-        Err(e) => Err(classify(e)),
+    let d = on_bus(&a.bus, Run { cat, cfg })?.map_err(classify)?;
+    if let Some(dir) = &a.output {
+        write_files(cat, &d, dir)?;
     }
+    emit(g.format, &d)
+}
+
+/// The URDF, the bounds file and bus.yml (with its EDS files) of what was found.
+fn write_files(cat: &Catalog, d: &Discovery, dir: &std::path::Path) -> Result<(), Failure> {
+    use crate::output::write_file;
+    use mrr_urdf::ros2::{Bus, Drive, Package, PackageHardware};
+    let asm = mrr_assembly::resolve(cat, &d.assembly)?;
+    let model = mrr_kinematics::Model::new(&asm)?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("-o {}: cannot create: {e}", dir.display()))?;
+    let name = mrr_urdf::ros_name(&d.assembly);
+    let urdf = mrr_urdf::to_string(&model, &name).map_err(Failure::internal)?;
+    write_file(&dir.join("robot.urdf"), &urdf)?;
+    let f = mrr_nodes::bounds_file(
+        &d.assembly,
+        &model,
+        cat,
+        &mrr_nodes::BoundsRequest::default(),
+    )?;
+    write_file(
+        &dir.join("bounds.yaml"),
+        &serde_yaml::to_string(&f).map_err(Failure::internal)?,
+    )?;
+    let mut drives = Vec::new();
+    let mut eds: Vec<(String, String)> = Vec::new();
+    for (n, p) in d.nodes.iter().zip(&f.controller.pid) {
+        let spec = cat
+            .module(&n.module)
+            .and_then(|m| m.joint.as_ref())
+            .ok_or_else(|| anyhow::anyhow!("`{}` is not a joint module", n.module))?;
+        let eds_file = format!("{}.eds", n.module);
+        if !eds.iter().any(|(e, _)| *e == eds_file) {
+            eds.push((
+                eds_file.clone(),
+                mrr_nodes::drive_eds(n.node_id, &n.module, spec),
+            ));
+        }
+        drives.push(Drive {
+            node: n.node_id,
+            eds_file,
+            counts_per_rev: mrr_nodes::MOTOR_COUNTS_PER_REV,
+            ratio: spec.drive.ratio,
+            rated_motor_torque: spec.motor.rated_torque,
+            gains: [p.kp, p.ki, p.kd],
+        });
+    }
+    let pkg = Package {
+        model: &model,
+        id: &d.assembly,
+        hardware: PackageHardware::Canopen(Bus {
+            can_interface: "can0".into(),
+            master_node: 127,
+            rate_hz: f.controller.rate_hz,
+            heartbeat_ms: mrr_nodes::HEARTBEAT_MS,
+            heartbeat_timeout_s: f.controller.supervision.heartbeat_timeout_s,
+            drives,
+            eds,
+        }),
+        disabled: &[],
+        collision_note: String::new(),
+        acceleration: None,
+        maintainer: ("mrr user".into(), "user@example.com".into()),
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+    };
+    for file in pkg.files().map_err(Failure::internal)? {
+        let base = file.path.rsplit('/').next().unwrap_or(&file.path);
+        if base == "bus.yml" || base.ends_with(".eds") {
+            write_file(&dir.join(base), &file.text)?;
+        }
+    }
+    Ok(())
 }
 
 /// Exit codes: nothing found 5; a node that does not answer 4; a bad bus
