@@ -263,3 +263,18 @@ fn mrr_discover_refuses_two_drives_with_one_serial_with_exit_2() {
     assert_eq!(code, Some(2), "{out}\n{err}");
     assert!(err.contains("two nodes have serial number 5"), "{err}");
 }
+
+#[test]
+fn mrr_discover_on_a_bus_with_no_unconfigured_drive_exits_5() {
+    let _one_at_a_time = common::exclusive();
+    let (server, addr) = common::serve("20");
+    let procs = Processes(vec![server]);
+    let d = common::spawn(&["discover", "--bus", &addr, "--timeout", "0.1"]);
+    let (code, out, err) = wait_bounded(d, Duration::from_secs(15));
+    drop(procs);
+    assert_eq!(code, Some(5), "{out}\n{err}");
+    assert!(
+        err.contains("no unconfigured node answered the LSS fastscan reset within 0.1 s"),
+        "{err}"
+    );
+}

@@ -12,8 +12,8 @@
 
 use mrr_canopen::lss::Address;
 
-/// The vendor id of the emulated drives (a value from the range CiA leaves
-/// unassigned for testing; no real vendor's).
+/// The vendor id of the emulated drives: an arbitrary value, not one CiA
+/// has assigned to this toolkit (a real drive carries its maker's).
 pub const VENDOR_ID: u32 = 0x0000_0A5E;
 
 /// The revision number of the emulated drive's dictionary.
