@@ -1,8 +1,8 @@
 //! `mrr discover`: find the unconfigured drives on a bus (CiA 305 LSS),
 //! number them in chain order and name the assembly they form.
 
-use crate::Failure;
-use crate::cli::Global;
+use crate::args::Global;
+use crate::failure::Failure;
 use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus};
 use crate::output::{Table, emit};
 use mrr_catalog::Catalog;
@@ -51,7 +51,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
         base_id: a.base_id,
         timeout: Duration::from_secs_f64(a.timeout),
     };
-    let d = on_bus(&a.bus, Run { cat, cfg })?.map_err(classify)?;
+    let d = on_bus(&a.bus, || {}, Run { cat, cfg })?.map_err(classify)?;
     if let Some(dir) = &a.output {
         write_files(cat, &d, dir)?;
     }
@@ -117,7 +117,12 @@ fn write_files(cat: &Catalog, d: &Discovery, dir: &std::path::Path) -> Result<()
         disabled: &[],
         collision_note: String::new(),
         acceleration: None,
-        maintainer: ("mrr user".into(), "user@example.com".into()),
+        // Only bus.yml and the EDS files are written from this package, so
+        // no package.xml carries a maintainer.
+        maintainer: mrr_urdf::ros2::Maintainer {
+            name: String::new(),
+            email: String::new(),
+        },
         version: env!("CARGO_PKG_VERSION").to_owned(),
     };
     for file in pkg.files().map_err(Failure::internal)? {
