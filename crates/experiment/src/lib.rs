@@ -43,9 +43,9 @@ pub use run::{
     bounds_in_tube, simulate, tubes,
 };
 pub use thesis::{
-    Ablation, AblationEntry, DisturbancePoint, JointRow, SCENARIOS, ScenarioResult, SingleJoint,
-    SweepPoint, THESIS_TABLES, ThesisOptions, ThesisResult, Trial, TrialJoint, VARIATION_CAP,
-    scenario_title, single_joint_run, thesis,
+    Ablation, AblationEntry, DisturbancePoint, FRICTION_SCALES, JointRow, SCENARIOS,
+    ScenarioResult, SingleJoint, Summary, SweepPoint, THESIS_TABLES, ThesisOptions, ThesisResult,
+    Trial, TrialJoint, VARIATION_CAP, scenario_title, single_joint_run, thesis,
 };
 pub use tune::{Tuning, initial, radii, robust_start, tune, tune_on, with_delta_f};
 

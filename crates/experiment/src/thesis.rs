@@ -277,7 +277,7 @@ pub struct SweepPoint {
     /// Per joint; `None`: diverged.
     pub robust_mse_deg2: Option<Vec<f64>>,
     /// Per joint, the spectral radius of the robust law's sampled,
-    /// linearized loop at this rate ([`JointRow::robust_spectral_radius`]).
+    /// linearized loop at this rate ([`JointRow::spectral_radius`]).
     pub robust_spectral_radius: Vec<f64>,
 }
 
