@@ -34,6 +34,7 @@
 //! assert!(r.stable);
 //! ```
 
+mod results;
 mod run;
 mod thesis;
 mod tune;
