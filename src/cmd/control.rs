@@ -209,14 +209,16 @@ impl Table for ControlReport {
             }
             let _ = writeln!(
                 s,
-                "node {}: rated {:.3} N m, {} counts/rev, MSE {} deg^2, max |error| {} deg",
+                "node {}: rated {:.3} N m, {} counts/rev, MSE {} deg^2, max |error| {} deg{}",
                 c.node,
                 c.rated_torque_nm,
                 c.counts_per_rev,
                 c.mse_deg2
                     .map_or_else(|| "none".into(), |v| format!("{v:.4}")),
                 c.max_error_deg
-                    .map_or_else(|| "none".into(), |v| format!("{v:.3}"))
+                    .map_or_else(|| "none".into(), |v| format!("{v:.3}")),
+                c.tube_ratio
+                    .map_or_else(String::new, |r| format!(", tube ratio {r:.2}"))
             );
         }
         s

@@ -41,7 +41,8 @@ pub struct Args {
     pub fault_reset: Option<f64>,
     /// Faults, repeatable: `drop:COB[:P]`, `delay:COB:S`, `corrupt:COB|all:P`,
     /// `silent:NODE@T`, `bus-off:NODE@T[..U]`, `lost:NODE@T`, `drive-fault:NODE@T`,
-    /// `inject:COB:HEX@T` (a foreign frame, e.g. a wrong-length PDO).
+    /// `inject:COB:HEX@T` (a foreign frame, e.g. a wrong-length PDO),
+    /// `push:NODE@T..U:NM` (an external torque on a joint's link, N m).
     #[arg(long, value_name = "SPEC")]
     pub fault: Vec<DemoFault>,
     #[command(flatten)]
@@ -73,10 +74,12 @@ impl Table for DemoResult {
         for j in &self.joints {
             let _ = writeln!(
                 s,
-                "  {:<4} mse {:>9} deg^2, peak torque {:>5.1} % of the limit",
+                "  {:<4} mse {:>9} deg^2, peak torque {:>5.1} % of the limit{}",
                 j.joint,
                 mrr_report::experiment::cell(j.mse_deg2, 4).replace("diverged", "none"),
-                100.0 * j.peak_torque_ratio
+                100.0 * j.peak_torque_ratio,
+                j.tube_ratio
+                    .map_or_else(String::new, |r| format!(", tube ratio {r:.2}"))
             );
         }
         let _ = writeln!(

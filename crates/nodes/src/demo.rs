@@ -52,6 +52,9 @@ pub struct DemoConfig {
     pub max_error_deg: f64,
     /// The following-error window, deg, and its time-out, s.
     pub following_error: (f64, f64),
+    /// The error tube the controller supervises on each joint (one per
+    /// joint); `None`: no tube.
+    pub tube: Option<Vec<mrr_control::Tube>>,
 }
 
 impl DemoConfig {
@@ -82,6 +85,7 @@ impl DemoConfig {
                         .and_then(|r| r.get(i).cloned())
                         .map(Box::new),
                     range: None,
+                    tube: self.tube.as_ref().and_then(|t| t.get(i).copied()),
                 })
                 .collect(),
         }
@@ -109,6 +113,11 @@ impl DemoConfig {
             trajectory: (sine.amplitude_deg.to_radians(), sine.period),
             pid_per_joint: Some(c.pid.clone()),
             robust: robust.then(|| file.joints.iter().cloned().zip(c.robust.clone()).collect()),
+            tube: file
+                .joints
+                .iter()
+                .any(|b| b.tube != mrr_control::Tube::NONE)
+                .then(|| file.joints.iter().map(|b| b.tube).collect()),
             ..DemoConfig::new(&file.assembly)
         })
     }
@@ -137,6 +146,7 @@ impl DemoConfig {
             pid_per_joint: None,
             robust: None,
             delta_f: mrr_control::DeltaF::AsPrinted,
+            tube: None,
         }
     }
 }
@@ -163,6 +173,12 @@ pub struct JointResult {
     pub mse_missing: Option<&'static str>,
     /// Largest |applied motor torque| / peak torque.
     pub peak_torque_ratio: f64,
+    /// The largest error the controller measured relative to the joint's
+    /// tube ([`Controller::tube_ratio`]); `None`: no tube supervised.
+    pub tube_ratio: Option<f64>,
+    /// The largest |error| the controller measured: position (rad),
+    /// velocity (rad/s), acceleration (rad/s^2) ([`Controller::excursion`]).
+    pub excursion: [f64; 3],
 }
 
 /// What a demo measured.
@@ -451,6 +467,8 @@ impl Loop<'_> {
         let (cfg, ctl, bus, drives) = (self.cfg, &self.ctl, &self.bus, &self.drives);
         let st = bus.stats();
         let samples = self.samples;
+        let tube = ctl.tube_ratio();
+        let excursion = ctl.excursion();
         DemoResult {
             rate_hz: cfg.rate_hz,
             cycles: ctl.cycles(),
@@ -467,6 +485,8 @@ impl Loop<'_> {
                     mse_deg2: (samples > 0).then(|| self.se[i] / samples as f64),
                     mse_missing: (samples == 0).then_some(NO_CYCLES),
                     peak_torque_ratio: self.peak[i],
+                    tube_ratio: tube[i],
+                    excursion: excursion[i],
                 })
                 .collect(),
             faults: cfg.faults.iter().map(ToString::to_string).collect(),
@@ -481,6 +501,24 @@ impl Loop<'_> {
                 .iter()
                 .map(|d| format!("{:?}", d.cia402.state()))
                 .collect(),
+        }
+    }
+}
+
+/// The link torques of the pushes active at `t`, into `tau_d`.
+fn push_at(faults: &[DemoFault], t: f64, tau_d: &mut [f64]) {
+    tau_d.fill(0.0);
+    for f in faults {
+        if let DemoFault::Push {
+            node,
+            at,
+            until,
+            torque,
+        } = *f
+            && (at..until).contains(&t)
+            && let Some(d) = tau_d.get_mut(usize::from(node).wrapping_sub(1))
+        {
+            *d += torque;
         }
     }
 }
@@ -541,6 +579,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
     let peak_torque: Vec<f64> = joints.iter().map(|j| j.peak_torque).collect();
     let mut reading = Reading::new(n);
     let (mut theta, mut link, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let pushes = (cfg.faults.iter()).any(|f| matches!(f, DemoFault::Push { .. }));
+    let mut tau_d = vec![0.0; n];
     let steps = (cfg.duration / dt).round() as u64;
     for step in 0..steps {
         let t = step as f64 * dt;
@@ -557,6 +597,10 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
             *t = d.applied_torque();
         }
         sim.set_motor_torque(&tau);
+        if pushes {
+            push_at(&cfg.faults, t, &mut tau_d);
+            sim.set_disturbance(&tau_d);
+        }
         lp.track(&sim, &traj, &peak_torque, t);
         sim.step();
     }

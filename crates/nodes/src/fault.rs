@@ -3,7 +3,7 @@
 //!
 //! `drop:COB[:P]`, `delay:COB:S`, `corrupt:COB|all:P`, `silent:NODE@T`,
 //! `bus-off:NODE@T[..U]`, `lost:NODE@T`, `drive-fault:NODE@T`,
-//! `inject:COB:HEX@T`. A COB-ID is decimal or `0x` hex, 11 bits.
+//! `inject:COB:HEX@T`, `push:NODE@T..U:NM`. A COB-ID is decimal or `0x` hex, 11 bits.
 //!
 //! ```
 //! use mrr_nodes::DemoFault;
@@ -43,10 +43,24 @@ pub enum DemoFault {
         /// When, s.
         at: f64,
     },
+    /// An external torque of `torque` N m on the link of joint `node`
+    /// from `at` to `until` (a collision, a hand on the arm): not a bus
+    /// fault but a disturbance of the plant, the one that pushes a joint
+    /// out of its error tube.
+    Push {
+        /// Node id (the joint's).
+        node: u8,
+        /// From, s.
+        at: f64,
+        /// Until, s.
+        until: f64,
+        /// Link-side torque, N m.
+        torque: f64,
+    },
 }
 
 /// The forms [`DemoFault`] accepts, for messages.
-const FAULT_FORMS: &str = "drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T, inject:COB:HEX@T";
+const FAULT_FORMS: &str = "drop:COB[:P], delay:COB:S, corrupt:COB|all:P, silent:NODE@T, bus-off:NODE@T[..U], lost:NODE@T, drive-fault:NODE@T, inject:COB:HEX@T, push:NODE@T..U:NM";
 
 /// Why a fault spec was refused: the spec and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -122,6 +136,28 @@ fn bus_off(na: &str) -> Result<Fault, String> {
     })
 }
 
+/// `push:NODE@T..U:NM`, e.g. `push:2@0.5..0.6:150`.
+fn push(window: &str, nm: &str) -> Result<DemoFault, String> {
+    let (na, until) = window
+        .split_once("..")
+        .ok_or_else(|| format!("`{window}` is not NODE@T..U"))?;
+    let (node, at) = node_at(na)?;
+    let until = time(until)?;
+    if until <= at {
+        return Err("the push must end after it starts".into());
+    }
+    let torque: f64 = match nm.parse::<f64>() {
+        Ok(v) if v.is_finite() && v != 0.0 => v,
+        _ => return Err(format!("`{nm}` is not a torque in N m (finite, not 0)")),
+    };
+    Ok(DemoFault::Push {
+        node,
+        at,
+        until,
+        torque,
+    })
+}
+
 /// `inject:COB:HEX@T`, e.g. `inject:0x181:0102@0.5` (a 2-byte TPDO).
 fn inject(c: &str, hex_at: &str) -> Result<DemoFault, String> {
     let (hex, at) = hex_at
@@ -172,6 +208,7 @@ fn parse(spec: &str) -> Result<DemoFault, String> {
         }
         ("bus-off", [na]) => DemoFault::Bus(bus_off(na)?),
         ("inject", [c, hex_at]) => inject(c, hex_at)?,
+        ("push", [window, nm]) => push(window, nm)?,
         ("lost", [na]) => {
             let (node, at) = node_at(na)?;
             DemoFault::NodeLost { node, at }
@@ -193,9 +230,9 @@ impl DemoFault {
             DemoFault::Bus(Fault::BusOff { node, at, .. }) => (Some(node), Some(at)),
             DemoFault::Bus(_) => (None, None),
             DemoFault::Inject { at, .. } => (None, Some(at)),
-            DemoFault::DriveFault { node, at } | DemoFault::NodeLost { node, at } => {
-                (Some(usize::from(node)), Some(at))
-            }
+            DemoFault::DriveFault { node, at }
+            | DemoFault::NodeLost { node, at }
+            | DemoFault::Push { node, at, .. } => (Some(usize::from(node)), Some(at)),
         }
     }
 }
@@ -229,6 +266,12 @@ impl std::fmt::Display for DemoFault {
             }
             DemoFault::NodeLost { node, at } => write!(f, "lost:{node}@{at}"),
             DemoFault::DriveFault { node, at } => write!(f, "drive-fault:{node}@{at}"),
+            DemoFault::Push {
+                node,
+                at,
+                until,
+                torque,
+            } => write!(f, "push:{node}@{at}..{until}:{torque}"),
         }
     }
 }
@@ -260,6 +303,8 @@ mod tests {
             "lost:3@1",
             "drive-fault:1@0.2",
             "inject:0x181:0102@0.5",
+            "push:2@0.5..0.6:150",
+            "push:1@0.5..0.6:-20.5",
         ] {
             let f: DemoFault = spec.parse().unwrap();
             assert_eq!(f.to_string(), spec);
@@ -295,6 +340,11 @@ mod tests {
             "inject:0x181:012@0",
             "inject:all:01@0",
             "lost:1",
+            "push:1@0.5:150",
+            "push:1@0.5..0.4:150",
+            "push:1@0.5..0.6:0",
+            "push:1@0.5..0.6:inf",
+            "push:0@0.5..0.6:10",
             "nope:1",
         ] {
             let e = bad.parse::<DemoFault>().unwrap_err();

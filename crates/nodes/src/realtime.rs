@@ -398,6 +398,9 @@ pub struct ControlJoint {
     /// Why there is no MSE.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mse_missing: Option<&'static str>,
+    /// The largest error measured relative to the joint's tube
+    /// ([`Controller::tube_ratio`]); `None`: no tube supervised.
+    pub tube_ratio: Option<f64>,
 }
 
 /// What a controller run saw.
@@ -482,6 +485,7 @@ pub fn control<B: CanBus>(
         }
     }
     let tracking = ctl.tracking();
+    let tube = ctl.tube_ratio();
     Ok(ControlReport {
         rate_hz: cfg.rate_hz,
         seconds: start.elapsed().as_secs_f64(),
@@ -505,6 +509,7 @@ pub fn control<B: CanBus>(
                 mse_deg2: mse,
                 max_error_deg: max,
                 mse_missing: mse.is_none().then_some(crate::demo::NO_CYCLES),
+                tube_ratio: tube[i],
             })
             .collect(),
     })

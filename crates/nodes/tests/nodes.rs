@@ -791,3 +791,111 @@ fn the_drive_reports_its_velocity_as_the_encoder_differenced_between_syncs() {
     d.receive(&f, 0.032, (0.2 + 3.0 * 0.008, 0.0), &mut out);
     assert_eq!(read(&d), 0);
 }
+
+/// A bounds file proven over an error tube (`mrr bounds --tube default
+/// --friction-spread 0.1`) for `law` on puma, its motion `sine:20,4`, and
+/// the demo it configures (3 s).
+fn tube_demo(law: mrr_control::LawKind) -> (DemoConfig, mrr_control::Tube) {
+    let cat = cat();
+    let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(&cat, "puma").unwrap()).unwrap();
+    let request = mrr_nodes::BoundsRequest {
+        law,
+        rate_hz: 1000.0,
+        trajectory: "sine:20,4".parse().unwrap(),
+        friction_spread: mrr_nodes::FRICTION_SPREAD,
+        delta_f: mrr_control::DeltaF::Saturated { eps: 0.05 },
+        ..mrr_nodes::BoundsRequest::default()
+    };
+    let request = mrr_nodes::BoundsRequest {
+        tube: Some(request.default_tube()),
+        ..request
+    };
+    let file = mrr_nodes::bounds_file("puma", &model, &cat, &request).unwrap();
+    let cfg = DemoConfig {
+        duration: 3.0,
+        ..DemoConfig::from_file(&file).unwrap()
+    };
+    assert!(cfg.tube.is_some());
+    (cfg, file.joints[1].tube)
+}
+
+/// Tube supervision over CAN: the controller a bounds file configures
+/// watches the error tube the bounds were proven over, on what it
+/// measures. Undisturbed, the PID stays in it on every joint (tube ratio
+/// at most 1: the bounds held for the run). A push on joint 2's link
+/// (1000 N m from 1 s) drives it out, and the reaction is the quick stop
+/// of every drive, blamed on node 2, while the push lasts, from the tube
+/// (10 deg of position) before the following-error window (15 deg) could
+/// act; no stale torque, no torque past a limit.
+#[test]
+fn a_push_out_of_the_tube_stops_the_loop_over_can() {
+    let (cfg, tube) = tube_demo(mrr_control::LawKind::Pid);
+    let calm = demo(&cat(), &cfg).unwrap();
+    assert!(calm.reaction.is_none(), "{:?}", calm.reaction);
+    for j in &calm.joints {
+        let ratio = j.tube_ratio.expect("a tube ratio");
+        assert!(ratio > 0.0 && ratio <= 1.0, "{j:?}");
+    }
+    assert!(tube.position < 15f64.to_radians());
+
+    let pushed = demo(
+        &cat(),
+        &DemoConfig {
+            faults: vec!["push:2@1..1.5:-1000".parse().unwrap()],
+            ..cfg
+        },
+    )
+    .unwrap();
+    let r = pushed.reaction.expect("a reaction");
+    assert_eq!((r.kind, r.node), (ReactionKind::TubeLeft, 2), "{r:?}");
+    assert!(r.at >= 1.0 && r.at < 1.5, "{r:?}");
+    assert_eq!(pushed.reactions.len(), 1, "{:?}", pushed.reactions);
+    assert!(pushed.joints[1].tube_ratio.unwrap() > 1.0);
+    assert_eq!(pushed.stale_applied, 0);
+    for j in &pushed.joints {
+        assert!(j.peak_torque_ratio <= 1.0, "{j:?}");
+    }
+    assert!(
+        pushed.final_states.iter().all(|s| s != "OperationEnabled"),
+        "{:?}",
+        pushed.final_states
+    );
+}
+
+/// The tube is never left silently: under either law, pushed or not, a
+/// supervised run either ends with every joint inside its tube or in the
+/// tube's reaction, at the node whose measured excursion passed it, before
+/// any other limit acted. (The robust law on bounds over the tube is the
+/// second kind today: its K10, the bound over the tube, saturates the
+/// drives at the start, and its own transient leaves the tube within
+/// 0.2 s; docs/results.md, "Tube supervision over CAN".)
+#[test]
+fn a_supervised_run_ends_in_its_tube_or_in_the_tubes_reaction() {
+    for law in [mrr_control::LawKind::Pid, mrr_control::LawKind::Robust] {
+        let (cfg, _) = tube_demo(law);
+        for faults in [vec![], vec!["push:3@0.5..1:150".parse().unwrap()]] {
+            let r = demo(
+                &cat(),
+                &DemoConfig {
+                    faults: faults.clone(),
+                    ..cfg.clone()
+                },
+            )
+            .unwrap();
+            let worst = (r.joints.iter())
+                .map(|j| j.tube_ratio.unwrap())
+                .fold(0.0, f64::max);
+            match r.reaction {
+                None => assert!(worst <= 1.0, "{law:?} {faults:?}: {worst}"),
+                Some(x) => {
+                    assert_eq!(x.kind, ReactionKind::TubeLeft, "{law:?} {faults:?}: {x:?}");
+                    let j = &r.joints[usize::from(x.node) - 1];
+                    assert!(j.tube_ratio.unwrap() > 1.0, "{law:?}: {j:?}");
+                    assert_eq!(r.reactions.len(), 1);
+                }
+            }
+            assert_eq!(r.stale_applied, 0);
+            assert!(r.joints.iter().all(|j| j.peak_torque_ratio <= 1.0));
+        }
+    }
+}

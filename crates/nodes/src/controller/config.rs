@@ -25,6 +25,12 @@ pub struct ControlledJoint {
     /// inside it, so the drive quick-stops before the end stop. `None`:
     /// no limits are written.
     pub range: Option<[f64; 2]>,
+    /// The error tube its bounds were proven over ([`mrr_control::Tube`]):
+    /// the joint that leaves it stops the loop
+    /// ([`ReactionKind::TubeLeft`](crate::ReactionKind::TubeLeft)), because
+    /// outside it the bounds the law was built on no longer hold. `None`:
+    /// bounds over the desired motion alone, no tube supervised.
+    pub tube: Option<mrr_control::Tube>,
 }
 
 /// How far inside a joint's range the software position limits sit, deg.
@@ -96,6 +102,7 @@ impl ControllerConfig {
                     pid: *pid,
                     robust: robust.then(|| Box::new((b.clone(), *r))),
                     range: b.range,
+                    tube: (b.tube != mrr_control::Tube::NONE).then_some(b.tube),
                 })
                 .collect(),
         }

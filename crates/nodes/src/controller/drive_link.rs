@@ -6,7 +6,7 @@ use super::boot::BootProgress;
 use super::supervise::Limits;
 use super::{ControlledJoint, ReactionKind};
 use mrr_canopen::cia402::State;
-use mrr_control::{JointLaw, JointState, Pid, Robust, Sinusoid, Trajectory};
+use mrr_control::{JointLaw, JointState, Pid, Robust, Sinusoid, Trajectory, Tube};
 
 /// One cycle's feedback of a drive: statusword, motor encoder counts, and
 /// the link encoder's counts if the joint needs them.
@@ -69,6 +69,13 @@ pub(super) struct DriveLink {
     /// Since when its error has been outside the following-error window (s).
     pub(super) outside_since: Option<f64>,
     pub(super) tracking: Tracking,
+    /// The error tube it is supervised on, if any.
+    pub(super) tube: Option<Tube>,
+    /// Last cycle's velocity error (rad/s), for the acceleration error.
+    pub(super) last_velocity_error: Option<f64>,
+    /// The largest |error| of position (rad), velocity (rad/s) and
+    /// acceleration (rad/s^2) the controller measured.
+    pub(super) excursion: [f64; 3],
 }
 
 impl DriveLink {
@@ -98,6 +105,9 @@ impl DriveLink {
             limits,
             outside_since: None,
             tracking: Tracking::default(),
+            tube: joint.tube.filter(|t| *t != Tube::NONE),
+            last_velocity_error: None,
+            excursion: [0.0; 3],
         }
     }
 
@@ -132,6 +142,7 @@ impl DriveLink {
     /// and the next velocity is not taken across the gap.
     pub(super) fn missed(&mut self) {
         self.last = None;
+        self.last_velocity_error = None;
     }
 
     /// Back to the configuration's law, with no history, fed as of `now`.
@@ -140,6 +151,7 @@ impl DriveLink {
         self.outside_since = None;
         self.law.clone_from(&self.law0);
         self.last = None;
+        self.last_velocity_error = None;
     }
 
     /// The joint's target torque (per mille of the rated torque) from this
@@ -167,10 +179,19 @@ impl DriveLink {
         self.supervise(e.abs(), now)?;
         // Velocities by difference over the period; the first
         // cycle (no previous sample) takes the desired ones.
-        let (qd, theta_d) = self.last.map_or((d[1], self.ratio * d[1]), |(q1, t1)| {
-            ((q - q1) / period, (theta - t1) / period)
-        });
+        let measured = self
+            .last
+            .map(|(q1, t1)| ((q - q1) / period, (theta - t1) / period));
+        let (qd, theta_d) = measured.unwrap_or((d[1], self.ratio * d[1]));
         self.last = Some((q, theta));
+        // The tube on what was measured: the velocity error only from a
+        // measured velocity, the acceleration error only from two.
+        let ev = measured.map(|(qd, _)| d[1] - qd);
+        let ea = ev
+            .zip(self.last_velocity_error)
+            .map(|(ev, ev1)| (ev - ev1) / period);
+        self.last_velocity_error = ev;
+        self.supervise_tube([Some(d[0] - q), ev, ea])?;
         let tau = self.law.step(
             &d,
             &JointState {

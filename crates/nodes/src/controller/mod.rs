@@ -122,6 +122,20 @@ impl Controller {
             .collect()
     }
 
+    /// Per joint, the largest error the controller measured relative to
+    /// its tube ([`mrr_control::Tube::ratio`]): at most 1 while the joint
+    /// stayed in it. `None` for a joint without a tube.
+    pub fn tube_ratio(&self) -> Vec<Option<f64>> {
+        self.drives.iter().map(DriveLink::tube_ratio).collect()
+    }
+
+    /// Per joint, the largest |error| the controller measured while
+    /// running: position (rad), velocity (rad/s), acceleration (rad/s^2),
+    /// velocities and accelerations by difference at the control rate.
+    pub fn excursion(&self) -> Vec<[f64; 3]> {
+        self.drives.iter().map(|d| d.excursion).collect()
+    }
+
     /// The next instant (s) at which [`Controller::tick`] has something to do,
     /// so a wall-clock loop can wait for frames until then.
     pub fn next_event(&self) -> f64 {

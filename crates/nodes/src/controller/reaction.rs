@@ -33,6 +33,11 @@ pub enum ReactionKind {
     /// ([`SOFTWARE_POSITION_LIMIT`](mrr_canopen::od::entries::SOFTWARE_POSITION_LIMIT)) and it quick-stopped (EMCY
     /// [`REFERENCE_LIMIT`](mrr_canopen::od::entries::error_code::REFERENCE_LIMIT)).
     PositionLimit,
+    /// A joint's error (position, velocity or acceleration, as the
+    /// controller measures them at its rate) left the error tube its
+    /// bounds were proven over ([`ControlledJoint::tube`](crate::ControlledJoint::tube)):
+    /// the law's bounds no longer hold.
+    TubeLeft,
 }
 
 /// The watchdog's reaction: quick stop of every drive.
@@ -86,6 +91,7 @@ impl std::fmt::Display for Reaction {
             ReactionKind::FollowingError => "following error",
             ReactionKind::TrackingError => "tracking error over the limit",
             ReactionKind::PositionLimit => "software position limit reached",
+            ReactionKind::TubeLeft => "error tube left",
         };
         write!(f, "{kind} at node {} at {:.4} s", self.node, self.at)?;
         if let Some(step) = self.step {

@@ -50,6 +50,28 @@ impl DriveLink {
         Ok(())
     }
 
+    /// The error tube on this cycle's errors `e` (position rad, velocity
+    /// rad/s, acceleration rad/s^2; `None` where not measured this cycle):
+    /// the largest excursion kept, and [`ReactionKind::TubeLeft`] once a
+    /// measured error passes its half-width. Without a tube, only the
+    /// excursion is kept.
+    pub(super) fn supervise_tube(&mut self, e: [Option<f64>; 3]) -> Result<(), ReactionKind> {
+        let e = e.map(|v| v.map_or(0.0, f64::abs));
+        for (w, e) in self.excursion.iter_mut().zip(e) {
+            *w = w.max(e);
+        }
+        match self.tube {
+            Some(tube) if tube.ratio(e) > 1.0 => Err(ReactionKind::TubeLeft),
+            _ => Ok(()),
+        }
+    }
+
+    /// The largest excursion relative to the tube ([`mrr_control::Tube::ratio`]);
+    /// `None` without a tube.
+    pub(super) fn tube_ratio(&self) -> Option<f64> {
+        self.tube.map(|t| t.ratio(self.excursion))
+    }
+
     /// Whether the watchdog trips at `now`: no complete feedback used for
     /// its window.
     pub(super) fn starved(&self, now: f64) -> bool {
