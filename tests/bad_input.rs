@@ -323,6 +323,8 @@ fn control_run_and_drive_emulate_refuse_bad_input_before_the_bus() {
             &["unknown_field.yaml:13:3", "gain_schedule"],
         ),
         ("wrong_type.yaml", &["wrong_type.yaml:9:7", "work"]),
+        // A JSON bounds file is read as JSON, its place named the same way.
+        ("syntax.json", &["syntax.json:5:3", "expected `,`"]),
         (
             "out_of_range.yaml",
             &["joints[0] (j1).ratio", "joints[1] (j2).torque_limit"],

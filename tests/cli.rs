@@ -749,3 +749,62 @@ fn ik_explain_names_the_family_and_its_subproblems() {
     let (code, _, err) = mrr(&["ik", "--assembly", "puma6"]);
     assert_eq!(code, 2, "{err}");
 }
+
+/// The bounds file of the robust law with the saturation-type reading and
+/// an error tube, written as JSON, is read back by `demo` (JSON's enum
+/// `{"saturated": {"eps": ..}}`, which a YAML reader refuses), and the
+/// tube is supervised: a push out of it ends the demo in the tube's
+/// reaction, exit 3, with each joint's `tube_ratio` and `excursion`.
+#[test]
+fn a_json_bounds_file_with_a_tube_configures_a_supervised_demo() {
+    let dir = std::env::temp_dir().join(format!("mrr-tube-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (code, json, err) = common::mrr(&[
+        "bounds",
+        "--assembly",
+        "puma",
+        "--trajectory",
+        "sine:20,4",
+        "--law",
+        "pid",
+        "--delta-f",
+        "saturated",
+        "--rate",
+        "1000",
+        "--tube",
+        "default",
+        "--friction-spread",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let path = dir.join("tube.json");
+    std::fs::write(&path, json).unwrap();
+    let file = path.to_str().unwrap();
+    let (code, out, err) = common::mrr(&["demo", "--bounds", file, "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    for j in v["joints"].as_array().unwrap() {
+        let r = j["tube_ratio"].as_f64().unwrap();
+        assert!(r > 0.0 && r <= 1.0, "{j}");
+        assert_eq!(j["excursion"].as_array().unwrap().len(), 3, "{j}");
+    }
+    let (code, out, err) = common::mrr(&[
+        "demo",
+        "--bounds",
+        file,
+        "--duration",
+        "1.5",
+        "--fault",
+        "push:2@1..1.4:-1000",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("error tube left at node 2"), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["reaction"]["kind"], "tube_left");
+    assert!(v["joints"][1]["tube_ratio"].as_f64().unwrap() > 1.0);
+    std::fs::remove_dir_all(&dir).ok();
+}

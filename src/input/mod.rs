@@ -234,6 +234,13 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
 /// error names the line and column.
 pub fn read_bounds(path: &Path) -> Result<mrr_control::BoundsFile, Failure> {
     let text = read_text(path)?;
+    // A JSON file (what `mrr bounds --format json` writes) is read as JSON:
+    // YAML reads JSON's objects, but not an enum written as one (the
+    // robust law's `"delta_f": {"saturated": {"eps": ..}}`).
+    if text.trim_start().starts_with('{') {
+        return serde_json::from_str(&text)
+            .map_err(|e| anyhow!("{}:{}:{}: {e}", path.display(), e.line(), e.column()).into());
+    }
     serde_yaml::from_str(&text).map_err(|e| {
         let at = e
             .location()
