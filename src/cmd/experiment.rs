@@ -87,11 +87,18 @@ pub struct ThesisArgs {
     /// velocities, s (0: none; a servo drive's is about 0.005).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub velocity_filter: f64,
-    /// Bounds over the closed loop's region (the desired motion in the
-    /// default error tube and the trials' friction spread), every run
-    /// supervised on the tube: a joint that leaves it ends its run.
+    /// Bounds over the closed loop's region (the desired motion in an
+    /// error tube and the trials' friction spread), every run supervised
+    /// on the tube: a joint that leaves it ends its run. The tube as
+    /// `mrr bounds --tube` takes it; given alone, `default` (10 deg,
+    /// 1.25 A w, 400 A w^2).
+    #[arg(long, value_name = "DEG,RAD/S,RAD/S^2", num_args = 0..=1, default_missing_value = "default")]
+    pub tube: Option<super::bounds::TubeArg>,
+    /// Start every run under way on the trajectory (link and motor
+    /// velocities the desired ones at t = 0) instead of at rest: eq. 5.3
+    /// starts at full speed, so a start at rest is a velocity step of A w.
     #[arg(long)]
-    pub tube: bool,
+    pub start_moving: bool,
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
@@ -188,7 +195,12 @@ fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
         delta_f: a.delta_f,
         delay_periods: a.delay,
         velocity_filter_s: a.velocity_filter,
-        tube: a.tube,
+        // `--tube none` is no tube: the desired motion alone, unsupervised.
+        tube: a
+            .tube
+            .map(|t| t.0)
+            .filter(|t| *t != Some(mrr_control::Tube::NONE)),
+        start_moving: a.start_moving,
     };
     opts.check()?;
     let folder = match &a.report {

@@ -73,10 +73,15 @@ pub struct ThesisOptions {
     /// The velocity filter's time constant, s (0: none;
     /// [`Run::velocity_filter_s`]).
     pub velocity_filter_s: f64,
-    /// Bounds over the closed loop's region (the desired motion in the
-    /// default error tube, [`mrr_control::Tube::for_sinusoid`], and the
-    /// trials' friction spread), and every run supervised on the tube.
-    pub tube: bool,
+    /// Bounds over the closed loop's region (the desired motion in this
+    /// error tube, `None` inside: the trajectory's default,
+    /// [`mrr_control::Tube::for_sinusoid`], and the trials' friction
+    /// spread), and every run supervised on the tube. `None`: bounds over
+    /// the desired motion, no tube.
+    pub tube: Option<Option<mrr_control::Tube>>,
+    /// Every run starts under way on the trajectory ([`Run::start_moving`])
+    /// instead of at rest.
+    pub start_moving: bool,
 }
 
 impl Default for ThesisOptions {
@@ -89,7 +94,8 @@ impl Default for ThesisOptions {
             delta_f: mrr_control::DeltaF::AsPrinted,
             delay_periods: 0,
             velocity_filter_s: 0.0,
-            tube: false,
+            tube: None,
+            start_moving: false,
         }
     }
 }
@@ -130,11 +136,12 @@ impl ThesisOptions {
         Run {
             delay_periods: self.delay_periods,
             velocity_filter_s: self.velocity_filter_s,
-            tube: if self.tube {
+            tube: if self.tube.is_some() {
                 tubes(bounds, run.controlled)
             } else {
                 Vec::new()
             },
+            start_moving: self.start_moving,
             ..run
         }
     }
@@ -148,9 +155,11 @@ impl ThesisOptions {
         trajectory: &Sinusoid,
         controlled: usize,
     ) -> Result<Vec<JointBounds>, Error> {
-        let tube = self
-            .tube
-            .then(|| mrr_control::Tube::for_sinusoid(trajectory.amplitude, trajectory.period));
+        let tube = self.tube.map(|t| {
+            t.unwrap_or_else(|| {
+                mrr_control::Tube::for_sinusoid(trajectory.amplitude, trajectory.period)
+            })
+        });
         bounds_in_tube(catalog, model, trajectory, controlled, THESIS_LOAD_KG, tube)
     }
 }
