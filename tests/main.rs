@@ -9,6 +9,7 @@
 //! the other, so nothing else competes for the cores while they run.
 
 mod bad_input;
+mod bounds_pin;
 mod cli;
 mod common;
 mod dynamics_cli;
