@@ -450,7 +450,16 @@ pub enum Step {
 /// confirmation, with LSS next 0, puts the slave in configuration state.
 /// It finds the unconfigured slave with the lowest address, compared part
 /// by part from the vendor id.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// [`FastScan::with_hints`] first tries the values a master expects for a
+/// part (the vendor id, the product codes and the revision of the drives
+/// it knows): a request with bit checked 0 compares all 32 bits, so a
+/// slave whose part is the hint answers it and moves on to the next part
+/// (CiA 305's rule for a complete match), and a silence changes no
+/// slave's state. Only a part no hint matched is searched bit by bit. As
+/// the bit search costs one timeout per 1 bit of the part, a hint saves
+/// up to 32 timeouts.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FastScan {
     id: [u32; 4],
     /// The bit checked now, or [`FASTSCAN_RESET`] before the reset is answered.
@@ -459,6 +468,10 @@ pub struct FastScan {
     /// Whether the current request is the confirmation of `sub`.
     confirming: bool,
     steps: u32,
+    /// The values to try for each part before its bit search.
+    hints: [Vec<u32>; 4],
+    /// The hint of `sub` being tried, if any.
+    trying: Option<usize>,
 }
 
 impl Default for FastScan {
@@ -470,13 +483,31 @@ impl Default for FastScan {
 impl FastScan {
     /// A scan that starts with the reset.
     pub fn new() -> FastScan {
+        FastScan::with_hints([Vec::new(), Vec::new(), Vec::new(), Vec::new()])
+    }
+
+    /// A scan that tries `hints[k]` for part `k` (vendor id, product code,
+    /// revision, serial), in their order, before searching that part bit
+    /// by bit. The slave found is then not always the lowest address, but
+    /// every slave is found: one whose part no hint names is searched for.
+    pub fn with_hints(hints: [Vec<u32>; 4]) -> FastScan {
         FastScan {
             id: [0; 4],
             bit: FASTSCAN_RESET,
             sub: 0,
             confirming: false,
             steps: 0,
+            hints,
+            trying: None,
         }
+    }
+
+    /// Part `sub` from its start: its first hint, or its bit search.
+    fn start_part(&mut self, sub: u8) {
+        self.sub = sub;
+        self.bit = 31;
+        self.confirming = false;
+        self.trying = (!self.hints[usize::from(sub)].is_empty()).then_some(0);
     }
 
     /// Requests sent so far.
@@ -493,6 +524,16 @@ impl FastScan {
     /// The request to send now.
     pub fn request(&self) -> [u8; 8] {
         let sub = self.sub;
+        if let Some(k) = self.trying {
+            // A hint: all 32 bits compared, and on a match the next part.
+            return Request::FastScan {
+                id: self.hints[usize::from(sub)][k],
+                bit: 0,
+                sub,
+                next: (sub + 1) & 3,
+            }
+            .encode();
+        }
         let next = if self.confirming { (sub + 1) & 3 } else { sub };
         Request::FastScan {
             id: self.id[usize::from(sub)],
@@ -512,8 +553,19 @@ impl FastScan {
             if !answered {
                 return Step::NoneLeft;
             }
-            self.bit = 31;
+            self.start_part(0);
             return Step::Continue;
+        }
+        if let Some(k) = self.trying {
+            if !answered {
+                // No slave has this value: the next hint, or the search.
+                let more = k + 1 < self.hints[sub].len();
+                self.trying = more.then_some(k + 1);
+                return Step::Continue;
+            }
+            self.id[sub] = self.hints[sub][k];
+            self.confirming = true;
+            self.trying = None;
         }
         if self.confirming {
             if !answered {
@@ -522,9 +574,7 @@ impl FastScan {
             if self.sub == 3 {
                 return Step::Found(Address::from_parts(self.id));
             }
-            self.sub += 1;
-            self.bit = 31;
-            self.confirming = false;
+            self.start_part(self.sub + 1);
             return Step::Continue;
         }
         if !answered {
@@ -609,6 +659,79 @@ mod tests {
             let rank = addresses.iter().position(|a| *a == s.address()).unwrap();
             assert_eq!(s.node_id(), Some(rank as u8 + 1));
         }
+    }
+
+    /// Every slave found, each once, and the scans' unanswered requests
+    /// (each a timeout on a real bus), with `hints`.
+    fn scan_all(slaves: &mut [LssSlave], hints: &[Vec<u32>; 4]) -> (Vec<Address>, u32) {
+        let (mut found, mut silent) = (Vec::new(), 0);
+        loop {
+            let mut f = FastScan::with_hints(hints.clone());
+            let step = loop {
+                let (answered, _) = exchange(slaves, &f.request());
+                silent += u32::from(!answered);
+                match f.answer(answered) {
+                    Step::Continue => assert!(f.steps() < 160),
+                    done => break done,
+                }
+            };
+            match step {
+                Step::Found(a) => {
+                    let id = found.len() as u8 + 1;
+                    for s in slaves.iter_mut() {
+                        s.receive(&Request::ConfigureNodeId(id).encode());
+                    }
+                    exchange(slaves, &Request::SwitchGlobal(false).encode());
+                    found.push(a);
+                }
+                Step::NoneLeft => return (found, silent),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn hints_find_every_slave_with_fewer_timeouts_and_miss_none_they_do_not_name() {
+        // Product codes with many 1 bits, as hashes have; small serials.
+        let drive = |product: u32, serial: u32| Address {
+            product,
+            ..addr(serial)
+        };
+        let mut addresses = vec![
+            drive(0xCAFE_F00D, 3),
+            drive(0x8BAD_F00D, 1),
+            drive(0xCAFE_F00D, 2),
+            // A foreign drive: a vendor id and product no hint names.
+            Address {
+                vendor: 0x4C,
+                product: 0x99,
+                ..addr(5)
+            },
+        ];
+        let slaves = |a: &[Address]| -> Vec<LssSlave> {
+            a.iter().map(|a| LssSlave::new(*a, None)).collect()
+        };
+        let hints = [
+            vec![0x4D],
+            vec![0xCAFE_F00D, 0x8BAD_F00D],
+            vec![1],
+            Vec::new(),
+        ];
+        let (mut plain, plain_silent) = scan_all(&mut slaves(&addresses), &Default::default());
+        let (mut hinted, hinted_silent) = scan_all(&mut slaves(&addresses), &hints);
+        // Without hints, lowest first; with them, the hinted ones first.
+        let mut sorted = addresses.clone();
+        sorted.sort();
+        assert_eq!(plain, sorted);
+        assert_eq!(hinted.last(), Some(&addresses[3]));
+        plain.sort();
+        hinted.sort();
+        addresses.sort();
+        assert_eq!((&plain, &hinted), (&addresses, &addresses));
+        assert!(
+            hinted_silent * 2 < plain_silent,
+            "{hinted_silent} timeouts with hints, {plain_silent} without"
+        );
     }
 
     #[test]

@@ -310,6 +310,7 @@ pub fn discover<B: CanBus>(
         bus,
         timeout: cfg.timeout,
         numbered: Vec::new(),
+        hints: hints(catalog),
     };
     let r = m.run(catalog, cfg.base_id);
     if r.is_err() {
@@ -324,6 +325,28 @@ struct Master<'b, B> {
     timeout: Duration,
     /// (address, node id) of every node this run numbered.
     numbered: Vec<(Address, u8)>,
+    /// What the fastscan tries first for each LSS part ([`hints`]).
+    hints: [Vec<u32>; 4],
+}
+
+/// The fastscan's hints ([`FastScan::with_hints`]): the toolkit's vendor
+/// id, the product codes of the catalog's joint modules (sorted) and the
+/// drives' revision; no serial, which is each drive's own. A drive of
+/// another vendor, or of a module the catalog does not have, is still
+/// found, by the bit search, and then refused by name.
+fn hints(catalog: &mrr_catalog::Catalog) -> [Vec<u32>; 4] {
+    let mut products: Vec<u32> = (catalog.modules.iter())
+        .filter(|(_, m)| m.joint.is_some())
+        .map(|(name, _)| crate::identity::product_code(name))
+        .collect();
+    products.sort_unstable();
+    products.dedup();
+    [
+        vec![crate::identity::VENDOR_ID],
+        products,
+        vec![crate::identity::REVISION],
+        Vec::new(),
+    ]
 }
 
 impl<B: CanBus> Master<'_, B> {
@@ -435,7 +458,7 @@ impl<B: CanBus> Master<'_, B> {
     /// One fastscan: the address found (that slave now in configuration
     /// state), or `None` when no unconfigured slave is left.
     fn fastscan(&mut self) -> Result<Option<Address>, DiscoverError> {
-        let mut scan = FastScan::new();
+        let mut scan = FastScan::with_hints(self.hints.clone());
         loop {
             self.send(CanFrame::standard(lss::MASTER_TO_SLAVE, &scan.request()).expect("8 bytes"))?;
             let answered = self

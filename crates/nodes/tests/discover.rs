@@ -182,8 +182,11 @@ fn a_node_that_stops_answering_names_the_step_and_the_timeout() {
     let e = discover(&mut bus, &cat, &DiscoverConfig::default()).unwrap_err();
     assert!(matches!(e, DiscoverError::Silent { .. }), "{e}");
     let s = e.to_string();
+    // Which part's confirmation went unanswered depends on how far the
+    // scan got by 0.05 s; the step and the timeout are named.
+    let timeout = format!("{} s", DiscoverConfig::default().timeout.as_secs_f64());
     assert!(
-        s.contains("fastscan confirmation of the vendor id") && s.contains("0.02 s"),
+        s.contains("LSS fastscan confirmation of the") && s.contains(&timeout),
         "{s}"
     );
 }
