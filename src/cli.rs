@@ -110,7 +110,7 @@ impl Cli {
             Command::Bus(a) => cmd::bus::run(g, a),
             Command::Drive(a) => cmd::drive::run(g, cat, a),
             Command::Discover(a) => cmd::discover::run(g, cat, a),
-            Command::Control(a) => cmd::control::run(g, a),
+            Command::Control(a) => cmd::control::run(g, cat, a),
             Command::Ik(a) => cmd::ik::run(g, cat, a),
             Command::Urdf(a) => cmd::urdf::run(g, cat, a),
             Command::Ros2(a) => cmd::ros2::run(g, cat, a),

@@ -181,6 +181,22 @@ fn discover_across_processes(
     extra: &[&str],
     discover_extra: &[&str],
 ) -> (Option<i32>, String, String) {
+    let cmd = [
+        &["discover", "--timeout", "0.1", "--format", "json"][..],
+        discover_extra,
+    ]
+    .concat();
+    against_unconfigured_drives(assembly, extra, &cmd)
+}
+
+/// `mrr CMD --bus ADDR` against the drives of `assembly`, started
+/// unconfigured (`mrr drive emulate --unconfigured EXTRA`) in another
+/// process: its exit code and output.
+fn against_unconfigured_drives(
+    assembly: &str,
+    extra: &[&str],
+    cmd: &[&str],
+) -> (Option<i32>, String, String) {
     let (server, addr) = common::serve("60");
     let mut procs = Processes(vec![server]);
     let args = [
@@ -196,16 +212,13 @@ fn discover_across_processes(
     ];
     procs.0.push(common::spawn(&[&args[..], extra].concat()));
     std::thread::sleep(Duration::from_millis(500));
-    let args = [
-        "discover",
-        "--bus",
-        &addr,
-        "--timeout",
-        "0.1",
-        "--format",
-        "json",
-    ];
-    let d = common::spawn(&[&args[..], discover_extra].concat());
+    let (name, rest) = cmd.split_first().expect("a command");
+    let head: &[&str] = match *name {
+        "control" => &["control", "run"],
+        other => &[other][..],
+    };
+    let rest = if *name == "control" { &rest[1..] } else { rest };
+    let d = common::spawn(&[head, &["--bus", &addr], rest].concat());
     let r = wait_bounded(d, Duration::from_secs(50));
     drop(procs);
     r
@@ -277,4 +290,43 @@ fn mrr_discover_on_a_bus_with_no_unconfigured_drive_exits_5() {
         err.contains("no unconfigured node answered the LSS fastscan reset within 0.1 s"),
         "{err}"
     );
+}
+
+/// Plug and play to the end: `control run --discover` finds puma's drives
+/// started unconfigured, names the assembly, computes its bounds and closes
+/// the loop on them; a bounds file for another robot is refused (exit 2)
+/// before any drive is enabled.
+#[test]
+fn control_run_discovers_the_robot_and_closes_the_loop_across_processes() {
+    let _one_at_a_time = common::exclusive();
+    let run = [
+        "control",
+        "run",
+        "--discover",
+        "--trajectory",
+        "sine:10,2",
+        "--duration",
+        "1.5",
+        "--format",
+        "json",
+    ];
+    let (code, out, err) = against_unconfigured_drives("puma", &[], &run);
+    assert_eq!(code, Some(0), "{out}\n{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["discovered"]["assembly"], "thesis:AA-RR-RR", "{v}");
+    assert!(v["cycles"].as_u64().unwrap() > 100, "{v}");
+    assert!(v["reaction"].is_null(), "{v}");
+    assert_eq!(v["joints"].as_array().unwrap().len(), 3);
+
+    let dir = std::env::temp_dir().join(format!("mrr-discover-wrong-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scara = common::bounds_file(&dir, "scara", "sine:10,2");
+    let wrong = [&run[..], &["--bounds", scara.to_str().unwrap()]].concat();
+    let (code, out, err) = against_unconfigured_drives("puma", &[], &wrong);
+    assert_eq!(code, Some(2), "{out}\n{err}");
+    assert!(
+        err.contains("--bounds is for `thesis:AR-RR-RA") && err.contains("form `thesis:AA-RR-RR`"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

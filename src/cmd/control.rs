@@ -6,8 +6,10 @@ use crate::input::{BUS_HELP, BusSpec, OnBus, on_bus, positive, read_bounds};
 use crate::output::{Table, emit};
 use anyhow::Context;
 use clap::Subcommand;
+use mrr_catalog::Catalog;
 use mrr_control::SineSpec;
 use mrr_nodes::ControllerConfig;
+use mrr_nodes::discover::{DiscoverConfig, Discovery};
 use mrr_nodes::realtime::ControlReport;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -34,8 +36,17 @@ pub struct RunArgs {
     pub bus: BusSpec,
     /// Bounds file (YAML or JSON) from `mrr bounds`: the whole controller
     /// (law, gains, rate, supervision). The options below override it.
-    #[arg(long, value_name = "FILE")]
-    pub bounds: PathBuf,
+    /// Needed unless --discover.
+    #[arg(long, value_name = "FILE", required_unless_present = "discover")]
+    pub bounds: Option<PathBuf>,
+    /// First find the drives on the bus (CiA 305 LSS, as `mrr discover`:
+    /// drives started unconfigured), number them 1..n in chain order and
+    /// name the assembly they form; then control it. With --bounds, the
+    /// file must be for that assembly (otherwise exit 2: a wrong file would
+    /// drive this robot with another's bounds); without, the bounds are
+    /// `mrr bounds`' defaults for it, at --rate and for --trajectory.
+    #[arg(long)]
+    pub discover: bool,
     /// SYNC (control) rate, Hz (default: the file's `controller.rate_hz`;
     /// its parameters are for that rate).
     #[arg(long)]
@@ -83,9 +94,41 @@ pub struct RunArgs {
 /// The default `--miss-budget`, percent of the control cycles.
 pub const MISS_BUDGET_PCT: f64 = 1.0;
 
-pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
+pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
     let Action::Run(a) = &a.action;
-    let mut file = read_bounds(&a.bounds)?;
+    check_overrides(a)?;
+    let file = a.bounds.as_deref().map(read_bounds).transpose()?;
+    if !a.discover {
+        let mut file = file.expect("clap requires --bounds without --discover");
+        let (cfg, sine) = configure(&mut file, a)?;
+        let run = Control {
+            cfg: &cfg,
+            traj: vec![sine.sinusoid(0.0); file.joints.len()],
+            duration: a.duration,
+        };
+        a.rt.apply();
+        let r = on_bus(&a.bus, || {}, run)?;
+        emit(g.format, &r)?;
+        return finish(&r, a);
+    }
+    a.rt.apply();
+    let r = on_bus(&a.bus, || {}, DiscoverAndControl { cat, file, a })??;
+    emit(g.format, &r)?;
+    finish(&r.report, a)
+}
+
+/// The run's exit: a reaction or no cycle at all, or a miss budget passed.
+fn finish(r: &ControlReport, a: &RunArgs) -> Result<(), Failure> {
+    crate::output::outcome(r.reaction.as_ref(), r.cycles)?;
+    over_budget(
+        (r.cycles, r.deadline_misses, r.skipped_cycles),
+        a.miss_budget,
+        a.rt.rt,
+    )
+}
+
+/// Every override given is positive (refused before the bus is touched).
+fn check_overrides(a: &RunArgs) -> Result<(), Failure> {
     let given: Vec<(&str, f64)> = [
         ("--rate", a.rate),
         ("--watchdog", a.watchdog),
@@ -98,9 +141,16 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     .chain(a.limits.given())
     .chain([("--duration", a.duration), ("--bitrate", a.bitrate)])
     .collect();
-    positive(&given)?;
-    // The overrides, each a visible flag; the library then sees one typed
-    // configuration and checks it whole.
+    positive(&given)
+}
+
+/// The controller `file` configures with the command line's overrides,
+/// each a visible flag; the library then sees one typed configuration and
+/// checks it whole.
+fn configure(
+    file: &mut mrr_control::BoundsFile,
+    a: &RunArgs,
+) -> Result<(ControllerConfig, SineSpec), Failure> {
     let c = &mut file.controller;
     let s = &mut c.supervision;
     c.rate_hz = a.rate.unwrap_or(c.rate_hz);
@@ -110,22 +160,107 @@ pub fn run(g: &Global, a: &Args) -> Result<(), Failure> {
     s.sdo_timeout_s = a.sdo_timeout.unwrap_or(s.sdo_timeout_s);
     a.limits.apply(s);
     let rate = c.rate_hz;
-    let (cfg, sine) = ControllerConfig::from_file(&file, a.bitrate, a.trajectory)
-        .with_context(|| format!("`{}` at {rate} Hz", a.bounds.display()))?;
-    let run = Control {
-        cfg: &cfg,
-        traj: vec![sine.sinusoid(0.0); file.joints.len()],
-        duration: a.duration,
+    let source = a.bounds.as_ref().map_or_else(
+        || format!("the bounds of {}", file.assembly),
+        |p| format!("`{}`", p.display()),
+    );
+    Ok(ControllerConfig::from_file(file, a.bitrate, a.trajectory)
+        .with_context(|| format!("{source} at {rate} Hz"))?)
+}
+
+/// `--discover`: find and name the drives, then control them on the same
+/// bus, with the bounds file given (if it is for what was found) or with
+/// `mrr bounds`' defaults for it.
+struct DiscoverAndControl<'a> {
+    cat: &'a Catalog,
+    file: Option<mrr_control::BoundsFile>,
+    a: &'a RunArgs,
+}
+
+/// What `control run --discover` prints: the drives found, then the run.
+#[derive(Debug, serde::Serialize)]
+struct DiscoveredRun {
+    discovered: Discovery,
+    #[serde(flatten)]
+    report: ControlReport,
+}
+
+impl Table for DiscoveredRun {
+    fn table(&self) -> String {
+        format!("{}{}", self.discovered.table(), self.report.table())
+    }
+}
+
+impl OnBus for DiscoverAndControl<'_> {
+    type Out = Result<DiscoveredRun, Failure>;
+    fn run<B: mrr_canopen::transport::CanBus>(
+        self,
+        bus: &mut B,
+    ) -> Result<Self::Out, mrr_nodes::Error> {
+        let cfg = DiscoverConfig {
+            base_id: 1,
+            timeout: std::time::Duration::from_secs_f64(super::discover::TIMEOUT_S),
+        };
+        let found = match mrr_nodes::discover::discover(bus, self.cat, &cfg) {
+            Ok(d) => d,
+            Err(e) => return Ok(Err(super::discover::classify(e))),
+        };
+        let mut file = match self.file {
+            Some(f) => match same_robot(self.cat, &f.assembly, &found.assembly) {
+                Ok(()) => f,
+                Err(e) => return Ok(Err(e)),
+            },
+            None => match discovered_bounds(self.cat, &found.assembly, self.a) {
+                Ok(f) => f,
+                Err(e) => return Ok(Err(e)),
+            },
+        };
+        let (cfg, sine) = match configure(&mut file, self.a) {
+            Ok(c) => c,
+            Err(e) => return Ok(Err(e)),
+        };
+        let run = Control {
+            cfg: &cfg,
+            traj: vec![sine.sinusoid(0.0); file.joints.len()],
+            duration: self.a.duration,
+        };
+        Ok(Ok(DiscoveredRun {
+            discovered: found,
+            report: run.run(bus)?,
+        }))
+    }
+}
+
+/// A bounds file for assembly `named` may drive the robot `found` only if
+/// they are one robot: the same URDF (kinematics, inertia, geometry).
+fn same_robot(cat: &Catalog, named: &str, found: &str) -> Result<(), Failure> {
+    let urdf = |id: &str| -> Result<String, Failure> {
+        let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(cat, id)?)?;
+        mrr_urdf::to_string(&model, "robot").map_err(Failure::internal)
     };
-    a.rt.apply();
-    let r = on_bus(&a.bus, || {}, run)?;
-    emit(g.format, &r)?;
-    crate::output::outcome(r.reaction.as_ref(), r.cycles)?;
-    over_budget(
-        (r.cycles, r.deadline_misses, r.skipped_cycles),
-        a.miss_budget,
-        a.rt.rt,
-    )
+    if urdf(named)? == urdf(found)? {
+        return Ok(());
+    }
+    Err(Failure::Input(anyhow::anyhow!(
+        "--bounds is for `{named}`, but the drives on the bus form `{found}`: compute its bounds (mrr bounds --assembly {found}) or leave --bounds out"
+    )))
+}
+
+/// `mrr bounds`' defaults for the assembly found, at `--rate` and for
+/// `--trajectory` where given.
+fn discovered_bounds(
+    cat: &Catalog,
+    id: &str,
+    a: &RunArgs,
+) -> Result<mrr_control::BoundsFile, Failure> {
+    let model = mrr_kinematics::Model::new(&mrr_assembly::resolve(cat, id)?)?;
+    let d = mrr_nodes::BoundsRequest::default();
+    let request = mrr_nodes::BoundsRequest {
+        rate_hz: a.rate.unwrap_or(d.rate_hz),
+        trajectory: a.trajectory.unwrap_or(d.trajectory),
+        ..d
+    };
+    Ok(mrr_nodes::bounds_file(id, &model, cat, &request)?)
 }
 
 /// A run whose missed and skipped cycles passed `--miss-budget` did not

@@ -19,7 +19,7 @@ pub struct Args {
     pub base_id: u8,
     /// How long to wait for each answer, s (an unanswered fastscan bit
     /// costs one; 50 ms covers a loaded machine's socketcand round trip).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = TIMEOUT_S)]
     pub timeout: f64,
     /// Write DIR/robot.urdf, DIR/bounds.yaml (`mrr bounds`' defaults) and
     /// ros2_canopen's DIR/bus.yml with the drives' EDS files, for the
@@ -27,6 +27,10 @@ pub struct Args {
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<std::path::PathBuf>,
 }
+
+/// The answer timeout of a discovery across processes, s: a loaded
+/// machine's socketcand round trip.
+pub const TIMEOUT_S: f64 = 0.05;
 
 struct Run<'a> {
     cat: &'a Catalog,
@@ -136,7 +140,7 @@ fn write_files(cat: &Catalog, d: &Discovery, dir: &std::path::Path) -> Result<()
 
 /// Exit codes: nothing found 5; a node that does not answer 4; a bad bus
 /// (what the drives report cannot be a catalog assembly) 2.
-fn classify(e: DiscoverError) -> Failure {
+pub fn classify(e: DiscoverError) -> Failure {
     let msg = anyhow::anyhow!("discover: {e}");
     match e {
         DiscoverError::NoNodes { .. } => Failure::NotFound(msg),
