@@ -79,13 +79,15 @@ pub struct ThesisArgs {
     /// sign of the link velocity error, the reading that makes 4.20 hold).
     #[arg(long, default_value = "printed")]
     pub delta_f: DeltaF,
-    /// Control periods between a reading and the torque it gives: 0, or 1
-    /// for a bus loop that reads at one SYNC and applies at the next.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=1))]
+    /// Control periods between a reading and the torque it gives: 1 (the
+    /// default), a bus loop that reads at one SYNC and applies at the
+    /// next, as chapter 5's robot does; 0 for none.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(0..=1))]
     pub delay: u8,
     /// Time constant of a first-order filter on the differenced
-    /// velocities, s (0: none; a servo drive's is about 0.005).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    /// velocities, s: chapter 5's drives report a filtered velocity
+    /// (default 0.005, assumed: a servo drive's usual filter); 0 for none.
+    #[arg(long, default_value_t = mrr_experiment::VELOCITY_FILTER_S, allow_negative_numbers = true)]
     pub velocity_filter: f64,
     /// Bounds over the closed loop's region (the desired motion in an
     /// error tube and the trials' friction spread), every run supervised

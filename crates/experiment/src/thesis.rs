@@ -92,8 +92,11 @@ impl Default for ThesisOptions {
             seed: 1,
             sweep_hz: vec![50.0, 100.0, 250.0, 500.0, 1000.0],
             delta_f: mrr_control::DeltaF::AsPrinted,
-            delay_periods: 0,
-            velocity_filter_s: 0.0,
+            // Chapter 5's robot: a bus loop that reads at one SYNC and
+            // applies at the next, and drives that report a filtered,
+            // differentiated velocity (crate::VELOCITY_FILTER_S, assumed).
+            delay_periods: 1,
+            velocity_filter_s: crate::VELOCITY_FILTER_S,
             tube: None,
             start_moving: false,
         }
