@@ -14,7 +14,7 @@ mod common;
 
 use serde_json::Value;
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The pinned packages `.ci/run` installs for the conformance tests.
 const PY_PACKAGES: [&str; 2] = ["python-can==4.6.1", "canopen==2.4.1"];
@@ -50,32 +50,6 @@ fn have_python_canopen() -> bool {
     ok
 }
 
-/// Wait at most `limit` for `child`; its exit code and standard output
-/// (`None` for the code when it had to be killed).
-fn wait_bounded(mut child: Child, limit: Duration) -> (Option<i32>, String, String) {
-    use std::io::Read as _;
-    let start = Instant::now();
-    let code = loop {
-        match child.try_wait().expect("try_wait") {
-            Some(s) => break s.code(),
-            None if start.elapsed() > limit => {
-                child.kill().ok();
-                child.wait().ok();
-                break None;
-            }
-            None => std::thread::sleep(Duration::from_millis(50)),
-        }
-    };
-    let (mut out, mut err) = (String::new(), String::new());
-    if let Some(mut s) = child.stdout.take() {
-        s.read_to_string(&mut out).ok();
-    }
-    if let Some(mut s) = child.stderr.take() {
-        s.read_to_string(&mut err).ok();
-    }
-    (code, out, err)
-}
-
 /// The python-canopen LSS master against `assembly`'s drives, booted
 /// unconfigured: its report.
 fn python_lss_master(assembly: &str, joints: usize, modules: &str) -> Value {
@@ -108,7 +82,7 @@ fn python_lss_master(assembly: &str, joints: usize, modules: &str) -> Value {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let (code, out, err) = wait_bounded(master, Duration::from_secs(120));
+    let (code, out, err) = common::wait_bounded(master, Duration::from_secs(120));
     drop(procs);
     assert_eq!(
         code,
@@ -219,7 +193,7 @@ fn against_unconfigured_drives(
     };
     let rest = if *name == "control" { &rest[1..] } else { rest };
     let d = common::spawn(&[head, &["--bus", &addr], rest].concat());
-    let r = wait_bounded(d, Duration::from_secs(50));
+    let r = common::wait_bounded(d, Duration::from_secs(50));
     drop(procs);
     r
 }
@@ -283,7 +257,7 @@ fn mrr_discover_on_a_bus_with_no_unconfigured_drive_exits_5() {
     let (server, addr) = common::serve("20");
     let procs = Processes(vec![server]);
     let d = common::spawn(&["discover", "--bus", &addr, "--timeout", "0.1"]);
-    let (code, out, err) = wait_bounded(d, Duration::from_secs(15));
+    let (code, out, err) = common::wait_bounded(d, Duration::from_secs(15));
     drop(procs);
     assert_eq!(code, Some(5), "{out}\n{err}");
     assert!(

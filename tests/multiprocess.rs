@@ -138,3 +138,80 @@ fn killed_drive_is_caught(bounds: &std::path::Path) {
     let at = r["at"].as_f64().unwrap();
     assert!((1.5..5.5).contains(&at), "reaction at {at} s: {c}");
 }
+
+/// The loop's edges across processes. `control run` ends by resetting
+/// every node (NMT reset node), so the drives are left as they boot, and
+/// reports where each joint started; `drive emulate --exit-on-reset`
+/// then ends by itself (`ended: nmt_reset`), its drives in switch on
+/// disabled. And a drive emulation whose bus closes ends, exit 0
+/// (`ended: bus_closed`), instead of waiting forever or failing.
+#[test]
+fn the_drives_end_with_the_controller_and_with_the_bus() {
+    let _one_at_a_time = common::exclusive();
+    let dir = std::env::temp_dir().join(format!("mrr-edges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bounds = common::bounds_file(&dir, "puma", "sine:10,2");
+    let (server, addr) = common::serve("40");
+    let drives = common::spawn_drives(
+        &addr,
+        30,
+        &[&DRIVE_WATCHDOG[..], &["--exit-on-reset"]].concat(),
+    );
+    let args = [
+        "control",
+        "run",
+        "--bus",
+        &addr,
+        "--bounds",
+        bounds.to_str().unwrap(),
+        "--duration",
+        "2",
+        // Function, not timing: a busy machine's missed deadlines are
+        // the timing soak's business.
+        "--miss-budget",
+        "100",
+        "--format",
+        "json",
+    ];
+    let c = common::json_of(
+        common::spawn(&[&args[..], &CONTROL_WATCHDOGS].concat()),
+        "control run",
+    );
+    let (code, out, err) = common::wait_bounded(drives, std::time::Duration::from_secs(10));
+    assert_eq!(
+        code,
+        Some(0),
+        "the drives did not end with the controller: {err}"
+    );
+    let d: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(d["ended"], "nmt_reset", "{d}");
+    assert!(
+        d["final_states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s == "SwitchOnDisabled"),
+        "{d}"
+    );
+    // Where each joint started, as its drive's encoder read it: puma's
+    // drives boot at the plant's rest angles, which the emulation reports
+    // at its end too, moved by at most the run's motion (10 deg).
+    let joints = c["joints"].as_array().unwrap();
+    for (j, q) in joints.iter().zip(d["final_q"].as_array().unwrap()) {
+        let start = j["start_rad"].as_f64().unwrap_or_else(|| panic!("{j}"));
+        assert!(
+            (start - q.as_f64().unwrap()).abs() < 12f64.to_radians(),
+            "{j} {q}"
+        );
+    }
+    common::stop(server);
+
+    let (server, addr) = common::serve("3");
+    let drives = common::spawn_drives(&addr, 30, &DRIVE_WATCHDOG);
+    let (code, out, err) = common::wait_bounded(drives, std::time::Duration::from_secs(15));
+    common::stop(server);
+    assert_eq!(code, Some(0), "{err}");
+    let d: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(d["ended"], "bus_closed", "{d}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -355,6 +355,9 @@ impl Table for ControlReport {
                 c.tube_ratio
                     .map_or_else(String::new, |r| format!(", tube ratio {r:.2}"))
             );
+            if let Some(q) = c.start_rad {
+                let _ = writeln!(s, "  started at {:.3} deg", q.to_degrees());
+            }
         }
         s
     }

@@ -73,6 +73,11 @@ pub struct EmulateArgs {
     /// Serial numbers of the joints' drives, in chain order (default 1..n).
     #[arg(long, value_delimiter = ',', value_name = "SERIAL,...")]
     pub serials: Option<Vec<u32>>,
+    /// End once every drive has been sent an NMT reset node, as `mrr
+    /// control run` does when it finishes: the emulation lasts one
+    /// controller's run. (It always ends when the bus closes.)
+    #[arg(long)]
+    pub exit_on_reset: bool,
     #[command(flatten)]
     pub rt: crate::input::RtArgs,
 }
@@ -118,6 +123,7 @@ fn emulate(g: &Global, cat: &Catalog, a: &EmulateArgs) -> Result<(), Failure> {
         watchdog_cycles: a.watchdog,
         unconfigured: a.unconfigured,
         serials: a.serials.clone(),
+        exit_on_reset: a.exit_on_reset,
     };
     cfg.check(cat)?;
     a.rt.apply();
@@ -186,6 +192,13 @@ impl Table for EmulateReport {
             self.frames.0, self.frames.1, self.bad_frames, self.stale_refused
         );
         let _ = writeln!(s, "final states: {}", self.final_states.join(", "));
+        let why = match self.ended {
+            mrr_nodes::realtime::Ended::Duration => "its --duration passed",
+            mrr_nodes::realtime::Ended::Stopped => "it was stopped",
+            mrr_nodes::realtime::Ended::BusClosed => "the bus closed",
+            mrr_nodes::realtime::Ended::NmtReset => "every drive was reset by NMT",
+        };
+        let _ = writeln!(s, "ended: {why}");
         s
     }
 }

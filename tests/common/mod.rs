@@ -231,3 +231,32 @@ pub fn json_lines(args: &[&str]) -> Vec<Value> {
         .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{args:?}: {e}: {l}")))
         .collect()
 }
+
+/// Wait at most `limit` for `child`; its exit code and standard output
+/// (`None` for the code when it had to be killed).
+pub fn wait_bounded(
+    mut child: std::process::Child,
+    limit: std::time::Duration,
+) -> (Option<i32>, String, String) {
+    use std::io::Read as _;
+    let start = std::time::Instant::now();
+    let code = loop {
+        match child.try_wait().expect("try_wait") {
+            Some(s) => break s.code(),
+            None if start.elapsed() > limit => {
+                child.kill().ok();
+                child.wait().ok();
+                break None;
+            }
+            None => std::thread::sleep(std::time::Duration::from_millis(50)),
+        }
+    };
+    let (mut out, mut err) = (String::new(), String::new());
+    if let Some(mut s) = child.stdout.take() {
+        s.read_to_string(&mut out).ok();
+    }
+    if let Some(mut s) = child.stderr.take() {
+        s.read_to_string(&mut err).ok();
+    }
+    (code, out, err)
+}

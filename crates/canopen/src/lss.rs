@@ -698,9 +698,9 @@ mod tests {
             ..addr(serial)
         };
         let mut addresses = vec![
-            drive(0xCAFE_F00D, 3),
-            drive(0x8BAD_F00D, 1),
-            drive(0xCAFE_F00D, 2),
+            drive(3_405_705_229, 3),
+            drive(2_343_432_205, 1),
+            drive(3_405_705_229, 2),
             // A foreign drive: a vendor id and product no hint names.
             Address {
                 vendor: 0x4C,
@@ -713,7 +713,7 @@ mod tests {
         };
         let hints = [
             vec![0x4D],
-            vec![0xCAFE_F00D, 0x8BAD_F00D],
+            vec![3_405_705_229, 2_343_432_205],
             vec![1],
             Vec::new(),
         ];

@@ -82,6 +82,8 @@ pub struct DriveNode {
     silent: bool,
     /// Whether it serves SDO (a faulty node may answer LSS only).
     sdo: bool,
+    /// NMT reset node commands it has been sent.
+    resets: u32,
 }
 
 impl DriveNode {
@@ -111,6 +113,7 @@ impl DriveNode {
             heartbeat_period: 0.1,
             silent: false,
             sdo: true,
+            resets: 0,
         }
     }
 
@@ -201,6 +204,12 @@ impl DriveNode {
         self.applied
     }
 
+    /// NMT reset node commands it has been sent (each restarts its
+    /// application: power stage off, no torque).
+    pub fn resets(&self) -> u32 {
+        self.resets
+    }
+
     /// A fault in the drive (an overcurrent, say): EMCY and fault reaction.
     pub fn fail(&mut self, out: &mut Vec<CanFrame>) {
         self.fault(EMCY_OVERCURRENT, out);
@@ -289,6 +298,14 @@ impl DriveNode {
                     NmtCommand::Stop => Nmt::Stopped,
                     NmtCommand::PreOperational => Nmt::PreOperational,
                     NmtCommand::ResetNode | NmtCommand::ResetCommunication => {
+                        if command == NmtCommand::ResetNode {
+                            // The application restarts: power stage off,
+                            // no torque, as a drive comes out of reset.
+                            self.resets += 1;
+                            self.applied = 0.0;
+                            self.cia402
+                                .apply(mrr_canopen::cia402::controlword::DISABLE_VOLTAGE);
+                        }
                         // A node id configured by LSS takes effect now.
                         match self.lss.reset_communication() {
                             Some(new) if new != self.node => self.take_node_id(new, out),

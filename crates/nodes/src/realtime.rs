@@ -42,6 +42,24 @@ pub struct EmulateConfig {
     /// Each joint's drive's serial number, in chain order (default
     /// [`SERIAL_BASE`](crate::identity::SERIAL_BASE) + the joint's index).
     pub serials: Option<Vec<u32>>,
+    /// End once every drive has been sent an NMT reset node (a
+    /// controller's last word, `mrr control run`'s): the emulation lasts
+    /// one controller's run.
+    pub exit_on_reset: bool,
+}
+
+/// Why an emulation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ended {
+    /// Its duration passed.
+    Duration,
+    /// It was asked to stop.
+    Stopped,
+    /// The bus went away (the server closed the connection).
+    BusClosed,
+    /// Every drive was reset by NMT (with `exit_on_reset`).
+    NmtReset,
 }
 
 impl EmulateConfig {
@@ -119,6 +137,8 @@ pub struct EmulateReport {
     pub final_states: Vec<String>,
     /// Link angles at the end, rad.
     pub final_q: Vec<f64>,
+    /// Why it ended.
+    pub ended: Ended,
 }
 
 /// One drive's identity object, as an emulation reports it.
@@ -197,36 +217,48 @@ pub fn emulate<B: CanBus>(
     let (mut frames_in, mut frames_out, mut bus_bad) = (0u64, 0u64, 0u64);
     let mut max_lag = 0.0f64;
     let start = Instant::now();
-    loop {
+    let ended = loop {
         let now = start.elapsed().as_secs_f64();
-        if stop.load(Ordering::Relaxed) || cfg.duration.is_some_and(|d| now >= d) {
-            break;
+        if stop.load(Ordering::Relaxed) {
+            break Ended::Stopped;
+        }
+        if cfg.duration.is_some_and(|d| now >= d) {
+            break Ended::Duration;
+        }
+        if cfg.exit_on_reset && em.drives.iter().all(|d| d.resets() > 0) {
+            break Ended::NmtReset;
         }
         em.advance(now, &mut out);
         merge_lss_answers(&mut out);
+        let mut closed = false;
         for f in out.drain(..) {
-            bus.send(&f).map_err(transport)?;
-            frames_out += 1;
+            match bus.send(&f) {
+                Ok(()) => frames_out += 1,
+                Err(e) if is_closed(&e) => closed = true,
+                Err(e) => return Err(transport(e)),
+            }
+        }
+        if closed {
+            break Ended::BusClosed;
         }
         // Block for the next frame, at most a millisecond (the drives'
         // timers are caught up on waking; a heartbeat leaves at most that
         // late). Waking every plant step would cost a core's third in
         // wake-ups alone, which a busy machine does not give.
         let asked = start.elapsed().as_secs_f64() + IDLE_WAKE_S;
-        match bus
-            .recv(Duration::from_secs_f64(IDLE_WAKE_S))
-            .map_err(transport)?
-        {
-            Received::Frame(f) => {
+        match bus.recv(Duration::from_secs_f64(IDLE_WAKE_S)) {
+            Ok(Received::Frame(f)) => {
                 frames_in += 1;
                 em.receive(&f, start.elapsed().as_secs_f64(), &mut out);
             }
-            Received::Bad(_) => bus_bad += 1,
-            Received::Timeout => {
+            Ok(Received::Bad(_)) => bus_bad += 1,
+            Ok(Received::Timeout) => {
                 max_lag = f64::max(max_lag, start.elapsed().as_secs_f64() - asked);
             }
+            Err(e) if is_closed(&e) => break Ended::BusClosed,
+            Err(e) => return Err(transport(e)),
         }
-    }
+    };
     let drives = &em.drives;
     Ok(EmulateReport {
         assembly: cfg.assembly.clone(),
@@ -243,7 +275,28 @@ pub fn emulate<B: CanBus>(
             .map(|d| format!("{:?}", d.cia402.state()))
             .collect(),
         final_q: em.sim.q().to_vec(),
+        ended,
     })
+}
+
+/// Whether a transport error is the bus going away: an I/O error of a
+/// closed connection (end of file, reset, broken pipe) anywhere in its
+/// chain of causes.
+fn is_closed(e: &(dyn std::error::Error + 'static)) -> bool {
+    use std::io::ErrorKind as K;
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(c) = cause {
+        if let Some(io) = c.downcast_ref::<std::io::Error>()
+            && matches!(
+                io.kind(),
+                K::UnexpectedEof | K::ConnectionReset | K::ConnectionAborted | K::BrokenPipe
+            )
+        {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
 }
 
 /// The plant and the drives of [`emulate`], in plant time.
@@ -401,6 +454,10 @@ pub struct ControlJoint {
     /// The largest error measured relative to the joint's tube
     /// ([`Controller::tube_ratio`]); `None`: no tube supervised.
     pub tube_ratio: Option<f64>,
+    /// The state it started from: its link angle when operation began,
+    /// rad, as the drive's encoders read it ([`Controller::start_angles`]);
+    /// `None` when it never ran.
+    pub start_rad: Option<f64>,
 }
 
 /// What a controller run saw.
@@ -484,8 +541,18 @@ pub fn control<B: CanBus>(
             Received::Timeout => {}
         }
     }
+    // The controller's last word: reset every node, so the drives are left
+    // as they boot (power stage off, no torque, pre-operational) and the
+    // next controller starts them from that state.
+    let reset = mrr_canopen::Message::Nmt {
+        command: mrr_canopen::NmtCommand::ResetNode,
+        node: 0,
+    }
+    .encode();
+    bus.send(&reset).map_err(transport)?;
     let tracking = ctl.tracking();
     let tube = ctl.tube_ratio();
+    let origin = ctl.start_angles();
     Ok(ControlReport {
         rate_hz: cfg.rate_hz,
         seconds: start.elapsed().as_secs_f64(),
@@ -510,6 +577,7 @@ pub fn control<B: CanBus>(
                 max_error_deg: max,
                 mse_missing: mse.is_none().then_some(crate::demo::NO_CYCLES),
                 tube_ratio: tube[i],
+                start_rad: origin[i],
             })
             .collect(),
     })

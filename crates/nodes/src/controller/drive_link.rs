@@ -138,6 +138,17 @@ impl DriveLink {
         }
     }
 
+    /// The joint's link angle when operation began (rad, on the drive's
+    /// encoder scale): the link encoder's if the joint has one, else the
+    /// motor's over the ratio. `None` before operation.
+    pub(super) fn start_angle(&self) -> Option<f64> {
+        if self.link {
+            self.link0
+        } else {
+            self.theta0.map(|t| t / self.ratio)
+        }
+    }
+
     /// A cycle without fresh feedback: nothing is computed from old data,
     /// and the next velocity is not taken across the gap.
     pub(super) fn missed(&mut self) {

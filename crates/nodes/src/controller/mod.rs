@@ -136,6 +136,13 @@ impl Controller {
         self.drives.iter().map(|d| d.excursion).collect()
     }
 
+    /// Per joint, where it stood when operation began: its link angle (rad)
+    /// as its drive's encoders give it, the origin of the trajectory it
+    /// then followed. `None` for a joint that never ran.
+    pub fn start_angles(&self) -> Vec<Option<f64>> {
+        self.drives.iter().map(DriveLink::start_angle).collect()
+    }
+
     /// The next instant (s) at which [`Controller::tick`] has something to do,
     /// so a wall-clock loop can wait for frames until then.
     pub fn next_event(&self) -> f64 {
