@@ -25,43 +25,45 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 create_exception!(
-    _native,
+    // `mrr`, not the extension's own module: tracebacks and `repr` name
+    // the public `mrr.Error`, where users import it from.
+    mrr,
     Error,
     PyValueError,
     "Every error of mrr: a ValueError with the located message and `.problems`."
 );
 create_exception!(
-    _native,
+    mrr,
     CatalogError,
     Error,
     "A catalog that cannot be loaded: each problem names its file, line, column and field."
 );
 create_exception!(
-    _native,
+    mrr,
     AssemblyError,
     Error,
     "An assembly id, layout or index that the catalog does not have, or that does not parse."
 );
 create_exception!(
-    _native,
+    mrr,
     ModelError,
     Error,
     "An assembly whose kinematic model cannot be built (not a serial chain, say)."
 );
 create_exception!(
-    _native,
+    mrr,
     InputError,
     Error,
     "An argument out of range: a wrong array shape, a value that is not finite, a joint value outside its range."
 );
 create_exception!(
-    _native,
+    mrr,
     BoundsError,
     Error,
     "A bounds request out of range, or bounds that cannot be proven for the assembly."
 );
 create_exception!(
-    _native,
+    mrr,
     ScreenError,
     Error,
     "A screening setting out of range, or an assembly that cannot be screened."
@@ -1131,6 +1133,23 @@ fn bounds<'py>(
     json_to_py(py, &file)
 }
 
+/// A screening count given as a Python int: a `ScreenError` naming the
+/// setting for one too large for 64 bits (pyo3's own conversion raises a
+/// bare `OverflowError`), a `TypeError` for what is not an int.
+fn screen_int(v: &Bound<'_, PyAny>, name: &str) -> PyResult<i64> {
+    match v.extract::<i64>() {
+        Ok(n) => Ok(n),
+        Err(_) if v.is_instance_of::<pyo3::types::PyInt>() => {
+            let why = format!("{v} is too large for a count (at most {})", i64::MAX);
+            Err(raise::<ScreenError>(
+                format!("screening setting `{name}`: {why}"),
+                vec![Problem::at(Some(name), why)],
+            ))
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// Screen every port assembly of `layout`, ranking the accepted ones when
 /// `rank` (by `weights`, `NAME=W,...`): the JSON text of `mrr screen
 /// --format json` (the Python wrapper `mrr.screen` parses it). Releases
@@ -1142,18 +1161,20 @@ fn screen_json(
     py: Python<'_>,
     catalog: &Catalog,
     layout: &str,
-    samples: i64,
+    samples: &Bound<'_, PyAny>,
     task: Option<String>,
     task_points: &str,
     collision: bool,
     voxel: f64,
     near_singular: f64,
     payload: Option<f64>,
-    coarse: i64,
+    coarse: &Bound<'_, PyAny>,
     rank: bool,
     weights: Option<&str>,
     twist_search: bool,
 ) -> PyResult<String> {
+    let samples = screen_int(samples, "samples")?;
+    let coarse = screen_int(coarse, "coarse")?;
     let weights = match weights {
         None => None,
         Some(w) => Some(w.parse::<mrr_screening::Weights>().map_err(|e| {

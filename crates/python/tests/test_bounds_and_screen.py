@@ -118,6 +118,9 @@ def test_to_pandas_without_pandas_says_what_to_install(catalog, monkeypatch):
         ({"samples": 0}, "samples"),
         ({"samples": -5}, "samples"),
         ({"coarse": -1}, "coarse"),
+        # Past 64 bits: still the setting's ScreenError, not a bare OverflowError.
+        ({"samples": 2**63}, "samples"),
+        ({"coarse": 2**70}, "coarse"),
         ({"voxel": 0.0}, "voxel"),
         ({"near_singular": 3.0}, "near_singular"),
         ({"task": "twist"}, "task"),
@@ -134,6 +137,15 @@ def test_bad_screen_settings_raise_screen_error_naming_the_setting(catalog, kwar
 def test_an_unknown_layout_raises_assembly_error(catalog):
     with pytest.raises(mrr.AssemblyError, match="nonesuch"):
         mrr.screen(catalog, "nonesuch")
+
+
+def test_every_exception_is_named_where_users_import_it():
+    # A traceback says `mrr.AssemblyError`, not the extension's module.
+    for name in ["Error", "CatalogError", "AssemblyError", "ModelError",
+                 "InputError", "BoundsError", "ScreenError"]:
+        cls = getattr(mrr, name)
+        assert cls.__module__ == "mrr", (name, cls.__module__)
+        assert issubclass(cls, mrr.Error) and issubclass(cls, ValueError)
 
 
 def spin_while(call):
