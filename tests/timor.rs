@@ -316,3 +316,98 @@ fn timors_databases_give_timors_counts_and_dynamics() {
         );
     }
 }
+
+/// Round trip: `mrr catalog export --to timor` writes the embedded
+/// catalog as a modules.json that Timor loads, and a thesis chain built
+/// from it by Timor (`from_serial_modules`, then pinocchio) is the robot
+/// mrr builds: the same tool pose and the same inverse dynamics, to 1e-9,
+/// at seeded joint values, for port choices that use every joint variant
+/// kind (axial and radial inputs and outputs, with and without brackets).
+#[test]
+fn the_exported_catalog_loads_in_timor_as_the_same_robots() {
+    let dir = std::env::temp_dir().join(format!("mrr-timor-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, out, err) = mrr(&[
+        "--format",
+        "json",
+        "catalog",
+        "export",
+        "--to",
+        "timor",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&out).unwrap();
+    assert!(doc["modules"].as_array().unwrap().len() >= 12 + 4, "{doc}");
+    let db = dir.join("modules.json");
+    // The export reads back as a catalog of mrr's too.
+    let v = json_ok(&["--catalog", db.to_str().unwrap(), "catalog", "validate"]);
+    assert_eq!(v["valid"], true, "{v}");
+    let ports = ["AA-RR-RR", "RA-AR-RA", "AR-RA-AR", "RR-AA-AA"];
+    let chain = |p: &str| -> Vec<String> {
+        let k: Vec<&str> = p.split('-').collect();
+        [
+            "base_flange".to_owned(),
+            format!("large-{}", k[0]),
+            "tube_lm".to_owned(),
+            format!("medium-{}", k[1]),
+            "tube_ms".to_owned(),
+            format!("small-{}", k[2]),
+            "tool_flange".to_owned(),
+        ]
+        .to_vec()
+    };
+    let qs = [[0.3, -0.5, 0.7], [-1.1, 0.4, 0.2], [1.0, 0.9, -0.8]];
+    let (qd, qdd) = ([0.5, -0.2, 0.1], [-0.1, 0.6, 0.2]);
+    let chains: Vec<Vec<String>> = ports.iter().map(|p| chain(p)).collect();
+    let all_qs = vec![qs; ports.len()];
+    let Some(r) = reference(&json!({
+        "op": "robots", "db": db, "chains": chains, "qs": all_qs,
+        "qd": [qd], "qdd": [qdd],
+    })) else {
+        return;
+    };
+    let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    for (k, p) in ports.iter().enumerate() {
+        let id = format!("thesis:{p}");
+        for (s, q) in qs.iter().enumerate() {
+            let fk = json_ok(&["fk", "--assembly", &id, "--q", &list(q)]);
+            let theirs = &r[k]["tcp"][s];
+            for i in 0..4 {
+                for j in 0..4 {
+                    let (a, b) = (
+                        fk["tool"][i][j].as_f64().unwrap(),
+                        theirs[i][j].as_f64().unwrap(),
+                    );
+                    assert!(
+                        (a - b).abs() < 1e-9,
+                        "{id} q {q:?} tool[{i}][{j}]: {a} against Timor's {b}"
+                    );
+                }
+            }
+            let dy = json_ok(&[
+                "dynamics",
+                "--assembly",
+                &id,
+                "--q",
+                &list(q),
+                "--qd",
+                &list(&qd),
+                "--qdd",
+                &list(&qdd),
+            ]);
+            for i in 0..3 {
+                let (a, b) = (
+                    dy["tau"][i].as_f64().unwrap(),
+                    r[k]["rnea"][s][i].as_f64().unwrap(),
+                );
+                assert!(
+                    (a - b).abs() < 1e-9,
+                    "{id} q {q:?} tau[{i}]: {a} against Timor's {b}"
+                );
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

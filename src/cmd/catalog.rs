@@ -22,13 +22,89 @@ pub enum Action {
     Validate,
     /// List modules, layouts, named assemblies and tasks.
     List,
+    /// Write the catalog's modules as another tool's module database:
+    /// `--to timor -o DIR` writes DIR/modules.json, which Timor-python
+    /// loads (each joint module once per port choice, `NAME-XY`).
+    Export(ExportArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The database format (not `--format`, which is how mrr prints what
+    /// it did).
+    #[arg(long, value_enum)]
+    pub to: ExportFormat,
+    /// The folder to write: created when missing; one with files mrr did
+    /// not write is refused unless --force.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: std::path::PathBuf,
+    /// Write into a folder that holds files mrr did not write.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `catalog export --to`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// Timor-python's `modules.json` (the CoBRA benchmark's format).
+    Timor,
 }
 
 pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
-    match a.action {
+    match &a.action {
         Action::Validate => validate(g, cat),
         Action::List => list(g, cat),
+        Action::Export(e) => export(g, cat, e),
     }
+}
+
+/// What `catalog export` prints: where it wrote and what.
+#[derive(Debug, Serialize)]
+pub struct ExportDoc {
+    pub format: &'static str,
+    pub file: String,
+    pub modules: Vec<String>,
+}
+
+impl Table for ExportDoc {
+    fn table(&self) -> String {
+        format!(
+            "{}: {} {} modules ({})\n",
+            self.file,
+            self.modules.len(),
+            self.format,
+            self.modules.join(", ")
+        )
+    }
+}
+
+fn export(g: &Global, cat: &Catalog, a: &ExportArgs) -> Result<(), Failure> {
+    let ExportFormat::Timor = a.to;
+    if cat.timor.is_some() {
+        return Err(anyhow!(
+            "the catalog is already a Timor module database ({}): nothing to export",
+            cat.timor
+                .as_ref()
+                .map_or(String::new(), |d| d.file.display().to_string())
+        )
+        .into());
+    }
+    let mut folder = crate::output::folder::Folder::prepare(&a.output, "--output", a.force)?;
+    let name = a
+        .output
+        .file_name()
+        .map_or_else(|| "mrr".to_owned(), |n| n.to_string_lossy().into_owned());
+    let file = a.output.join("modules.json");
+    let db = mrr_catalog::timor::from_catalog(cat, &name, file.clone());
+    folder.write("modules.json", &mrr_catalog::timor::to_json(&db))?;
+    emit(
+        g.format,
+        &ExportDoc {
+            format: "timor",
+            file: file.display().to_string(),
+            modules: db.modules.iter().map(|m| m.id.clone()).collect(),
+        },
+    )
 }
 
 #[derive(Debug, Serialize)]

@@ -8,7 +8,10 @@
 //! the database's folder. Every problem names its file, line, column and
 //! field (`modules[3].bodies[0].mass`), and all of them are reported at once.
 
+mod export;
 mod json;
+
+pub use export::{from_catalog, to_json, variant_id};
 
 use crate::error::{Diagnostic, Error, Problem, Source};
 use json::{Kind, Value};
