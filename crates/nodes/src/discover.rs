@@ -279,6 +279,25 @@ pub enum DiscoverError {
         /// What is wrong.
         why: String,
     },
+    /// Two neighbouring drives whose mated ports no catalog tube joins
+    /// (nor do they mate directly: their interfaces differ).
+    #[error(
+        "node {upstream}'s {upstream_port} output ({upstream_interface}) and node {downstream}'s {downstream_port} input ({downstream_interface}) are mates, but no tube of the catalog joins {upstream_interface} to {downstream_interface}"
+    )]
+    NoTube {
+        /// The upstream drive's node id (chain order).
+        upstream: u8,
+        /// Its output port, `A` or `R`.
+        upstream_port: char,
+        /// That port's interface.
+        upstream_interface: String,
+        /// The downstream drive's node id.
+        downstream: u8,
+        /// Its input port.
+        downstream_port: char,
+        /// That port's interface.
+        downstream_interface: String,
+    },
     /// No layout of the catalog has this chain.
     #[error("no layout of the catalog has the joints {modules} on ports {ports} with these twists")]
     NoAssembly {
@@ -711,7 +730,52 @@ fn chain_order(nodes: &[Node]) -> Result<Vec<usize>, DiscoverError> {
 /// The id of the catalog assembly that `chain` forms: the first layout
 /// (in name order) whose joints are the chain's modules on its ports,
 /// with the mates' twists the drives report.
+/// The interface of `module`'s port on `side` of kind `letter`.
+fn interface(
+    catalog: &mrr_catalog::Catalog,
+    module: &str,
+    side: mrr_catalog::Side,
+    letter: char,
+) -> Option<String> {
+    let kind = mrr_catalog::PortKind::from_letter(letter)?;
+    let p = catalog.module(module)?.port_of(side, kind)?;
+    Some(p.interface.clone())
+}
+
+/// Every pair of neighbours is joined: their interfaces are equal (a
+/// direct mate) or a catalog tube takes the one to the other.
+fn check_tubes(catalog: &mrr_catalog::Catalog, chain: &[Node]) -> Result<(), DiscoverError> {
+    use mrr_catalog::{Role, Side};
+    for w in chain.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let (Some(out), Some(inp)) = (
+            interface(catalog, &a.module, Side::Output, a.output.own_port),
+            interface(catalog, &b.module, Side::Input, b.input.own_port),
+        ) else {
+            // A port the module does not have: the layout search names it.
+            continue;
+        };
+        let tube = catalog.modules.values().any(|m| {
+            m.role == Role::Tube
+                && m.ports_on(Side::Input).any(|p| p.interface == out)
+                && m.ports_on(Side::Output).any(|p| p.interface == inp)
+        });
+        if out != inp && !tube {
+            return Err(DiscoverError::NoTube {
+                upstream: a.node_id,
+                upstream_port: a.output.own_port,
+                upstream_interface: out,
+                downstream: b.node_id,
+                downstream_port: b.input.own_port,
+                downstream_interface: inp,
+            });
+        }
+    }
+    Ok(())
+}
+
 fn assembly_id(catalog: &mrr_catalog::Catalog, chain: &[Node]) -> Result<String, DiscoverError> {
+    check_tubes(catalog, chain)?;
     let ports: Vec<String> = chain
         .iter()
         .map(|n| format!("{}{}", n.input.own_port, n.output.own_port))

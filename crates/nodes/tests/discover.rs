@@ -204,8 +204,27 @@ fn a_node_that_answers_lss_but_not_sdo_is_refused() {
 
 #[test]
 fn joints_no_layout_has_are_refused() {
-    // The waist's drive claims to be the smallest module: no layout has
-    // small, medium, small on these ports.
+    // The waist's drive claims to be the medium module: its output and
+    // the next medium joint's input are one interface (csf40), a direct
+    // mate, but no layout has medium, medium, small on these ports.
+    let mut ds = drives("puma", &[1, 2, 3]);
+    let a = Address {
+        product: mrr_nodes::identity::product_code("medium"),
+        ..address(&ds[0])
+    };
+    ds[0] = ds[0].clone().with_identity(a).unconfigured();
+    let (mut bus, r) = run(ds, 1);
+    let e = r.unwrap_err();
+    assert!(matches!(e, DiscoverError::NoAssembly { .. }), "{e}");
+    assert!(e.to_string().contains("medium.medium.small"), "{e}");
+    assert_all_unconfigured(&mut bus);
+}
+
+#[test]
+fn mates_that_no_tube_joins_are_refused_naming_both_ports() {
+    // The waist's drive claims to be the smallest module: its csf32
+    // output cannot reach the medium joint's csf40 input (the catalog's
+    // tubes go from csf50 to csf40 and from csf40 to csf32).
     let mut ds = drives("puma", &[1, 2, 3]);
     let a = Address {
         product: mrr_nodes::identity::product_code("small"),
@@ -214,8 +233,13 @@ fn joints_no_layout_has_are_refused() {
     ds[0] = ds[0].clone().with_identity(a).unconfigured();
     let (mut bus, r) = run(ds, 1);
     let e = r.unwrap_err();
-    assert!(matches!(e, DiscoverError::NoAssembly { .. }), "{e}");
-    assert!(e.to_string().contains("small.medium.small"), "{e}");
+    assert!(matches!(e, DiscoverError::NoTube { .. }), "{e}");
+    let text = e.to_string();
+    assert!(
+        text.contains("node 1's A output (csf32) and node 2's R input (csf40)")
+            && text.contains("no tube of the catalog joins csf32 to csf40"),
+        "{text}"
+    );
     assert_all_unconfigured(&mut bus);
 }
 
