@@ -304,3 +304,19 @@ fn control_run_discovers_the_robot_and_closes_the_loop_across_processes() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The drives name modules of the embedded catalog; discovered against a
+/// catalog without them (tests/fixtures/good/mini.yaml has one joint, `j`),
+/// their product codes are refused by value and node, exit 2.
+#[test]
+fn mrr_discover_refuses_a_product_code_the_catalog_does_not_know_with_exit_2() {
+    let _one_at_a_time = common::exclusive();
+    let mini = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/good/mini.yaml");
+    let (code, out, err) = against_unconfigured_drives(
+        "puma",
+        &[],
+        &["discover", "--timeout", "0.1", "--catalog", mini],
+    );
+    assert_eq!(code, Some(2), "{out}\n{err}");
+    assert!(err.contains("product code"), "{err}");
+}
