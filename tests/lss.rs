@@ -241,6 +241,15 @@ fn mrr_discover_returns_the_assembly_the_drives_were_started_with_across_process
         }
         std::fs::remove_dir_all(&dir).ok();
     }
+    // Six drives, one mate twisted by 90 deg: puma6.
+    let (code, out, err) = discover_across_processes("puma6", &[], &[]);
+    assert_eq!(code, Some(0), "puma6: {out}\n{err}");
+    let d: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        d["assembly"], "thesis-wrist:AA-RR-RR-AR-RR-AA@0,0,0,0,0,0,90,0,0",
+        "{d}"
+    );
+    assert_eq!(d["nodes"].as_array().unwrap().len(), 6, "{d}");
 }
 
 #[test]
