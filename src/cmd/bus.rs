@@ -70,7 +70,7 @@ pub fn run(_g: &Global, a: &Args) -> Result<(), Failure> {
             s.store(true, Ordering::Relaxed);
         });
     }
-    let opts = socketcand::ServeOptions {
+    let opts = socketcand::ServeConfig {
         bitrate,
         allow_remote,
     };

@@ -8,7 +8,7 @@ use crate::output::{Table, emit};
 use clap::Subcommand;
 use mrr_catalog::Catalog;
 use mrr_control::DeltaF;
-use mrr_experiment::{ThesisOptions, ThesisResult};
+use mrr_experiment::{ThesisConfig, ThesisResult};
 use mrr_report::experiment::cell;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -189,7 +189,7 @@ impl Table for RunReport {
 }
 
 fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
-    let opts = ThesisOptions {
+    let opts = ThesisConfig {
         rate_hz: a.rate,
         trials: a.trials as usize,
         seed: a.seed,

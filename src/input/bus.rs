@@ -116,7 +116,7 @@ impl RtArgs {
         if !self.rt && self.cpu.is_none() {
             return;
         }
-        let opts = mrr_transport::rt::RtOptions {
+        let opts = mrr_transport::rt::RtConfig {
             priority: self.rt_priority,
             cpu: self.cpu,
         };

@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mrr_experiment::{
-    Kind, Run, THESIS_LOAD_KG, ThesisOptions, bounds_for, initial, simulate, thesis,
+    Kind, Run, THESIS_LOAD_KG, ThesisConfig, bounds_for, initial, simulate, thesis,
 };
 use std::time::Duration;
 
@@ -23,7 +23,7 @@ fn experiment(c: &mut Criterion) {
     g.measurement_time(Duration::from_secs(200));
     g.bench_function("thesis_full", |bch| {
         bch.iter(|| {
-            thesis(&cat, &ThesisOptions::default())
+            thesis(&cat, &ThesisConfig::default())
                 .unwrap()
                 .scenarios
                 .len()

@@ -18,7 +18,7 @@
 //! ```no_run
 //! // The whole chapter takes about 25 s on two cores.
 //! let catalog = mrr_catalog::embedded().unwrap();
-//! let r = mrr_experiment::thesis(&catalog, &mrr_experiment::ThesisOptions::default()).unwrap();
+//! let r = mrr_experiment::thesis(&catalog, &mrr_experiment::ThesisConfig::default()).unwrap();
 //! assert_eq!(r.scenarios.len(), 4);
 //! ```
 //!
@@ -45,7 +45,7 @@ pub use run::{
 };
 pub use thesis::{
     Ablation, AblationEntry, DisturbancePoint, FRICTION_SCALES, JointRow, SCENARIOS,
-    ScenarioResult, SingleJoint, Summary, SweepPoint, THESIS_TABLES, ThesisOptions, ThesisResult,
+    ScenarioResult, SingleJoint, Summary, SweepPoint, THESIS_TABLES, ThesisConfig, ThesisResult,
     Trial, TrialJoint, VARIATION_CAP, scenario_title, single_joint_run, thesis,
 };
 pub use tune::{Tuning, initial, radii, robust_start, tune, tune_on, with_delta_f};

@@ -55,7 +55,7 @@ pub const SCENARIOS: [(u8, &str, f64); 4] = [
 
 /// Settings of [`thesis`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct ThesisOptions {
+pub struct ThesisConfig {
     /// Control rate of the tuning and of tables 5.3-5.6, Hz.
     pub rate_hz: f64,
     /// Seeded trials per scenario and controller (appendix A: 10).
@@ -84,9 +84,9 @@ pub struct ThesisOptions {
     pub start_moving: bool,
 }
 
-impl Default for ThesisOptions {
+impl Default for ThesisConfig {
     fn default() -> Self {
-        ThesisOptions {
+        ThesisConfig {
             rate_hz: 1000.0,
             trials: 10,
             seed: 1,
@@ -103,7 +103,7 @@ impl Default for ThesisOptions {
     }
 }
 
-impl ThesisOptions {
+impl ThesisConfig {
     /// Refuse rates the plant cannot sample and an empty experiment.
     pub fn check(&self) -> Result<(), Error> {
         check_rate("rate_hz", self.rate_hz)?;
@@ -132,7 +132,7 @@ impl ThesisOptions {
     }
 }
 
-impl ThesisOptions {
+impl ThesisConfig {
     /// `run` on the plant these options ask for: its delay, its velocity
     /// filter and, with `tube`, supervised on `bounds`' tubes.
     fn plant(&self, run: Run, bounds: &[JointBounds]) -> Run {
@@ -190,7 +190,7 @@ pub fn single_joint_run(load_kg: f64, rate_hz: f64, seed: u64) -> Run {
 
 /// The tuned laws, and each configuration's bounds.
 struct Tuned {
-    opts: ThesisOptions,
+    opts: ThesisConfig,
     bounds: Vec<Vec<JointBounds>>,
     pid: Tuning,
     pd_ff: Tuning,
@@ -243,7 +243,7 @@ fn refusal(rho: &[f64]) -> Option<String> {
 /// controller tuned once on configuration 1 without load: the PID, then
 /// the PD+FF (the robust law's linear part, K33 = 0), then the robust law's
 /// nonlinear term on that PD+FF, K33 from table 5.7's.
-fn tune_all(catalog: &Catalog, opts: &ThesisOptions) -> Result<Tuned, Error> {
+fn tune_all(catalog: &Catalog, opts: &ThesisConfig) -> Result<Tuned, Error> {
     let rate = opts.rate_hz;
     let traj = Run::esi("esi-config1", 0.0, rate, 0).trajectory;
     let mut bounds = Vec::new();
@@ -320,7 +320,7 @@ type Job = (usize, Kind, usize);
 /// parallel, in a fixed order; a refused law gets no run.
 fn run_trials(
     catalog: &Catalog,
-    opts: &ThesisOptions,
+    opts: &ThesisConfig,
     tuned: &Tuned,
 ) -> Result<(Vec<Job>, Vec<RunResult>), Error> {
     let jobs: Vec<Job> = (0..SCENARIOS.len())
@@ -343,7 +343,7 @@ fn run_trials(
 }
 
 /// Appendix A: one record per trial.
-fn trial_records(opts: &ThesisOptions, jobs: &[Job], results: &[RunResult]) -> Vec<Trial> {
+fn trial_records(opts: &ThesisConfig, jobs: &[Job], results: &[RunResult]) -> Vec<Trial> {
     jobs.iter()
         .zip(results)
         .map(|(&(s, k, t), r)| {
@@ -418,7 +418,7 @@ fn entry(rs: &[&RunResult], i: usize, rho: f64, refused: Option<String>) -> Abla
 /// MSE (`None` when a trial did not run to its end), eq. 5.5, the robust
 /// law's parameters and term, the torque peaks.
 fn scenario_tables(
-    opts: &ThesisOptions,
+    opts: &ThesisConfig,
     tuned: &Tuned,
     jobs: &[Job],
     results: &[RunResult],
@@ -536,7 +536,7 @@ fn summary(scenarios: &[ScenarioResult]) -> Summary {
 
 /// The same parameters at every rate of the sweep, every scenario; a law
 /// whose sampled loop is not stable at a rate is not run there.
-fn sweep(catalog: &Catalog, opts: &ThesisOptions, tuned: &Tuned) -> Result<Vec<SweepPoint>, Error> {
+fn sweep(catalog: &Catalog, opts: &ThesisConfig, tuned: &Tuned) -> Result<Vec<SweepPoint>, Error> {
     let jobs: Vec<(f64, usize, Kind)> = opts
         .sweep_hz
         .iter()
@@ -580,7 +580,7 @@ fn sweep(catalog: &Catalog, opts: &ThesisOptions, tuned: &Tuned) -> Result<Vec<S
 /// disturbance grows, the robust law overtakes the PID (or does not).
 fn disturbance_sweep(
     catalog: &Catalog,
-    opts: &ThesisOptions,
+    opts: &ThesisConfig,
     tuned: &Tuned,
 ) -> Result<Vec<DisturbancePoint>, Error> {
     let laws = [Kind::Pid, Kind::PdFf, Kind::Robust];
@@ -625,7 +625,7 @@ fn disturbance_sweep(
 /// the runs without and with load, supervised on the bounds' tube.
 fn single_joint(
     catalog: &Catalog,
-    opts: &ThesisOptions,
+    opts: &ThesisConfig,
 ) -> Result<(Tuning, Vec<SingleJoint>), Error> {
     let rate = opts.rate_hz;
     let bench = model_of(catalog, "small-bench")?;
@@ -662,7 +662,7 @@ fn single_joint(
 /// without load, then run the four scenarios with those parameters
 /// (`trials` seeds each, the four laws each), the rate sweep, the
 /// disturbance sweep and section 5.1.
-pub fn thesis(catalog: &Catalog, opts: &ThesisOptions) -> Result<ThesisResult, Error> {
+pub fn thesis(catalog: &Catalog, opts: &ThesisConfig) -> Result<ThesisResult, Error> {
     opts.check()?;
     let tuned = tune_all(catalog, opts)?;
     let (jobs, results) = run_trials(catalog, opts, &tuned)?;

@@ -9,7 +9,7 @@
 //! it. Threads created after [`apply`] inherit its policy and affinity.
 //!
 //! ```no_run
-//! let report = mrr_transport::rt::apply(&mrr_transport::rt::RtOptions { priority: 80, cpu: None });
+//! let report = mrr_transport::rt::apply(&mrr_transport::rt::RtConfig { priority: 80, cpu: None });
 //! for w in &report.warnings {
 //!     eprintln!("warning: {w}");
 //! }
@@ -17,7 +17,7 @@
 
 /// What to ask for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RtOptions {
+pub struct RtConfig {
     /// `SCHED_FIFO` priority, 1 (lowest) to 99.
     pub priority: u8,
     /// Pin to this CPU.
@@ -85,7 +85,7 @@ fn pin_into(cpu: Option<usize>, r: &mut RtReport) {
 /// Elsewhere: nothing can be set.
 #[cfg(not(target_os = "linux"))]
 pub fn pin(_cpu: Option<usize>) -> RtReport {
-    apply(&RtOptions {
+    apply(&RtConfig {
         priority: DEFAULT_PRIORITY,
         cpu: None,
     })
@@ -94,7 +94,7 @@ pub fn pin(_cpu: Option<usize>) -> RtReport {
 /// Apply `opts` to the calling process (memory) and thread (scheduling,
 /// affinity, timer slack).
 #[cfg(target_os = "linux")]
-pub fn apply(opts: &RtOptions) -> RtReport {
+pub fn apply(opts: &RtConfig) -> RtReport {
     use nix::sys::mman::{MlockAllFlags, mlockall};
     use thread_priority::{
         RealtimeThreadSchedulePolicy, ThreadPriority, ThreadPriorityValue, ThreadSchedulePolicy,
@@ -132,7 +132,7 @@ pub fn apply(opts: &RtOptions) -> RtReport {
 
 /// Elsewhere: nothing can be set.
 #[cfg(not(target_os = "linux"))]
-pub fn apply(_opts: &RtOptions) -> RtReport {
+pub fn apply(_opts: &RtConfig) -> RtReport {
     RtReport {
         warnings: vec!["real-time settings are implemented on Linux only".into()],
         ..RtReport::default()

@@ -476,7 +476,7 @@ impl Client {
 
 /// Settings of [`serve`].
 #[derive(Debug, Clone, Copy)]
-pub struct ServeOptions {
+pub struct ServeConfig {
     /// Bit rate of the modelled bus.
     pub bitrate: f64,
     /// Allow a non-loopback listening address.
@@ -495,11 +495,7 @@ pub fn bind(addr: SocketAddr, allow_remote: bool) -> Result<TcpListener, Error> 
 /// accept `open` and `rawmode`, relay each `send` to every other client as a
 /// `frame`, serialised on one bus whose frames take their exact bit time.
 /// Malformed messages get `< error ... >` naming the byte.
-pub fn serve(
-    listener: TcpListener,
-    opts: ServeOptions,
-    stop: Arc<AtomicBool>,
-) -> Result<(), Error> {
+pub fn serve(listener: TcpListener, opts: ServeConfig, stop: Arc<AtomicBool>) -> Result<(), Error> {
     listener.set_nonblocking(true)?;
     let clients: Arc<Mutex<Vec<(usize, TcpStream)>>> = Arc::new(Mutex::new(Vec::new()));
     let (tx, rx) = mpsc::channel::<(usize, CanFrame, f64)>();

@@ -2,7 +2,7 @@
 
 use embedded_can::Frame;
 use mrr_canopen::CanFrame;
-use mrr_transport::socketcand::{Client, Error, Msg, ServeOptions, bind, serve};
+use mrr_transport::socketcand::{Client, Error, Msg, ServeConfig, bind, serve};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::sync::Arc;
@@ -68,7 +68,7 @@ fn the_server_relays_between_clients_with_bit_time() {
     let server = std::thread::spawn(move || {
         serve(
             listener,
-            ServeOptions {
+            ServeConfig {
                 bitrate: 1e6,
                 allow_remote: false,
             },

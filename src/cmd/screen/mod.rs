@@ -31,13 +31,13 @@ pub const WORK_LIMIT: u64 = 200_000_000;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    pub opts: ScreenOpts,
+    pub opts: ScreenArgs,
     #[command(subcommand)]
     pub sub: Option<ScreenSub>,
 }
 
 #[derive(Debug, clap::Args)]
-pub struct ScreenOpts {
+pub struct ScreenArgs {
     /// Layout to screen.
     #[arg(long, default_value = "thesis")]
     pub layout: String,
@@ -164,7 +164,7 @@ pub enum ScreenSub {
 }
 
 /// The settings the options ask for; the library checks them.
-fn settings(o: &ScreenOpts) -> Settings {
+fn settings(o: &ScreenArgs) -> Settings {
     Settings {
         layout: o.layout.clone(),
         samples: o.samples,
@@ -233,7 +233,7 @@ pub fn run(g: &Global, cat: &Catalog, a: &Args) -> Result<(), Failure> {
 
 /// Refuse a run whose samples times assemblies passes [`WORK_LIMIT`]
 /// unless `--yes`, with the estimate.
-fn within_work(o: &ScreenOpts, assemblies: u64, coarse: usize) -> Result<(), Failure> {
+fn within_work(o: &ScreenArgs, assemblies: u64, coarse: usize) -> Result<(), Failure> {
     let per = o.samples as u64 + coarse as u64;
     let work = per.saturating_mul(assemblies);
     if work <= WORK_LIMIT || o.yes {
@@ -251,7 +251,7 @@ fn within_work(o: &ScreenOpts, assemblies: u64, coarse: usize) -> Result<(), Fai
 
 /// The shard to screen: `K/N`, or from the scheduler's environment, read
 /// here in the CLI (the library takes it as a lookup).
-fn shard(o: &ScreenOpts) -> Result<Option<Shard>, Failure> {
+fn shard(o: &ScreenArgs) -> Result<Option<Shard>, Failure> {
     let shards = o.shards.map(|n| n as u64);
     Ok(match o.shard {
         None => {
@@ -290,6 +290,6 @@ pub fn finish(
 }
 
 /// The weights to rank by, when `--rank` asks.
-fn ranking(o: &ScreenOpts) -> Option<Weights> {
+fn ranking(o: &ScreenArgs) -> Option<Weights> {
     o.rank.then(|| o.weights.unwrap_or_default())
 }
