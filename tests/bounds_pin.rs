@@ -19,21 +19,6 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn have_pinocchio() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import pinocchio, yaml, numpy"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must install pin==4.1.0 and PyYAML for the bound-breaking check"
-        );
-        eprintln!("pinocchio or PyYAML missing (pin==4.1.0): skipping the bound-breaking check");
-    }
-    ok
-}
-
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mrr-bounds-pin-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -87,7 +72,7 @@ fn break_bounds(bounds: &Path, urdf: &Path, starts: usize) -> (i32, Value) {
 
 #[test]
 fn no_pinocchio_climb_passes_a_bound_of_puma6_or_esi_config1() {
-    if !have_pinocchio() {
+    if !crate::common::have_pinocchio("the bound-breaking check") {
         return;
     }
     let dir = temp("climb");
@@ -131,7 +116,7 @@ fn no_pinocchio_climb_passes_a_bound_of_puma6_or_esi_config1() {
 
 #[test]
 fn the_pinocchio_check_fails_a_bound_cut_below_its_extreme() {
-    if !have_pinocchio() {
+    if !crate::common::have_pinocchio("the bound-breaking check") {
         return;
     }
     let dir = temp("cut");

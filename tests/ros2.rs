@@ -16,23 +16,6 @@ use crate::common::mrr;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const PIN: &str = "pin==4.1.0";
-
-fn have_pinocchio() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import pinocchio, yaml, numpy"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must install {PIN} and PyYAML for the ROS 2 package tests"
-        );
-        eprintln!("pinocchio or PyYAML missing ({PIN}): skipping the ROS 2 package check");
-    }
-    ok
-}
-
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mrr-ros2-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -141,7 +124,7 @@ fn packages_load_in_pinocchio_and_never_pairs_stay_apart_under_coal() {
             "CI must install check_urdf"
         );
     }
-    if !have_pinocchio() {
+    if !crate::common::have_pinocchio("the ROS 2 package check") {
         return;
     }
     let (ok, text) = check(&dirs);
@@ -311,7 +294,7 @@ fn the_same_seed_writes_the_same_package_and_bad_requests_are_refused() {
 /// the limits.
 #[test]
 fn ik_solutions_are_confirmed_by_pinocchios_fk() {
-    if !have_pinocchio() {
+    if !crate::common::have_pinocchio("the ROS 2 package check") {
         return;
     }
     let root = temp("ik");

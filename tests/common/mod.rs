@@ -260,3 +260,21 @@ pub fn wait_bounded(
     }
     (code, out, err)
 }
+
+/// Whether python3 has pinocchio (pin 4.1.0), PyYAML and numpy, for the
+/// test of `what`: a missing one fails under CI, which installs them
+/// (`.ci/run`), and is skipped with a message otherwise.
+pub fn have_pinocchio(what: &str) -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import pinocchio, yaml, numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install pin==4.1.0 and PyYAML for {what}"
+        );
+        eprintln!("pinocchio or PyYAML missing (pin==4.1.0): skipping {what}");
+    }
+    ok
+}
