@@ -197,5 +197,12 @@ fn thesis_experiment_reproduces_chapter_5_with_one_parameter_set() {
         assert!(html.contains(needle), "{needle}");
     }
     assert_eq!(html.matches("<svg").count(), 4 + 4);
+    // Read as a reader would: no small text, no minus zero, each law
+    // spelled one way, no ticks over each other.
+    let glitches = common::report_glitches("index.html", &html);
+    assert!(glitches.is_empty(), "{glitches:#?}");
+    for law in ["<td>PID</td>", "<td>PD+FF</td>", "<td>robust</td>"] {
+        assert!(html.contains(law), "appendix A names {law}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

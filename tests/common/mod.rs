@@ -231,3 +231,103 @@ pub fn json_lines(args: &[&str]) -> Vec<Value> {
         .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{args:?}: {e}: {l}")))
         .collect()
 }
+
+/// What a reader would call a glitch in an HTML report, read from its
+/// markup: text below 12 px, a number that rounds to zero printed `-0` or
+/// `-0.00`, a law spelled as Rust names it (`Pid`, `PdFf`), and two chart
+/// tick labels that overlap (a label's digits taken as 0.6 em wide).
+/// Empty when there is none.
+pub fn report_glitches(page: &str, html: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for (at, _) in html.match_indices("font-size=\"") {
+        let size = &html[at + 11..];
+        let size: f64 = size[..size.find('"').unwrap_or(0)].parse().unwrap_or(0.0);
+        if size < 12.0 {
+            found.push(format!("{page}: text of {size} px"));
+        }
+    }
+    let b = html.as_bytes();
+    for (at, _) in html.match_indices("-0") {
+        let before = at.checked_sub(1).map(|i| b[i]);
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_') {
+            continue;
+        }
+        let rest = &b[at + 2..];
+        let zeros = rest.iter().take_while(|&&c| c == b'.' || c == b'0').count();
+        if !rest.get(zeros).is_some_and(u8::is_ascii_digit) {
+            let end = (at + 2 + zeros + 20).min(html.len());
+            let start = at.saturating_sub(40);
+            found.push(format!(
+                "{page}: minus zero in `{}`",
+                String::from_utf8_lossy(&b[start..end])
+            ));
+        }
+    }
+    for word in ["Pid", "PdFf", "Thesis57", "Robust"] {
+        for (at, _) in html.match_indices(word) {
+            let after = b.get(at + word.len()).copied().unwrap_or(b' ');
+            let before = at.checked_sub(1).map_or(b' ', |i| b[i]);
+            if !after.is_ascii_alphanumeric() && !before.is_ascii_alphanumeric() {
+                found.push(format!("{page}: the law spelled `{word}`"));
+            }
+        }
+    }
+    for (k, svg) in html.split("<svg").skip(1).enumerate() {
+        let svg = &svg[..svg.find("</svg>").unwrap_or(svg.len())];
+        found.extend(
+            overlapping_ticks(svg)
+                .into_iter()
+                .map(|m| format!("{page}: chart {k}: {m}")),
+        );
+    }
+    found
+}
+
+/// Tick labels of one SVG chart that overlap: centred labels on one row
+/// (x ticks) closer than half their widths, right-aligned labels in one
+/// column (y ticks) closer than their height.
+fn overlapping_ticks(svg: &str) -> Vec<String> {
+    let attr = |tag: &str, name: &str| -> Option<f64> {
+        let key = format!(" {name}=\"");
+        let v = &tag[tag.find(&key)? + key.len()..];
+        v[..v.find('"')?].parse().ok()
+    };
+    let mut rows: std::collections::BTreeMap<i64, Vec<(f64, f64, String)>> = Default::default();
+    let mut cols: std::collections::BTreeMap<i64, Vec<(f64, f64, String)>> = Default::default();
+    for t in svg.split("<text").skip(1) {
+        let Some((tag, rest)) = t.split_once('>') else {
+            continue;
+        };
+        let text = rest.split("</text>").next().unwrap_or("").trim().to_owned();
+        let (Some(x), Some(y), Some(size)) =
+            (attr(tag, "x"), attr(tag, "y"), attr(tag, "font-size"))
+        else {
+            continue;
+        };
+        let width = 0.6 * size * text.chars().count() as f64;
+        if tag.contains("text-anchor=\"middle\"") {
+            rows.entry(y as i64).or_default().push((x, width, text));
+        } else if tag.contains("text-anchor=\"end\"") {
+            cols.entry(x as i64).or_default().push((y, size, text));
+        }
+    }
+    let mut out = Vec::new();
+    for (along, mut labels) in rows
+        .into_iter()
+        .map(|r| (true, r.1))
+        .chain(cols.into_iter().map(|c| (false, c.1)))
+    {
+        labels.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for w in labels.windows(2) {
+            let need = if along {
+                0.5 * (w[0].1 + w[1].1)
+            } else {
+                w[0].1
+            };
+            if w[1].0 - w[0].0 < need {
+                out.push(format!("tick labels `{}` and `{}` overlap", w[0].2, w[1].2));
+            }
+        }
+    }
+    out
+}

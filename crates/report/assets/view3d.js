@@ -24,6 +24,12 @@
   sun.position.set(2, -3, 4);
   scene.add(sun);
 
+  // x to d places; a value that rounds to zero prints without a sign.
+  function fixed(x, d) {
+    var s = x.toFixed(d);
+    return /^-[0.]+$/.test(s) ? s.slice(1) : s;
+  }
+
   function m4(r) {
     var m = new THREE.Matrix4();
     m.set(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11], 0, 0, 0, 1);
@@ -161,7 +167,7 @@
     value.textContent = " 0.0 deg";
     input.addEventListener("input", function () {
       q[i] = parseFloat(input.value);
-      value.textContent = " " + (q[i] * 180 / Math.PI).toFixed(1) + " deg";
+      value.textContent = " " + fixed(q[i] * 180 / Math.PI, 1) + " deg";
       pose();
       render();
     });

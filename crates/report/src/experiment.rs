@@ -1,13 +1,14 @@
 //! The experiment report: tables 5.3-5.6 beside the thesis's figures, the
 //! rate sweep, appendix A's trials and figures 5.2-5.5, as one HTML page.
 
-use crate::{Chart, Error, Series, esc};
+use crate::{Chart, Error, Rounded, Series, esc};
 use mrr_experiment::{Kind, ThesisResult, TracePoint, scenario_title};
 use std::fmt::Write as _;
 
-/// A table cell: the value to `digits` places, or `diverged`.
+/// A table cell: the value to `digits` places (a value that rounds to
+/// zero without a sign), or `diverged`.
 pub fn cell(x: Option<f64>, digits: usize) -> String {
-    x.map_or_else(|| "diverged".into(), |v| format!("{v:.digits$}"))
+    x.map_or_else(|| "diverged".into(), |v| format!("{:.digits$}", Rounded(v)))
 }
 
 fn trace_chart(r: &ThesisResult, title: &str, y: &str, f: impl Fn(&TracePoint) -> f64) -> Chart {
@@ -61,12 +62,12 @@ pub fn page(r: &ThesisResult) -> Result<String, Error> {
                 cell(j.pid_mse_deg2, 4),
                 cell(j.robust_mse_deg2, 4),
                 cell(j.improvement_pct, 2),
-                j.thesis_pid_mse,
-                j.thesis_robust_mse,
-                j.thesis_improvement_pct,
-                j.pid_max_torque,
-                j.robust_max_torque,
-                j.torque_limit
+                Rounded(j.thesis_pid_mse),
+                Rounded(j.thesis_robust_mse),
+                Rounded(j.thesis_improvement_pct),
+                Rounded(j.pid_max_torque),
+                Rounded(j.robust_max_torque),
+                Rounded(j.torque_limit)
             );
         }
         h.push_str("</table>");
@@ -85,7 +86,7 @@ fn sweep(h: &mut String, r: &ThesisResult, svg: &impl Fn(&Chart) -> Result<Strin
     );
     for sc in &r.scenarios {
         let mut series = Vec::new();
-        for (kind, name) in [(Kind::Pid, "PID"), (Kind::Robust, "robust")] {
+        for kind in [Kind::Pid, Kind::Robust] {
             for j in 0..3 {
                 let pts = r
                     .sweep
@@ -100,7 +101,11 @@ fn sweep(h: &mut String, r: &ThesisResult, svg: &impl Fn(&Chart) -> Result<Strin
                         m.as_ref().map(|v| (p.rate_hz, v[j]))
                     })
                     .collect();
-                series.push(Series::line(&format!("{name} joint {}", j + 1), pts));
+                // Points marked: a rate whose neighbours diverged still shows.
+                series.push(Series::line_points(
+                    &format!("{} joint {}", kind.label(), j + 1),
+                    pts,
+                ));
             }
         }
         let c = Chart {
@@ -131,16 +136,16 @@ fn appendix(h: &mut String, r: &ThesisResult) {
         for j in &t.joints {
             let _ = write!(
                 *h,
-                "<tr><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td></tr>",
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td></tr>",
                 esc(&scenario_title(t.configuration, t.load_kg)),
-                t.controller,
+                esc(t.controller.label()),
                 t.trial,
                 t.seed,
                 j.joint,
-                j.mean_deg,
-                j.variance_deg2,
-                j.std_deg,
-                j.mse_deg2
+                Rounded(j.mean_deg),
+                Rounded(j.variance_deg2),
+                Rounded(j.std_deg),
+                Rounded(j.mse_deg2)
             );
         }
     }

@@ -2,7 +2,8 @@
 //! HTML with inline SVG, so the folder opens from disk with no network.
 //! Returns the files; the caller writes them.
 
-use crate::{Chart, Error, Series, equalise, esc, svg};
+use crate::axis::Axis;
+use crate::{Chart, Error, Rounded, Series, TEXT_PX, TITLE_PX, equalise, esc, font, svg};
 use mrr_screening::rank::{Ranked, Term};
 use mrr_screening::{AssemblyResult, Class, Ranking, Verdict};
 use plotters::prelude::*;
@@ -84,17 +85,20 @@ pub fn summary(
             r.verdict,
             r.verdict,
             r.task_rank,
-            r.manipulability.manipulability.median,
-            r.manipulability.inverse_condition.median,
-            r.reach,
-            r.workspace_volume,
+            Rounded(r.manipulability.manipulability.median),
+            Rounded(r.manipulability.inverse_condition.median),
+            Rounded(r.reach),
+            Rounded(r.workspace_volume),
             r.collision_free_fraction
-                .map_or("not checked".to_owned(), |f| format!("{:.0} %", 100.0 * f)),
+                .map_or("not checked".to_owned(), |f| format!(
+                    "{:.0} %",
+                    Rounded(100.0 * f)
+                )),
             r.task
                 .as_ref()
                 .map_or("not computed".to_owned(), |t| format!(
                     "{:.0} %",
-                    100.0 * t.reachable_fraction
+                    Rounded(100.0 * t.reachable_fraction)
                 )),
             esc(&r.reasons_and_warnings())
         );
@@ -143,7 +147,7 @@ fn term_cell(t: &Term, value: impl Fn(f64) -> String) -> String {
     format!(
         "{} ({:.2})",
         t.value.map_or_else(|| "-".to_owned(), value),
-        t.cost
+        Rounded(t.cost)
     )
 }
 
@@ -175,17 +179,21 @@ fn top_ranks(b: &mut String, r: &Ranking, results: &[AssemblyResult]) {
     b.push_str("</tr>\n");
     type Cell = fn(&Ranked) -> String;
     let rows: [(&str, Cell); 6] = [
-        ("cost", |e| format!("{:.3}", e.cost)),
-        ("mass", |e| term_cell(&e.mass, |v| format!("{v:.1} kg"))),
-        ("modules", |e| term_cell(&e.modules, |v| format!("{v:.0}"))),
+        ("cost", |e| format!("{:.3}", Rounded(e.cost))),
+        ("mass", |e| {
+            term_cell(&e.mass, |v| format!("{:.1} kg", Rounded(v)))
+        }),
+        ("modules", |e| {
+            term_cell(&e.modules, |v| format!("{:.0}", Rounded(v)))
+        }),
         ("worst torque margin", |e| {
-            term_cell(&e.torque, |v| format!("{v:.2}"))
+            term_cell(&e.torque, |v| format!("{:.2}", Rounded(v)))
         }),
         ("manipulability at the task", |e| {
-            term_cell(&e.manipulability, |v| format!("{v:.4}"))
+            term_cell(&e.manipulability, |v| format!("{:.4}", Rounded(v)))
         }),
         ("reach margin", |e| {
-            term_cell(&e.reach, |v| format!("{v:.3} m"))
+            term_cell(&e.reach, |v| format!("{:.3} m", Rounded(v)))
         }),
     ];
     for (name, cell) in rows {
@@ -251,7 +259,7 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
         .fold(0.0, f64::max);
     let mut out = String::new();
     // The plot, then a colour bar column of BAR pixels.
-    const BAR: u32 = 90;
+    const BAR: u32 = 120;
     let (w, h) = (400u32, 380u32);
     {
         let root = SVGBackend::with_string(&mut out, (w + BAR, h)).into_drawing_area();
@@ -272,26 +280,29 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
         };
         // Equal aspect: a metre as long across as up (plot area of the
         // margins and label areas below).
-        let ((x0, x1), (y0, y1)) = equalise(
-            span(u),
-            span(v),
-            f64::from(w - 2 * 8 - 45),
-            f64::from(h - 2 * 8 - 30 - 24),
-        );
+        let (pw, ph) = (f64::from(w - 2 * 8 - 50), f64::from(h - 2 * 8 - 40 - 24));
+        let ((x0, x1), (y0, y1)) = equalise(span(u), span(v), pw, ph);
         let mut c = ChartBuilder::on(&root)
             .caption(
                 format!(
-                    "{title}: {} = {mid:.2} m +- {slab:.2}",
-                    ["x", "y", "z"][axis]
+                    "{title}: {} = {:.2} m +- {:.2}",
+                    ["x", "y", "z"][axis],
+                    Rounded(mid),
+                    Rounded(slab)
                 ),
-                ("sans-serif", 14),
+                font(TITLE_PX),
             )
             .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(45)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(
+                Axis::new(x0, x1, false, pw, true),
+                Axis::new(y0, y1, false, ph, false),
+            )
             .map_err(|e| err(title, e))?;
         c.configure_mesh()
+            .label_style(font(TEXT_PX))
+            .axis_desc_style(font(TEXT_PX))
             .x_desc(names[u])
             .y_desc(names[v])
             .draw()
@@ -319,7 +330,7 @@ fn colour_bar<DB: DrawingBackend>(
     wmax: f64,
     h: u32,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let (top, bottom) = (40i32, h as i32 - 40);
+    let (top, bottom) = (52i32, h as i32 - 40);
     let steps = 64;
     for k in 0..steps {
         let t = f64::from(k) / f64::from(steps - 1);
@@ -331,20 +342,20 @@ fn colour_bar<DB: DrawingBackend>(
         [(8, top), (24, bottom)],
         BLACK.stroke_width(1),
     ))?;
-    let font = ("sans-serif", 11).into_font();
+    let font = font(TEXT_PX);
     for (frac, v) in [(0.0, 0.0), (0.5, 0.5 * wmax), (1.0, wmax)] {
         let y = bottom - ((bottom - top) as f64 * frac) as i32;
         area.draw(&PathElement::new(vec![(24, y), (28, y)], BLACK))?;
         // Three significant digits at any scale.
         let label = if v == 0.0 || (1e-2..1e3).contains(&v.abs()) {
-            format!("{v:.3}")
+            format!("{:.3}", Rounded(v))
         } else {
             format!("{v:.2e}")
         };
-        area.draw(&Text::new(label, (30, y - 5), font.clone()))?;
+        area.draw(&Text::new(label, (30, y - 7), font.clone()))?;
     }
-    area.draw(&Text::new("manipulability", (4, top - 26), font.clone()))?;
-    area.draw(&Text::new("(m^3)", (4, top - 14), font))?;
+    area.draw(&Text::new("manipulability", (4, top - 46), font.clone()))?;
+    area.draw(&Text::new("(m^3)", (4, top - 30), font))?;
     Ok(())
 }
 
@@ -358,27 +369,35 @@ fn histogram_svg(r: &AssemblyResult) -> Result<String, Error> {
     }
     let top = counts.iter().copied().max().unwrap_or(1).max(1);
     let mut out = String::new();
+    let (w, h) = (420u32, 300u32);
     {
-        let root = SVGBackend::with_string(&mut out, (420, 300)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(title, e))?;
+        let (pw, ph) = (f64::from(w - 2 * 8 - 50), f64::from(h - 2 * 8 - 40 - 24));
+        let ymax = f64::from(top + top / 10 + 1);
         let mut c = ChartBuilder::on(&root)
-            .caption(
-                "histogram of the inverse condition number",
-                ("sans-serif", 14),
-            )
+            .caption("histogram of the inverse condition number", font(TITLE_PX))
             .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(45)
-            .build_cartesian_2d(0.0..1.0, 0u32..top + top / 10 + 1)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(
+                Axis::new(0.0, 1.0, false, pw, true),
+                Axis::counts(0.0, ymax, ph),
+            )
             .map_err(|e| err(title, e))?;
         c.configure_mesh()
+            .label_style(font(TEXT_PX))
+            .axis_desc_style(font(TEXT_PX))
             .x_desc("sigma_min / sigma_max")
             .y_desc("samples")
             .draw()
             .map_err(|e| err(title, e))?;
         c.draw_series(counts.iter().enumerate().map(|(i, &n)| {
             let (a, b) = (i as f64 / bins as f64, (i + 1) as f64 / bins as f64);
-            Rectangle::new([(a, 0), (b, n)], RGBColor(31, 119, 180).filled())
+            Rectangle::new(
+                [(a, 0.0), (b, f64::from(n))],
+                RGBColor(31, 119, 180).filled(),
+            )
         }))
         .map_err(|e| err(title, e))?;
         root.present().map_err(|e| err(title, e))?;
@@ -438,19 +457,22 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         r.task_rank,
         r.dh.len().min(r.task_rows.rows()),
         r.generic_rank,
-        m.manipulability.min,
-        m.manipulability.median,
-        m.manipulability.max,
-        m.inverse_condition.min,
-        m.inverse_condition.median,
-        m.inverse_condition.max,
+        Rounded(m.manipulability.min),
+        Rounded(m.manipulability.median),
+        Rounded(m.manipulability.max),
+        Rounded(m.inverse_condition.min),
+        Rounded(m.inverse_condition.median),
+        Rounded(m.inverse_condition.max),
         m.near_singular_threshold,
-        100.0 * m.near_singular_fraction,
-        r.reach,
-        r.workspace_volume,
+        Rounded(100.0 * m.near_singular_fraction),
+        Rounded(r.reach),
+        Rounded(r.workspace_volume),
         r.voxel,
         r.collision_free_fraction
-            .map_or("not checked".to_owned(), |f| format!("{:.1} %", 100.0 * f))
+            .map_or("not checked".to_owned(), |f| format!(
+                "{:.1} %",
+                Rounded(100.0 * f)
+            ))
     );
     match (&r.home_parts, &r.home_floor) {
         (None, None) => {
@@ -466,7 +488,7 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
                     b,
                     "<b>{}</b> reaches {:.0} mm below the floor.",
                     esc(&f.part),
-                    f.depth_m * 1000.0
+                    Rounded(f.depth_m * 1000.0)
                 );
             }
             b.push_str("</p>\n");
@@ -478,23 +500,27 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
             b,
             "<tr><td>{}</td><td>{:.4}</td><td>{:.2}</td><td>{:.4}</td><td>{:.2}</td></tr>",
             i + 1,
-            row[0],
-            row[1].to_degrees(),
-            row[2],
-            row[3].to_degrees()
+            Rounded(row[0]),
+            Rounded(row[1].to_degrees()),
+            Rounded(row[2]),
+            Rounded(row[3].to_degrees())
         );
     }
     b.push_str("</table>\n<h2>Joint ranges</h2>\n<table><tr><th class=\"l\">joint</th><th>catalog (deg)</th><th>interference-limited (deg)</th></tr>\n");
     for j in r.joint_ranges.iter().flatten() {
         let lim = j.interference.map_or("home collides".to_owned(), |i| {
-            format!("{:.1} .. {:.1}", i[0].to_degrees(), i[1].to_degrees())
+            format!(
+                "{:.1} .. {:.1}",
+                Rounded(i[0].to_degrees()),
+                Rounded(i[1].to_degrees())
+            )
         });
         let _ = writeln!(
             b,
             "<tr><td class=\"l\">{}</td><td>{:.1} .. {:.1}</td><td>{lim}</td></tr>",
             j.joint,
-            j.catalog[0].to_degrees(),
-            j.catalog[1].to_degrees()
+            Rounded(j.catalog[0].to_degrees()),
+            Rounded(j.catalog[1].to_degrees())
         );
     }
     b.push_str("</table>\n<h2>Task points</h2>\n<table><tr><th class=\"l\">point</th><th class=\"l\">reachable</th><th>manipulability</th></tr>\n");
@@ -504,7 +530,8 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
             "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td></tr>",
             esc(&t.name),
             t.reachable,
-            t.manipulability.map_or("-".into(), |w| format!("{w:.4}"))
+            t.manipulability
+                .map_or("-".into(), |w| format!("{:.4}", Rounded(w)))
         );
     }
     b.push_str("</table>\n<h2>3-D view</h2>\n");

@@ -191,6 +191,21 @@ fn scene(model: &Model, r: &AssemblyResult, tasks: &[(String, [f64; 3])]) -> Sce
     }
 }
 
+/// Every `-0.0` in `v` made `0.0`: the page's data carries no negative
+/// zero (rotation entries of exactly -0 are common).
+fn positive_zeros(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Number(n)
+            if n.as_f64().is_some_and(|x| x == 0.0 && x.is_sign_negative()) =>
+        {
+            *v = serde_json::json!(0.0);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(positive_zeros),
+        serde_json::Value::Object(o) => o.values_mut().for_each(positive_zeros),
+        _ => {}
+    }
+}
+
 /// The view's HTML: the canvas, the sliders and overlay toggles, the data
 /// block and the script. `three` is the path of `three.min.js` from the
 /// page.
@@ -200,8 +215,10 @@ pub fn html(
     tasks: &[(String, [f64; 3])],
     three: &str,
 ) -> String {
-    let data = serde_json::to_string(&scene(model, r, tasks))
-        .unwrap_or_default()
+    let mut value = serde_json::to_value(scene(model, r, tasks)).unwrap_or_default();
+    positive_zeros(&mut value);
+    let data = value
+        .to_string()
         // The block must not end the script element early.
         .replace("</", "<\\/");
     format!(
