@@ -188,6 +188,73 @@ fn chromium() -> Option<&'static str> {
         })
 }
 
+/// The summary table's rows of an index page: (index, marked accepted).
+fn summary_rows(index: &str) -> Vec<(usize, bool)> {
+    let at = index.find("<table id=\"summary\">").expect("summary table");
+    let table = &index[at..at + index[at..].find("</table>").unwrap()];
+    table
+        .split("<tr")
+        .skip(2)
+        .map(|row| {
+            let highlighted = row.starts_with(" class=\"accepted\"");
+            let cell = row.split("<td>").nth(1).unwrap();
+            let cell = &cell[..cell.find("</td>").unwrap()];
+            let starred = cell.starts_with("* ");
+            assert_eq!(highlighted, starred, "marked one way only: {row}");
+            (cell.trim_start_matches("* ").parse().unwrap(), starred)
+        })
+        .collect()
+}
+
+/// `mrr screen --layout thesis --report DIR`, as issue 32 ran it: the
+/// accepted assemblies (by the JSON's verdicts) are the table's first rows
+/// and the only ones marked, the others follow in index order; no page
+/// has small text, a minus zero or overlapping ticks.
+#[test]
+fn the_thesis_report_lists_the_accepted_first_and_reads_cleanly() {
+    let dir = tmp("thesis-report");
+    let (code, _, err) = mrr(&[
+        "screen",
+        "--layout",
+        "thesis",
+        "--report",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v = common::json(&["screen", "--layout", "thesis"]);
+    let accepted: Vec<usize> = v["assemblies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|a| a["verdict"] == "accept")
+        .map(|a| a["index"].as_u64().unwrap() as usize)
+        .collect();
+    assert!(!accepted.is_empty(), "the thesis layout accepts an arm");
+    let index = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let rows = summary_rows(&index);
+    assert_eq!(rows.len(), 64);
+    let (first, rest) = rows.split_at(accepted.len());
+    assert_eq!(first.iter().map(|r| r.0).collect::<Vec<_>>(), accepted);
+    assert!(
+        first.iter().all(|r| r.1) && rest.iter().all(|r| !r.1),
+        "{rows:?}"
+    );
+    assert!(rest.windows(2).all(|w| w[0].0 < w[1].0), "{rest:?}");
+    let mut glitches = common::report_glitches("index.html", &index);
+    for e in std::fs::read_dir(dir.join("assemblies")).unwrap() {
+        let p = e.unwrap().path();
+        let html = std::fs::read_to_string(&p).unwrap();
+        glitches.extend(common::report_glitches(&p.display().to_string(), &html));
+    }
+    assert!(
+        glitches.is_empty(),
+        "{} glitches: {:#?}",
+        glitches.len(),
+        &glitches[..glitches.len().min(20)]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn the_report_is_self_contained_and_renders_in_headless_chromium() {
     let dir = tmp("report");

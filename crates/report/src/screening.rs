@@ -35,7 +35,7 @@ pub const THREE_FILES: [(&str, &str); 2] = [
 /// A file of the report: path relative to the report folder, and contents.
 pub type File = (String, String);
 
-const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}svg{max-width:100%;height:auto}#view3d{display:flex;gap:1em;flex-wrap:wrap}#view3d-canvas{border:1px solid #bbb}#view3d-panel input[type=range]{width:220px;vertical-align:middle}#view3d-bar{margin-top:.6em}#view3d-bar .bar{width:220px;height:12px;background:linear-gradient(to right,#440154,#3b528b,#21918c,#5ec962,#fde725)}#bar-hi{float:right}";
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}.accept{color:#060}.reject{color:#a00}.duplicate{color:#850}tr.accepted td{background:#e6f4e6;font-weight:bold}svg{max-width:100%;height:auto}#view3d{display:flex;gap:1em;flex-wrap:wrap}#view3d-canvas{border:1px solid #bbb}#view3d-panel input[type=range]{width:220px;vertical-align:middle}#view3d-bar{margin-top:.6em}#view3d-bar .bar{width:220px;height:12px;background:linear-gradient(to right,#440154,#3b528b,#21918c,#5ec962,#fde725)}#bar-hi{float:right}";
 
 fn page(title: &str, body: &str) -> String {
     format!(
@@ -74,11 +74,21 @@ pub fn summary(
     if let Some(r) = ranking {
         top_ranks(&mut b, r, results);
     }
+    // The accepted first, marked; then the others; each in index order.
+    let accepted = results.iter().filter(|r| r.verdict == Verdict::Accept);
+    let others = results.iter().filter(|r| r.verdict != Verdict::Accept);
+    let _ = writeln!(
+        b,
+        "<p>The accepted assemblies come first, highlighted and marked *; the others follow in index order.</p>"
+    );
     b.push_str("<table id=\"summary\">\n<tr><th>index</th><th class=\"l\">id</th><th class=\"l\">verdict</th><th>task rank</th><th>manipulability (median)</th><th>inverse condition (median)</th><th>reach (m)</th><th>workspace (m^3)</th><th>collision-free</th><th>task reached</th><th class=\"l\">reasons</th></tr>\n");
-    for r in results {
+    for r in accepted.chain(others) {
+        let accept = r.verdict == Verdict::Accept;
         let _ = writeln!(
             b,
-            "<tr><td>{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            "<tr{}><td>{}{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            if accept { " class=\"accepted\"" } else { "" },
+            if accept { "* " } else { "" },
             r.index,
             page_path(r),
             esc(&r.id),
