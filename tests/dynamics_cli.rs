@@ -132,6 +132,77 @@ fn calibration_round_trip_recovers_the_catalog_figures() {
     }
 }
 
+/// The SVG's title: its first text element.
+fn svg_title(svg: &str) -> String {
+    let t = svg.split("<text").nth(1).unwrap();
+    let t = &t[t.find('>').unwrap() + 1..];
+    t[..t.find("</text>").unwrap()].trim().to_owned()
+}
+
+/// The README tour's `calibrate synth` then `calibrate stiffness`: the
+/// small joint's default torsions cannot identify K3 (its 95 % interval,
+/// in the JSON, contains zero), so the fragment leaves it out, and the
+/// plot's title and fit line must too; `--force` writes it in both, and
+/// larger torsions identify it.
+#[test]
+fn the_stiffness_plot_shows_no_coefficient_the_fit_cannot_identify() {
+    let csv = tmp("k3.csv");
+    let c = csv.to_str().unwrap();
+    let synth = |extra: &[&str]| {
+        let mut a = vec![
+            "calibrate",
+            "synth",
+            "--kind",
+            "stiffness",
+            "--joint",
+            "small",
+        ];
+        a.extend(extra);
+        a.extend(["-o", c]);
+        let (code, _, err) = mrr(&a);
+        assert_eq!(code, 0, "{err}");
+    };
+    let svg = || std::fs::read_to_string(csv.with_extension("svg")).unwrap();
+    synth(&["--seed", "1"]);
+    let s = json(&["calibrate", "stiffness", c]);
+    let k3 = nums(&s["k3_ci"]);
+    assert!(
+        k3[0] <= 0.0 && 0.0 <= k3[1],
+        "this data leaves K3 open: {k3:?}"
+    );
+    assert!(s["k3_not_identified"].is_string(), "{s}");
+    let (_, yaml, _) = mrr(&["calibrate", "stiffness", c]);
+    let frag: serde_yaml::Value = serde_yaml::from_str(&yaml).unwrap();
+    assert!(frag.get("stiffness_k3_nm_per_rad3").is_none(), "{yaml}");
+    let plot = svg();
+    let title = svg_title(&plot);
+    let k1 = format!("K1 = {:.4e} N m/rad", s["k1"].as_f64().unwrap());
+    assert!(title.contains(&k1), "{title}");
+    assert!(!title.contains("K3 ="), "{title}");
+    assert!(title.contains("K3 not identifiable"), "{title}");
+    assert!(plot.contains("\nfit without K3\n"), "the fit line's legend");
+    // --force writes K3 into the fragment, and the plot says so.
+    let (_, yaml, _) = mrr(&["calibrate", "stiffness", c, "--force"]);
+    assert!(yaml.contains("stiffness_k3_nm_per_rad3:"), "{yaml}");
+    let title = svg_title(&svg());
+    assert!(
+        title.contains("K3 =") && title.contains("--force"),
+        "{title}"
+    );
+    // Torsions to 0.05 rad identify K3: title and fragment both carry it.
+    synth(&["--max", "0.05", "--noise", "0.5", "--seed", "4"]);
+    let s = json(&["calibrate", "stiffness", c]);
+    assert!(s.get("k3_not_identified").is_none(), "{s}");
+    let title = svg_title(&svg());
+    let k3 = format!("K3 = {:.4e} N m/rad^3", s["k3"].as_f64().unwrap());
+    assert!(
+        title.contains(&k3) && !title.contains("not identifiable"),
+        "{title}"
+    );
+    std::fs::remove_file(&csv).ok();
+    std::fs::remove_file(csv.with_extension("svg")).ok();
+}
+
 #[test]
 fn bad_or_degenerate_calibration_data_exits_2_naming_the_line() {
     for (file, kind, words) in [

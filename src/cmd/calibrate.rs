@@ -257,22 +257,73 @@ fn data(x: &[f64], y: &[f64]) -> Series {
     Series::points("data", x.iter().copied().zip(y.iter().copied()).collect())
 }
 
+/// The stiffness plot: the data, and the model the fragment writes. A
+/// coefficient the data cannot identify (`[(K1, not identified), (K3,
+/// ...)]`) is left out of the title and the fit line as it is out of the
+/// fragment, unless `force` writes it there too.
+fn stiffness_chart(torsion: &[f64], torque: &[f64], k: [(f64, bool); 2], force: bool) -> Chart {
+    let (lo, hi) = span(torsion);
+    let names = ["K1", "K3"];
+    let units = ["N m/rad", "N m/rad^3"];
+    let mut shown = Vec::new();
+    let mut dropped = Vec::new();
+    for (i, (v, unidentified)) in k.iter().enumerate() {
+        match (unidentified, force) {
+            (false, _) => shown.push(format!("{} = {v:.4e} {}", names[i], units[i])),
+            (true, true) => shown.push(format!(
+                "{} = {v:.4e} {} (not identifiable; --force)",
+                names[i], units[i]
+            )),
+            (true, false) => dropped.push(names[i]),
+        }
+    }
+    let used = |i: usize| !k[i].1 || force;
+    let (k1, k3) = (
+        if used(0) { k[0].0 } else { 0.0 },
+        if used(1) { k[1].0 } else { 0.0 },
+    );
+    let (shown_text, dropped_text) = (shown.join(", "), dropped.join(" and "));
+    let title = match (shown.is_empty(), dropped.is_empty()) {
+        (_, true) => format!("flexspline stiffness: {shown_text}"),
+        (true, false) => format!("flexspline stiffness: {dropped_text} not identifiable"),
+        (false, false) => {
+            format!("flexspline stiffness: {shown_text} ({dropped_text} not identifiable)")
+        }
+    };
+    let mut series = vec![data(torsion, torque)];
+    if !shown.is_empty() {
+        let label = match dropped.as_slice() {
+            [] => "fit".to_owned(),
+            _ => format!("fit without {dropped_text}"),
+        };
+        series.push(Series::line(
+            &label,
+            curve(|t| k1 * t + k3 * t * t * t, lo, hi),
+        ));
+    }
+    Chart {
+        title,
+        x_label: "torsion (rad)".into(),
+        y_label: "torque (N m)".into(),
+        series,
+        ..Chart::default()
+    }
+}
+
 fn stiffness(g: &Global, file: &Path, svg: Option<&Path>, force: bool) -> Result<(), Failure> {
     let (torque, torsion) = read(file, ["torque_nm", "torsion_rad"])?;
     let fit = calib::fit_stiffness(&torsion, &torque)?;
-    let (lo, hi) = span(&torsion);
     let (k1, k3) = (fit.k1.value, fit.k3.value);
-    let chart = Chart {
-        title: format!("flexspline stiffness: K1 = {k1:.4e} N m/rad, K3 = {k3:.4e} N m/rad^3"),
-        x_label: "torsion (rad)".into(),
-        y_label: "torque (N m)".into(),
-        series: vec![
-            data(&torsion, &torque),
-            Series::line("fit", curve(|t| k1 * t + k3 * t * t * t, lo, hi)),
-        ],
-        ..Chart::default()
-    };
-    write_svg(&svg_path(file, svg), &chart)?;
+    let (k1_why, k3_why) = (fit.k1.not_identified(), fit.k3.not_identified());
+    write_svg(
+        &svg_path(file, svg),
+        &stiffness_chart(
+            &torsion,
+            &torque,
+            [(k1, k1_why.is_some()), (k3, k3_why.is_some())],
+            force,
+        ),
+    )?;
     emit(
         g.format,
         &StiffnessDoc {
@@ -280,8 +331,8 @@ fn stiffness(g: &Global, file: &Path, svg: Option<&Path>, force: bool) -> Result
             k3,
             k1_ci: ci(&fit.k1),
             k3_ci: ci(&fit.k3),
-            k1_not_identified: fit.k1.not_identified(),
-            k3_not_identified: fit.k3.not_identified(),
+            k1_not_identified: k1_why,
+            k3_not_identified: k3_why,
             rms_residual: fit.rms_residual,
             points: fit.points,
             source: file.display().to_string(),
