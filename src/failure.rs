@@ -106,41 +106,10 @@ impl From<mrr_catalog::Error> for Failure {
         if !missing {
             return Failure::Io(e.into());
         }
-        match e {
-            // A file that is no catalog at all (`--catalog /etc/passwd`)
-            // must not come back pasted into the message.
-            e @ mrr_catalog::Error::Invalid { .. } => {
-                Failure::Input(anyhow::anyhow!("{}", shorten_quoted(&e.to_string(), 40)))
-            }
-            e => Failure::Input(e.into()),
-        }
+        // The catalog's messages show no file's contents (a file that is no
+        // catalog, such as /etc/passwd, is said to be none).
+        Failure::Input(e.into())
     }
-}
-
-/// `text` with every double-quoted span longer than `max` characters
-/// replaced by its length: no line of a file that is not a catalog is shown.
-pub fn shorten_quoted(text: &str, max: usize) -> String {
-    let mut out = String::with_capacity(text.len().min(4096));
-    let mut rest = text;
-    while let Some(open) = rest.find('"') {
-        out.push_str(&rest[..=open]);
-        let after = &rest[open + 1..];
-        let Some(close) = after.find('"') else {
-            rest = after;
-            break;
-        };
-        let quoted = &after[..close];
-        let n = quoted.chars().count();
-        if n > max {
-            out.push_str(&format!("...\" ({n} characters)"));
-        } else {
-            out.push_str(quoted);
-            out.push('"');
-        }
-        rest = &after[close + 1..];
-    }
-    out.push_str(rest);
-    out
 }
 
 /// Names, ids and layouts that do not resolve are input.
@@ -242,16 +211,6 @@ impl From<mrr_report::Error> for Failure {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn long_quoted_spans_are_cut() {
-        assert_eq!(
-            shorten_quoted(r#"invalid type: string "abcdefgh", expected x"#, 4),
-            r#"invalid type: string "..." (8 characters), expected x"#
-        );
-        assert_eq!(shorten_quoted(r#"a "ok" b"#, 4), r#"a "ok" b"#);
-        assert_eq!(shorten_quoted(r#"a "open"#, 4), r#"a "open"#);
-    }
 
     #[test]
     fn a_missing_input_is_input_and_a_failed_write_is_io() {

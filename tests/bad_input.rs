@@ -613,6 +613,106 @@ fn a_catalog_file_over_the_size_limit_is_refused() {
     );
 }
 
+/// Lines of a file that looks like /etc/passwd, and their fields: what a
+/// message must not show.
+const PASSWD: &str = "root:x:0:0:root:/root:/bin/bash\n\
+daemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n\
+mrrtester:x:1000:1000:Secret Person,,,:/home/mrrtester:/bin/zsh\n";
+
+/// Every piece of `text` of 5 or more characters (its lines, and their
+/// `:`- and space-separated fields) that `message` repeats.
+fn echoed<'a>(text: &'a str, message: &str) -> Vec<&'a str> {
+    text.lines()
+        .flat_map(|l| std::iter::once(l).chain(l.split([':', ' '])))
+        .filter(|piece| piece.len() >= 5 && message.contains(piece))
+        .collect()
+}
+
+/// `--catalog` on a file that is no catalog (issue 32's `/etc/passwd`):
+/// exit 2, the file and line named, said to be no catalog, and none of its
+/// contents in the message, which is one short line. The same in a folder
+/// of YAML files beside a good one: a sentence, a list, bytes that are not
+/// UTF-8 (named at their line, counted here), and a value past 40
+/// characters in a real catalog field.
+#[test]
+fn a_file_that_is_no_catalog_is_named_and_not_pasted() {
+    let dir = std::env::temp_dir().join(format!("mrr-not-a-catalog-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let passwd = dir.join("passwd");
+    std::fs::write(&passwd, PASSWD).unwrap();
+    let mut files = vec![(passwd.to_str().unwrap().to_owned(), PASSWD.to_owned())];
+    if let Ok(real) = std::fs::read_to_string("/etc/passwd") {
+        files.push(("/etc/passwd".into(), real));
+    }
+    for (path, text) in &files {
+        let (code, out, err) = mrr(&["--catalog", path, "catalog", "validate"]);
+        assert_eq!(code, 2, "{path}: {err}");
+        assert!(out.is_empty(), "{out}");
+        assert!(err.contains(&format!("{path}:1:")), "{err}");
+        assert!(err.contains("not a catalog file"), "{err}");
+        assert_eq!(echoed(text, &err), Vec::<&str>::new(), "{err}");
+        assert_eq!(err.lines().count(), 2, "{err}");
+        assert!(err.len() < 300, "{} bytes: {err}", err.len());
+    }
+    // A folder: a good catalog file and four bad ones.
+    let folder = dir.join("catalog");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::copy("tests/fixtures/good/mini.yaml", folder.join("mini.yaml")).unwrap();
+    let sentence = "remember to order more harmonic drives\n";
+    let list = "# shopping\n- flexsplines\n- wave generators\n";
+    let binary: &[u8] = b"ok: 1\nstill: ascii\nhere \xff\xfe comes a bad byte\n";
+    let long = "w".repeat(300);
+    let mini = std::fs::read_to_string("tests/fixtures/good/mini.yaml").unwrap();
+    let field = mini.replacen(
+        "    mass_kg: 1.5\n",
+        &format!("    mass_kg: \"{long}\"\n"),
+        1,
+    );
+    assert_ne!(field, mini);
+    std::fs::write(folder.join("notes.yaml"), sentence).unwrap();
+    std::fs::write(folder.join("list.yml"), list).unwrap();
+    std::fs::write(folder.join("blob.yaml"), binary).unwrap();
+    let (code, _, err) = mrr(&["--catalog", folder.to_str().unwrap(), "catalog", "validate"]);
+    assert_eq!(code, 2, "{err}");
+    let f = |name: &str| folder.join(name).display().to_string();
+    assert!(
+        err.contains(&format!("{}:1:1: not a catalog file", f("notes.yaml"))),
+        "{err}"
+    );
+    // The list starts on line 2, after its comment.
+    assert!(
+        err.contains(&format!("{}:2:1: not a catalog file", f("list.yml"))),
+        "{err}"
+    );
+    let bad_line = 1 + binary[..binary.iter().position(|&b| b == 0xff).unwrap()]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count();
+    assert_eq!(bad_line, 3);
+    assert!(
+        err.contains(&format!("{}:{bad_line}:", f("blob.yaml"))) && err.contains("not UTF-8"),
+        "{err}"
+    );
+    for text in [sentence, list] {
+        assert_eq!(echoed(text, &err), Vec::<&str>::new(), "{err}");
+    }
+    assert!(
+        !err.contains("comes a bad byte") && !err.contains(&long),
+        "{err}"
+    );
+    // A long value in a real field: its length, not the value.
+    std::fs::remove_dir_all(&folder).unwrap();
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(folder.join("mini.yaml"), &field).unwrap();
+    let (code, _, err) = mrr(&["--catalog", folder.to_str().unwrap(), "catalog", "validate"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        !err.contains("wwwww") && err.contains("(300 characters)"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A sample count past the option's range is refused (exit 2) with the
 /// range, before any buffer is sized, not an abort (134).
 #[test]

@@ -50,6 +50,11 @@ pub enum Problem {
     },
     /// A file too large to be a module catalog.
     TooLarge { bytes: usize, max: usize },
+    /// A file that is not text (not UTF-8): its first bad byte.
+    NotText { byte: usize },
+    /// A file whose top level is not a mapping of catalog sections (`found`
+    /// says what it is): another kind of file, such as `/etc/passwd`.
+    NotACatalog { found: &'static str },
     /// A number that must not be negative is.
     Negative { value: f64 },
     /// A value outside its allowed set.
@@ -105,6 +110,15 @@ impl fmt::Display for Problem {
                 f,
                 "{bytes} bytes: a catalog file is at most {max} bytes (the shipped catalog's files are a few kB)"
             ),
+            Problem::NotText { byte } => write!(
+                f,
+                "not a catalog file: not UTF-8 text (byte {byte} of the file)"
+            ),
+            Problem::NotACatalog { found } => write!(
+                f,
+                "not a catalog file: its top level is {found}, not a mapping of sections ({})",
+                SECTIONS.join(", ")
+            ),
             Problem::Negative { value } => write!(f, "must not be negative, is {value}"),
             Problem::InvalidValue { value, expected } => write!(f, "`{value}` is not {expected}"),
             Problem::NotUnitVector { value } => write!(f, "{value:?} is not a unit vector"),
@@ -130,6 +144,48 @@ impl fmt::Display for Problem {
             }
         }
     }
+}
+
+/// The sections of a catalog file, its top-level keys.
+pub const SECTIONS: [&str; 6] = [
+    "interfaces",
+    "joints",
+    "links",
+    "layouts",
+    "assemblies",
+    "tasks",
+];
+
+/// The most characters of a quoted value (`"..."` or `` `...` ``) that a
+/// parser's message keeps; a longer one is replaced by its length, so a
+/// message never carries a file's contents.
+pub const MAX_QUOTED: usize = 40;
+
+/// `text` with every quoted span (between `"` or `` ` ``) longer than
+/// [`MAX_QUOTED`] characters replaced by its length.
+pub(crate) fn shorten_quoted(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4096));
+    let mut rest = text;
+    while let Some(open) = rest.find(['"', '`']) {
+        let q = &rest[open..=open];
+        out.push_str(&rest[..=open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find(q) else {
+            rest = after;
+            break;
+        };
+        let quoted = &after[..close];
+        let n = quoted.chars().count();
+        if n > MAX_QUOTED {
+            out.push_str(&format!("...{q} ({n} characters)"));
+        } else {
+            out.push_str(quoted);
+            out.push_str(q);
+        }
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// One located problem.
@@ -194,5 +250,25 @@ impl Error {
             Error::Invalid { diagnostics } => diagnostics,
             _ => &[],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_quoted_spans_are_cut_short_ones_kept() {
+        let long = "x".repeat(41);
+        assert_eq!(
+            shorten_quoted(&format!("invalid type: string \"{long}\", expected x")),
+            "invalid type: string \"...\" (41 characters), expected x"
+        );
+        assert_eq!(
+            shorten_quoted(&format!("unknown field `{long}`, expected `a`")),
+            "unknown field `...` (41 characters), expected `a`"
+        );
+        assert_eq!(shorten_quoted(r#"a "ok" b"#), r#"a "ok" b"#);
+        assert_eq!(shorten_quoted(r#"a "open"#), r#"a "open"#);
     }
 }

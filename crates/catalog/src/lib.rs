@@ -25,7 +25,7 @@ mod raw;
 pub mod timor;
 
 pub use convert::frame_from;
-pub use error::{Diagnostic, Error, Problem, Source};
+pub use error::{Diagnostic, Error, MAX_QUOTED, Problem, SECTIONS, Source};
 pub use locate::{Locator, Position};
 pub use model::*;
 
@@ -84,14 +84,84 @@ pub fn load_dir(dir: &Path) -> Result<Catalog, Error> {
         });
     }
     let mut sources = Vec::with_capacity(files.len());
+    let mut diags = Vec::new();
     for f in files {
-        let text = std::fs::read_to_string(&f).map_err(|source| Error::Io {
-            path: f.clone(),
-            source,
-        })?;
-        sources.push((f, text));
+        match read_source(&f)? {
+            Ok(text) => sources.push((f, text)),
+            Err(d) => diags.push(d),
+        }
     }
-    load_sources(&sources)
+    load_all(&sources, diags)
+}
+
+/// A catalog file's text, or the problem that makes it none: too large
+/// (read no further than the limit, so `/dev/zero` ends), or not UTF-8.
+fn read_source(path: &Path) -> Result<Result<String, Diagnostic>, Error> {
+    use std::io::Read as _;
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    let at = |line, column, problem| Diagnostic {
+        source: Source {
+            file: path.to_path_buf(),
+            line,
+            column,
+            field: String::new(),
+        },
+        problem,
+    };
+    if bytes.len() > MAX_FILE_BYTES {
+        return Ok(Err(at(
+            1,
+            1,
+            Problem::TooLarge {
+                // A device or pipe has no length: what was read.
+                bytes: std::fs::metadata(path)
+                    .map_or(0, |m| m.len() as usize)
+                    .max(bytes.len()),
+                max: MAX_FILE_BYTES,
+            },
+        )));
+    }
+    Ok(String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
+        let start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        // Valid UTF-8 up to the bad byte: its column in characters.
+        let column = 1 + String::from_utf8_lossy(&good[start..]).chars().count();
+        at(
+            line,
+            column,
+            Problem::NotText {
+                byte: good.len() + 1,
+            },
+        )
+    }))
+}
+
+/// What the top level of a YAML text is, when it is not a mapping (or
+/// empty), and where it starts.
+fn not_a_mapping(text: &str) -> Option<(&'static str, usize, usize)> {
+    use saphyr_parser::{Event, Parser};
+    for item in Parser::new_from_str(text) {
+        let (event, span) = item.ok()?;
+        let found = match event {
+            Event::StreamStart | Event::DocumentStart(_) | Event::Nothing => continue,
+            Event::MappingStart(..) | Event::StreamEnd | Event::DocumentEnd => return None,
+            Event::SequenceStart(..) => "a list",
+            Event::Scalar(..) | Event::Alias(_) => "a single value",
+            _ => return None,
+        };
+        return Some((found, span.start.line(), span.start.col() + 1));
+    }
+    None
 }
 
 /// Load one catalog file, or a folder of them; a Timor module database
@@ -106,11 +176,10 @@ pub fn load_path(path: &Path) -> Result<Catalog, Error> {
     if path.is_dir() {
         return load_dir(path);
     }
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    load_sources(&[(path.to_path_buf(), text)])
+    match read_source(path)? {
+        Ok(text) => load_sources(&[(path.to_path_buf(), text)]),
+        Err(d) => load_all(&[], vec![d]),
+    }
 }
 
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
@@ -138,7 +207,12 @@ pub const MAX_FILE_BYTES: usize = 1 << 20;
 /// Load a catalog from in-memory files `(name, text)`. Never panics, for any
 /// bytes: every problem of every file comes back in [`Error::Invalid`].
 pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
-    let mut diags = Vec::new();
+    load_all(files, Vec::new())
+}
+
+/// [`load_sources`], after the problems `diags` of files that could not
+/// be read as text.
+fn load_all(files: &[(PathBuf, String)], mut diags: Vec<Diagnostic>) -> Result<Catalog, Error> {
     let mut cat = Catalog::default();
     // Names declared in files serde could not read: a reference to one is
     // a follow-on of that file's error, not a problem of its own.
@@ -168,8 +242,23 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
             match serde_yaml::from_str(text) {
                 Ok(f) => f,
                 Err(e) => {
+                    unread.add(&loc);
+                    // Another kind of file altogether: say so, and show
+                    // none of it.
+                    if let Some((found, line, column)) = not_a_mapping(text) {
+                        diags.push(Diagnostic {
+                            source: Source {
+                                file: path.clone(),
+                                line,
+                                column,
+                                field: String::new(),
+                            },
+                            problem: Problem::NotACatalog { found },
+                        });
+                        continue;
+                    }
                     let (line, column) = e.location().map_or((0, 0), |l| (l.line(), l.column()));
-                    let message = strip_location(&e.to_string());
+                    let message = error::shorten_quoted(&strip_location(&e.to_string()));
                     // serde prefixes nested errors with the field path; prefer
                     // it to our positional guess.
                     let (field, message) = match message.split_once(": ") {
@@ -187,7 +276,6 @@ pub fn load_sources(files: &[(PathBuf, String)]) -> Result<Catalog, Error> {
                         },
                         problem: Problem::Parse { message },
                     });
-                    unread.add(&loc);
                     continue;
                 }
             }
