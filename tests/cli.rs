@@ -140,6 +140,32 @@ fn fk_links_match_the_urdf_names_and_the_jacobian_matches_fk() {
     }
 }
 
+/// A value the user gave that is negative but rounds to zero at a table's
+/// precision prints `0.0000`, never `-0.0000`; the JSON keeps its sign.
+#[test]
+fn tables_print_no_minus_zero() {
+    let q = "--q=-0.000001,0.2,0.1";
+    let v = json(&["dynamics", "--assembly", "puma", q]);
+    assert!(v["q"][0].as_f64().unwrap() < 0.0, "{v}");
+    let (code, table, err) = mrr(&["dynamics", "--assembly", "puma", q]);
+    assert_eq!(code, 0, "{err}");
+    let row = table.lines().find(|l| l.starts_with("q (rad)")).unwrap();
+    assert_eq!(row.split_whitespace().nth(2), Some("0.00000"), "{row}");
+    let (code, table, err) = mrr(&["fk", "--assembly", "puma", "--deg", "--q=-0.00001,20,10"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        table.starts_with("thesis:AA-RR-RR at q = [0.0000, 20.0000, 10.0000] deg"),
+        "{table}"
+    );
+    let minus_zero = table
+        .split(|c: char| c.is_whitespace() || "[],".contains(c))
+        .filter(|t| {
+            t.len() > 1 && t.starts_with('-') && t[1..].chars().all(|c| c == '0' || c == '.')
+        })
+        .count();
+    assert_eq!(minus_zero, 0, "{table}");
+}
+
 #[test]
 fn yaml_output_parses_to_the_same_document() {
     let j = json(&["dh", "--assembly", "scara"]);

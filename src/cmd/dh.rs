@@ -6,6 +6,7 @@ use crate::input::AssemblyArg;
 use crate::output::{Matrix4, Table, emit, matrix, rows, snap};
 use mrr_catalog::Catalog;
 use mrr_kinematics::{Convention, DhTable};
+use mrr_report::Rounded;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -64,10 +65,10 @@ impl Table for DhDoc {
                 s,
                 "{:>5} {:>12.6} {:>16.3} {:>12.6} {:>18.3}",
                 i + 1,
-                r.a,
-                r.alpha.to_degrees(),
-                r.d,
-                r.theta_offset.to_degrees()
+                Rounded(r.a),
+                Rounded(r.alpha.to_degrees()),
+                Rounded(r.d),
+                Rounded(r.theta_offset.to_degrees())
             );
         }
         matrix(&mut s, "base (frame 0 in the root frame)", &self.base);

@@ -7,6 +7,7 @@ use crate::output::{Table, emit, snap};
 use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_dynamics::Rigid;
+use mrr_report::Rounded;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -58,7 +59,11 @@ impl Table for DynamicsDoc {
             "{} with a {} kg payload; gravity along -z of the root frame\n",
             self.assembly, self.payload_kg
         );
-        let row = |v: &[f64]| v.iter().map(|x| format!("{x:>12.5}")).collect::<String>();
+        let row = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{:>12.5}", Rounded(*x)))
+                .collect::<String>()
+        };
         let _ = writeln!(s, "q (rad)          {}", row(&self.q));
         let _ = writeln!(s, "qd (rad/s)       {}", row(&self.qd));
         let _ = writeln!(s, "qdd (rad/s^2)    {}", row(&self.qdd));

@@ -6,6 +6,7 @@ use crate::input::AtJoints;
 use crate::output::{Matrix4, Table, emit, matrix, rows};
 use mrr_catalog::Catalog;
 use mrr_kinematics::Pose;
+use mrr_report::Rounded;
 use serde::Serialize;
 use serde::ser::SerializeMap as _;
 use std::fmt::Write as _;
@@ -47,7 +48,7 @@ impl Table for FkDoc {
             let q: Vec<String> = self
                 .q
                 .iter()
-                .map(|x| format!("{:.4}", x.to_degrees()))
+                .map(|x| format!("{:.4}", Rounded(x.to_degrees())))
                 .collect();
             format!("{} at q = [{}] deg\n", self.assembly, q.join(", "))
         } else {
@@ -58,7 +59,10 @@ impl Table for FkDoc {
             let _ = writeln!(
                 s,
                 "{:<14} position [{:>9.5} {:>9.5} {:>9.5}] m",
-                name, m[0][3], m[1][3], m[2][3]
+                name,
+                Rounded(m[0][3]),
+                Rounded(m[1][3]),
+                Rounded(m[2][3])
             );
         }
         s

@@ -10,6 +10,7 @@ use crate::output::{Matrix4, Table, emit};
 use anyhow::anyhow;
 use mrr_catalog::Catalog;
 use mrr_kinematics::{Decomposition, IkSolver, IkTarget, Model, Pose, PoseIkOptions};
+use mrr_report::Rounded;
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -188,7 +189,7 @@ impl Table for IkDoc {
             let deg: Vec<String> = sol
                 .q
                 .iter()
-                .map(|v| format!("{:8.3}", v.to_degrees()))
+                .map(|v| format!("{:8.3}", Rounded(v.to_degrees())))
                 .collect();
             let _ = writeln!(
                 s,
@@ -203,7 +204,7 @@ impl Table for IkDoc {
         if let Some(n) = &self.nearest {
             let deg: Vec<String> =
                 n.q.iter()
-                    .map(|v| format!("{:8.3}", v.to_degrees()))
+                    .map(|v| format!("{:8.3}", Rounded(v.to_degrees())))
                     .collect();
             let _ = writeln!(
                 s,

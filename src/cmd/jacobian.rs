@@ -5,6 +5,7 @@ use crate::failure::Failure;
 use crate::input::AtJoints;
 use crate::output::{Table, emit, snap};
 use mrr_catalog::Catalog;
+use mrr_report::Rounded;
 use nalgebra::Matrix6xX;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -27,7 +28,7 @@ impl Table for JacobianDoc {
         );
         for row in &self.jacobian {
             for x in row {
-                let _ = write!(s, " {x:>10.6}");
+                let _ = write!(s, " {:>10.6}", Rounded(*x));
             }
             s.push('\n');
         }

@@ -4,6 +4,7 @@
 
 use crate::args::Format;
 use crate::failure::Failure;
+use mrr_report::Rounded;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -31,7 +32,10 @@ pub fn matrix(out: &mut String, name: &str, m: &Matrix4) {
         let _ = writeln!(
             out,
             "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
-            row[0], row[1], row[2], row[3]
+            Rounded(row[0]),
+            Rounded(row[1]),
+            Rounded(row[2]),
+            Rounded(row[3])
         );
     }
 }
