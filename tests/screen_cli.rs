@@ -206,6 +206,45 @@ fn summary_rows(index: &str) -> Vec<(usize, bool)> {
         .collect()
 }
 
+/// The checker sees each glitch it is for, and passes clean markup: the
+/// report tests' "no glitch" means something.
+#[test]
+fn report_glitches_sees_each_glitch() {
+    let text = |x: u32, y: u32, size: &str, anchor: &str, t: &str| {
+        format!(
+            "<text x=\"{x}\" y=\"{y}\" text-anchor=\"{anchor}\" font-size=\"{size}\">\n{t}\n</text>"
+        )
+    };
+    let clean = format!(
+        "<p>MSE 0.00, az -0.9, 2-0 win</p><svg>{}{}{}{}</svg>",
+        text(100, 300, "12.5", "middle", "100"),
+        text(160, 300, "12.5", "middle", "200"),
+        text(60, 100, "12.5", "end", "0.1"),
+        text(60, 130, "12.5", "end", "0.2")
+    );
+    assert_eq!(
+        common::report_glitches("clean", &clean),
+        Vec::<String>::new()
+    );
+    for (bad, what) in [
+        (
+            clean.replace("12.5\">\n100", "9.67741935483871\">\n100"),
+            "px",
+        ),
+        (clean.replace("MSE 0.00", "MSE -0.00"), "minus zero"),
+        (clean.replace("MSE 0.00", "MSE -0"), "minus zero"),
+        (clean.replace("<p>", "<p><td>Pid</td>"), "Pid"),
+        (clean.replace("x=\"160\"", "x=\"115\""), "overlap"),
+        (clean.replace("y=\"130\"", "y=\"108\""), "overlap"),
+    ] {
+        let found = common::report_glitches("bad", &bad);
+        assert!(
+            found.len() == 1 && found[0].contains(what),
+            "{what}: {found:?}"
+        );
+    }
+}
+
 /// `mrr screen --layout thesis --report DIR`, as issue 32 ran it: the
 /// accepted assemblies (by the JSON's verdicts) are the table's first rows
 /// and the only ones marked, the others follow in index order; no page
