@@ -818,3 +818,65 @@ fn shard_out_writes_json_lines_and_refuses_what_it_cannot_write() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The screening counts the assemblies whose inverse kinematics has a
+/// closed form, and each record names its family. Checked against the DH
+/// table of the same record, by hand: a spherical wrist is three axes
+/// through one point, `a4 = a5 = d5 = 0` in standard DH (joints 4, 5, 6;
+/// or, read from the tool, `a1 = a2 = d2 = 0`), with the axes not all one
+/// line. Every assembly called `spherical-wrist` passes that test, and
+/// every one of full mobility (generic rank 6) that passes it is called
+/// `spherical-wrist` (a wrist on a singular arm has no closed form: its
+/// first three joints cannot place the wrist centre).
+#[test]
+fn the_screening_counts_the_closed_forms_and_each_is_a_spherical_wrist() {
+    let v = common::json(&[
+        "screen",
+        "--layout",
+        "thesis-wrist",
+        "--samples",
+        "16",
+        "--no-collision",
+        "--coarse",
+        "0",
+    ]);
+    let records = v["assemblies"].as_array().unwrap();
+    let small = |x: &Value| x.as_f64().unwrap().abs() < 1e-9;
+    let mut wrists = 0;
+    for r in records {
+        let dh = r["dh"].as_array().unwrap();
+        assert_eq!(dh.len(), 6, "{}", r["id"]);
+        // Rows are [a, alpha, d, theta offset]; joint i is row i - 1.
+        let meet = |j: usize| {
+            // Axes of joints j, j + 1, j + 2 (1-based) through one point,
+            // and not one line: the middle mate turns the axis.
+            let (rj, rk) = (&dh[j], &dh[j + 1]);
+            small(&rj[0]) && small(&rk[0]) && small(&rk[2]) && !small(&rj[1]) && !small(&rk[1])
+        };
+        let spherical = meet(3) || meet(0);
+        let family = r["ik_family"].as_str().unwrap();
+        let called = family == "spherical-wrist";
+        assert!(!called || spherical, "{}: {family}, DH {dh:?}", r["id"]);
+        if r["generic_rank"] == 6 {
+            assert_eq!(called, spherical, "{}: {family}, DH {dh:?}", r["id"]);
+        }
+        wrists += usize::from(called);
+    }
+    assert!(wrists > 0);
+    let (code, table, err) = mrr(&[
+        "screen",
+        "--layout",
+        "thesis-wrist",
+        "--samples",
+        "16",
+        "--no-collision",
+        "--coarse",
+        "0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let line = format!(
+        "inverse kinematics: {wrists} of {} in closed form (spherical-wrist {wrists})",
+        records.len()
+    );
+    assert!(table.contains(&line), "{line} not in the summary");
+}

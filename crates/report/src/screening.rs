@@ -71,6 +71,7 @@ pub fn summary(
         count(Verdict::Duplicate),
         count(Verdict::Reject)
     );
+    let _ = writeln!(b, "<p>{}.</p>", esc(&mrr_screening::ik_summary(results)));
     if let Some(r) = ranking {
         top_ranks(&mut b, r, results);
     }

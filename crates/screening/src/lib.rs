@@ -46,7 +46,7 @@ pub(crate) use judge::Classifier;
 pub use judge::{Class, class_key, classify, shard_verdict};
 pub use pipeline::{regular_ids, screen_assembly, screen_range};
 pub use rank::{Ranking, Weights, rank_accepted};
-pub use run::{Screening, screen};
+pub use run::{Screening, ik_families, ik_summary, screen};
 pub use shard::{Settings, Shard};
 pub use singular::{Task, rank, singular_values};
 pub use task::ik_free;

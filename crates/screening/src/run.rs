@@ -169,6 +169,17 @@ impl Screening {
         self.ranking = Some(rank_accepted(&self.assemblies, weights));
     }
 
+    /// How many assemblies each inverse-kinematics family has
+    /// ([`ik_families`]).
+    pub fn ik_families(&self) -> std::collections::BTreeMap<&str, usize> {
+        ik_families(&self.assemblies)
+    }
+
+    /// [`ik_summary`] of its assemblies.
+    pub fn ik_summary(&self) -> String {
+        ik_summary(&self.assemblies)
+    }
+
     /// Drop the per-sample data a report's plots used.
     pub fn drop_samples(&mut self) {
         for r in &mut self.assemblies {
@@ -190,6 +201,40 @@ pub fn screen(
     settings.count = e.len();
     let results = screen_range(&e, 0..e.len(), &cfg, progress)?;
     Ok(Screening::new(settings, results))
+}
+
+/// How many of `results` each inverse-kinematics family has
+/// ([`AssemblyResult::ik_family`]), by family name.
+pub fn ik_families(results: &[AssemblyResult]) -> std::collections::BTreeMap<&str, usize> {
+    let mut n = std::collections::BTreeMap::new();
+    for r in results {
+        *n.entry(r.ik_family.as_str()).or_insert(0) += 1;
+    }
+    n
+}
+
+/// [`ik_families`] in a sentence: how many assemblies have a closed form,
+/// how many a 1-D search, how many only the numeric search.
+pub fn ik_summary(results: &[AssemblyResult]) -> String {
+    let n = ik_families(results);
+    let get = |f: &str| n.get(f).copied().unwrap_or(0);
+    let closed: Vec<String> = ["position-3r", "spherical-wrist"]
+        .iter()
+        .filter(|f| get(f) > 0)
+        .map(|f| format!("{f} {}", get(f)))
+        .collect();
+    let closed_n = get("position-3r") + get("spherical-wrist");
+    format!(
+        "inverse kinematics: {closed_n} of {} in closed form{}, {} by a 1-D search (two-intersecting), {} by the numeric search only (general)",
+        results.len(),
+        if closed.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", closed.join(", "))
+        },
+        get("two-intersecting"),
+        get("general")
+    )
 }
 
 #[cfg(test)]

@@ -257,6 +257,12 @@ pub struct AssemblyResult {
     pub task_rank: usize,
     /// Whether the task rank is below min(n, task rows).
     pub structurally_singular: bool,
+    /// Its inverse kinematics' family, from its axes at home
+    /// ([`mrr_kinematics::Family::as_str`]): `position-3r` and
+    /// `spherical-wrist` have a closed form, `two-intersecting` a 1-D
+    /// search, `general` only the numeric search.
+    #[serde(default)]
+    pub ik_family: String,
     /// The equivalence class (the id of its first member).
     pub equivalence_class: String,
     /// Singular-value statistics.
@@ -382,6 +388,17 @@ fn rows34(p: &mrr_kinematics::Pose) -> [f64; 12] {
     o
 }
 
+/// The family of `model`'s inverse kinematics (its decomposition, built
+/// once from the axes at home).
+fn ik_family(model: &Model) -> String {
+    let solver = mrr_kinematics::IkSolver::new(
+        model,
+        &mrr_kinematics::PoseIkOptions::default(),
+        mrr_kinematics::GEO_TOL,
+    );
+    solver.decomposition().family.as_str().to_owned()
+}
+
 /// What a joint-space sweep (coarse or full) found.
 pub(crate) struct SweepFigures {
     pub generic_rank: usize,
@@ -417,6 +434,7 @@ impl AssemblyResult {
             generic_rank: sweep.generic_rank,
             task_rank: sweep.task_rank,
             structurally_singular: sweep.task_rank < task.rows().min(model.dof()),
+            ik_family: ik_family(model),
             equivalence_class: String::new(),
             manipulability: sweep.manipulability,
             reach: sweep.reach,

@@ -37,6 +37,7 @@ impl Table for ScreenDoc {
             count(Verdict::Duplicate),
             count(Verdict::Reject)
         );
+        let _ = writeln!(s, "{}", self.ik_summary());
         let few = self.assemblies.len() <= FULL_ROWS;
         if let Some(r) = &self.ranking {
             let shown = if few {
