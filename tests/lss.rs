@@ -290,6 +290,10 @@ fn control_run_discovers_the_robot_and_closes_the_loop_across_processes() {
         "sine:10,2",
         "--duration",
         "1.5",
+        // Function, not timing: a busy machine's missed deadlines are the
+        // timing soak's business.
+        "--miss-budget",
+        "100",
         "--format",
         "json",
     ];

@@ -384,7 +384,8 @@ fn the_report_is_self_contained_and_renders_in_headless_chromium() {
         .find("id=\"summary\"")
         .expect("the summary table rendered");
     let summary = &dom[at..at + dom[at..].find("</table>").unwrap()];
-    assert_eq!(summary.matches("<tr>").count(), 65, "a header and 64 rows");
+    // A header and 64 rows, the accepted one `<tr class="accepted">`.
+    assert_eq!(summary.matches("<tr").count(), 65, "a header and 64 rows");
     // The ranking: a header row and one row per term and the cost.
     let at = dom
         .find("id=\"ranking\"")
