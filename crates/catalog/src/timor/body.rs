@@ -3,7 +3,7 @@
 use super::connector::Connector;
 use super::geometry::Geometry;
 use super::json::{Kind, Value};
-use super::reader::Reader;
+use super::reader::{Obj, Reader};
 use crate::error::Source;
 use nalgebra::{Matrix3, Vector3};
 
@@ -48,21 +48,7 @@ impl Reader<'_> {
         let mass = o
             .req(self, "mass")
             .and_then(|x| self.non_negative(x, &o.field("mass"), true));
-        let inertia = o
-            .req(self, "inertia")
-            .and_then(|x| self.matrix3(x, &o.field("inertia")));
-        if let (Some(i), Some(x)) = (inertia, o.opt("inertia")) {
-            let sym = (i - i.transpose()).abs().max();
-            let eig = nalgebra::SymmetricEigen::new((i + i.transpose()) / 2.0).eigenvalues;
-            let tol = 1e-9 * i.abs().max().max(1e-12);
-            if sym > tol || eig.min() < -tol {
-                self.parse(
-                    x,
-                    &o.field("inertia"),
-                    "an inertia tensor must be symmetric and positive semi-definite",
-                );
-            }
-        }
+        let inertia = self.inertia(&o);
         let r_com = o
             .req(self, "r_com")
             .and_then(|x| self.vector3(x, &o.field("r_com")));
@@ -79,31 +65,8 @@ impl Reader<'_> {
                 }
             }
         }
-        let mut geometry = |r: &mut Self, key: &str| -> Vec<Geometry> {
-            let mut out = Vec::new();
-            let Some(x) = o.opt(key) else {
-                return out;
-            };
-            let field = o.field(key);
-            // Timor takes one geometry or a list of them.
-            let items: Vec<(&Value, String)> = match &x.kind {
-                Kind::Array(items) => items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, g)| (g, format!("{field}[{i}]")))
-                    .collect(),
-                _ => vec![(x, field)],
-            };
-            for (g, gp) in items {
-                match r.geometry(g, &gp) {
-                    Some(g) => out.push(g),
-                    None => ok = false,
-                }
-            }
-            out
-        };
-        let collision = geometry(self, "collision");
-        let visual = geometry(self, "visual");
+        let collision = self.geometries(&o, "collision", &mut ok);
+        let visual = self.geometries(&o, "visual", &mut ok);
         Some(Body {
             id: id?,
             mass: mass?,
@@ -115,5 +78,52 @@ impl Reader<'_> {
             source: self.at(v, path),
         })
         .filter(|_| ok)
+    }
+
+    /// The inertia tensor, checked symmetric and positive semi-definite (a
+    /// tensor that is not is reported and still returned).
+    fn inertia(&mut self, o: &Obj<'_>) -> Option<Matrix3<f64>> {
+        let inertia = o
+            .req(self, "inertia")
+            .and_then(|x| self.matrix3(x, &o.field("inertia")));
+        if let (Some(i), Some(x)) = (inertia, o.opt("inertia")) {
+            let sym = (i - i.transpose()).abs().max();
+            let eig = nalgebra::SymmetricEigen::new((i + i.transpose()) / 2.0).eigenvalues;
+            let tol = 1e-9 * i.abs().max().max(1e-12);
+            if sym > tol || eig.min() < -tol {
+                self.parse(
+                    x,
+                    &o.field("inertia"),
+                    "an inertia tensor must be symmetric and positive semi-definite",
+                );
+            }
+        }
+        inertia
+    }
+
+    /// The `collision` or `visual` geometries; one that is not valid clears
+    /// `ok`.
+    fn geometries(&mut self, o: &Obj<'_>, key: &str, ok: &mut bool) -> Vec<Geometry> {
+        let mut out = Vec::new();
+        let Some(x) = o.opt(key) else {
+            return out;
+        };
+        let field = o.field(key);
+        // Timor takes one geometry or a list of them.
+        let items: Vec<(&Value, String)> = match &x.kind {
+            Kind::Array(items) => items
+                .iter()
+                .enumerate()
+                .map(|(i, g)| (g, format!("{field}[{i}]")))
+                .collect(),
+            _ => vec![(x, field)],
+        };
+        for (g, gp) in items {
+            match self.geometry(g, &gp) {
+                Some(g) => out.push(g),
+                None => *ok = false,
+            }
+        }
+        out
     }
 }

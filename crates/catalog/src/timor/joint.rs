@@ -1,7 +1,7 @@
 //! Joints between two bodies of a module: type, poses, limits and drive.
 
 use super::json::{Kind, Value};
-use super::reader::Reader;
+use super::reader::{Obj, Reader};
 use crate::error::{Problem, Source};
 use nalgebra::Matrix4;
 use std::collections::BTreeMap;
@@ -92,61 +92,12 @@ impl Reader<'_> {
             ],
         )?;
         let id = o.req(self, "ID").and_then(|x| self.id(x, &o.field("ID")));
-        let body = |r: &mut Self, key: &str| -> Option<usize> {
-            let x = o.req(r, key)?;
-            let name = r.id(x, &o.field(key))?;
-            match bodies.get(&name) {
-                Some(&i) => Some(i),
-                None if !bodies_ok => None, // a follow-on of the body's own error
-                None => {
-                    r.parse(
-                        x,
-                        &o.field(key),
-                        &format!("no body `{name}` in this module"),
-                    );
-                    None
-                }
-            }
-        };
-        let parent = body(self, "parent");
-        let child = body(self, "child");
-        let kind = o.req(self, "type").and_then(|x| {
-            let s = self.string(x, &o.field("type"))?;
-            match s.as_str() {
-                "revolute" | "continuous" | "revolute_active" => Some(JointType::Revolute),
-                "prismatic" | "prismatic_active" => Some(JointType::Prismatic),
-                "fixed" => Some(JointType::Fixed),
-                other => {
-                    self.invalid(
-                        x,
-                        &o.field("type"),
-                        other,
-                        "`revolute`, `prismatic` or `fixed`",
-                    );
-                    None
-                }
-            }
-        });
-        if let Some(x) = o.opt("passive") {
-            let passive = match &x.kind {
-                Kind::Bool(b) => *b,
-                Kind::String(s) => s == "True" || s == "true",
-                _ => false,
-            };
-            if passive {
-                self.parse(
-                    x,
-                    &o.field("passive"),
-                    "passive joints are not supported (Timor refuses them too)",
-                );
-            }
-        }
-        let pose = |r: &mut Self, key: &str| match o.opt(key) {
-            Some(x) => r.pose(x, &o.field(key)),
-            None => Some(Matrix4::identity()),
-        };
-        let parent_pose = pose(self, "poseParent");
-        let child_pose = pose(self, "poseChild");
+        let parent = self.joint_body(&o, "parent", bodies, bodies_ok);
+        let child = self.joint_body(&o, "child", bodies, bodies_ok);
+        let kind = self.joint_type(&o);
+        self.not_passive(&o);
+        let parent_pose = self.joint_pose(&o, "poseParent");
+        let child_pose = self.joint_pose(&o, "poseChild");
         let mut joint = Joint {
             id: String::new(),
             kind: JointType::Fixed,
@@ -167,63 +118,151 @@ impl Reader<'_> {
         };
         let mut ok = true;
         if let Some(lv) = o.req(self, "limits") {
-            let lf = o.field("limits");
-            if let Some(l) = self.object(
-                lv,
-                &lf,
-                &[
-                    "positionLower",
-                    "positionUpper",
-                    "lower",
-                    "upper",
-                    "peakTorque",
-                    "velocity",
-                    "acceleration",
-                ],
-            ) {
-                let bound = |r: &mut Self, keys: [&str; 2]| -> Option<f64> {
-                    match keys.iter().find_map(|k| l.opt(k).map(|v| (k, v))) {
-                        Some((k, v)) => r.number(v, &l.field(k)),
-                        None => {
-                            r.parse(lv, &lf, &format!("missing field `{}`", keys[0]));
-                            None
-                        }
-                    }
-                };
-                match (
-                    bound(self, ["positionLower", "lower"]),
-                    bound(self, ["positionUpper", "upper"]),
-                ) {
-                    (Some(lo), Some(hi)) if lo < hi => (joint.lower, joint.upper) = (lo, hi),
-                    (Some(lo), Some(hi)) => {
-                        self.push(
-                            lv,
-                            &lf,
-                            Problem::EmptyRange {
-                                lower: lo,
-                                upper: hi,
-                            },
-                        );
-                        ok = false;
-                    }
-                    _ => ok = false,
-                }
-                for (key, out) in [
-                    ("peakTorque", &mut joint.peak_torque),
-                    ("velocity", &mut joint.velocity),
-                    ("acceleration", &mut joint.acceleration),
-                ] {
-                    if let Some(x) = l.opt(key) {
-                        match self.positive_or_inf(x, &l.field(key)) {
-                            Some(val) => *out = val,
-                            None => ok = false,
-                        }
-                    }
-                }
-            } else {
-                ok = false;
+            ok &= self.limits(lv, &o.field("limits"), &mut joint);
+        }
+        ok &= self.drive(&o, &mut joint);
+        joint.id = id?;
+        joint.kind = kind?;
+        joint.parent = parent?;
+        joint.child = child?;
+        joint.parent_pose = parent_pose?;
+        joint.child_pose = child_pose?;
+        ok.then_some(joint)
+    }
+
+    /// The index of the body `key` (`parent` or `child`) names.
+    fn joint_body(
+        &mut self,
+        o: &Obj<'_>,
+        key: &str,
+        bodies: &BTreeMap<String, usize>,
+        bodies_ok: bool,
+    ) -> Option<usize> {
+        let x = o.req(self, key)?;
+        let name = self.id(x, &o.field(key))?;
+        match bodies.get(&name) {
+            Some(&i) => Some(i),
+            None if !bodies_ok => None, // a follow-on of the body's own error
+            None => {
+                self.parse(
+                    x,
+                    &o.field(key),
+                    &format!("no body `{name}` in this module"),
+                );
+                None
             }
         }
+    }
+
+    fn joint_type(&mut self, o: &Obj<'_>) -> Option<JointType> {
+        let x = o.req(self, "type")?;
+        let s = self.string(x, &o.field("type"))?;
+        match s.as_str() {
+            "revolute" | "continuous" | "revolute_active" => Some(JointType::Revolute),
+            "prismatic" | "prismatic_active" => Some(JointType::Prismatic),
+            "fixed" => Some(JointType::Fixed),
+            other => {
+                self.invalid(
+                    x,
+                    &o.field("type"),
+                    other,
+                    "`revolute`, `prismatic` or `fixed`",
+                );
+                None
+            }
+        }
+    }
+
+    /// A joint marked passive is refused.
+    fn not_passive(&mut self, o: &Obj<'_>) {
+        if let Some(x) = o.opt("passive") {
+            let passive = match &x.kind {
+                Kind::Bool(b) => *b,
+                Kind::String(s) => s == "True" || s == "true",
+                _ => false,
+            };
+            if passive {
+                self.parse(
+                    x,
+                    &o.field("passive"),
+                    "passive joints are not supported (Timor refuses them too)",
+                );
+            }
+        }
+    }
+
+    /// `poseParent` or `poseChild`: the identity where it is not given.
+    fn joint_pose(&mut self, o: &Obj<'_>, key: &str) -> Option<Matrix4<f64>> {
+        match o.opt(key) {
+            Some(x) => self.pose(x, &o.field(key)),
+            None => Some(Matrix4::identity()),
+        }
+    }
+
+    /// The `limits` object into `joint`; whether it was valid.
+    fn limits(&mut self, lv: &Value, lf: &str, joint: &mut Joint) -> bool {
+        let Some(l) = self.object(
+            lv,
+            lf,
+            &[
+                "positionLower",
+                "positionUpper",
+                "lower",
+                "upper",
+                "peakTorque",
+                "velocity",
+                "acceleration",
+            ],
+        ) else {
+            return false;
+        };
+        let mut ok = true;
+        let bound = |r: &mut Self, keys: [&str; 2]| -> Option<f64> {
+            match keys.iter().find_map(|k| l.opt(k).map(|v| (k, v))) {
+                Some((k, v)) => r.number(v, &l.field(k)),
+                None => {
+                    r.parse(lv, lf, &format!("missing field `{}`", keys[0]));
+                    None
+                }
+            }
+        };
+        match (
+            bound(self, ["positionLower", "lower"]),
+            bound(self, ["positionUpper", "upper"]),
+        ) {
+            (Some(lo), Some(hi)) if lo < hi => (joint.lower, joint.upper) = (lo, hi),
+            (Some(lo), Some(hi)) => {
+                self.push(
+                    lv,
+                    lf,
+                    Problem::EmptyRange {
+                        lower: lo,
+                        upper: hi,
+                    },
+                );
+                ok = false;
+            }
+            _ => ok = false,
+        }
+        for (key, out) in [
+            ("peakTorque", &mut joint.peak_torque),
+            ("velocity", &mut joint.velocity),
+            ("acceleration", &mut joint.acceleration),
+        ] {
+            if let Some(x) = l.opt(key) {
+                match self.positive_or_inf(x, &l.field(key)) {
+                    Some(val) => *out = val,
+                    None => ok = false,
+                }
+            }
+        }
+        ok
+    }
+
+    /// The gear ratio, motor inertia and friction into `joint`; whether they
+    /// were valid.
+    fn drive(&mut self, o: &Obj<'_>, joint: &mut Joint) -> bool {
+        let mut ok = true;
         if let Some(x) = o.opt("gearRatio") {
             match self.positive(x, &o.field("gearRatio")) {
                 Some(g) => joint.gear_ratio = g,
@@ -242,16 +281,10 @@ impl Reader<'_> {
                 }
             }
         }
-        joint.id = id?;
-        joint.kind = kind?;
-        joint.parent = parent?;
-        joint.child = child?;
-        joint.parent_pose = parent_pose?;
-        joint.child_pose = child_pose?;
-        ok.then_some(joint)
+        ok
     }
 
-    pub(super) fn positive_or_inf(&mut self, v: &Value, field: &str) -> Option<f64> {
+    fn positive_or_inf(&mut self, v: &Value, field: &str) -> Option<f64> {
         let x = self.number(v, field)?;
         if x <= 0.0 {
             self.push(v, field, Problem::NotPositive { value: x });

@@ -5,7 +5,7 @@ use super::body::Body;
 use super::connector::Connector;
 use super::joint::{Joint, JointType};
 use super::json::Value;
-use super::reader::Reader;
+use super::reader::{Obj, Reader};
 use crate::error::{Diagnostic, Problem, Source};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -88,6 +88,29 @@ impl ModuleDb {
 impl Reader<'_> {
     pub(super) fn module(&mut self, v: &Value, path: &str) -> Option<Module> {
         let o = self.object(v, path, &["header", "bodies", "joints"])?;
+        let mut m = Module {
+            id: String::new(),
+            name: String::new(),
+            cost: 0.0,
+            date: String::new(),
+            author: Vec::new(),
+            email: Vec::new(),
+            affiliation: Vec::new(),
+            bodies: Vec::new(),
+            joints: Vec::new(),
+            source: self.at(v, path),
+        };
+        let mut ok = self.header(&o, &mut m);
+        let body_ix = self.module_bodies(&o, &mut m, &mut ok);
+        self.module_joints(&o, &mut m, &body_ix, &mut ok);
+        if ok {
+            self.module_structure(&m, v, path);
+        }
+        ok.then_some(m)
+    }
+
+    /// The header into `m`; whether it was there with a valid ID.
+    fn header(&mut self, o: &Obj<'_>, m: &mut Module) -> bool {
         let header = o.req(self, "header");
         let hp = o.field("header");
         let h = header.and_then(|h| {
@@ -105,90 +128,98 @@ impl Reader<'_> {
                 ],
             )
         });
-        let mut m = Module {
-            id: String::new(),
-            name: String::new(),
-            cost: 0.0,
-            date: String::new(),
-            author: Vec::new(),
-            email: Vec::new(),
-            affiliation: Vec::new(),
-            bodies: Vec::new(),
-            joints: Vec::new(),
-            source: self.at(v, path),
+        let Some(h) = &h else {
+            return false;
         };
         let mut ok = true;
-        if let Some(h) = &h {
-            match h.req(self, "ID").and_then(|x| self.id(x, &h.field("ID"))) {
-                Some(id) => m.id = id,
-                None => ok = false,
-            }
-            if let Some(x) = h.req(self, "name") {
-                m.name = self.string(x, &h.field("name")).unwrap_or_default();
-            }
-            if let Some(x) = h.opt("cost") {
-                m.cost = self.non_negative(x, &h.field("cost"), true).unwrap_or(0.0);
-            }
-            if let Some(x) = h.opt("date") {
-                m.date = self.string(x, &h.field("date")).unwrap_or_default();
-            }
-            for (key, out) in [
-                ("author", &mut m.author),
-                ("email", &mut m.email),
-                ("affiliation", &mut m.affiliation),
-            ] {
-                if let Some(x) = h.opt(key) {
-                    *out = self.strings(x, &h.field(key));
-                }
-            }
-        } else {
-            ok = false;
+        match h.req(self, "ID").and_then(|x| self.id(x, &h.field("ID"))) {
+            Some(id) => m.id = id,
+            None => ok = false,
         }
+        if let Some(x) = h.req(self, "name") {
+            m.name = self.string(x, &h.field("name")).unwrap_or_default();
+        }
+        if let Some(x) = h.opt("cost") {
+            m.cost = self.non_negative(x, &h.field("cost"), true).unwrap_or(0.0);
+        }
+        if let Some(x) = h.opt("date") {
+            m.date = self.string(x, &h.field("date")).unwrap_or_default();
+        }
+        for (key, out) in [
+            ("author", &mut m.author),
+            ("email", &mut m.email),
+            ("affiliation", &mut m.affiliation),
+        ] {
+            if let Some(x) = h.opt(key) {
+                *out = self.strings(x, &h.field(key));
+            }
+        }
+        ok
+    }
+
+    /// The bodies into `m`, and each body's index by its ID; a body that is
+    /// not valid clears `ok`.
+    fn module_bodies(
+        &mut self,
+        o: &Obj<'_>,
+        m: &mut Module,
+        ok: &mut bool,
+    ) -> BTreeMap<String, usize> {
         let mut body_ix: BTreeMap<String, usize> = BTreeMap::new();
-        if let Some(list) = o
+        let Some(list) = o
             .opt("bodies")
             .and_then(|b| self.array(b, &o.field("bodies")))
-        {
-            for (i, b) in list.iter().enumerate() {
-                let bp = format!("{}[{i}]", o.field("bodies"));
-                match self.body(b, &bp) {
-                    Some(body) => {
-                        if body_ix.contains_key(&body.id) {
-                            self.push(
-                                b,
-                                &bp,
-                                Problem::Duplicate {
-                                    kind: "body",
-                                    name: body.id.clone(),
-                                    first: format!("module `{}`", m.id),
-                                },
-                            );
-                        }
-                        body_ix.insert(body.id.clone(), m.bodies.len());
-                        m.bodies.push(body);
+        else {
+            return body_ix;
+        };
+        for (i, b) in list.iter().enumerate() {
+            let bp = format!("{}[{i}]", o.field("bodies"));
+            match self.body(b, &bp) {
+                Some(body) => {
+                    if body_ix.contains_key(&body.id) {
+                        self.push(
+                            b,
+                            &bp,
+                            Problem::Duplicate {
+                                kind: "body",
+                                name: body.id.clone(),
+                                first: format!("module `{}`", m.id),
+                            },
+                        );
                     }
-                    None => ok = false,
+                    body_ix.insert(body.id.clone(), m.bodies.len());
+                    m.bodies.push(body);
+                }
+                None => *ok = false,
+            }
+        }
+        body_ix
+    }
+
+    /// The joints into `m`; a joint that is not valid clears `ok`, and once
+    /// it is clear an unknown body is taken for a follow-on error.
+    fn module_joints(
+        &mut self,
+        o: &Obj<'_>,
+        m: &mut Module,
+        body_ix: &BTreeMap<String, usize>,
+        ok: &mut bool,
+    ) {
+        let Some(jv) = o.opt("joints") else {
+            return;
+        };
+        if o.opt("bodies").is_none() {
+            self.parse(jv, &o.field("joints"), "joints without any bodies");
+        }
+        if let Some(list) = self.array(jv, &o.field("joints")) {
+            for (i, j) in list.iter().enumerate() {
+                let jp = format!("{}[{i}]", o.field("joints"));
+                match self.joint(j, &jp, body_ix, *ok) {
+                    Some(joint) => m.joints.push(joint),
+                    None => *ok = false,
                 }
             }
         }
-        if let Some(jv) = o.opt("joints") {
-            if o.opt("bodies").is_none() {
-                self.parse(jv, &o.field("joints"), "joints without any bodies");
-            }
-            if let Some(list) = self.array(jv, &o.field("joints")) {
-                for (i, j) in list.iter().enumerate() {
-                    let jp = format!("{}[{i}]", o.field("joints"));
-                    match self.joint(j, &jp, &body_ix, ok) {
-                        Some(joint) => m.joints.push(joint),
-                        None => ok = false,
-                    }
-                }
-            }
-        }
-        if ok {
-            self.module_structure(&m, v, path);
-        }
-        ok.then_some(m)
     }
 
     /// Connector and joint IDs unique within the module; joints form a tree
