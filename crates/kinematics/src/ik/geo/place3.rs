@@ -125,115 +125,134 @@ impl Place3 {
         out: &mut [Branch; 4],
         only: Option<usize>,
     ) {
-        let skip = |i: usize| only.is_some_and(|b| b / 2 != i);
+        match self.how {
+            How3::Meet01(o) => self.meet01(&o, g, tol, out, only),
+            How3::Meet12(o) => self.meet12(&o, g, tol, out, only),
+            How3::Par01 => self.par01(g, tol, out, only),
+            How3::Par12 => self.par12(g, tol, out, only),
+        }
+    }
+
+    /// Axes 1 and 2 meet at `o`: SP3 on joint 3, SP2 on 1 and 2.
+    #[inline]
+    fn meet01(
+        &self,
+        o: &Vector3<f64>,
+        g: &Vector3<f64>,
+        tol: f64,
+        out: &mut [Branch; 4],
+        only: Option<usize>,
+    ) {
         let [l0, l1, l2] = &self.lines;
         let c = &self.point;
-        let fill = |out: &mut [Branch; 4], i: usize, r: &Roots| -> [f64; 2] {
-            let a = [r.a[0], if r.n > 1 { r.a[1] } else { r.a[0] }];
+        let r = sp3(&l2.1, &(c - l2.0), &(o - l2.0), (g - o).norm());
+        let t2 = first(out, &r);
+        for (i, &t) in t2.iter().enumerate() {
+            if skip(only, i) {
+                continue;
+            }
+            let y = turn(l2, t, c);
+            let mut pr = [(0.0, 0.0); 2];
+            let (n, ls, free) = sp2(&l0.1, &l1.1, &(g - o), &(y - o), tol, &mut pr);
             for j in 0..2 {
-                out[2 * i + j].ls = r.ls;
-                out[2 * i + j].free = r.free;
+                let (a, b) = pr[j.min(n - 1)];
+                let br = &mut out[2 * i + j];
+                br.q = [-a, b, t];
+                br.ls |= ls;
+                br.free |= free;
             }
-            a
-        };
-        match self.how {
-            How3::Meet01(o) => {
-                let r = sp3(&l2.1, &(c - l2.0), &(o - l2.0), (g - o).norm());
-                let t2 = fill(out, 0, &r);
-                out[2] = out[0];
-                out[3] = out[1];
-                for (i, &t) in t2.iter().enumerate() {
-                    if skip(i) {
-                        continue;
-                    }
-                    let y = turn(l2, t, c);
-                    let mut pr = [(0.0, 0.0); 2];
-                    let (n, ls, free) = sp2(&l0.1, &l1.1, &(g - o), &(y - o), tol, &mut pr);
-                    for j in 0..2 {
-                        let (a, b) = pr[j.min(n - 1)];
-                        let br = &mut out[2 * i + j];
-                        br.q = [-a, b, t];
-                        br.ls |= ls;
-                        br.free |= free;
-                    }
-                }
+        }
+    }
+
+    /// Axes 2 and 3 meet at `o`: SP3 on joint 1, SP2 on 2 and 3.
+    #[inline]
+    fn meet12(
+        &self,
+        o: &Vector3<f64>,
+        g: &Vector3<f64>,
+        tol: f64,
+        out: &mut [Branch; 4],
+        only: Option<usize>,
+    ) {
+        let [l0, l1, l2] = &self.lines;
+        let c = &self.point;
+        let r = sp3(&l0.1, &(g - l0.0), &(o - l0.0), (c - o).norm());
+        let t0 = first(out, &r);
+        for (i, &t) in t0.iter().enumerate() {
+            if skip(only, i) {
+                continue;
             }
-            How3::Meet12(o) => {
-                let r = sp3(&l0.1, &(g - l0.0), &(o - l0.0), (c - o).norm());
-                let t0 = fill(out, 0, &r);
-                out[2] = out[0];
-                out[3] = out[1];
-                for (i, &t) in t0.iter().enumerate() {
-                    if skip(i) {
-                        continue;
-                    }
-                    let gp = turn(l0, t, g);
-                    let mut pr = [(0.0, 0.0); 2];
-                    let (n, ls, free) = sp2(&l1.1, &l2.1, &(gp - o), &(c - o), tol, &mut pr);
-                    for j in 0..2 {
-                        let (a, b) = pr[j.min(n - 1)];
-                        let br = &mut out[2 * i + j];
-                        br.q = [-t, -a, b];
-                        br.ls |= ls;
-                        br.free |= free;
-                    }
-                }
+            let gp = turn(l0, t, g);
+            let mut pr = [(0.0, 0.0); 2];
+            let (n, ls, free) = sp2(&l1.1, &l2.1, &(gp - o), &(c - o), tol, &mut pr);
+            for j in 0..2 {
+                let (a, b) = pr[j.min(n - 1)];
+                let br = &mut out[2 * i + j];
+                br.q = [-t, -a, b];
+                br.ls |= ls;
+                br.free |= free;
             }
-            How3::Par01 => {
-                let k = l0.1;
-                let r = sp4(&k, &l2.1, &(c - l2.0), k.dot(&(g - l2.0)));
-                let t2 = fill(out, 0, &r);
-                out[2] = out[0];
-                out[3] = out[1];
-                for (i, &t) in t2.iter().enumerate() {
-                    if skip(i) {
-                        continue;
-                    }
-                    let y = turn(l2, t, c);
-                    let r1 = sp3(
-                        &k,
-                        &across(&k, &(y - l1.0)),
-                        &across(&k, &(l0.0 - l1.0)),
-                        across(&k, &(g - l0.0)).norm(),
-                    );
-                    for j in 0..2 {
-                        let a = r1.a[j.min(r1.n - 1)];
-                        let z = turn(l1, a, &y);
-                        let r0 = sp1(&k, &(z - l0.0), &(g - l0.0), tol);
-                        let br = &mut out[2 * i + j];
-                        br.q = [r0.a[0], a, t];
-                        br.ls |= r1.ls;
-                        br.free |= r1.free || r0.free;
-                    }
-                }
+        }
+    }
+
+    /// Axes 1 and 2 parallel: SP4 on 3, SP3 on 2, SP1 on 1.
+    #[inline]
+    fn par01(&self, g: &Vector3<f64>, tol: f64, out: &mut [Branch; 4], only: Option<usize>) {
+        let [l0, l1, l2] = &self.lines;
+        let c = &self.point;
+        let k = l0.1;
+        let r = sp4(&k, &l2.1, &(c - l2.0), k.dot(&(g - l2.0)));
+        let t2 = first(out, &r);
+        for (i, &t) in t2.iter().enumerate() {
+            if skip(only, i) {
+                continue;
             }
-            How3::Par12 => {
-                let k = l1.1;
-                let r = sp4(&k, &l0.1, &(g - l0.0), k.dot(&(c - l0.0)));
-                let t0 = fill(out, 0, &r);
-                out[2] = out[0];
-                out[3] = out[1];
-                for (i, &t) in t0.iter().enumerate() {
-                    if skip(i) {
-                        continue;
-                    }
-                    let gp = turn(l0, t, g);
-                    let r2 = sp3(
-                        &k,
-                        &across(&k, &(c - l2.0)),
-                        &across(&k, &(l1.0 - l2.0)),
-                        across(&k, &(gp - l1.0)).norm(),
-                    );
-                    for j in 0..2 {
-                        let b = r2.a[j.min(r2.n - 1)];
-                        let y = turn(l2, b, c);
-                        let r1 = sp1(&k, &(y - l1.0), &(gp - l1.0), tol);
-                        let br = &mut out[2 * i + j];
-                        br.q = [-t, r1.a[0], b];
-                        br.ls |= r2.ls;
-                        br.free |= r2.free || r1.free;
-                    }
-                }
+            let y = turn(l2, t, c);
+            let r1 = sp3(
+                &k,
+                &across(&k, &(y - l1.0)),
+                &across(&k, &(l0.0 - l1.0)),
+                across(&k, &(g - l0.0)).norm(),
+            );
+            for j in 0..2 {
+                let a = r1.a[j.min(r1.n - 1)];
+                let z = turn(l1, a, &y);
+                let r0 = sp1(&k, &(z - l0.0), &(g - l0.0), tol);
+                let br = &mut out[2 * i + j];
+                br.q = [r0.a[0], a, t];
+                br.ls |= r1.ls;
+                br.free |= r1.free || r0.free;
+            }
+        }
+    }
+
+    /// Axes 2 and 3 parallel: SP4 on 1, SP3 on 3, SP1 on 2.
+    #[inline]
+    fn par12(&self, g: &Vector3<f64>, tol: f64, out: &mut [Branch; 4], only: Option<usize>) {
+        let [l0, l1, l2] = &self.lines;
+        let c = &self.point;
+        let k = l1.1;
+        let r = sp4(&k, &l0.1, &(g - l0.0), k.dot(&(c - l0.0)));
+        let t0 = first(out, &r);
+        for (i, &t) in t0.iter().enumerate() {
+            if skip(only, i) {
+                continue;
+            }
+            let gp = turn(l0, t, g);
+            let r2 = sp3(
+                &k,
+                &across(&k, &(c - l2.0)),
+                &across(&k, &(l1.0 - l2.0)),
+                across(&k, &(gp - l1.0)).norm(),
+            );
+            for j in 0..2 {
+                let b = r2.a[j.min(r2.n - 1)];
+                let y = turn(l2, b, c);
+                let r1 = sp1(&k, &(y - l1.0), &(gp - l1.0), tol);
+                let br = &mut out[2 * i + j];
+                br.q = [-t, r1.a[0], b];
+                br.ls |= r2.ls;
+                br.free |= r2.free || r1.free;
             }
         }
     }
@@ -251,4 +270,25 @@ impl Place3 {
             * rot_mat(&self.lines[1].1, q[1])
             * rot_mat(&self.lines[2].1, q[2])
     }
+}
+
+/// Whether slot pair `i` is left as it was: only branch `only` is wanted,
+/// and it is in the other pair.
+#[inline]
+fn skip(only: Option<usize>, i: usize) -> bool {
+    only.is_some_and(|b| b / 2 != i)
+}
+
+/// The first subproblem's two roots (a single root twice), with its flags
+/// in every slot: the second pair starts as a copy of the first.
+#[inline]
+fn first(out: &mut [Branch; 4], r: &Roots) -> [f64; 2] {
+    let a = [r.a[0], if r.n > 1 { r.a[1] } else { r.a[0] }];
+    for j in 0..2 {
+        out[j].ls = r.ls;
+        out[j].free = r.free;
+    }
+    out[2] = out[0];
+    out[3] = out[1];
+    a
 }

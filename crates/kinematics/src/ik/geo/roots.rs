@@ -5,7 +5,149 @@ use super::two_meet::{Samples, TwoMeet};
 use super::{Branch, Candidate};
 use nalgebra::{Matrix3, Vector3};
 
+/// The largest turn of a branch's angle between two samples before the
+/// interval is cut finer, rad.
+const MAX_SWING: f64 = 0.03;
+
+/// `a` wrapped into `[-pi, pi]`.
+#[inline]
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    a - (a / t).round() * t
+}
+
+/// Sub-samples between a sample and the end of its branch.
+const EDGE_SAMPLES: usize = 12;
+
 impl TwoMeet {
+    /// The roots of branch `b` between the samples `s` at `x`, into `out`:
+    /// where the branch is exact at both, its sign change (several, cut
+    /// finer, where its angles swing fast); where it ends in between, those
+    /// next to its end.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn between(
+        &self,
+        g: &Vector3<f64>,
+        rt: &Matrix3<f64>,
+        b: usize,
+        x: (f64, f64),
+        s: (&Samples, &Samples),
+        tol: f64,
+        out: &mut [Candidate; 16],
+        n: &mut usize,
+    ) {
+        let ((xa, xb), (prev, cur)) = (x, s);
+        let (ea, eb) = (prev.0[b], cur.0[b]);
+        match (prev.1[b], cur.1[b]) {
+            // No exact answer at either end: the least-squares stand-in may
+            // jump; nothing to find.
+            (true, true) => return,
+            (false, false) => {
+                // Where the branch's angles swing fast (near a singularity
+                // of the placing joints) the error may cross zero twice
+                // between samples: finer steps there.
+                let swing = (0..3)
+                    .map(|k| wrap(cur.2[b][k] - prev.2[b][k]).abs())
+                    .fold(0.0, f64::max);
+                if swing > MAX_SWING {
+                    self.swing_roots(g, rt, b, x, (ea, eb), swing, tol, out, n);
+                    return;
+                }
+            }
+            // The branch ends inside: where (by bisection), and its error
+            // there, next to the exact end.
+            (ls_a, _) => {
+                self.edge_roots(g, rt, b, x, (ea, eb), ls_a, tol, out, n);
+                return;
+            }
+        }
+        if (ea < 0.0) == (eb < 0.0) && eb != 0.0 || *n >= out.len() {
+            return;
+        }
+        let root = self.refine(g, rt, b, xa, xb, ea, eb, tol);
+        self.root_at(g, rt, b, root, tol, out, n);
+    }
+
+    /// The sign changes of branch `b` between `x.0` and `x.1` (errors `e`)
+    /// on steps of at most [`MAX_SWING`] of its angles' `swing`.
+    #[allow(clippy::too_many_arguments)]
+    fn swing_roots(
+        &self,
+        g: &Vector3<f64>,
+        rt: &Matrix3<f64>,
+        b: usize,
+        x: (f64, f64),
+        e: (f64, f64),
+        swing: f64,
+        tol: f64,
+        out: &mut [Candidate; 16],
+        n: &mut usize,
+    ) {
+        let ((xa, xb), (ea, eb)) = (x, e);
+        let m = ((swing / MAX_SWING).ceil() as usize).min(128);
+        let (mut px, mut pe) = (xa, ea);
+        let mut sub = [Branch::default(); 4];
+        let mut se = [0.0; 4];
+        for k in 1..=m {
+            let x = xa + (xb - xa) * k as f64 / m as f64;
+            let ex = if k == m {
+                eb
+            } else {
+                self.errors(g, rt, x, tol, &mut sub, &mut se, Some(b));
+                se[b]
+            };
+            if (pe < 0.0) != (ex < 0.0) {
+                let root = self.refine(g, rt, b, px, x, pe, ex, tol);
+                self.root_at(g, rt, b, root, tol, out, n);
+            }
+            (px, pe) = (x, ex);
+        }
+    }
+
+    /// The roots of branch `b` next to where it ends between `x.0` and
+    /// `x.1` (errors `e`; `ls_a`: the first has no exact answer).
+    #[allow(clippy::too_many_arguments)]
+    fn edge_roots(
+        &self,
+        g: &Vector3<f64>,
+        rt: &Matrix3<f64>,
+        b: usize,
+        x: (f64, f64),
+        e: (f64, f64),
+        ls_a: bool,
+        tol: f64,
+        out: &mut [Candidate; 16],
+        n: &mut usize,
+    ) {
+        let ((xa, xb), (ea, eb)) = (x, e);
+        // The error has a square-root end there (two roots merge), steep
+        // and often turning back just before it: sub-samples crowd towards
+        // it.
+        let (xe, ee) = self.edge(g, rt, b, xa, xb, ls_a, tol);
+        let (xs, es) = if ls_a { (xb, eb) } else { (xa, ea) };
+        if ee.abs() < 1e-6 {
+            self.root_at(g, rt, b, xe, tol, out, n);
+        }
+        let (mut px, mut pe) = (xe, ee);
+        let mut sub = [Branch::default(); 4];
+        let mut se = [0.0; 4];
+        for k in 1..=EDGE_SAMPLES {
+            let f = k as f64 / EDGE_SAMPLES as f64;
+            let x = xe + (xs - xe) * f * f;
+            let ex = if k == EDGE_SAMPLES {
+                es
+            } else {
+                self.errors(g, rt, x, tol, &mut sub, &mut se, Some(b));
+                se[b]
+            };
+            if (pe < 0.0) != (ex < 0.0) {
+                let root = self.refine(g, rt, b, px, x, pe, ex, tol);
+                self.root_at(g, rt, b, root, tol, out, n);
+            }
+            (px, pe) = (x, ex);
+        }
+    }
+
     /// Two roots, or a double one, between three samples whose errors keep
     /// one sign but dip towards zero in the middle: where the parabola
     /// through them turns, the error is evaluated; a sign change there
@@ -66,7 +208,7 @@ impl TwoMeet {
     /// The solution on branch `b` at `x`, into `out[*n]` unless the branch
     /// has no exact answer there or `out` is full.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn root_at(
+    fn root_at(
         &self,
         g: &Vector3<f64>,
         rt: &Matrix3<f64>,
@@ -92,7 +234,7 @@ impl TwoMeet {
     /// (`a` is the least-squares end when `ls_a`), by bisection: the last
     /// exact point found and the branch's error there.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn edge(
+    fn edge(
         &self,
         g: &Vector3<f64>,
         rt: &Matrix3<f64>,
@@ -126,7 +268,7 @@ impl TwoMeet {
     /// (error `fc`), of opposite signs: regula falsi (Illinois) with
     /// bisection when it stalls, to the last bits.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn refine(
+    fn refine(
         &self,
         g: &Vector3<f64>,
         rt: &Matrix3<f64>,

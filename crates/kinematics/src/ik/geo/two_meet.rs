@@ -20,22 +20,8 @@ pub(crate) struct TwoMeet {
 /// Samples of the first angle over its range.
 pub(crate) const SAMPLES: usize = 256;
 
-/// The largest turn of a branch's angle between two samples before the
-/// interval is cut finer, rad.
-const MAX_SWING: f64 = 0.03;
-
-/// `a` wrapped into `[-pi, pi]`.
-#[inline]
-fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    a - (a / t).round() * t
-}
-
 /// A sample of the four branches: errors, least-squares flags, angles.
 pub(super) type Samples = ([f64; 4], [bool; 4], [[f64; 3]; 4]);
-
-/// Sub-samples between a sample and the end of its branch.
-const EDGE_SAMPLES: usize = 12;
 
 impl TwoMeet {
     pub fn new(chain: Chain) -> Option<TwoMeet> {
@@ -174,79 +160,7 @@ impl TwoMeet {
                     if (0..b).any(|o| prev.0[o] == prev.0[b] && cur.0[o] == cur.0[b]) {
                         continue;
                     }
-                    let (xa, xb) = (at(i - 1), x);
-                    let (ea, eb) = (prev.0[b], cur.0[b]);
-                    match (prev.1[b], cur.1[b]) {
-                        // No exact answer at either end: the least-squares
-                        // stand-in may jump; nothing to find.
-                        (true, true) => continue,
-                        (false, false) => {
-                            // Where the branch's angles swing fast (near a
-                            // singularity of the placing joints) the error
-                            // may cross zero twice between samples: finer
-                            // steps there.
-                            let swing = (0..3)
-                                .map(|k| wrap(cur.2[b][k] - prev.2[b][k]).abs())
-                                .fold(0.0, f64::max);
-                            if swing > MAX_SWING {
-                                let m = ((swing / MAX_SWING).ceil() as usize).min(128);
-                                let (mut px, mut pe) = (xa, ea);
-                                let mut sub = [Branch::default(); 4];
-                                let mut se = [0.0; 4];
-                                for k in 1..=m {
-                                    let x = xa + (xb - xa) * k as f64 / m as f64;
-                                    let ex = if k == m {
-                                        eb
-                                    } else {
-                                        self.errors(&g, &rt, x, tol, &mut sub, &mut se, Some(b));
-                                        se[b]
-                                    };
-                                    if (pe < 0.0) != (ex < 0.0) {
-                                        let root = self.refine(&g, &rt, b, px, x, pe, ex, tol);
-                                        self.root_at(&g, &rt, b, root, tol, out, &mut n);
-                                    }
-                                    (px, pe) = (x, ex);
-                                }
-                                continue;
-                            }
-                        }
-                        // The branch ends inside: where (by bisection), and
-                        // its error there, next to the exact end.
-                        (ls_a, _) => {
-                            // The error has a square-root end there (two
-                            // roots merge), steep and often turning back
-                            // just before it: sub-samples crowd towards it.
-                            let (xe, ee) = self.edge(&g, &rt, b, xa, xb, ls_a, tol);
-                            let (xs, es) = if ls_a { (xb, eb) } else { (xa, ea) };
-                            if ee.abs() < 1e-6 {
-                                self.root_at(&g, &rt, b, xe, tol, out, &mut n);
-                            }
-                            let (mut px, mut pe) = (xe, ee);
-                            let mut sub = [Branch::default(); 4];
-                            let mut se = [0.0; 4];
-                            for k in 1..=EDGE_SAMPLES {
-                                let f = k as f64 / EDGE_SAMPLES as f64;
-                                let x = xe + (xs - xe) * f * f;
-                                let ex = if k == EDGE_SAMPLES {
-                                    es
-                                } else {
-                                    self.errors(&g, &rt, x, tol, &mut sub, &mut se, Some(b));
-                                    se[b]
-                                };
-                                if (pe < 0.0) != (ex < 0.0) {
-                                    let root = self.refine(&g, &rt, b, px, x, pe, ex, tol);
-                                    self.root_at(&g, &rt, b, root, tol, out, &mut n);
-                                }
-                                (px, pe) = (x, ex);
-                            }
-                            continue;
-                        }
-                    }
-                    if (ea < 0.0) == (eb < 0.0) && eb != 0.0 || n >= out.len() {
-                        continue;
-                    }
-                    let root = self.refine(&g, &rt, b, xa, xb, ea, eb, tol);
-                    self.root_at(&g, &rt, b, root, tol, out, &mut n);
+                    self.between(&g, &rt, b, (at(i - 1), x), (&prev, &cur), tol, out, &mut n);
                 }
             }
             if i >= 2 {
