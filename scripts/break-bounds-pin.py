@@ -25,7 +25,7 @@ The region (`mrr_control::Config::region`, `Tube::region`):
   (armature 0): the bounds are on the link side (eq. 4.8).
 
 The quantities, per joint i (`JointBounds`, `joint_bounds`,
-`crates/control/src/sound.rs`, and `value` in
+`crates/control/src/sound/`, and `value` in
 `crates/control/tests/break_bounds.rs`), with M from `crba`, g from
 `computeGeneralizedGravity` and c = `nonLinearEffects` - g, the Coriolis and
 centrifugal torque `C(q, qd) qd` without gravity:
