@@ -474,6 +474,17 @@ pub fn joint_bounds(
     cfg: &Config,
 ) -> Result<Vec<JointBounds>, Error> {
     let n = model.dof();
+    check_config(n, cfg)?;
+    let joints = spread_joints(model, catalog, cfg)?;
+    let extremes = proven_extremes(model, cfg);
+    Ok((0..n)
+        .map(|i| joint_bound(model, cfg, i, &joints[i], &extremes))
+        .collect())
+}
+
+/// `cfg` refused where it does not fit the `n` joints or is out of range,
+/// in the order [`joint_bounds`] checks.
+fn check_config(n: usize, cfg: &Config) -> Result<(), Error> {
     if cfg.motion.len() != n {
         return Err(Error::Config {
             name: "motion",
@@ -532,10 +543,16 @@ pub fn joint_bounds(
             ),
         });
     }
+    Ok(())
+}
+
+/// The flexible joints of `model`, their friction at the top of the
+/// trials' spread.
+fn spread_joints(model: &Model, catalog: &Catalog, cfg: &Config) -> Result<Vec<FlexJoint>, Error> {
     // Each trial's friction is the catalog's times a factor in
     // `1 +- friction_spread`: the bounds take its top.
     let spread = 1.0 + cfg.friction_spread;
-    let joints: Vec<FlexJoint> = flex_joints(model, catalog)?
+    Ok(flex_joints(model, catalog)?
         .into_iter()
         .map(|mut j| {
             for f in [&mut j.link_friction, &mut j.motor_friction] {
@@ -545,81 +562,87 @@ pub fn joint_bounds(
             }
             j
         })
-        .collect();
+        .collect())
+}
+
+/// Joint `i`'s bounds from the proven extremes, and the law's constants on
+/// them.
+fn joint_bound(
+    model: &Model,
+    cfg: &Config,
+    i: usize,
+    jt: &FlexJoint,
+    extremes: &Extremes,
+) -> JointBounds {
     let Extremes {
         jmin,
         jmax,
         gmax,
         cmax,
-    } = proven_extremes(model, cfg);
-    Ok((0..n)
-        .map(|i| {
-            let jt = &joints[i];
-            // M_ii >= sum_l z_i . I_l z_i >= the sum of the bodies' smallest
-            // principal moments (the parallel-axis terms are >= 0): an
-            // analytic floor where the search proves less.
-            let floor: f64 = model.bodies[i + 1..]
-                .iter()
-                .map(|b| b.inertia.symmetric_eigenvalues().min())
-                .sum();
-            let (j_lo, j_hi) = ((-jmin[i].bound).max(floor), jmax[i].bound);
-            let (grav, coupling) = (gmax[i].bound, cmax[i].bound);
-            let mb = cfg.motion[i];
-            // The states the loop visits: the desired motion in its tube.
-            let region = cfg.region(i);
-            let disturbance = coupling + (j_hi - j_lo) * region.acceleration;
-            // The friction bound (4.9): breakaway (Coulomb plus Stribeck)
-            // and viscous, at the top of the trials' spread.
-            let f1 = jt.link_friction.breakaway();
-            let f2 = jt.link_friction.viscous;
-            // The largest link torque the spring carries, and its rate.
-            let torque = j_hi * region.acceleration + grav + coupling + f1 + f2 * region.velocity;
-            let deflection = invert_spring(jt, torque).abs();
-            let deflection_rate = (j_hi * mb.jerk + grav * region.velocity) / jt.k1;
-            let constants = law_constants(
-                jt,
-                &mb,
-                j_hi,
-                (grav, disturbance),
-                (deflection, deflection_rate),
-            );
-            let mut b = JointBounds {
-                joint: model.joints[i].name.clone(),
-                module: model.joints[i].module.clone(),
-                motion: mb,
-                tube: cfg.tube.get(i).copied().unwrap_or(Tube::NONE),
-                friction_spread: cfg.friction_spread,
-                inertia: [j_lo, j_hi],
-                gravity: grav,
-                coupling,
-                disturbance,
-                friction: FrictionBound {
-                    coulomb: f1,
-                    viscous: f2,
-                },
-                motor_friction: FrictionBound {
-                    coulomb: jt.motor_friction.breakaway(),
-                    viscous: jt.motor_friction.viscous,
-                },
-                stiffness: [jt.k1, jt.k3],
-                deflection,
-                deflection_rate,
-                motor_inertia: jt.motor_inertia,
-                ratio: jt.ratio,
-                torque_limit: jt.peak_torque,
-                constants,
-                tightness: Tightness {
-                    inertia_min: ratio(j_lo, -jmin[i].found),
-                    inertia_max: ratio(jmax[i].found, j_hi),
-                    gravity: ratio(gmax[i].found, grav),
-                    coupling: ratio(cmax[i].found, coupling),
-                },
-                range: Some([model.joints[i].lower, model.joints[i].upper]),
-            };
-            let link_kp = cfg.link_gain * b.constants.k11 / b.inertia[1];
-            b.constants.k31 = law::k31(&b, link_kp);
-            b.constants.k31_prime = law::k31_prime(&b, link_kp);
-            b
-        })
-        .collect())
+    } = extremes;
+    // M_ii >= sum_l z_i . I_l z_i >= the sum of the bodies' smallest
+    // principal moments (the parallel-axis terms are >= 0): an
+    // analytic floor where the search proves less.
+    let floor: f64 = model.bodies[i + 1..]
+        .iter()
+        .map(|b| b.inertia.symmetric_eigenvalues().min())
+        .sum();
+    let (j_lo, j_hi) = ((-jmin[i].bound).max(floor), jmax[i].bound);
+    let (grav, coupling) = (gmax[i].bound, cmax[i].bound);
+    let mb = cfg.motion[i];
+    // The states the loop visits: the desired motion in its tube.
+    let region = cfg.region(i);
+    let disturbance = coupling + (j_hi - j_lo) * region.acceleration;
+    // The friction bound (4.9): breakaway (Coulomb plus Stribeck)
+    // and viscous, at the top of the trials' spread.
+    let f1 = jt.link_friction.breakaway();
+    let f2 = jt.link_friction.viscous;
+    // The largest link torque the spring carries, and its rate.
+    let torque = j_hi * region.acceleration + grav + coupling + f1 + f2 * region.velocity;
+    let deflection = invert_spring(jt, torque).abs();
+    let deflection_rate = (j_hi * mb.jerk + grav * region.velocity) / jt.k1;
+    let constants = law_constants(
+        jt,
+        &mb,
+        j_hi,
+        (grav, disturbance),
+        (deflection, deflection_rate),
+    );
+    let mut b = JointBounds {
+        joint: model.joints[i].name.clone(),
+        module: model.joints[i].module.clone(),
+        motion: mb,
+        tube: cfg.tube.get(i).copied().unwrap_or(Tube::NONE),
+        friction_spread: cfg.friction_spread,
+        inertia: [j_lo, j_hi],
+        gravity: grav,
+        coupling,
+        disturbance,
+        friction: FrictionBound {
+            coulomb: f1,
+            viscous: f2,
+        },
+        motor_friction: FrictionBound {
+            coulomb: jt.motor_friction.breakaway(),
+            viscous: jt.motor_friction.viscous,
+        },
+        stiffness: [jt.k1, jt.k3],
+        deflection,
+        deflection_rate,
+        motor_inertia: jt.motor_inertia,
+        ratio: jt.ratio,
+        torque_limit: jt.peak_torque,
+        constants,
+        tightness: Tightness {
+            inertia_min: ratio(j_lo, -jmin[i].found),
+            inertia_max: ratio(jmax[i].found, j_hi),
+            gravity: ratio(gmax[i].found, grav),
+            coupling: ratio(cmax[i].found, coupling),
+        },
+        range: Some([model.joints[i].lower, model.joints[i].upper]),
+    };
+    let link_kp = cfg.link_gain * b.constants.k11 / b.inertia[1];
+    b.constants.k31 = law::k31(&b, link_kp);
+    b.constants.k31_prime = law::k31_prime(&b, link_kp);
+    b
 }

@@ -232,66 +232,72 @@ impl BoundsFile {
             out.push(format!("trajectory: {e}"));
         }
         for (i, b) in self.joints.iter().enumerate() {
-            let mut need = |field: &str, v: f64, ok: bool| {
-                if !(v.is_finite() && ok) {
-                    out.push(format!(
-                        "joints[{i}] ({}).{field}: {v} is out of range",
-                        b.joint
-                    ));
-                }
-            };
-            need("ratio", b.ratio, b.ratio >= 1.0);
-            need("torque_limit", b.torque_limit, b.torque_limit > 0.0);
-            need("motor_inertia", b.motor_inertia, b.motor_inertia > 0.0);
-            need("inertia[0]", b.inertia[0], b.inertia[0] > 0.0);
-            need("inertia[1]", b.inertia[1], b.inertia[1] >= b.inertia[0]);
-            need("gravity", b.gravity, b.gravity >= 0.0);
-            need("stiffness[0]", b.stiffness[0], b.stiffness[0] > 0.0);
-            need("constants.k11", b.constants.k11, b.constants.k11 > 0.0);
-            // Every other figure a law reads: finite, and not negative
-            // where it is a magnitude.
-            let c = &b.constants;
-            for (field, v) in [
-                ("motion.velocity", b.motion.velocity),
-                ("motion.acceleration", b.motion.acceleration),
-                ("motion.jerk", b.motion.jerk),
-                ("coupling", b.coupling),
-                ("disturbance", b.disturbance),
-                ("friction.coulomb", b.friction.coulomb),
-                ("friction.viscous", b.friction.viscous),
-                ("motor_friction.coulomb", b.motor_friction.coulomb),
-                ("motor_friction.viscous", b.motor_friction.viscous),
-                ("stiffness[1]", b.stiffness[1]),
-                ("deflection", b.deflection),
-                ("deflection_rate", b.deflection_rate),
-                ("constants.k10", c.k10),
-                ("constants.k12", c.k12),
-                ("constants.k13", c.k13),
-                ("constants.k20", c.k20),
-                ("constants.k21", c.k21),
-                ("constants.k22", c.k22),
-                ("constants.k23", c.k23),
-                ("constants.link_kd", c.link_kd),
-                ("constants.k30", c.k30),
-                ("constants.k31", c.k31),
-                ("constants.k30_prime", c.k30_prime),
-                ("constants.k31_prime", c.k31_prime),
-            ] {
-                need(field, v, v >= 0.0);
-            }
-            if let Some([lo, hi]) = b.range {
-                need("range[0]", lo, lo < hi);
-                need("range[1]", hi, hi > lo);
-            }
-            out.extend(b.tube.problems(&format!("joints[{i}] ({}).tube.", b.joint)));
-            if !(b.friction_spread.is_finite() && (0.0..1.0).contains(&b.friction_spread)) {
-                out.push(format!(
-                    "joints[{i}] ({}).friction_spread: {} is out of range",
-                    b.joint, b.friction_spread
-                ));
-            }
+            joint_problems(i, b, &mut out);
         }
         out.extend(self.controller.problems(self.joints.len()));
         out
+    }
+}
+
+/// The values of joint `i`'s bounds `b` that are out of range, as
+/// `joints[i] (name).field: why`, into `out`.
+fn joint_problems(i: usize, b: &JointBounds, out: &mut Vec<String>) {
+    let mut need = |field: &str, v: f64, ok: bool| {
+        if !(v.is_finite() && ok) {
+            out.push(format!(
+                "joints[{i}] ({}).{field}: {v} is out of range",
+                b.joint
+            ));
+        }
+    };
+    need("ratio", b.ratio, b.ratio >= 1.0);
+    need("torque_limit", b.torque_limit, b.torque_limit > 0.0);
+    need("motor_inertia", b.motor_inertia, b.motor_inertia > 0.0);
+    need("inertia[0]", b.inertia[0], b.inertia[0] > 0.0);
+    need("inertia[1]", b.inertia[1], b.inertia[1] >= b.inertia[0]);
+    need("gravity", b.gravity, b.gravity >= 0.0);
+    need("stiffness[0]", b.stiffness[0], b.stiffness[0] > 0.0);
+    need("constants.k11", b.constants.k11, b.constants.k11 > 0.0);
+    // Every other figure a law reads: finite, and not negative
+    // where it is a magnitude.
+    let c = &b.constants;
+    for (field, v) in [
+        ("motion.velocity", b.motion.velocity),
+        ("motion.acceleration", b.motion.acceleration),
+        ("motion.jerk", b.motion.jerk),
+        ("coupling", b.coupling),
+        ("disturbance", b.disturbance),
+        ("friction.coulomb", b.friction.coulomb),
+        ("friction.viscous", b.friction.viscous),
+        ("motor_friction.coulomb", b.motor_friction.coulomb),
+        ("motor_friction.viscous", b.motor_friction.viscous),
+        ("stiffness[1]", b.stiffness[1]),
+        ("deflection", b.deflection),
+        ("deflection_rate", b.deflection_rate),
+        ("constants.k10", c.k10),
+        ("constants.k12", c.k12),
+        ("constants.k13", c.k13),
+        ("constants.k20", c.k20),
+        ("constants.k21", c.k21),
+        ("constants.k22", c.k22),
+        ("constants.k23", c.k23),
+        ("constants.link_kd", c.link_kd),
+        ("constants.k30", c.k30),
+        ("constants.k31", c.k31),
+        ("constants.k30_prime", c.k30_prime),
+        ("constants.k31_prime", c.k31_prime),
+    ] {
+        need(field, v, v >= 0.0);
+    }
+    if let Some([lo, hi]) = b.range {
+        need("range[0]", lo, lo < hi);
+        need("range[1]", hi, hi > lo);
+    }
+    out.extend(b.tube.problems(&format!("joints[{i}] ({}).tube.", b.joint)));
+    if !(b.friction_spread.is_finite() && (0.0..1.0).contains(&b.friction_spread)) {
+        out.push(format!(
+            "joints[{i}] ({}).friction_spread: {} is out of range",
+            b.joint, b.friction_spread
+        ));
     }
 }

@@ -472,6 +472,7 @@ impl Rigid {
     /// The ABA passes with `scratch.len()` bodies, inlined into each caller
     /// so that a fixed length is known to the compiler.
     #[inline(always)]
+    // Kept whole: a numeric kernel, the three ABA passes unrolled together per fixed length.
     fn aba_in(
         &self,
         sc: &[(f64, f64)],

@@ -126,7 +126,6 @@ impl Chain {
     /// an end whose bound falls below what another end reaches is never
     /// split, so the budget goes where the maximum is.
     fn search(&self, i: usize, quantity: Quantity, s: &Search, ends: &[f64]) -> Extreme {
-        let n = self.n;
         let angles = self.angles(i, quantity);
         let d = angles.len();
         let ends: Vec<Vec<TrigPoly>> = ends
@@ -141,72 +140,14 @@ impl Chain {
             .max()
             .unwrap_or(1);
         let boxes = ends.len() * (s.work / per_box.max(1)).max(16);
-        let terms = ends[0].len();
-        // Each term's weight in the bound: 1, or the acceleration and
-        // velocity bounds it is multiplied by in the coupling.
-        let weights: Vec<f64> = match quantity {
-            Quantity::Coupling => (0..n)
-                .map(|j| if j == i { 0.0 } else { s.acceleration[j] })
-                .chain((0..n).flat_map(|k| {
-                    (0..=k).map(move |j| {
-                        let twice = if j == k { 1.0 } else { 2.0 };
-                        twice * s.velocity[j] * s.velocity[k]
-                    })
-                }))
-                .collect(),
-            _ => vec![1.0],
-        };
-        let mut ws = Workspace::new();
-        let (mut lo_t, mut hi_t, mut mid_t) =
-            (vec![0.0; terms], vec![0.0; terms], vec![0.0; terms]);
-        let mut full = vec![0.0; n * n];
-        let mut qd = vec![0.0; n];
-        let (mut c, mut r, mut share) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
-        // The upper bound and the centre's value over a box, and the angle
-        // to split it along: the one with the largest share of the width.
-        let mut evaluate = |end: usize, lo: &[f64], hi: &[f64]| -> (f64, f64, usize) {
-            for k in 0..d {
-                c[k] = 0.5 * (lo[k] + hi[k]);
-                r[k] = 0.5 * (hi[k] - lo[k]);
-            }
-            share.iter_mut().for_each(|x| *x = 0.0);
-            for (t, p) in ends[end].iter().enumerate() {
-                let e = p.enclose(&c, &r, &mut ws, weights[t], &mut share);
-                (lo_t[t], hi_t[t], mid_t[t]) = (e.lo, e.hi, e.mid);
-            }
-            let split = (0..d)
-                .filter(|&k| r[k] > 0.0)
-                .max_by(|&a, &b| share[a].total_cmp(&share[b]))
-                .unwrap_or(0);
-            let (upper, found) = match quantity {
-                Quantity::InertiaMax => (hi_t[0], mid_t[0]),
-                Quantity::InertiaMin => (-lo_t[0], -mid_t[0]),
-                Quantity::Gravity => (lo_t[0].abs().max(hi_t[0].abs()), mid_t[0].abs()),
-                Quantity::Coupling => {
-                    let (mut upper, mut found) = (0.0, 0.0);
-                    for j in (0..n).filter(|&j| j != i) {
-                        upper += lo_t[j].abs().max(hi_t[j].abs()) * s.acceleration[j];
-                        found += mid_t[j].abs() * s.acceleration[j];
-                    }
-                    upper = upper * (1.0 + 1e-12) + form_bound(&lo_t[n..], &hi_t[n..], s.velocity);
-                    for k in 0..n {
-                        for j in 0..=k {
-                            full[j * n + k] = mid_t[n + tri(j, k)];
-                            full[k * n + j] = mid_t[n + tri(j, k)];
-                        }
-                    }
-                    (upper, found + form_found(&full, s.velocity, &mut qd))
-                }
-            };
-            (upper, found, split)
-        };
+        let mut box_bound = BoxBound::new(self.n, i, quantity, s, ends, d);
         let lo0: Vec<f64> = angles.iter().map(|&k| s.limits[k].0).collect();
         let hi0: Vec<f64> = angles.iter().map(|&k| s.limits[k].1).collect();
         let mut heap = BinaryHeap::new();
         let mut found = f64::NEG_INFINITY;
         let mut evaluations = 0;
-        for end in 0..ends.len() {
-            let (upper, value, split) = evaluate(end, &lo0, &hi0);
+        for end in 0..box_bound.ends.len() {
+            let (upper, value, split) = box_bound.evaluate(end, &lo0, &hi0);
             evaluations += 1;
             found = found.max(value);
             heap.push(Node {
@@ -238,7 +179,7 @@ impl Chain {
             for (a, b) in [(node.lo[k], mid), (mid, node.hi[k])] {
                 let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
                 (lo[k], hi[k]) = (a, b);
-                let (upper, value, split) = evaluate(node.end, &lo, &hi);
+                let (upper, value, split) = box_bound.evaluate(node.end, &lo, &hi);
                 evaluations += 1;
                 found = found.max(value);
                 if upper > found {
@@ -254,5 +195,130 @@ impl Chain {
         }
         let bound = heap.peek().map_or(found, |t| t.upper.max(found));
         Extreme { bound, found }
+    }
+}
+
+/// The bound of quantity `quantity` of joint `i` over one box: every
+/// term's enclosure, combined as the quantity combines the terms, with the
+/// scratch kept from box to box.
+struct BoxBound<'a> {
+    n: usize,
+    i: usize,
+    quantity: Quantity,
+    s: &'a Search<'a>,
+    /// Each payload end's terms.
+    ends: Vec<Vec<TrigPoly>>,
+    /// Each term's weight in the bound: 1, or the acceleration and
+    /// velocity bounds it is multiplied by in the coupling.
+    weights: Vec<f64>,
+    ws: Workspace,
+    lo_t: Vec<f64>,
+    hi_t: Vec<f64>,
+    mid_t: Vec<f64>,
+    full: Vec<f64>,
+    qd: Vec<f64>,
+    c: Vec<f64>,
+    r: Vec<f64>,
+    share: Vec<f64>,
+}
+
+impl<'a> BoxBound<'a> {
+    fn new(
+        n: usize,
+        i: usize,
+        quantity: Quantity,
+        s: &'a Search<'a>,
+        ends: Vec<Vec<TrigPoly>>,
+        d: usize,
+    ) -> BoxBound<'a> {
+        let terms = ends[0].len();
+        let weights: Vec<f64> = match quantity {
+            Quantity::Coupling => (0..n)
+                .map(|j| if j == i { 0.0 } else { s.acceleration[j] })
+                .chain((0..n).flat_map(|k| {
+                    (0..=k).map(move |j| {
+                        let twice = if j == k { 1.0 } else { 2.0 };
+                        twice * s.velocity[j] * s.velocity[k]
+                    })
+                }))
+                .collect(),
+            _ => vec![1.0],
+        };
+        BoxBound {
+            n,
+            i,
+            quantity,
+            s,
+            ends,
+            weights,
+            ws: Workspace::new(),
+            lo_t: vec![0.0; terms],
+            hi_t: vec![0.0; terms],
+            mid_t: vec![0.0; terms],
+            full: vec![0.0; n * n],
+            qd: vec![0.0; n],
+            c: vec![0.0; d],
+            r: vec![0.0; d],
+            share: vec![0.0; d],
+        }
+    }
+
+    /// The upper bound and the centre's value over the box `[lo, hi]` of
+    /// payload end `end`, and the angle to split it along: the one with
+    /// the largest share of the width.
+    fn evaluate(&mut self, end: usize, lo: &[f64], hi: &[f64]) -> (f64, f64, usize) {
+        let d = self.c.len();
+        for k in 0..d {
+            self.c[k] = 0.5 * (lo[k] + hi[k]);
+            self.r[k] = 0.5 * (hi[k] - lo[k]);
+        }
+        self.share.iter_mut().for_each(|x| *x = 0.0);
+        for (t, p) in self.ends[end].iter().enumerate() {
+            let e = p.enclose(
+                &self.c,
+                &self.r,
+                &mut self.ws,
+                self.weights[t],
+                &mut self.share,
+            );
+            (self.lo_t[t], self.hi_t[t], self.mid_t[t]) = (e.lo, e.hi, e.mid);
+        }
+        let (r, share) = (&self.r, &self.share);
+        let split = (0..d)
+            .filter(|&k| r[k] > 0.0)
+            .max_by(|&a, &b| share[a].total_cmp(&share[b]))
+            .unwrap_or(0);
+        let (upper, found) = self.combine();
+        (upper, found, split)
+    }
+
+    /// The quantity's upper bound and its value at the centre, from the
+    /// terms' enclosures.
+    fn combine(&mut self) -> (f64, f64) {
+        let (n, i, s) = (self.n, self.i, self.s);
+        let (lo_t, hi_t, mid_t) = (&self.lo_t, &self.hi_t, &self.mid_t);
+        match self.quantity {
+            Quantity::InertiaMax => (hi_t[0], mid_t[0]),
+            Quantity::InertiaMin => (-lo_t[0], -mid_t[0]),
+            Quantity::Gravity => (lo_t[0].abs().max(hi_t[0].abs()), mid_t[0].abs()),
+            Quantity::Coupling => {
+                let (mut upper, mut found) = (0.0, 0.0);
+                for j in (0..n).filter(|&j| j != i) {
+                    upper += lo_t[j].abs().max(hi_t[j].abs()) * s.acceleration[j];
+                    found += mid_t[j].abs() * s.acceleration[j];
+                }
+                upper = upper * (1.0 + 1e-12) + form_bound(&lo_t[n..], &hi_t[n..], s.velocity);
+                for k in 0..n {
+                    for j in 0..=k {
+                        self.full[j * n + k] = mid_t[n + tri(j, k)];
+                        self.full[k * n + j] = mid_t[n + tri(j, k)];
+                    }
+                }
+                (
+                    upper,
+                    found + form_found(&self.full, s.velocity, &mut self.qd),
+                )
+            }
+        }
     }
 }

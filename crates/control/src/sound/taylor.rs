@@ -110,6 +110,7 @@ impl TrigPoly {
     /// model's range over the box is bounded per angle (a parabola) plus
     /// the mixed terms in absolute value. The result is intersected with
     /// the global Taylor bound (`s2`): both are proofs.
+    // Kept whole: a numeric kernel, one Taylor-model contraction over the coefficients in place.
     pub(super) fn enclose(
         &self,
         x: &[f64],
