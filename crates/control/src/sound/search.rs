@@ -266,24 +266,30 @@ impl<'a> BoxBound<'a> {
     /// The upper bound and the centre's value over the box `[lo, hi]` of
     /// payload end `end`, and the angle to split it along: the one with
     /// the largest share of the width.
+    #[inline]
     fn evaluate(&mut self, end: usize, lo: &[f64], hi: &[f64]) -> (f64, f64, usize) {
-        let d = self.c.len();
+        let BoxBound {
+            ends,
+            weights,
+            ws,
+            lo_t,
+            hi_t,
+            mid_t,
+            c,
+            r,
+            share,
+            ..
+        } = self;
+        let d = c.len();
         for k in 0..d {
-            self.c[k] = 0.5 * (lo[k] + hi[k]);
-            self.r[k] = 0.5 * (hi[k] - lo[k]);
+            c[k] = 0.5 * (lo[k] + hi[k]);
+            r[k] = 0.5 * (hi[k] - lo[k]);
         }
-        self.share.iter_mut().for_each(|x| *x = 0.0);
-        for (t, p) in self.ends[end].iter().enumerate() {
-            let e = p.enclose(
-                &self.c,
-                &self.r,
-                &mut self.ws,
-                self.weights[t],
-                &mut self.share,
-            );
-            (self.lo_t[t], self.hi_t[t], self.mid_t[t]) = (e.lo, e.hi, e.mid);
+        share.iter_mut().for_each(|x| *x = 0.0);
+        for (t, p) in ends[end].iter().enumerate() {
+            let e = p.enclose(c, r, ws, weights[t], share);
+            (lo_t[t], hi_t[t], mid_t[t]) = (e.lo, e.hi, e.mid);
         }
-        let (r, share) = (&self.r, &self.share);
         let split = (0..d)
             .filter(|&k| r[k] > 0.0)
             .max_by(|&a, &b| share[a].total_cmp(&share[b]))
@@ -294,6 +300,7 @@ impl<'a> BoxBound<'a> {
 
     /// The quantity's upper bound and its value at the centre, from the
     /// terms' enclosures.
+    #[inline]
     fn combine(&mut self) -> (f64, f64) {
         let (n, i, s) = (self.n, self.i, self.s);
         let (lo_t, hi_t, mid_t) = (&self.lo_t, &self.hi_t, &self.mid_t);
