@@ -67,6 +67,247 @@ impl Build {
             reason,
         }
     }
+
+    /// Module `m`'s body `k` (instance `name`) as a part on mrr body
+    /// `body` at `at`, hanging from `parent` by a fixed joint (the root
+    /// part without one), and a part for each of its collision primitives;
+    /// the index of the body's part.
+    fn add_body(
+        &mut self,
+        m: &Module,
+        name: &str,
+        k: usize,
+        body: usize,
+        at: Pose,
+        parent: Option<usize>,
+    ) -> usize {
+        let tb = &m.bodies[k];
+        let ix = self.parts.len();
+        self.parts.push(Part {
+            name: format!("{name}.{}", tb.id),
+            module: m.id.clone(),
+            body,
+            offset: at,
+            parent,
+            joint: if parent.is_some() {
+                PartJoint::Fixed
+            } else {
+                PartJoint::Root
+            },
+            inertial: Some(MassProps {
+                mass: tb.mass,
+                com: tb.r_com,
+                inertia: tb.inertia,
+            }),
+            geometry: None,
+        });
+        for (g, geom) in tb.collision.iter().enumerate() {
+            if let Some(shape) = shape_of(&geom.shape) {
+                self.parts.push(Part {
+                    name: format!("{name}.{}.c{g}", tb.id),
+                    module: m.id.clone(),
+                    body,
+                    offset: at * pose_of(&geom.pose),
+                    parent: Some(ix),
+                    joint: PartJoint::Fixed,
+                    inertial: None,
+                    geometry: Some(Geometry {
+                        shape,
+                        center: Vector3::zeros(),
+                    }),
+                });
+            }
+        }
+        ix
+    }
+
+    /// The chain's module `pos` (instance `name`), entered at `entry` (its
+    /// entry body, the mrr body, the pose there and the part it hangs
+    /// from): its bodies and joints from the entry to the exit, then the
+    /// bodies off that path. Returns the exit connector's pose, the mrr
+    /// body it is on and the part it hangs from.
+    fn module(
+        &mut self,
+        chain: &TimorChain<'_>,
+        pos: usize,
+        name: &str,
+        entry: Entry,
+    ) -> Result<(Pose, usize, usize), Error> {
+        let m = chain.module(pos);
+        let (entry_body, body, entry_pose, parent_part) = entry;
+        // The body the chain leaves by: the next mate's, or the tool's.
+        let exit = chain.mates.get(pos).map_or(chain.tool, |(from, _)| *from);
+        debug_assert_eq!(exit.module, pos);
+        let Some(path) = tree_path(m, entry_body, exit.body) else {
+            return Err(self.refuse(&m.id, "its bodies are not joined by its joints".into()));
+        };
+        // Per Timor body: mrr body, pose in that body's frame, part.
+        let mut placed: Vec<Option<(usize, Pose, usize)>> = vec![None; m.bodies.len()];
+        let ix = self.add_body(m, name, entry_body, body, entry_pose, parent_part);
+        placed[entry_body] = Some((body, entry_pose, ix));
+        let last = self.walk(m, name, &path, &mut placed, (body, entry_pose, ix))?;
+        self.hang_off_path(m, name, &mut placed)?;
+        let (eb, ep, epart) = placed[exit.body].unwrap_or(last);
+        let c = &m.bodies[exit.body].connectors[exit.connector];
+        let out = ep * pose_of(&c.pose);
+        self.classify(m, &path, &out);
+        Ok((out, eb, epart))
+    }
+
+    /// The bodies and joints along `path` from `start` (mrr body, pose,
+    /// part), each body into `placed`; where the walk ends.
+    fn walk(
+        &mut self,
+        m: &Module,
+        name: &str,
+        path: &[(usize, bool)],
+        placed: &mut [Option<(usize, Pose, usize)>],
+        start: (usize, Pose, usize),
+    ) -> Result<(usize, Pose, usize), Error> {
+        let (mut body, mut at, mut cur_part) = start;
+        for &(k, forward) in path {
+            let j = &m.joints[k];
+            let (into, out, next) = if forward {
+                (pose_of(&j.parent_pose), pose_of(&j.child_pose), j.child)
+            } else {
+                (
+                    pose_of(&j.child_pose).inverse(),
+                    pose_of(&j.parent_pose).inverse(),
+                    j.parent,
+                )
+            };
+            let frame = at * into;
+            match j.kind {
+                JointType::Fixed => {
+                    at = frame * out;
+                    cur_part = self.add_body(m, name, next, body, at, Some(cur_part));
+                }
+                JointType::Prismatic => {
+                    return Err(self.refuse(
+                        &m.id,
+                        format!(
+                            "joint `{}` is prismatic; the model's joints are revolute",
+                            j.id
+                        ),
+                    ));
+                }
+                JointType::Revolute => {
+                    let i = self.joints.len();
+                    self.origins.push(JointOrigin::new(frame));
+                    self.joints.push(Joint {
+                        name: format!("{name}.{}", j.id),
+                        module: m.id.clone(),
+                        kind: JointKind::Rotational,
+                        ports: (String::new(), String::new()),
+                        lower: j.lower,
+                        upper: j.upper,
+                        effort: j.peak_torque,
+                        peak_effort: j.peak_torque,
+                        velocity: j.velocity,
+                        damping: j.friction_viscous,
+                        friction: j.friction_coulomb,
+                    });
+                    body = i + 1;
+                    let jp = self.parts.len();
+                    self.parts.push(Part {
+                        name: format!("{name}.{}", j.id),
+                        module: m.id.clone(),
+                        body,
+                        offset: Pose::IDENTITY,
+                        parent: Some(cur_part),
+                        joint: PartJoint::Revolute(i),
+                        inertial: None,
+                        geometry: None,
+                    });
+                    at = out;
+                    cur_part = self.add_body(m, name, next, body, at, Some(jp));
+                }
+            }
+            placed[next] = Some((body, at, cur_part));
+        }
+        Ok((body, at, cur_part))
+    }
+
+    /// Bodies off the path hang from it by fixed joints only.
+    fn hang_off_path(
+        &mut self,
+        m: &Module,
+        name: &str,
+        placed: &mut [Option<(usize, Pose, usize)>],
+    ) -> Result<(), Error> {
+        let mut grew = true;
+        while grew {
+            grew = false;
+            for j in &m.joints {
+                let (from, to, fwd) = match (placed[j.parent], placed[j.child]) {
+                    (Some(_), None) => (j.parent, j.child, true),
+                    (None, Some(_)) => (j.child, j.parent, false),
+                    _ => continue,
+                };
+                if j.kind != JointType::Fixed {
+                    return Err(self.refuse(
+                        &m.id,
+                        format!(
+                            "joint `{}` moves a body off the chain: only serial modules are modelled",
+                            j.id
+                        ),
+                    ));
+                }
+                let Some((bb, p, part)) = placed[from] else {
+                    continue;
+                };
+                let t = if fwd {
+                    p * pose_of(&j.parent_pose) * pose_of(&j.child_pose)
+                } else {
+                    p * pose_of(&j.child_pose).inverse() * pose_of(&j.parent_pose).inverse()
+                };
+                let ix = self.add_body(m, name, to, bb, t, Some(part));
+                placed[to] = Some((bb, t, ix));
+                grew = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// A joint is rotational when what it carries leaves along its axis
+    /// (within 45 deg: the next joint's axis, or the module's exit
+    /// connector's normal, `out`), pivotal otherwise.
+    fn classify(&mut self, m: &Module, path: &[(usize, bool)], out: &Pose) {
+        let n_here = path
+            .iter()
+            .filter(|(k, _)| m.joints[*k].kind == JointType::Revolute)
+            .count();
+        for i in self.joints.len() - n_here..self.joints.len() {
+            let along = if i + 1 < self.joints.len() {
+                self.origins[i + 1].pose.rot[(2, 2)]
+            } else {
+                out.rot[(2, 2)]
+            };
+            if along.abs() < std::f64::consts::FRAC_1_SQRT_2 {
+                self.joints[i].kind = JointKind::Pivotal;
+            }
+        }
+    }
+}
+
+/// Where a module is entered: its entry body, the mrr body, the body's
+/// pose there, and the part it hangs from.
+type Entry = (usize, usize, Pose, Option<usize>);
+
+/// Each module's instance name: Timor names a module's second instance
+/// `ID-1`, its third `ID-2`.
+fn instance_names(chain: &TimorChain<'_>) -> Vec<String> {
+    let mut names: Vec<String> = Vec::with_capacity(chain.modules.len());
+    for pos in 0..chain.modules.len() {
+        let id = &chain.module(pos).id;
+        let earlier = (0..pos).filter(|&p| chain.module(p).id == *id).count();
+        names.push(if earlier == 0 {
+            id.clone()
+        } else {
+            format!("{id}-{earlier}")
+        });
+    }
+    names
 }
 
 /// The path of joints from body `from` to body `to` in a module's tree:
@@ -118,23 +359,13 @@ impl Model {
             origins: Vec::new(),
             parts: Vec::new(),
         };
-        // Timor names a module's second instance `ID-1`, its third `ID-2`.
-        let mut names: Vec<String> = Vec::with_capacity(chain.modules.len());
-        for pos in 0..chain.modules.len() {
-            let id = &chain.module(pos).id;
-            let earlier = (0..pos).filter(|&p| chain.module(p).id == *id).count();
-            names.push(if earlier == 0 {
-                id.clone()
-            } else {
-                format!("{id}-{earlier}")
-            });
-        }
+        let names = instance_names(chain);
         // Where the entry body of the next module sits: its mrr body, its
         // pose there, and the part it hangs from.
         let base = chain.base;
         let m0 = chain.module(0);
         let c0 = &m0.bodies[base.body].connectors[base.connector];
-        let mut entry = (
+        let mut entry: Entry = (
             base.body,
             0usize,
             FLIP_X * pose_of(&c0.pose).inverse(),
@@ -142,181 +373,7 @@ impl Model {
         );
         let mut tool = Pose::IDENTITY;
         for pos in 0..chain.modules.len() {
-            let m = chain.module(pos);
-            let (entry_body, mut body, entry_pose, parent_part) = entry;
-            // The body the chain leaves by: the next mate's, or the tool's.
-            let exit = chain.mates.get(pos).map_or(chain.tool, |(from, _)| *from);
-            debug_assert_eq!(exit.module, pos);
-            let Some(path) = tree_path(m, entry_body, exit.body) else {
-                return Err(b.refuse(&m.id, "its bodies are not joined by its joints".into()));
-            };
-            // Per Timor body: mrr body, pose in that body's frame, part.
-            let mut placed: Vec<Option<(usize, Pose, usize)>> = vec![None; m.bodies.len()];
-            let add_body =
-                |b: &mut Build, k: usize, body: usize, at: Pose, parent: Option<usize>, joint| {
-                    let tb = &m.bodies[k];
-                    let ix = b.parts.len();
-                    b.parts.push(Part {
-                        name: format!("{}.{}", names[pos], tb.id),
-                        module: m.id.clone(),
-                        body,
-                        offset: at,
-                        parent,
-                        joint: if parent.is_some() {
-                            joint
-                        } else {
-                            PartJoint::Root
-                        },
-                        inertial: Some(MassProps {
-                            mass: tb.mass,
-                            com: tb.r_com,
-                            inertia: tb.inertia,
-                        }),
-                        geometry: None,
-                    });
-                    for (g, geom) in tb.collision.iter().enumerate() {
-                        if let Some(shape) = shape_of(&geom.shape) {
-                            b.parts.push(Part {
-                                name: format!("{}.{}.c{g}", names[pos], tb.id),
-                                module: m.id.clone(),
-                                body,
-                                offset: at * pose_of(&geom.pose),
-                                parent: Some(ix),
-                                joint: PartJoint::Fixed,
-                                inertial: None,
-                                geometry: Some(Geometry {
-                                    shape,
-                                    center: Vector3::zeros(),
-                                }),
-                            });
-                        }
-                    }
-                    ix
-                };
-            let ix = add_body(
-                &mut b,
-                entry_body,
-                body,
-                entry_pose,
-                parent_part,
-                PartJoint::Fixed,
-            );
-            placed[entry_body] = Some((body, entry_pose, ix));
-            let mut at = entry_pose;
-            let mut cur_part = ix;
-            for &(k, forward) in &path {
-                let j = &m.joints[k];
-                let (into, out, next) = if forward {
-                    (pose_of(&j.parent_pose), pose_of(&j.child_pose), j.child)
-                } else {
-                    (
-                        pose_of(&j.child_pose).inverse(),
-                        pose_of(&j.parent_pose).inverse(),
-                        j.parent,
-                    )
-                };
-                let frame = at * into;
-                match j.kind {
-                    JointType::Fixed => {
-                        at = frame * out;
-                        cur_part =
-                            add_body(&mut b, next, body, at, Some(cur_part), PartJoint::Fixed);
-                    }
-                    JointType::Prismatic => {
-                        return Err(b.refuse(
-                            &m.id,
-                            format!(
-                                "joint `{}` is prismatic; the model's joints are revolute",
-                                j.id
-                            ),
-                        ));
-                    }
-                    JointType::Revolute => {
-                        let i = b.joints.len();
-                        b.origins.push(JointOrigin::new(frame));
-                        b.joints.push(Joint {
-                            name: format!("{}.{}", names[pos], j.id),
-                            module: m.id.clone(),
-                            kind: JointKind::Rotational,
-                            ports: (String::new(), String::new()),
-                            lower: j.lower,
-                            upper: j.upper,
-                            effort: j.peak_torque,
-                            peak_effort: j.peak_torque,
-                            velocity: j.velocity,
-                            damping: j.friction_viscous,
-                            friction: j.friction_coulomb,
-                        });
-                        body = i + 1;
-                        let jp = b.parts.len();
-                        b.parts.push(Part {
-                            name: format!("{}.{}", names[pos], j.id),
-                            module: m.id.clone(),
-                            body,
-                            offset: Pose::IDENTITY,
-                            parent: Some(cur_part),
-                            joint: PartJoint::Revolute(i),
-                            inertial: None,
-                            geometry: None,
-                        });
-                        at = out;
-                        cur_part = add_body(&mut b, next, body, at, Some(jp), PartJoint::Fixed);
-                    }
-                }
-                placed[next] = Some((body, at, cur_part));
-            }
-            // Bodies off the path hang from it by fixed joints only.
-            let mut grew = true;
-            while grew {
-                grew = false;
-                for j in &m.joints {
-                    let (from, to, fwd) = match (placed[j.parent], placed[j.child]) {
-                        (Some(_), None) => (j.parent, j.child, true),
-                        (None, Some(_)) => (j.child, j.parent, false),
-                        _ => continue,
-                    };
-                    if j.kind != JointType::Fixed {
-                        return Err(b.refuse(
-                            &m.id,
-                            format!(
-                                "joint `{}` moves a body off the chain: only serial modules are modelled",
-                                j.id
-                            ),
-                        ));
-                    }
-                    let Some((bb, p, part)) = placed[from] else {
-                        continue;
-                    };
-                    let t = if fwd {
-                        p * pose_of(&j.parent_pose) * pose_of(&j.child_pose)
-                    } else {
-                        p * pose_of(&j.child_pose).inverse() * pose_of(&j.parent_pose).inverse()
-                    };
-                    let ix = add_body(&mut b, to, bb, t, Some(part), PartJoint::Fixed);
-                    placed[to] = Some((bb, t, ix));
-                    grew = true;
-                }
-            }
-            let (eb, ep, epart) = placed[exit.body].unwrap_or((body, at, cur_part));
-            let c = &m.bodies[exit.body].connectors[exit.connector];
-            let out = ep * pose_of(&c.pose);
-            // A joint is rotational when what it carries leaves along its
-            // axis (within 45 deg: the next joint's axis, or the module's
-            // exit connector's normal), pivotal otherwise.
-            let n_here = path
-                .iter()
-                .filter(|(k, _)| m.joints[*k].kind == JointType::Revolute)
-                .count();
-            for i in b.joints.len() - n_here..b.joints.len() {
-                let along = if i + 1 < b.joints.len() {
-                    b.origins[i + 1].pose.rot[(2, 2)]
-                } else {
-                    out.rot[(2, 2)]
-                };
-                if along.abs() < std::f64::consts::FRAC_1_SQRT_2 {
-                    b.joints[i].kind = JointKind::Pivotal;
-                }
-            }
+            let (out, eb, epart) = b.module(chain, pos, &names[pos], entry)?;
             match chain.mates.get(pos) {
                 Some((_, into)) => {
                     let nm = chain.module(pos + 1);

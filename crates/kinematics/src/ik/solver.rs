@@ -250,33 +250,8 @@ impl<'m> IkSolver<'m> {
 
     fn analytic(&mut self, target: &IkTarget, accept: &mut dyn FnMut(&[f64]) -> bool) -> usize {
         let tol = self.tolerance.max(1e-9);
-        let (count, chain) = match (&self.plan, target) {
-            (Plan::Position3(p), IkTarget::Position(g)) => {
-                let mut br = [super::geo::Branch::default(); 4];
-                p.solve(g, tol, &mut br);
-                for (c, b) in self.cand.iter_mut().zip(&br) {
-                    c.q[..3].copy_from_slice(&b.q);
-                    c.ls = b.ls;
-                    c.free = b.free;
-                }
-                (4, None)
-            }
-            (Plan::Spherical(s), IkTarget::Pose(t)) => {
-                let ct = s.chain.target(t);
-                (s.solve(&ct, tol, &mut self.cand), Some(s.chain))
-            }
-            (Plan::TwoMeet(m), IkTarget::Pose(t)) => {
-                let ct = m.chain.target(t);
-                let j = m.chain.model_joint(0);
-                let (lo, hi) = self.limits[j];
-                let range = if m.chain.mirrored {
-                    (-hi, -lo)
-                } else {
-                    (lo, hi)
-                };
-                (m.solve(&ct, range, tol, &mut self.cand), Some(m.chain))
-            }
-            _ => return 0,
+        let Some((count, chain)) = self.candidates(target, tol) else {
+            return 0;
         };
         let n = self.model.dof();
         let mut refused = 0;
@@ -300,23 +275,7 @@ impl<'m> IkSolver<'m> {
             let (mut pe, mut oe) = self.errors(target);
             if inside && pe.max(oe) >= self.tolerance && pe.max(oe) < 1e-4 {
                 // Rounding near a singularity: a few Gauss-Newton steps.
-                self.start.copy_from_slice(&self.q);
-                let opts = PoseIkOptions {
-                    max_iterations: 8,
-                    tolerance: 1e-14,
-                    ..self.opts
-                };
-                (pe, oe) = match target {
-                    IkTarget::Pose(t) => {
-                        self.model
-                            .ik_pose(t, &self.start, &mut self.q, &mut self.jac, &opts)
-                    }
-                    IkTarget::Position(p) => (
-                        self.model
-                            .ik_point(p, &self.start, &mut self.q, &mut self.jac, &opts),
-                        0.0,
-                    ),
-                };
+                (pe, oe) = self.polish(target);
             }
             if !(inside && pe < self.tolerance && oe < self.tolerance) {
                 if pe + oe < best {
@@ -336,6 +295,65 @@ impl<'m> IkSolver<'m> {
             self.nearest_info = None;
         }
         refused
+    }
+
+    /// The decomposition's candidates for `target` into `self.cand`: how
+    /// many, and the chain they are in the joint order of (`None`: the
+    /// model's); `None` when the plan does not solve this kind of target.
+    #[inline]
+    fn candidates(&mut self, target: &IkTarget, tol: f64) -> Option<(usize, Option<Chain>)> {
+        match (&self.plan, target) {
+            (Plan::Position3(p), IkTarget::Position(g)) => {
+                let mut br = [super::geo::Branch::default(); 4];
+                p.solve(g, tol, &mut br);
+                for (c, b) in self.cand.iter_mut().zip(&br) {
+                    c.q[..3].copy_from_slice(&b.q);
+                    c.ls = b.ls;
+                    c.free = b.free;
+                }
+                Some((4, None))
+            }
+            (Plan::Spherical(s), IkTarget::Pose(t)) => {
+                let ct = s.chain.target(t);
+                Some((s.solve(&ct, tol, &mut self.cand), Some(s.chain)))
+            }
+            (Plan::TwoMeet(m), IkTarget::Pose(t)) => {
+                let ct = m.chain.target(t);
+                let j = m.chain.model_joint(0);
+                let (lo, hi) = self.limits[j];
+                let range = if m.chain.mirrored {
+                    (-hi, -lo)
+                } else {
+                    (lo, hi)
+                };
+                Some((m.solve(&ct, range, tol, &mut self.cand), Some(m.chain)))
+            }
+            _ => None,
+        }
+    }
+
+    /// A few Gauss-Newton steps from `self.q`, for a candidate that
+    /// rounding near a singularity left just outside the tolerance: its
+    /// errors after them.
+    #[inline]
+    fn polish(&mut self, target: &IkTarget) -> (f64, f64) {
+        self.start.copy_from_slice(&self.q);
+        let opts = PoseIkOptions {
+            max_iterations: 8,
+            tolerance: 1e-14,
+            ..self.opts
+        };
+        match target {
+            IkTarget::Pose(t) => {
+                self.model
+                    .ik_pose(t, &self.start, &mut self.q, &mut self.jac, &opts)
+            }
+            IkTarget::Position(p) => (
+                self.model
+                    .ik_point(p, &self.start, &mut self.q, &mut self.jac, &opts),
+                0.0,
+            ),
+        }
     }
 
     /// The errors of `self.q` against the target.
