@@ -523,6 +523,42 @@ fn push_at(faults: &[DemoFault], t: f64, tau_d: &mut [f64]) {
     }
 }
 
+/// The simulated bus, with the bus faults of `cfg` injected.
+fn sim_bus(cfg: &DemoConfig) -> SimBus {
+    let mut bus = SimBus::new(cfg.bitrate, cfg.seed);
+    for f in &cfg.faults {
+        if let DemoFault::Bus(b) = f {
+            bus.inject(*b);
+        }
+    }
+    bus
+}
+
+/// The controller's configuration, with the drives' software position
+/// limits from the plant's joint ranges.
+fn controller_config(
+    cfg: &DemoConfig,
+    joints: &[mrr_dynamics::FlexJoint],
+    model: &Model,
+) -> ControllerConfig {
+    let mut ctl_cfg = cfg.controller(joints);
+    for (j, (lo, hi)) in ctl_cfg.joints.iter_mut().zip(model.limits()) {
+        j.range = Some([lo, hi]);
+    }
+    ctl_cfg
+}
+
+/// Each joint's sinusoid about its start angle `q0`.
+fn trajectories(cfg: &DemoConfig, q0: &[f64]) -> Vec<Sinusoid> {
+    q0.iter()
+        .map(|q| Sinusoid {
+            amplitude: cfg.trajectory.0,
+            period: cfg.trajectory.1,
+            offset: *q,
+        })
+        .collect()
+}
+
 /// Run the closed loop.
 pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResult, Error> {
     check(cfg)?;
@@ -538,17 +574,8 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
     check_faults(cfg, n)?;
     let link = cfg.robust.as_ref().map_or(0, Vec::len);
     crate::CycleLoad::of(n, link).check(cfg.rate_hz, cfg.bitrate)?;
-    let mut bus = SimBus::new(cfg.bitrate, cfg.seed);
-    for f in &cfg.faults {
-        if let DemoFault::Bus(b) = f {
-            bus.inject(*b);
-        }
-    }
-    // The drives' software position limits from the plant's joint ranges.
-    let mut ctl_cfg = cfg.controller(&joints);
-    for (j, (lo, hi)) in ctl_cfg.joints.iter_mut().zip(model.limits()) {
-        j.range = Some([lo, hi]);
-    }
+    let bus = sim_bus(cfg);
+    let ctl_cfg = controller_config(cfg, &joints, &model);
     let mut lp = Loop {
         cfg,
         drives: (0..n)
@@ -568,14 +595,7 @@ pub fn demo(catalog: &mrr_catalog::Catalog, cfg: &DemoConfig) -> Result<DemoResu
         samples: 0,
     };
     let dt = sim.dt();
-    let traj: Vec<Sinusoid> = q0
-        .iter()
-        .map(|q| Sinusoid {
-            amplitude: cfg.trajectory.0,
-            period: cfg.trajectory.1,
-            offset: *q,
-        })
-        .collect();
+    let traj = trajectories(cfg, &q0);
     let peak_torque: Vec<f64> = joints.iter().map(|j| j.peak_torque).collect();
     let mut reading = Reading::new(n);
     let (mut theta, mut link, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -8,6 +8,7 @@
 //! with the wall clock before every wait, so a drive answers a SYNC with
 //! the plant's state at the time it arrived.
 
+use crate::discover::MatedPort;
 use crate::drive::DriveNode;
 use crate::{Controller, ControllerConfig, Error, Plant, Reaction};
 use mrr_canopen::CanFrame;
@@ -174,7 +175,46 @@ pub fn emulate<B: CanBus>(
     let n = model.dof();
     let nodes = cfg.node_ids(n)?;
     let serials = cfg.serials(n)?;
-    let identities: Vec<DriveIdentity> = (0..n)
+    let identities = identities(&model, &serials);
+    let mates =
+        crate::discover::mates_of(&mrr_assembly::resolve(catalog, &cfg.assembly)?, &serials);
+    let drives = drive_nodes(cfg, &nodes, &rated, cpr, &identities, &mates);
+    let mut em = Emulation {
+        dt: sim.dt(),
+        sim,
+        drives,
+        reading: Reading::new(n),
+        theta: vec![0.0; n],
+        tau: vec![0.0; n],
+        plant_t: 0.0,
+        steps: 0,
+    };
+    let start = Instant::now();
+    let mut traffic = Traffic::default();
+    let ended = serve(bus, &mut em, cfg, stop, start, &mut traffic)?;
+    let drives = &em.drives;
+    Ok(EmulateReport {
+        assembly: cfg.assembly.clone(),
+        nodes: drives.iter().map(|d| d.node).collect(),
+        identities,
+        seconds: start.elapsed().as_secs_f64(),
+        plant_steps: em.steps,
+        max_lag_ms: traffic.max_lag * 1e3,
+        frames: (traffic.frames_in, traffic.frames_out),
+        bad_frames: traffic.bus_bad + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
+        stale_refused: drives.iter().map(DriveNode::stale_commands).sum(),
+        final_states: drives
+            .iter()
+            .map(|d| format!("{:?}", d.cia402.state()))
+            .collect(),
+        final_q: em.sim.q().to_vec(),
+        ended,
+    })
+}
+
+/// Each drive's identity object, from its joint module and serial.
+fn identities(model: &mrr_kinematics::Model, serials: &[u32]) -> Vec<DriveIdentity> {
+    (0..model.dof())
         .map(|i| {
             let module = model.joints[i].module.clone();
             let a = crate::identity::identity(&module, serials[i]);
@@ -186,10 +226,20 @@ pub fn emulate<B: CanBus>(
                 serial: a.serial,
             }
         })
-        .collect();
-    let mates =
-        crate::discover::mates_of(&mrr_assembly::resolve(catalog, &cfg.assembly)?, &serials);
-    let drives: Vec<DriveNode> = (0..n)
+        .collect()
+}
+
+/// One drive per joint: its node id, rated torque, encoder, watchdog,
+/// identity and mated ports, unconfigured when `cfg` asks.
+fn drive_nodes(
+    cfg: &EmulateConfig,
+    nodes: &[u8],
+    rated: &[f64],
+    cpr: u32,
+    identities: &[DriveIdentity],
+    mates: &[(MatedPort, MatedPort)],
+) -> Vec<DriveNode> {
+    (0..identities.len())
         .map(|i| {
             let id = &identities[i];
             let d = DriveNode::new(nodes[i], rated[i], cpr)
@@ -202,21 +252,31 @@ pub fn emulate<B: CanBus>(
                 d
             }
         })
-        .collect();
-    let mut em = Emulation {
-        dt: sim.dt(),
-        sim,
-        drives,
-        reading: Reading::new(n),
-        theta: vec![0.0; n],
-        tau: vec![0.0; n],
-        plant_t: 0.0,
-        steps: 0,
-    };
+        .collect()
+}
+
+/// The frames an emulation passed, and how late the bus woke it.
+#[derive(Debug, Default)]
+struct Traffic {
+    frames_in: u64,
+    frames_out: u64,
+    bus_bad: u64,
+    /// The latest a timed-out wait returned past its deadline, s.
+    max_lag: f64,
+}
+
+/// The emulation's loop on `bus` from `start`: the plant and the drives
+/// advanced, their frames sent, the next frame waited for, until the
+/// duration, `stop`, a reset of every drive (when asked) or the bus ends.
+fn serve<B: CanBus>(
+    bus: &mut B,
+    em: &mut Emulation,
+    cfg: &EmulateConfig,
+    stop: &AtomicBool,
+    start: Instant,
+    traffic: &mut Traffic,
+) -> Result<Ended, Error> {
     let mut out: Vec<CanFrame> = Vec::with_capacity(16);
-    let (mut frames_in, mut frames_out, mut bus_bad) = (0u64, 0u64, 0u64);
-    let mut max_lag = 0.0f64;
-    let start = Instant::now();
     let ended = loop {
         let now = start.elapsed().as_secs_f64();
         if stop.load(Ordering::Relaxed) {
@@ -233,7 +293,7 @@ pub fn emulate<B: CanBus>(
         let mut closed = false;
         for f in out.drain(..) {
             match bus.send(&f) {
-                Ok(()) => frames_out += 1,
+                Ok(()) => traffic.frames_out += 1,
                 Err(e) if is_closed(&e) => closed = true,
                 Err(e) => return Err(transport(e)),
             }
@@ -248,35 +308,18 @@ pub fn emulate<B: CanBus>(
         let asked = start.elapsed().as_secs_f64() + IDLE_WAKE_S;
         match bus.recv(Duration::from_secs_f64(IDLE_WAKE_S)) {
             Ok(Received::Frame(f)) => {
-                frames_in += 1;
+                traffic.frames_in += 1;
                 em.receive(&f, start.elapsed().as_secs_f64(), &mut out);
             }
-            Ok(Received::Bad(_)) => bus_bad += 1,
+            Ok(Received::Bad(_)) => traffic.bus_bad += 1,
             Ok(Received::Timeout) => {
-                max_lag = f64::max(max_lag, start.elapsed().as_secs_f64() - asked);
+                traffic.max_lag = f64::max(traffic.max_lag, start.elapsed().as_secs_f64() - asked);
             }
             Err(e) if is_closed(&e) => break Ended::BusClosed,
             Err(e) => return Err(transport(e)),
         }
     };
-    let drives = &em.drives;
-    Ok(EmulateReport {
-        assembly: cfg.assembly.clone(),
-        nodes: drives.iter().map(|d| d.node).collect(),
-        identities,
-        seconds: start.elapsed().as_secs_f64(),
-        plant_steps: em.steps,
-        max_lag_ms: max_lag * 1e3,
-        frames: (frames_in, frames_out),
-        bad_frames: bus_bad + drives.iter().map(DriveNode::bad_frames).sum::<u64>(),
-        stale_refused: drives.iter().map(DriveNode::stale_commands).sum(),
-        final_states: drives
-            .iter()
-            .map(|d| format!("{:?}", d.cia402.state()))
-            .collect(),
-        final_q: em.sim.q().to_vec(),
-        ended,
-    })
+    Ok(ended)
 }
 
 /// Whether a transport error is the bus going away: an I/O error of a
@@ -490,16 +533,9 @@ pub struct ControlReport {
     pub joints: Vec<ControlJoint>,
 }
 
-/// Run the controller node on `bus` for `duration` s (or until `stop`):
-/// boot the drives, then SYNC at the rate and follow `trajectory` (one per
-/// joint, about where each joint stands when operation begins).
-pub fn control<B: CanBus>(
-    bus: &mut B,
-    cfg: &ControllerConfig,
-    trajectory: &[Sinusoid],
-    duration: f64,
-    stop: &AtomicBool,
-) -> Result<ControlReport, Error> {
+/// A controller run's trajectories and rate refused where they do not fit
+/// the joints or the bus.
+fn control_config_ok(cfg: &ControllerConfig, trajectory: &[Sinusoid]) -> Result<(), Error> {
     let n = cfg.joints.len();
     if trajectory.len() != n || n == 0 || n > 127 {
         return Err(Error::Config {
@@ -516,6 +552,61 @@ pub fn control<B: CanBus>(
             why: format!("{} must be in (0, 5000] Hz", cfg.rate_hz),
         });
     }
+    Ok(())
+}
+
+/// What the controller run from `start` saw, its SYNCs sent at `syncs`.
+fn control_report(
+    ctl: &Controller,
+    cfg: &ControllerConfig,
+    start: Instant,
+    syncs: &[f64],
+) -> ControlReport {
+    let tracking = ctl.tracking();
+    let tube = ctl.tube_ratio();
+    let origin = ctl.start_angles();
+    ControlReport {
+        rate_hz: cfg.rate_hz,
+        seconds: start.elapsed().as_secs_f64(),
+        boot_s: ctl.boot_time(),
+        cycles: ctl.cycles(),
+        deadline_misses: ctl.deadline_misses(),
+        skipped_cycles: ctl.skipped_cycles(),
+        cycle_time_us: Jitter::of(syncs, 1.0 / cfg.rate_hz),
+        reaction: ctl.reaction(),
+        reactions: ctl.reactions().to_vec(),
+        bad_frames: ctl.bad_frames(),
+        joints: ctl
+            .drive_data()
+            .into_iter()
+            .zip(tracking)
+            .enumerate()
+            .map(|(i, ((rated, cpr), (mse, max)))| ControlJoint {
+                node: i as u8 + 1,
+                rated_torque_nm: rated,
+                counts_per_rev: cpr,
+                mse_deg2: mse,
+                max_error_deg: max,
+                mse_missing: mse.is_none().then_some(crate::demo::NO_CYCLES),
+                tube_ratio: tube[i],
+                start_rad: origin[i],
+            })
+            .collect(),
+    }
+}
+
+/// Run the controller node on `bus` for `duration` s (or until `stop`):
+/// boot the drives, then SYNC at the rate and follow `trajectory` (one per
+/// joint, about where each joint stands when operation begins).
+pub fn control<B: CanBus>(
+    bus: &mut B,
+    cfg: &ControllerConfig,
+    trajectory: &[Sinusoid],
+    duration: f64,
+    stop: &AtomicBool,
+) -> Result<ControlReport, Error> {
+    let n = cfg.joints.len();
+    control_config_ok(cfg, trajectory)?;
     let mut ctl = Controller::new(cfg);
     let mut out: Vec<CanFrame> = Vec::with_capacity(2 * n + 2);
     let mut syncs: Vec<f64> = Vec::with_capacity((duration * cfg.rate_hz) as usize + 16);
@@ -550,35 +641,5 @@ pub fn control<B: CanBus>(
     }
     .encode();
     bus.send(&reset).map_err(transport)?;
-    let tracking = ctl.tracking();
-    let tube = ctl.tube_ratio();
-    let origin = ctl.start_angles();
-    Ok(ControlReport {
-        rate_hz: cfg.rate_hz,
-        seconds: start.elapsed().as_secs_f64(),
-        boot_s: ctl.boot_time(),
-        cycles: ctl.cycles(),
-        deadline_misses: ctl.deadline_misses(),
-        skipped_cycles: ctl.skipped_cycles(),
-        cycle_time_us: Jitter::of(&syncs, 1.0 / cfg.rate_hz),
-        reaction: ctl.reaction(),
-        reactions: ctl.reactions().to_vec(),
-        bad_frames: ctl.bad_frames(),
-        joints: ctl
-            .drive_data()
-            .into_iter()
-            .zip(tracking)
-            .enumerate()
-            .map(|(i, ((rated, cpr), (mse, max)))| ControlJoint {
-                node: i as u8 + 1,
-                rated_torque_nm: rated,
-                counts_per_rev: cpr,
-                mse_deg2: mse,
-                max_error_deg: max,
-                mse_missing: mse.is_none().then_some(crate::demo::NO_CYCLES),
-                tube_ratio: tube[i],
-                start_rad: origin[i],
-            })
-            .collect(),
-    })
+    Ok(control_report(&ctl, cfg, start, &syncs))
 }
