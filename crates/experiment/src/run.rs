@@ -459,6 +459,24 @@ struct Sensing {
 }
 
 impl Sensing {
+    /// The sensing of `sim` at its start: the motor angles and the
+    /// velocities it starts with.
+    fn new(sim: &Simulator, ratios: Vec<f64>, run: &Run, dt: f64) -> Sensing {
+        let n = ratios.len();
+        Sensing {
+            reading: Reading::new(n),
+            theta0: sim.theta().to_vec(),
+            ratios,
+            last_q: vec![0.0; n],
+            last_th: vec![0.0; n],
+            filtered: vec![(0.0, 0.0); n],
+            filter: run.velocity_filter(),
+            initial: (0..n).map(|i| (sim.qd()[i], sim.theta_d()[i])).collect(),
+            link_encoder: run.link_encoder,
+            dt,
+        }
+    }
+
     /// Joint `i`'s (link angle, link velocity, motor angle, motor velocity)
     /// from this instant's reading; velocities are differences over the
     /// period (at the first instant, `first`, the start's), then filtered.
@@ -600,65 +618,36 @@ pub fn simulate(
     let joints = trial_joints(&model, catalog, run)?;
     let ratios: Vec<f64> = joints.iter().map(|j| j.ratio).collect();
     let mut sim = plant(&model, joints, run);
-    let mut laws = laws(law, bounds, &ratios, m, dt);
-    let mut observers: Vec<Observer> = (0..m)
-        .map(|_| match run.velocity {
-            VelocitySource::Observer(k) => Observer::new(k, dt),
-            VelocitySource::Difference => Observer::new(0.0, dt),
-        })
-        .collect();
-    let mut sensing = Sensing {
-        reading: Reading::new(n),
-        theta0: sim.theta().to_vec(),
-        ratios,
-        last_q: vec![0.0; n],
-        last_th: vec![0.0; n],
-        filtered: vec![(0.0, 0.0); n],
-        filter: run.velocity_filter(),
-        initial: (0..n).map(|i| (sim.qd()[i], sim.theta_d()[i])).collect(),
-        link_encoder: run.link_encoder,
-        dt,
+    let mut trial = Trial {
+        run,
+        bounds,
+        m,
+        laws: laws(law, bounds, &ratios, m, dt),
+        observers: (0..m)
+            .map(|_| match run.velocity {
+                VelocitySource::Observer(k) => Observer::new(k, dt),
+                VelocitySource::Difference => Observer::new(0.0, dt),
+            })
+            .collect(),
+        sensing: Sensing::new(&sim, ratios, run, dt),
+        tally: Tally::new(bounds, m),
+        tau: vec![0.0; n],
     };
-    // The torque computed this instant, and the one applied over the
-    // coming period (the last instant's, with one period of delay; none
-    // before the first).
-    let mut tau = vec![0.0; n];
+    // The torque applied over the coming period (the last instant's, with
+    // one period of delay; none before the first).
     let mut applied = vec![0.0; n];
     let cycles = (run.duration * run.rate_hz).round() as usize;
-    let mut tally = Tally::new(bounds, m);
     let mut watch = Watch::new(sim.qd(), m);
     // The cycles that ran: a diverged run's figures are over these only.
     let mut ran = 0;
     for j in 0..cycles {
         ran += 1;
         let t = j as f64 * dt;
-        sim.read(&mut sensing.reading);
-        let d = run.trajectory.sample(t);
-        for i in 0..n {
-            let (q, qd, theta, theta_d) = sensing.joint(&sim, i, j == 0);
-            if i >= m {
-                continue;
-            }
-            tally.error(i, (d[0] - sim.q()[i]).to_degrees());
-            let qd = match run.velocity {
-                VelocitySource::Difference => qd,
-                VelocitySource::Observer(_) => d[1] - observers[i].update(d[0] - q),
-            };
-            let s = JointState {
-                q,
-                qd,
-                theta,
-                theta_d,
-            };
-            let (command, robust) = laws[i].step_parts(&d, &s);
-            tau[i] = command;
-            if let Some(parts) = robust {
-                tally.robust_term(i, command, parts.u1, parts.beta);
-            }
-            tally.torque(i, tau[i], bounds[i].torque_limit);
-        }
+        let d = trial.compute(&mut sim, j, t);
+        let tau = &trial.tau;
         if run.trace_every > 0 && j % run.trace_every == 0 {
-            tally.out.trace.push(trace_point(&sim, t, &d, &tau[..m]));
+            let point = trace_point(&sim, t, &d, &tau[..m]);
+            trial.tally.out.trace.push(point);
         }
         // The first command applies at once: the drives enable on it
         // (with one period of delay, a loop's first period would otherwise
@@ -667,7 +656,7 @@ pub fn simulate(
             applied[..m].copy_from_slice(&tau[..m]);
         }
         let hold = Hold {
-            theta0: &sensing.theta0,
+            theta0: &trial.sensing.theta0,
             m,
             per,
             t0: t,
@@ -679,19 +668,79 @@ pub fn simulate(
             applied[..m].copy_from_slice(&tau[..m]);
         }
         if let Some(why) = left {
-            tally.out.reaction = Some(why);
+            trial.tally.out.reaction = Some(why);
             break;
         }
         if !on_track(&sim, run, m, t + dt) {
-            tally.out.stable = false;
+            trial.tally.out.stable = false;
             break;
         }
     }
-    tally.out.excursion = watch.largest.clone();
-    tally.out.tube_ratio = (0..m)
-        .map(|i| run.tube.get(i).map(|t| t.ratio(watch.largest[i])))
-        .collect();
-    Ok(tally.finish(ran, dt))
+    Ok(trial.finish(&watch, ran, dt))
+}
+
+/// A simulation's controllers, what they sense and what they are scored
+/// by, cycle by cycle.
+struct Trial<'a> {
+    run: &'a Run,
+    bounds: &'a [JointBounds],
+    /// The joints controlled, from the base.
+    m: usize,
+    laws: Vec<JointLaw>,
+    observers: Vec<Observer>,
+    sensing: Sensing,
+    tally: Tally,
+    /// The torque computed this instant.
+    tau: Vec<f64>,
+}
+
+impl Trial<'_> {
+    /// Cycle `j` at `t`: the encoders read, and each controlled joint's
+    /// law stepped on the desired motion from its sensed state, its error,
+    /// robust term and torque tallied. Returns the desired motion.
+    #[inline]
+    fn compute(&mut self, sim: &mut Simulator, j: usize, t: f64) -> [f64; 4] {
+        let (run, m) = (self.run, self.m);
+        sim.read(&mut self.sensing.reading);
+        let d = run.trajectory.sample(t);
+        for i in 0..self.tau.len() {
+            let (q, qd, theta, theta_d) = self.sensing.joint(sim, i, j == 0);
+            if i >= m {
+                continue;
+            }
+            self.tally.error(i, (d[0] - sim.q()[i]).to_degrees());
+            let qd = match run.velocity {
+                VelocitySource::Difference => qd,
+                VelocitySource::Observer(_) => d[1] - self.observers[i].update(d[0] - q),
+            };
+            let s = JointState {
+                q,
+                qd,
+                theta,
+                theta_d,
+            };
+            let (command, robust) = self.laws[i].step_parts(&d, &s);
+            self.tau[i] = command;
+            if let Some(parts) = robust {
+                self.tally.robust_term(i, command, parts.u1, parts.beta);
+            }
+            self.tally
+                .torque(i, self.tau[i], self.bounds[i].torque_limit);
+        }
+        d
+    }
+
+    /// The result of the `ran` cycles, with the true motion's largest
+    /// excursions `watch` saw and each joint's against its tube.
+    fn finish(mut self, watch: &Watch, ran: usize, dt: f64) -> RunResult {
+        let (run, m) = (self.run, self.m);
+        let tally = &mut self.tally;
+        tally.out.excursion = watch.largest.clone();
+        tally.out.tube_ratio = (0..m)
+            .map(|i| run.tube.get(i).map(|t| t.ratio(watch.largest[i])))
+            .collect();
+        self.tally.finish(ran, dt)
+    }
 }
 
 /// The true link motion's largest errors against the desired, watched at

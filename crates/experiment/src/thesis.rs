@@ -423,7 +423,6 @@ fn scenario_tables(
     jobs: &[Job],
     results: &[RunResult],
 ) -> Vec<ScenarioResult> {
-    let peak = |rs: &[&RunResult], i: usize| rs.iter().map(|r| r.max_torque[i]).fold(0.0, f64::max);
     SCENARIOS
         .iter()
         .enumerate()
@@ -442,69 +441,86 @@ fn scenario_tables(
                 Law::Robust(p) => p.clone(),
                 Law::Pid(_) => Vec::new(),
             };
-            let row = |i: usize| {
-                let mut e: Vec<AblationEntry> = (0..4)
-                    .map(|k| entry(&runs[k], i, rho[k][i], refusal(&rho[k])))
-                    .collect();
-                let pid = e[0].mse_deg2;
-                for x in &mut e {
-                    x.improvement_pct = pid.zip(x.mse_deg2).map(|(p, r)| (p - r) / p * 100.0);
-                }
-                let [pid_e, pd_e, rob_e, t57_e]: [AblationEntry; 4] =
-                    e.try_into().expect("four laws");
-                let th = THESIS_TABLES[s][i];
-                let b = &tuned.bounds_of(c)[i];
-                let r = mrr_control::Robust::new(b, robust_params[i]);
-                let (k30p, k31p) = r.saturation_gains();
-                let rob = &runs[2];
-                let tube_ratio = [&pid_e, &pd_e, &rob_e]
-                    .iter()
-                    .filter_map(|x| x.tube_ratio)
-                    .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
-                JointRow {
-                    joint: i + 1,
-                    pid_mse_deg2: pid_e.mse_deg2,
-                    robust_mse_deg2: rob_e.mse_deg2,
-                    improvement_pct: rob_e.improvement_pct,
-                    thesis_pid_mse: th.0,
-                    thesis_robust_mse: th.1,
-                    thesis_improvement_pct: th.2,
-                    thesis_improvement_from_mse_pct: (th.0 - th.1) / th.0 * 100.0,
-                    pid_over_thesis_pid: pid_e.mse_deg2.map(|p| p / th.0),
-                    robust_over_tenth_of_thesis: rob_e.mse_deg2.map(|r| r / (th.1 / 10.0)),
-                    pid_torque_variation: pid_e.torque_variation,
-                    robust_torque_variation: rob_e.torque_variation,
-                    spectral_radius: rho[2][i],
-                    k33: robust_params[i].k33,
-                    k30p,
-                    k31p,
-                    k32: robust_params[i].k32,
-                    beta: rob
-                        .iter()
-                        .filter_map(|r| r.beta_max[i])
-                        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
-                    robust_share: mean(rob.iter().filter_map(|r| r.robust_share[i])),
-                    tube_ratio,
-                    pid_max_torque: peak(&runs[0], i),
-                    robust_max_torque: peak(rob, i),
-                    torque_limit: b.torque_limit,
-                    ablation: Ablation {
-                        pid: pid_e,
-                        pd_ff: pd_e,
-                        robust: rob_e,
-                        thesis_5_7: t57_e,
-                    },
-                }
-            };
             ScenarioResult {
                 configuration: c,
                 assembly: id.into(),
                 load_kg: load,
                 rate_hz: opts.rate_hz,
-                joints: (0..3).map(row).collect(),
+                joints: (0..3)
+                    .map(|i| joint_row(tuned, (s, c), i, &runs, &rho, &robust_params))
+                    .collect(),
             }
         })
         .collect()
+}
+
+/// Scenario `s`'s (configuration `c`'s) row of joint `i`: each law's
+/// entry (`runs`, `rho` per law), set beside the thesis's figures, and the
+/// robust law's parameters, term and torque peaks.
+fn joint_row(
+    tuned: &Tuned,
+    (s, c): (usize, u8),
+    i: usize,
+    runs: &[Vec<&RunResult>],
+    rho: &[Vec<f64>],
+    robust_params: &[RobustParams],
+) -> JointRow {
+    let mut e: Vec<AblationEntry> = (0..4)
+        .map(|k| entry(&runs[k], i, rho[k][i], refusal(&rho[k])))
+        .collect();
+    let pid = e[0].mse_deg2;
+    for x in &mut e {
+        x.improvement_pct = pid.zip(x.mse_deg2).map(|(p, r)| (p - r) / p * 100.0);
+    }
+    let [pid_e, pd_e, rob_e, t57_e]: [AblationEntry; 4] = e.try_into().expect("four laws");
+    let th = THESIS_TABLES[s][i];
+    let b = &tuned.bounds_of(c)[i];
+    let r = mrr_control::Robust::new(b, robust_params[i]);
+    let (k30p, k31p) = r.saturation_gains();
+    let rob = &runs[2];
+    let tube_ratio = [&pid_e, &pd_e, &rob_e]
+        .iter()
+        .filter_map(|x| x.tube_ratio)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    JointRow {
+        joint: i + 1,
+        pid_mse_deg2: pid_e.mse_deg2,
+        robust_mse_deg2: rob_e.mse_deg2,
+        improvement_pct: rob_e.improvement_pct,
+        thesis_pid_mse: th.0,
+        thesis_robust_mse: th.1,
+        thesis_improvement_pct: th.2,
+        thesis_improvement_from_mse_pct: (th.0 - th.1) / th.0 * 100.0,
+        pid_over_thesis_pid: pid_e.mse_deg2.map(|p| p / th.0),
+        robust_over_tenth_of_thesis: rob_e.mse_deg2.map(|r| r / (th.1 / 10.0)),
+        pid_torque_variation: pid_e.torque_variation,
+        robust_torque_variation: rob_e.torque_variation,
+        spectral_radius: rho[2][i],
+        k33: robust_params[i].k33,
+        k30p,
+        k31p,
+        k32: robust_params[i].k32,
+        beta: rob
+            .iter()
+            .filter_map(|r| r.beta_max[i])
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
+        robust_share: mean(rob.iter().filter_map(|r| r.robust_share[i])),
+        tube_ratio,
+        pid_max_torque: peak(&runs[0], i),
+        robust_max_torque: peak(rob, i),
+        torque_limit: b.torque_limit,
+        ablation: Ablation {
+            pid: pid_e,
+            pd_ff: pd_e,
+            robust: rob_e,
+            thesis_5_7: t57_e,
+        },
+    }
+}
+
+/// The largest torque of joint `i` over the runs `rs`.
+fn peak(rs: &[&RunResult], i: usize) -> f64 {
+    rs.iter().map(|r| r.max_torque[i]).fold(0.0, f64::max)
 }
 
 /// The outcome of tables 5.3-5.6 in counts.
