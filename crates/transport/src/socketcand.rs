@@ -103,6 +103,67 @@ fn hex_id(m: &str, tok: &str, at: usize) -> Result<embedded_can::Id, Error> {
     }
 }
 
+/// `< send ID DLC B0 B1 ... >`, from its tokens (text, byte offset).
+fn parse_send(m: &str, toks: &[(&str, usize)]) -> Result<Msg, Error> {
+    let n = toks.len();
+    let id = hex_id(m, toks[1].0, toks[1].1)?;
+    let dlc = hex_u32(toks[2].0).ok_or_else(|| parse_err(m, toks[2].1, "DLC is not hex"))? as usize;
+    if dlc > 8 {
+        return Err(parse_err(m, toks[2].1, format!("DLC {dlc} above 8")));
+    }
+    if n - 3 != dlc {
+        return Err(parse_err(
+            m,
+            toks[2].1,
+            format!("DLC {dlc} but {} data bytes", n - 3),
+        ));
+    }
+    let mut data = Vec::with_capacity(dlc);
+    for &(b, at) in &toks[3..] {
+        data.push(
+            hex_u32(b)
+                .filter(|_| b.len() <= 2)
+                .ok_or_else(|| parse_err(m, at, format!("`{b}` is not a hex byte")))?
+                as u8,
+        );
+    }
+    CanFrame::new(id, &data)
+        .map(Msg::Send)
+        .ok_or_else(|| parse_err(m, toks[2].1, "invalid frame"))
+}
+
+/// `< frame ID SECONDS.MICROS DATAHEX >`, from its tokens (text, byte
+/// offset).
+fn parse_frame(m: &str, toks: &[(&str, usize)]) -> Result<Msg, Error> {
+    let id = hex_id(m, toks[1].0, toks[1].1)?;
+    let ts: f64 = toks[2]
+        .0
+        .parse()
+        .ok()
+        .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+        .ok_or_else(|| parse_err(m, toks[2].1, "timestamp is not SECONDS.MICROS"))?;
+    let hex = toks.get(3).map_or("", |t| t.0);
+    if !hex.len().is_multiple_of(2) || hex.len() > 16 {
+        return Err(parse_err(
+            m,
+            toks.get(3).map_or(0, |t| t.1),
+            "data is up to 8 bytes of two hex digits",
+        ));
+    }
+    // By bytes: the text may hold multi-byte characters.
+    let mut data = Vec::new();
+    for (k, pair) in hex.as_bytes().chunks(2).enumerate() {
+        let digit = |b: u8| (b as char).to_digit(16);
+        match (digit(pair[0]), digit(pair[1])) {
+            (Some(hi), Some(lo)) => data.push((hi * 16 + lo) as u8),
+            _ => return Err(parse_err(m, toks[3].1 + 2 * k, "not hex")),
+        }
+    }
+    CanFrame::new(id, &data)
+        .map(|f| Msg::Frame(f, ts))
+        .ok_or_else(|| parse_err(m, toks[1].1, "invalid frame"))
+}
+
 impl Msg {
     /// Parse one `< ... >` message.
     pub fn parse(m: &str) -> Result<Msg, Error> {
@@ -134,63 +195,8 @@ impl Msg {
             ("error", _) => Ok(Msg::Error(
                 toks[1..].iter().map(|t| t.0).collect::<Vec<_>>().join(" "),
             )),
-            ("send", n) if n >= 3 => {
-                let id = hex_id(m, toks[1].0, toks[1].1)?;
-                let dlc = hex_u32(toks[2].0)
-                    .ok_or_else(|| parse_err(m, toks[2].1, "DLC is not hex"))?
-                    as usize;
-                if dlc > 8 {
-                    return Err(parse_err(m, toks[2].1, format!("DLC {dlc} above 8")));
-                }
-                if n - 3 != dlc {
-                    return Err(parse_err(
-                        m,
-                        toks[2].1,
-                        format!("DLC {dlc} but {} data bytes", n - 3),
-                    ));
-                }
-                let mut data = Vec::with_capacity(dlc);
-                for &(b, at) in &toks[3..] {
-                    data.push(
-                        hex_u32(b)
-                            .filter(|_| b.len() <= 2)
-                            .ok_or_else(|| parse_err(m, at, format!("`{b}` is not a hex byte")))?
-                            as u8,
-                    );
-                }
-                CanFrame::new(id, &data)
-                    .map(Msg::Send)
-                    .ok_or_else(|| parse_err(m, toks[2].1, "invalid frame"))
-            }
-            ("frame", 3 | 4) => {
-                let id = hex_id(m, toks[1].0, toks[1].1)?;
-                let ts: f64 = toks[2]
-                    .0
-                    .parse()
-                    .ok()
-                    .filter(|t: &f64| t.is_finite() && *t >= 0.0)
-                    .ok_or_else(|| parse_err(m, toks[2].1, "timestamp is not SECONDS.MICROS"))?;
-                let hex = toks.get(3).map_or("", |t| t.0);
-                if hex.len() % 2 != 0 || hex.len() > 16 {
-                    return Err(parse_err(
-                        m,
-                        toks.get(3).map_or(0, |t| t.1),
-                        "data is up to 8 bytes of two hex digits",
-                    ));
-                }
-                // By bytes: the text may hold multi-byte characters.
-                let mut data = Vec::new();
-                for (k, pair) in hex.as_bytes().chunks(2).enumerate() {
-                    let digit = |b: u8| (b as char).to_digit(16);
-                    match (digit(pair[0]), digit(pair[1])) {
-                        (Some(hi), Some(lo)) => data.push((hi * 16 + lo) as u8),
-                        _ => return Err(parse_err(m, toks[3].1 + 2 * k, "not hex")),
-                    }
-                }
-                CanFrame::new(id, &data)
-                    .map(|f| Msg::Frame(f, ts))
-                    .ok_or_else(|| parse_err(m, toks[1].1, "invalid frame"))
-            }
+            ("send", n) if n >= 3 => parse_send(m, &toks),
+            ("frame", 3 | 4) => parse_frame(m, &toks),
             _ => Err(parse_err(
                 m,
                 1,
