@@ -231,51 +231,7 @@ fn thesis(g: &Global, cat: &Catalog, a: &ThesisArgs) -> Result<(), Failure> {
 impl Table for ThesisResult {
     fn table(&self) -> String {
         let mut s = String::new();
-        for (i, sc) in self.scenarios.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "table 5.{}: {} at {} Hz (MSE deg^2; thesis in brackets; - : see the JSON's ablation reason)",
-                i + 3,
-                sc.title(),
-                sc.rate_hz
-            );
-            let _ = writeln!(
-                s,
-                "  {:<5} {:>19} {:>8} {:>19} {:>9} {:>8} {:>17} {:>6} {:>6} {:>6} {:>5}",
-                "joint",
-                "PID",
-                "PD+FF",
-                "robust",
-                "table 5.7",
-                "impr %",
-                "TV N m/s PID rob",
-                "rho",
-                "K33",
-                "share",
-                "tube"
-            );
-            for j in &sc.joints {
-                let ab = &j.ablation;
-                let _ = writeln!(
-                    s,
-                    "  {:<5} {:>9} [{:>7.4}] {:>8} {:>9} [{:>7.4}] {:>9} {:>8} {:>8} {:>8} {:>6.4} {:>6.3} {:>6} {:>5}",
-                    j.joint,
-                    cell(j.pid_mse_deg2, 4),
-                    j.thesis_pid_mse,
-                    cell(ab.pd_ff.mse_deg2, 4),
-                    cell(j.robust_mse_deg2, 4),
-                    j.thesis_robust_mse,
-                    cell(ab.thesis_5_7.mse_deg2, 4),
-                    cell(j.improvement_pct, 1),
-                    cell(j.pid_torque_variation, 2),
-                    cell(j.robust_torque_variation, 2),
-                    j.spectral_radius,
-                    j.k33,
-                    cell(j.robust_share, 3),
-                    cell(j.tube_ratio, 2)
-                );
-            }
-        }
+        scenario_tables(&mut s, self);
         let m = &self.summary;
         let _ = writeln!(
             s,
@@ -286,64 +242,123 @@ impl Table for ThesisResult {
             m.robust_variation_within_cap,
             m.pid_within_2x_of_thesis
         );
-        let _ = writeln!(
-            s,
-            "friction sweep, configuration 1 without load (MSE deg^2, joints 1-3; the tuned laws unchanged)"
-        );
-        let f = |m: &Option<Vec<f64>>| {
-            m.as_ref().map_or_else(
-                || "did not end".to_string(),
-                |v| {
-                    v.iter()
-                        .map(|x| format!("{x:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                },
-            )
-        };
-        for p in self
-            .disturbance_sweep
-            .iter()
-            .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
-        {
-            let _ = writeln!(
-                s,
-                "  x{:<5} PID {:<22}  PD+FF {:<22}  robust {}",
-                p.friction_scale,
-                f(&p.pid_mse_deg2),
-                f(&p.pd_ff_mse_deg2),
-                f(&p.robust_mse_deg2)
-            );
-        }
-        let _ = writeln!(
-            s,
-            "rate sweep, configuration 1 without load (MSE deg^2, joints 1-3)"
-        );
-        for p in self
-            .sweep
-            .iter()
-            .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
-        {
-            let _ = writeln!(
-                s,
-                "  {:>6} Hz  PID {:<24}  robust {}",
-                p.rate_hz,
-                f(&p.pid_mse_deg2),
-                f(&p.robust_mse_deg2)
-            );
-        }
-        for sj in &self.single_joint {
-            let r = &sj.result;
-            if !r.stable {
-                let _ = writeln!(s, "section 5.1, {} kg: diverged", sj.load_kg);
-                continue;
-            }
-            let _ = writeln!(
-                s,
-                "section 5.1, {} kg: MSE {:.4} deg^2, max |error| {:.3} deg, max |torque| {:.3} of {:.3} N m",
-                sj.load_kg, r.mse_deg2[0], r.max_error_deg[0], r.max_torque[0], r.torque_limit[0]
-            );
-        }
+        sweep_tables(&mut s, self);
+        single_joint_lines(&mut s, self);
         s
+    }
+}
+
+/// Tables 5.3-5.6: a line per joint of each scenario.
+fn scenario_tables(s: &mut String, r: &ThesisResult) {
+    for (i, sc) in r.scenarios.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "table 5.{}: {} at {} Hz (MSE deg^2; thesis in brackets; - : see the JSON's ablation reason)",
+            i + 3,
+            sc.title(),
+            sc.rate_hz
+        );
+        let _ = writeln!(
+            s,
+            "  {:<5} {:>19} {:>8} {:>19} {:>9} {:>8} {:>17} {:>6} {:>6} {:>6} {:>5}",
+            "joint",
+            "PID",
+            "PD+FF",
+            "robust",
+            "table 5.7",
+            "impr %",
+            "TV N m/s PID rob",
+            "rho",
+            "K33",
+            "share",
+            "tube"
+        );
+        for j in &sc.joints {
+            let ab = &j.ablation;
+            let _ = writeln!(
+                s,
+                "  {:<5} {:>9} [{:>7.4}] {:>8} {:>9} [{:>7.4}] {:>9} {:>8} {:>8} {:>8} {:>6.4} {:>6.3} {:>6} {:>5}",
+                j.joint,
+                cell(j.pid_mse_deg2, 4),
+                j.thesis_pid_mse,
+                cell(ab.pd_ff.mse_deg2, 4),
+                cell(j.robust_mse_deg2, 4),
+                j.thesis_robust_mse,
+                cell(ab.thesis_5_7.mse_deg2, 4),
+                cell(j.improvement_pct, 1),
+                cell(j.pid_torque_variation, 2),
+                cell(j.robust_torque_variation, 2),
+                j.spectral_radius,
+                j.k33,
+                cell(j.robust_share, 3),
+                cell(j.tube_ratio, 2)
+            );
+        }
+    }
+}
+
+/// The friction and rate sweeps of configuration 1 without load.
+fn sweep_tables(s: &mut String, r: &ThesisResult) {
+    let _ = writeln!(
+        s,
+        "friction sweep, configuration 1 without load (MSE deg^2, joints 1-3; the tuned laws unchanged)"
+    );
+    let f = |m: &Option<Vec<f64>>| {
+        m.as_ref().map_or_else(
+            || "did not end".to_string(),
+            |v| {
+                v.iter()
+                    .map(|x| format!("{x:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            },
+        )
+    };
+    for p in r
+        .disturbance_sweep
+        .iter()
+        .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
+    {
+        let _ = writeln!(
+            s,
+            "  x{:<5} PID {:<22}  PD+FF {:<22}  robust {}",
+            p.friction_scale,
+            f(&p.pid_mse_deg2),
+            f(&p.pd_ff_mse_deg2),
+            f(&p.robust_mse_deg2)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "rate sweep, configuration 1 without load (MSE deg^2, joints 1-3)"
+    );
+    for p in r
+        .sweep
+        .iter()
+        .filter(|p| p.configuration == 1 && p.load_kg == 0.0)
+    {
+        let _ = writeln!(
+            s,
+            "  {:>6} Hz  PID {:<24}  robust {}",
+            p.rate_hz,
+            f(&p.pid_mse_deg2),
+            f(&p.robust_mse_deg2)
+        );
+    }
+}
+
+/// Section 5.1: a line per load.
+fn single_joint_lines(s: &mut String, r: &ThesisResult) {
+    for sj in &r.single_joint {
+        let r = &sj.result;
+        if !r.stable {
+            let _ = writeln!(s, "section 5.1, {} kg: diverged", sj.load_kg);
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "section 5.1, {} kg: MSE {:.4} deg^2, max |error| {:.3} deg, max |torque| {:.3} of {:.3} N m",
+            sj.load_kg, r.mse_deg2[0], r.max_error_deg[0], r.max_torque[0], r.torque_limit[0]
+        );
     }
 }
