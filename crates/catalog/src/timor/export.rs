@@ -191,25 +191,12 @@ fn joint_module(m: &CatalogModule, input: &Port, output: &Port) -> Module {
     if let Some(b) = output.bracket.as_ref().filter(|b| b.mass > 0.0) {
         t.bodies
             .push(body(format!("{id}_bracket"), b, Vec::new(), &src));
-        t.joints.push(Joint {
-            id: format!("{id}_bracket_mount"),
-            kind: JointType::Fixed,
-            parent: 1,
-            child: 2,
-            parent_pose: Matrix4::identity(),
-            child_pose: Matrix4::identity(),
-            // Timor's defaults, which a fixed joint never uses.
-            lower: f64::NEG_INFINITY,
-            upper: f64::INFINITY,
-            velocity: f64::INFINITY,
-            acceleration: f64::INFINITY,
-            peak_torque: f64::INFINITY,
-            gear_ratio: 1.0,
-            motor_inertia: 0.0,
-            friction_coulomb: 0.0,
-            friction_viscous: 0.0,
-            source: src.clone(),
-        });
+        t.joints.push(Joint::fixed(
+            format!("{id}_bracket_mount"),
+            1,
+            2,
+            src.clone(),
+        ));
     }
     t
 }

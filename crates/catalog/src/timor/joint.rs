@@ -65,6 +65,32 @@ pub struct Joint {
     pub source: Source,
 }
 
+impl Joint {
+    /// A fixed joint from body `parent` to body `child`, the two poses the
+    /// identity, with Timor's defaults for what a fixed joint never uses
+    /// (unbounded limits, gear ratio 1, no motor, no friction).
+    pub fn fixed(id: String, parent: usize, child: usize, source: Source) -> Joint {
+        Joint {
+            id,
+            kind: JointType::Fixed,
+            parent,
+            child,
+            parent_pose: Matrix4::identity(),
+            child_pose: Matrix4::identity(),
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            acceleration: f64::INFINITY,
+            peak_torque: f64::INFINITY,
+            gear_ratio: 1.0,
+            motor_inertia: 0.0,
+            friction_coulomb: 0.0,
+            friction_viscous: 0.0,
+            source,
+        }
+    }
+}
+
 impl Reader<'_> {
     pub(super) fn joint(
         &mut self,
@@ -98,24 +124,8 @@ impl Reader<'_> {
         self.not_passive(&o);
         let parent_pose = self.joint_pose(&o, "poseParent");
         let child_pose = self.joint_pose(&o, "poseChild");
-        let mut joint = Joint {
-            id: String::new(),
-            kind: JointType::Fixed,
-            parent: 0,
-            child: 0,
-            parent_pose: Matrix4::identity(),
-            child_pose: Matrix4::identity(),
-            lower: f64::NEG_INFINITY,
-            upper: f64::INFINITY,
-            velocity: f64::INFINITY,
-            acceleration: f64::INFINITY,
-            peak_torque: f64::INFINITY,
-            gear_ratio: 1.0,
-            motor_inertia: 0.0,
-            friction_coulomb: 0.0,
-            friction_viscous: 0.0,
-            source: self.at(v, path),
-        };
+        // The defaults until the file says otherwise.
+        let mut joint = Joint::fixed(String::new(), 0, 0, self.at(v, path));
         let mut ok = true;
         if let Some(lv) = o.req(self, "limits") {
             ok &= self.limits(lv, &o.field("limits"), &mut joint);
