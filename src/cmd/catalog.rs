@@ -181,7 +181,9 @@ fn role(r: Role) -> &'static str {
     }
 }
 
-fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+/// The catalog's modules, then a Timor database's by header ID with
+/// Timor's classes.
+fn module_entries(cat: &Catalog) -> Vec<ModuleEntry> {
     let mut modules: Vec<ModuleEntry> = cat
         .modules
         .values()
@@ -215,6 +217,11 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             description: m.name.clone(),
         });
     }
+    modules
+}
+
+/// The layouts, each with its count of port assemblies.
+fn layout_entries(cat: &Catalog) -> Result<Vec<LayoutEntry>, Failure> {
     let mut layouts = Vec::new();
     for l in cat.layouts.values() {
         layouts.push(LayoutEntry {
@@ -236,6 +243,12 @@ fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
             description: l.description.clone(),
         });
     }
+    Ok(layouts)
+}
+
+fn list(g: &Global, cat: &Catalog) -> Result<(), Failure> {
+    let modules = module_entries(cat);
+    let layouts = layout_entries(cat)?;
     let mut assemblies = Vec::new();
     for a in cat.assemblies.values() {
         assemblies.push(AssemblyEntry {

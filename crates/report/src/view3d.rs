@@ -9,7 +9,7 @@
 //! every part at one check configuration, so the page's composition is
 //! compared with the model's own forward kinematics (`#selftest`).
 
-use mrr_kinematics::{Model, PartJoint, Pose, Shape};
+use mrr_kinematics::{Model, Part, PartJoint, Pose, Shape};
 use mrr_screening::AssemblyResult;
 use serde::Serialize;
 
@@ -97,6 +97,45 @@ fn poses(model: &Model, q: &[f64]) -> Vec<Pose> {
     poses
 }
 
+/// Part `k`'s entry: its origin in its parent's frame at home, its joint,
+/// shape and material.
+fn part_data(home: &[Pose], k: usize, p: &Part) -> PartData {
+    let origin = match p.parent {
+        Some(q) => home[q].inverse() * home[k],
+        None => home[k],
+    };
+    let (shape, size) = match p.geometry.as_ref().map(|g| g.shape) {
+        Some(Shape::Cylinder { radius, length })
+        | Some(Shape::Tube {
+            outer_radius: radius,
+            length,
+            ..
+        }) => ("cylinder", [radius, length, 0.0]),
+        Some(Shape::Box { size }) => ("box", [size.x, size.y, size.z]),
+        None => ("", [0.0; 3]),
+    };
+    let c = p.geometry.as_ref().map_or([0.0; 3], |g| g.center.into());
+    PartData {
+        name: p.name.clone(),
+        parent: p.parent.map_or(-1, |q| q as i64),
+        origin: rows(&origin),
+        joint: match p.joint {
+            PartJoint::Revolute(i) => i as i64,
+            _ => -1,
+        },
+        shape,
+        size,
+        center: c,
+        material: if p.name.ends_with("_rotor") || p.name.ends_with("_bracket") {
+            "rotor"
+        } else if p.name.ends_with("_stator") {
+            "housing"
+        } else {
+            "link"
+        },
+    }
+}
+
 /// The data block of a model's view.
 fn scene(model: &Model, r: &AssemblyResult, tasks: &[(String, [f64; 3])]) -> SceneData {
     let home = poses(model, &vec![0.0; model.dof()]);
@@ -104,42 +143,7 @@ fn scene(model: &Model, r: &AssemblyResult, tasks: &[(String, [f64; 3])]) -> Sce
         .parts
         .iter()
         .enumerate()
-        .map(|(k, p)| {
-            let origin = match p.parent {
-                Some(q) => home[q].inverse() * home[k],
-                None => home[k],
-            };
-            let (shape, size) = match p.geometry.as_ref().map(|g| g.shape) {
-                Some(Shape::Cylinder { radius, length })
-                | Some(Shape::Tube {
-                    outer_radius: radius,
-                    length,
-                    ..
-                }) => ("cylinder", [radius, length, 0.0]),
-                Some(Shape::Box { size }) => ("box", [size.x, size.y, size.z]),
-                None => ("", [0.0; 3]),
-            };
-            let c = p.geometry.as_ref().map_or([0.0; 3], |g| g.center.into());
-            PartData {
-                name: p.name.clone(),
-                parent: p.parent.map_or(-1, |q| q as i64),
-                origin: rows(&origin),
-                joint: match p.joint {
-                    PartJoint::Revolute(i) => i as i64,
-                    _ => -1,
-                },
-                shape,
-                size,
-                center: c,
-                material: if p.name.ends_with("_rotor") || p.name.ends_with("_bracket") {
-                    "rotor"
-                } else if p.name.ends_with("_stator") {
-                    "housing"
-                } else {
-                    "link"
-                },
-            }
-        })
+        .map(|(k, p)| part_data(&home, k, p))
         .collect();
     // The check configuration: 80 % of the way up each range.
     let check_q: Vec<f64> = model
