@@ -1,5 +1,7 @@
 //! The master's requests and the slaves' responses, as frames.
 
+#[cfg(doc)]
+use super::FASTSCAN_RESET;
 use super::{SLAVE_TO_MASTER, cs, frame};
 
 /// A master's LSS request.

@@ -1,8 +1,8 @@
 //! The slave's LSS state machine.
 
-#[cfg(doc)]
-use super::SLAVE_TO_MASTER;
 use super::{Address, FASTSCAN_RESET, UNCONFIGURED, cs, error, frame};
+#[cfg(doc)]
+use super::{MASTER_TO_SLAVE, SLAVE_TO_MASTER};
 
 /// The LSS state of a slave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
