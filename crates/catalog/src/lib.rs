@@ -234,52 +234,19 @@ fn load_all(files: &[(PathBuf, String)], mut diags: Vec<Diagnostic>) -> Result<C
             continue;
         }
         let loc = Locator::new(text);
-        let parsed: raw::File = if text.trim().is_empty()
-            || loc.find("").is_none() && !has_content(text)
-        {
-            raw::File::default()
-        } else {
-            match serde_yaml::from_str(text) {
-                Ok(f) => f,
-                Err(e) => {
-                    unread.add(&loc);
-                    // Another kind of file altogether: say so, and show
-                    // none of it.
-                    if let Some((found, line, column)) = not_a_mapping(text) {
-                        diags.push(Diagnostic {
-                            source: Source {
-                                file: path.clone(),
-                                line,
-                                column,
-                                field: String::new(),
-                            },
-                            problem: Problem::NotACatalog { found },
-                        });
+        let parsed: raw::File =
+            if text.trim().is_empty() || loc.find("").is_none() && !has_content(text) {
+                raw::File::default()
+            } else {
+                match serde_yaml::from_str(text) {
+                    Ok(f) => f,
+                    Err(e) => {
+                        unread.add(&loc);
+                        diags.push(parse_diagnostic(path, text, &loc, &e));
                         continue;
                     }
-                    let (line, column) = e.location().map_or((0, 0), |l| (l.line(), l.column()));
-                    let message = error::shorten_quoted(&strip_location(&e.to_string()));
-                    // serde prefixes nested errors with the field path; prefer
-                    // it to our positional guess.
-                    let (field, message) = match message.split_once(": ") {
-                        Some((path, rest)) if !path.is_empty() && !path.contains(' ') => {
-                            (path.to_owned(), rest.to_owned())
-                        }
-                        _ => (loc.field_at(Position { line, column }), message),
-                    };
-                    diags.push(Diagnostic {
-                        source: Source {
-                            file: path.clone(),
-                            line,
-                            column,
-                            field,
-                        },
-                        problem: Problem::Parse { message },
-                    });
-                    continue;
                 }
-            }
-        };
+            };
         let mut ctx = convert::Ctx {
             file: path,
             loc: &loc,
@@ -292,6 +259,41 @@ fn load_all(files: &[(PathBuf, String)], mut diags: Vec<Diagnostic>) -> Result<C
         Ok(cat)
     } else {
         Err(Error::Invalid { diagnostics: diags })
+    }
+}
+
+/// The diagnostic of a file serde could not read: another kind of file
+/// altogether is said to be one, showing none of it; otherwise serde's
+/// message at its place, with the field path it names.
+fn parse_diagnostic(
+    path: &std::path::Path,
+    text: &str,
+    loc: &Locator,
+    e: &serde_yaml::Error,
+) -> Diagnostic {
+    let at = |line, column, field| Source {
+        file: path.to_path_buf(),
+        line,
+        column,
+        field,
+    };
+    if let Some((found, line, column)) = not_a_mapping(text) {
+        return Diagnostic {
+            source: at(line, column, String::new()),
+            problem: Problem::NotACatalog { found },
+        };
+    }
+    let (line, column) = e.location().map_or((0, 0), |l| (l.line(), l.column()));
+    let message = error::shorten_quoted(&strip_location(&e.to_string()));
+    // serde prefixes nested errors with the field path; prefer it to our
+    // positional guess.
+    let (field, message) = match message.split_once(": ") {
+        Some((p, rest)) if !p.is_empty() && !p.contains(' ') => (p.to_owned(), rest.to_owned()),
+        _ => (loc.field_at(Position { line, column }), message),
+    };
+    Diagnostic {
+        source: at(line, column, field),
+        problem: Problem::Parse { message },
     }
 }
 

@@ -84,36 +84,50 @@ pub fn summary(
     );
     b.push_str("<table id=\"summary\">\n<tr><th>index</th><th class=\"l\">id</th><th class=\"l\">verdict</th><th>task rank</th><th>manipulability (median)</th><th>inverse condition (median)</th><th>reach (m)</th><th>workspace (m^3)</th><th>collision-free</th><th>task reached</th><th class=\"l\">reasons</th></tr>\n");
     for r in accepted.chain(others) {
-        let accept = r.verdict == Verdict::Accept;
-        let _ = writeln!(
-            b,
-            "<tr{}><td>{}{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
-            if accept { " class=\"accepted\"" } else { "" },
-            if accept { "* " } else { "" },
-            r.index,
-            page_path(r),
-            esc(&r.id),
-            r.verdict,
-            r.verdict,
-            r.task_rank,
-            Rounded(r.manipulability.manipulability.median),
-            Rounded(r.manipulability.inverse_condition.median),
-            Rounded(r.reach),
-            Rounded(r.workspace_volume),
-            r.collision_free_fraction
-                .map_or("not checked".to_owned(), |f| format!(
-                    "{:.0} %",
-                    Rounded(100.0 * f)
-                )),
-            r.task
-                .as_ref()
-                .map_or("not computed".to_owned(), |t| format!(
-                    "{:.0} %",
-                    Rounded(100.0 * t.reachable_fraction)
-                )),
-            esc(&r.reasons_and_warnings())
-        );
+        summary_row(&mut b, r);
     }
+    b.push_str("</table>\n");
+    class_list(&mut b, classes);
+    page(&format!("mrr screening: {layout}"), &b)
+}
+
+/// One row of the summary table: an accepted assembly highlighted and
+/// marked `*`.
+fn summary_row(b: &mut String, r: &AssemblyResult) {
+    let accept = r.verdict == Verdict::Accept;
+    let _ = writeln!(
+        b,
+        "<tr{}><td>{}{}</td><td class=\"l\"><a href=\"{}\">{}</a></td><td class=\"l {}\">{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+        if accept { " class=\"accepted\"" } else { "" },
+        if accept { "* " } else { "" },
+        r.index,
+        page_path(r),
+        esc(&r.id),
+        r.verdict,
+        r.verdict,
+        r.task_rank,
+        Rounded(r.manipulability.manipulability.median),
+        Rounded(r.manipulability.inverse_condition.median),
+        Rounded(r.reach),
+        Rounded(r.workspace_volume),
+        r.collision_free_fraction
+            .map_or("not checked".to_owned(), |f| format!(
+                "{:.0} %",
+                Rounded(100.0 * f)
+            )),
+        r.task
+            .as_ref()
+            .map_or("not computed".to_owned(), |t| format!(
+                "{:.0} %",
+                Rounded(100.0 * t.reachable_fraction)
+            )),
+        esc(&r.reasons_and_warnings())
+    );
+}
+
+/// The kinematic classes: those with more than one member listed, the
+/// one-member classes counted, then listed folded.
+fn class_list(b: &mut String, classes: &[Class]) {
     // Classes with more than one member first (largest first); the
     // one-member classes counted, then listed.
     let mut shared: Vec<&Class> = classes.iter().filter(|c| c.members.len() > 1).collect();
@@ -121,7 +135,7 @@ pub fn summary(
     let single = classes.len() - shared.len();
     let _ = write!(
         b,
-        "</table>\n<h2>Kinematic classes</h2>\n<p>{} classes with more than one member, {single} with one.</p>\n<ul>\n",
+        "<h2>Kinematic classes</h2>\n<p>{} classes with more than one member, {single} with one.</p>\n<ul>\n",
         shared.len()
     );
     for c in shared {
@@ -150,7 +164,6 @@ pub fn summary(
                 .join(", ")
         );
     }
-    page(&format!("mrr screening: {layout}"), &b)
 }
 
 /// A ranking term's value (or `-`) and its cost in parentheses.
@@ -243,6 +256,34 @@ fn ramp(t: f64) -> RGBColor {
 }
 
 /// Tool positions in a slab about a plane, coloured by manipulability.
+/// The smallest and largest of the samples' tool coordinate `k`.
+fn tool_range(r: &AssemblyResult, k: usize) -> (f64, f64) {
+    r.samples
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.tool[k]), b.max(s.tool[k]))
+        })
+}
+
+/// The middle of the samples' tool coordinate `axis` and the half-width of
+/// the slab about it that a slice shows (an eighth of the span, at least a
+/// voxel).
+fn slab_of(r: &AssemblyResult, axis: usize) -> (f64, f64) {
+    let (lo, hi) = tool_range(r, axis);
+    (0.5 * (lo + hi), ((hi - lo) / 8.0).max(r.voxel))
+}
+
+/// A plot axis over the samples' tool coordinate `k`, 5 cm of margin each
+/// side (`-1..1` m when there are no samples).
+fn tool_span(r: &AssemblyResult, k: usize) -> (f64, f64) {
+    let (a, b) = tool_range(r, k);
+    if a.is_finite() && b > a {
+        (a - 0.05, b + 0.05)
+    } else {
+        (-1.0, 1.0)
+    }
+}
+
 fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Error> {
     let (u, v) = match axis {
         2 => (0, 1),
@@ -250,14 +291,7 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
         _ => (1, 2),
     };
     let names = ["x (m)", "y (m)", "z (m)"];
-    let vals: Vec<f64> = r.samples.iter().map(|s| s.tool[axis]).collect();
-    let (lo, hi) = vals
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    let mid = 0.5 * (lo + hi);
-    let slab = ((hi - lo) / 8.0).max(r.voxel);
+    let (mid, slab) = slab_of(r, axis);
     let pts: Vec<_> = r
         .samples
         .iter()
@@ -276,19 +310,7 @@ fn slice_svg(r: &AssemblyResult, axis: usize, title: &str) -> Result<String, Err
         let root = SVGBackend::with_string(&mut out, (w + BAR, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(title, e))?;
         let (root, bar) = root.split_horizontally(w);
-        let span = |k: usize| {
-            let (a, b) = r
-                .samples
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-                    (a.min(s.tool[k]), b.max(s.tool[k]))
-                });
-            if a.is_finite() && b > a {
-                (a - 0.05, b + 0.05)
-            } else {
-                (-1.0, 1.0)
-            }
-        };
+        let span = |k: usize| tool_span(r, k);
         // Equal aspect: a metre as long across as up (plot area of the
         // margins and label areas below).
         let (pw, ph) = (f64::from(w - 2 * 8 - 50), f64::from(h - 2 * 8 - 40 - 24));
@@ -460,6 +482,45 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
         esc(&r.equivalence_class),
         esc(&p.urdf)
     );
+    figures_line(&mut b, r);
+    home_line(&mut b, r);
+    tables(&mut b, r);
+    b.push_str("</table>\n<h2>3-D view</h2>\n");
+    b.push_str(&crate::view3d::html(
+        p.model,
+        r,
+        &p.tasks,
+        "../three.min.js",
+    ));
+    b.push_str("<h2>Skeleton at home</h2>\n<div>");
+    for (u, v, t) in [
+        (0, 1, "top (x-y)"),
+        (0, 2, "front (x-z)"),
+        (1, 2, "side (y-z)"),
+    ] {
+        b.push_str(&skeleton_svg(&p.skeleton, u, v, t)?);
+    }
+    b.push_str("</div>\n<h2>Workspace slices, coloured by manipulability</h2>\n<div>");
+    if r.samples.is_empty() {
+        b.push_str("<p>No samples kept.</p>");
+    } else {
+        for (axis, t) in [
+            (2, "horizontal slice"),
+            (1, "vertical slice"),
+            (0, "vertical slice"),
+        ] {
+            b.push_str(&slice_svg(r, axis, t)?);
+        }
+        b.push_str("</div>\n<h2>Conditioning</h2>\n<div>");
+        b.push_str(&histogram_svg(r)?);
+    }
+    b.push_str("</div>\n");
+    Ok(page(&r.id, &b))
+}
+
+/// The task rank, the conditioning, the reach, the workspace and the
+/// collision-free share, in a sentence each.
+fn figures_line(b: &mut String, r: &AssemblyResult) {
     let m = &r.manipulability;
     let _ = writeln!(
         b,
@@ -485,6 +546,10 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
                 Rounded(100.0 * f)
             ))
     );
+}
+
+/// What meets at home, or that nothing does.
+fn home_line(b: &mut String, r: &AssemblyResult) {
     match (&r.home_parts, &r.home_floor) {
         (None, None) => {
             b.push_str("<p>At home no two parts meet and no part is below the floor.</p>\n")
@@ -505,6 +570,10 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
             b.push_str("</p>\n");
         }
     }
+}
+
+/// The DH table, the joint ranges and the task points, each a table.
+fn tables(b: &mut String, r: &AssemblyResult) {
     b.push_str("<h2>Standard DH table</h2>\n<table><tr><th>joint</th><th>a (m)</th><th>alpha (deg)</th><th>d (m)</th><th>theta offset (deg)</th></tr>\n");
     for (i, row) in r.dh.iter().enumerate() {
         let _ = writeln!(
@@ -545,35 +614,4 @@ pub fn assembly_page(p: &PageInput<'_>) -> Result<String, Error> {
                 .map_or("-".into(), |w| format!("{:.4}", Rounded(w)))
         );
     }
-    b.push_str("</table>\n<h2>3-D view</h2>\n");
-    b.push_str(&crate::view3d::html(
-        p.model,
-        r,
-        &p.tasks,
-        "../three.min.js",
-    ));
-    b.push_str("<h2>Skeleton at home</h2>\n<div>");
-    for (u, v, t) in [
-        (0, 1, "top (x-y)"),
-        (0, 2, "front (x-z)"),
-        (1, 2, "side (y-z)"),
-    ] {
-        b.push_str(&skeleton_svg(&p.skeleton, u, v, t)?);
-    }
-    b.push_str("</div>\n<h2>Workspace slices, coloured by manipulability</h2>\n<div>");
-    if r.samples.is_empty() {
-        b.push_str("<p>No samples kept.</p>");
-    } else {
-        for (axis, t) in [
-            (2, "horizontal slice"),
-            (1, "vertical slice"),
-            (0, "vertical slice"),
-        ] {
-            b.push_str(&slice_svg(r, axis, t)?);
-        }
-        b.push_str("</div>\n<h2>Conditioning</h2>\n<div>");
-        b.push_str(&histogram_svg(r)?);
-    }
-    b.push_str("</div>\n");
-    Ok(page(&r.id, &b))
 }
