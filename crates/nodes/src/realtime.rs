@@ -640,6 +640,11 @@ pub fn control<B: CanBus>(
         node: 0,
     }
     .encode();
-    bus.send(&reset).map_err(transport)?;
+    // A bus that has closed has no node left to reset, and the run's
+    // report is still what it saw.
+    match bus.send(&reset) {
+        Err(e) if !is_closed(&e) => return Err(transport(e)),
+        _ => {}
+    }
     Ok(control_report(&ctl, cfg, start, &syncs))
 }
