@@ -219,7 +219,14 @@ fn a_prismatic_joint_or_a_broken_chain_exits_2_naming_it() {
 }
 
 /// Ask timor-python; `None` with a message when it is missing outside CI.
+/// One at a time: Timor's first import in a fresh environment creates its
+/// cache folder without allowing for another process doing the same, so
+/// two tests importing it at once can fail with `FileExistsError`.
 fn reference(request: &Value) -> Option<Value> {
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let python = std::env::var("MRR_TIMOR_PYTHON").unwrap_or_else(|_| "python3".into());
     let run = || -> Result<Value, String> {
         let mut child = Command::new(&python)
