@@ -205,23 +205,13 @@ impl OnBus for DiscoverAndControl<'_> {
             Ok(d) => d,
             Err(e) => return Ok(Err(super::discover::classify(e))),
         };
-        let mut file = match self.file {
-            Some(f) => match same_robot(self.cat, &f.assembly, &found.assembly) {
-                Ok(()) => f,
-                Err(e) => return Ok(Err(e)),
-            },
-            None => match discovered_bounds(self.cat, &found.assembly, self.a) {
-                Ok(f) => f,
-                Err(e) => return Ok(Err(e)),
-            },
-        };
-        let (cfg, sine) = match configure(&mut file, self.a) {
-            Ok(c) => c,
+        let (cfg, sine, n) = match prepare(self.cat, self.file, &found.assembly, self.a) {
+            Ok(p) => p,
             Err(e) => return Ok(Err(e)),
         };
         let run = Control {
             cfg: &cfg,
-            traj: vec![sine.sinusoid(0.0); file.joints.len()],
+            traj: vec![sine.sinusoid(0.0); n],
             duration: self.a.duration,
         };
         Ok(Ok(DiscoveredRun {
@@ -229,6 +219,25 @@ impl OnBus for DiscoverAndControl<'_> {
             report: run.run(bus)?,
         }))
     }
+}
+
+/// The controller for the robot `found`: `file` if it is for that robot,
+/// else `mrr bounds`' defaults for it; with its joint count.
+fn prepare(
+    cat: &Catalog,
+    file: Option<mrr_control::BoundsFile>,
+    found: &str,
+    a: &RunArgs,
+) -> Result<(ControllerConfig, SineSpec, usize), Failure> {
+    let mut file = match file {
+        Some(f) => {
+            same_robot(cat, &f.assembly, found)?;
+            f
+        }
+        None => discovered_bounds(cat, found, a)?,
+    };
+    let (cfg, sine) = configure(&mut file, a)?;
+    Ok((cfg, sine, file.joints.len()))
 }
 
 /// A bounds file for assembly `named` may drive the robot `found` only if
